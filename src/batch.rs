@@ -1,0 +1,1 @@
+//! PLACEHOLDER: batch identification across files (pressures), to be built.

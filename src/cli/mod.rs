@@ -1,0 +1,63 @@
+//! Command-line front end: one module per subcommand, each with a clap
+//! `Args` struct and a `run` function. `main.rs` only parses and calls [`run`].
+
+use clap::{Parser, Subcommand};
+
+use crate::error::Result;
+
+pub mod batch;
+pub mod convert;
+pub mod fe;
+pub mod fit;
+pub mod inspect;
+pub mod modes;
+pub mod resonances;
+pub mod schema;
+pub mod simulate;
+
+/// Identify tyre vibration model parameters from a measured or FE driving-point mobility.
+#[derive(Debug, Parser)]
+#[command(name = "tyrefit", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Show what was understood in a CSV or UFF58 file (datasets, quantity, unit, range).
+    Inspect(inspect::Args),
+    /// Convert between file formats and quantities (canonical CSV or UFF58 by OUT's extension).
+    Convert(convert::Args),
+    /// List the resonance peaks of a mobility (frequency, level, half-power loss factor).
+    Resonances(resonances::Args),
+    /// Identify a model's parameters from a mobility file (or a list of natural frequencies).
+    Fit(fit::Args),
+    /// Compute a model's mobility on a frequency grid and write it as canonical CSV.
+    Simulate(simulate::Args),
+    /// List a model's natural frequencies.
+    Modes(modes::Args),
+    /// Identify a model for a series of files (e.g. across inflation pressures).
+    Batch(batch::Args),
+    /// Print the JSON Schema of tyrefit's output documents.
+    Schema(schema::Args),
+    /// Compute a tyre's mobility with the periodic (wave/cyclic) 3D finite-element model.
+    Fe(fe::Args),
+}
+
+/// Run a parsed command line.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Inspect(a) => inspect::run(&a),
+        Command::Convert(a) => convert::run(&a),
+        Command::Resonances(a) => resonances::run(&a),
+        Command::Fit(a) => fit::run(&a),
+        Command::Simulate(a) => simulate::run(&a),
+        Command::Modes(a) => modes::run(&a),
+        Command::Batch(a) => batch::run(&a),
+        Command::Schema(a) => schema::run(&a),
+        Command::Fe(a) => fe::run(&a),
+    }
+}

@@ -1,0 +1,1 @@
+//! PLACEHOLDER: periodic (wave/cyclic) 3D finite-element tyre model, to be built.

@@ -1,0 +1,201 @@
+//! Identification: from a measured mobility (or a list of natural
+//! frequencies) to model parameters, with honest residuals.
+//!
+//! Shared machinery lives here — peak picking ([`resonances`]), a
+//! Levenberg–Marquardt solver for argmin ([`lsq`]), the whole-curve
+//! refinement every model uses ([`curve`]) and the residual measures
+//! ([`residuals`]); each model adds its own start estimate (closed forms,
+//! Appendix A steps) in its own module.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::frf::Frf;
+use crate::model::{ModelKind, ModelOptions, Parameters};
+use crate::tyre::TyreDescription;
+
+pub mod curve;
+pub mod lsq;
+pub mod plate;
+pub mod residuals;
+pub mod resonances;
+pub mod ring;
+pub mod sdof;
+pub mod timoshenko;
+
+pub use residuals::Residuals;
+
+/// Options shared by every model's `fit`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FitOptions {
+    /// Fit band in Hz (None: the model's default, e.g. 20–400 Hz for the ring).
+    pub band_hz: Option<(f64, f64)>,
+    /// Circumferential orders to assign to the measured resonances, in order.
+    pub orders: Option<Vec<i64>>,
+    /// Parameters to identify (None: the model's default free set).
+    pub free: Option<Vec<String>>,
+    /// Refine against the whole curve after the resonance/procedure estimate.
+    pub refine: bool,
+    /// High band for the plate's bending estimate (None: top octave of the data).
+    pub high_band_hz: Option<(f64, f64)>,
+    /// Assumed Bx/By ratio for the plate.
+    pub bx_by_ratio: f64,
+    /// Natural frequencies (Hz) with optional order, to fit without a mobility file.
+    pub resonances_hz: Option<Vec<(f64, Option<i64>)>>,
+    /// Peak-picking prominence threshold in dB.
+    pub prominence_db: f64,
+    /// Radial share above which a ring/beam mode is taken as visible in a radial mobility.
+    pub radial_share_threshold: f64,
+    /// Solver settings for the model.
+    pub model_options: ModelOptions,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            band_hz: None,
+            orders: None,
+            free: None,
+            refine: true,
+            high_band_hz: None,
+            bx_by_ratio: 2.0,
+            resonances_hz: None,
+            prominence_db: 1.0,
+            radial_share_threshold: 0.3,
+            model_options: ModelOptions::default(),
+        }
+    }
+}
+
+/// A measured resonance matched to a model mode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MatchedResonance {
+    /// Measured peak (or given natural frequency), Hz.
+    pub measured_hz: f64,
+    /// The fitted model's natural frequency of the assigned mode, Hz.
+    pub model_hz: f64,
+    /// Circumferential order of the assigned mode.
+    pub order: i64,
+    /// Lateral order (plate).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lateral_order: Option<i64>,
+    /// `lower`/`upper` branch (ring, beam) or another label.
+    pub branch: String,
+    /// Half-power loss factor of the measured peak, when measured.
+    pub loss_factor: Option<f64>,
+}
+
+/// How an optimiser run ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Convergence {
+    /// True when a convergence criterion (not the iteration limit) stopped it.
+    pub converged: bool,
+    /// Iterations used.
+    pub iterations: u64,
+    /// Why it stopped, in words.
+    pub reason: String,
+    /// Final cost `½ Σ r²`.
+    pub cost: f64,
+}
+
+/// The result of fitting one model.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FitOutcome {
+    /// Which model.
+    pub model: ModelKind,
+    /// Every parameter of the fitted model (fitted and given), SI, by JSON key.
+    pub parameters: Parameters,
+    /// Names of the parameters that were identified.
+    pub free: Vec<String>,
+    /// Standard errors of the identified parameters (same units), from the
+    /// Jacobian and the residual variance.
+    pub std_error: Parameters,
+    /// Condition number of the scaled Jacobian at the solution.
+    pub condition_number: Option<f64>,
+    /// Parameters the data do not determine (rank deficiency or huge condition number).
+    pub undetermined: Vec<String>,
+    /// Measured resonances matched to model modes.
+    pub resonances: Vec<MatchedResonance>,
+    /// The estimate before whole-curve refinement, with its name
+    /// (`resonance_estimate` for ring/beam, `procedure_estimate` for the plate).
+    pub estimate: Option<NamedEstimate>,
+    /// Residuals of the final model against the data over the fit band.
+    pub residuals: Option<Residuals>,
+    /// Optimiser status of the last stage.
+    pub convergence: Convergence,
+    /// Steps of the procedure with what each used (free-form, for the engineer to check).
+    pub steps: Vec<serde_json::Value>,
+    /// Remarks: validity limits, skipped steps, assumptions.
+    pub notes: Vec<String>,
+}
+
+/// A named intermediate estimate.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct NamedEstimate {
+    /// `resonance_estimate` or `procedure_estimate`.
+    pub name: String,
+    /// Parameter values of the estimate.
+    pub parameters: Parameters,
+}
+
+/// Fit `kind` to the data: a mobility `frf` (any quantity, converted) or,
+/// with `options.resonances_hz`, a list of natural frequencies.
+pub fn fit(
+    kind: ModelKind,
+    frf: Option<&Frf>,
+    tyre: &TyreDescription,
+    options: &FitOptions,
+) -> Result<FitOutcome> {
+    if frf.is_none() && options.resonances_hz.is_none() {
+        return Err(Error::Usage("give a mobility file or --resonances".into()));
+    }
+    match kind {
+        ModelKind::Ring => ring::fit(frf, tyre, options),
+        ModelKind::Plate => plate::fit(frf, tyre, options),
+        ModelKind::Timoshenko => timoshenko::fit(frf, tyre, options),
+        ModelKind::Sdof => sdof::fit(frf, tyre, options),
+    }
+}
+
+/// Parse `--resonances 114,137:2,165` (Hz, optional `:order`).
+pub fn parse_resonance_list(text: &str) -> Result<Vec<(f64, Option<i64>)>> {
+    let mut out = Vec::new();
+    for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (f, o) = match item.split_once(':') {
+            Some((f, o)) => (f, Some(o)),
+            None => (item, None),
+        };
+        let fv: f64 = f
+            .trim()
+            .parse()
+            .map_err(|_| Error::Usage(format!("--resonances: `{item}` is not a frequency in Hz")))?;
+        if !(fv.is_finite() && fv > 0.0) {
+            return Err(Error::Usage(format!(
+                "--resonances: `{item}` must be a positive frequency"
+            )));
+        }
+        let ov =
+            match o {
+                Some(o) => Some(o.trim().parse::<i64>().map_err(|_| {
+                    Error::Usage(format!("--resonances: order in `{item}` is not an integer"))
+                })?),
+                None => None,
+            };
+        out.push((fv, ov));
+    }
+    if out.is_empty() {
+        return Err(Error::Usage("--resonances: no frequencies given".into()));
+    }
+    Ok(out)
+}
+
+/// Parameters by key with their standard errors, for tables.
+pub fn parameter_table(outcome: &FitOutcome) -> BTreeMap<String, (f64, Option<f64>)> {
+    outcome
+        .parameters
+        .iter()
+        .map(|(k, v)| (k.clone(), (*v, outcome.std_error.get(k).copied())))
+        .collect()
+}

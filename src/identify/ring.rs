@@ -1,0 +1,12 @@
+//! PLACEHOLDER: replaced by the ring identification.
+
+use crate::error::{Error, Result};
+use crate::frf::Frf;
+use crate::identify::{FitOptions, FitOutcome};
+use crate::tyre::TyreDescription;
+
+/// Fit the ring model (placeholder).
+pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
+    let _ = (frf, tyre, options);
+    Err(Error::Usage("fitting the ring model is not built yet".into()))
+}

@@ -1,0 +1,14 @@
+//! PLACEHOLDER: replaced by the timoshenko identification.
+
+use crate::error::{Error, Result};
+use crate::frf::Frf;
+use crate::identify::{FitOptions, FitOutcome};
+use crate::tyre::TyreDescription;
+
+/// Fit the timoshenko model (placeholder).
+pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
+    let _ = (frf, tyre, options);
+    Err(Error::Usage(
+        "fitting the timoshenko model is not built yet".into(),
+    ))
+}

@@ -1,0 +1,30 @@
+//! # tyrefit
+//!
+//! Identify the physical parameters of the simple tyre models used in
+//! tyre/road noise work — the ring on an elastic foundation, the orthotropic
+//! plate on a Winkler foundation, the Timoshenko circular beam and the SDOF
+//! model — from a measured (test-rig) or finite-element radial driving-point
+//! mobility; regenerate the fitted models and report how well each matches.
+//!
+//! Equations follow `SPEC.md` (Pahlevani, Duhamel, Cumunel & Yin 2018,
+//! cleaned up). Time dependence `exp(+iωt)`; SI units everywhere.
+//!
+//! Layout: [`frf`] (the data type), [`io`] (CSV and UFF58 loaders and
+//! writers), [`tyre`] (tyre description files), [`model`] (forward models),
+//! [`identify`] (resonances, least squares, per-model identification),
+//! [`report`] (JSON, CSV, HTML/SVG outputs), [`batch`], [`fe`] (periodic 3D
+//! finite elements) and [`cli`] (the command-line front end).
+
+pub mod batch;
+pub mod cli;
+pub mod error;
+pub mod fe;
+pub mod frf;
+pub mod identify;
+pub mod io;
+pub mod model;
+pub mod report;
+pub mod tyre;
+
+pub use error::{Error, Result};
+pub use frf::{Frf, Quantity};

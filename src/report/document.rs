@@ -1,0 +1,144 @@
+//! The `tyrefit.fit/1` JSON document: one fitted model with its provenance.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::error::{Error, Result};
+use crate::frf::Frf;
+use crate::identify::{Convergence, FitOutcome, MatchedResonance, Residuals};
+use crate::model::{ModelKind, Parameters};
+
+/// Schema name written in every fit document.
+pub const FIT_SCHEMA: &str = "tyrefit.fit/1";
+
+/// The file a fit was made from.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct SourceInfo {
+    /// Path as given.
+    pub path: Option<String>,
+    /// `csv`, `uff58`, `uff58b`, `resonances` (a list of frequencies), ...
+    pub format: Option<String>,
+    /// SHA-256 of the file's bytes, hex.
+    pub sha256: Option<String>,
+    /// Dataset index within the file.
+    pub dataset: Option<usize>,
+}
+
+impl SourceInfo {
+    /// Describe a loaded FRF, hashing its file.
+    pub fn from_frf(frf: &Frf) -> Result<Self> {
+        let sha256 = match &frf.metadata.source_path {
+            Some(p) => Some(sha256_file(Path::new(p))?),
+            None => None,
+        };
+        Ok(SourceInfo {
+            path: frf.metadata.source_path.clone(),
+            format: Some(frf.metadata.format.clone()),
+            sha256,
+            dataset: frf.metadata.dataset_index,
+        })
+    }
+}
+
+/// Hex SHA-256 of a file.
+pub fn sha256_file(path: &Path) -> Result<String> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let digest = Sha256::digest(&bytes);
+    Ok(digest.iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// Name and version of the tool that wrote a document.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ToolInfo {
+    /// `tyrefit`.
+    pub name: String,
+    /// Crate version.
+    pub version: String,
+}
+
+impl Default for ToolInfo {
+    fn default() -> Self {
+        ToolInfo {
+            name: env!("CARGO_PKG_NAME").into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+        }
+    }
+}
+
+/// One fitted model as written to `fit.json` / `--json` (schema `tyrefit.fit/1`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FitDocument {
+    /// Always [`FIT_SCHEMA`].
+    pub schema: String,
+    /// Model name.
+    pub model: ModelKind,
+    /// Every parameter of the fitted model, SI, by key.
+    pub parameters: Parameters,
+    /// Standard errors of the identified parameters.
+    pub std_error: Parameters,
+    /// Identified parameter names.
+    pub free: Vec<String>,
+    /// Condition number of the scaled Jacobian.
+    pub condition_number: Option<f64>,
+    /// Parameters the data do not determine.
+    pub undetermined: Vec<String>,
+    /// Measured vs model resonances.
+    pub resonances: Vec<MatchedResonance>,
+    /// Ring/beam: the resonance-only (Eq. 10) solution before refinement.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub resonance_estimate: Option<Parameters>,
+    /// Plate: the Appendix A step-by-step estimate before refinement.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub procedure_estimate: Option<Parameters>,
+    /// Residuals over the fit band.
+    pub residuals: Option<Residuals>,
+    /// Optimiser status.
+    pub convergence: Convergence,
+    /// Procedure steps and what each used.
+    pub steps: Vec<serde_json::Value>,
+    /// Remarks.
+    pub notes: Vec<String>,
+    /// Input provenance.
+    pub source: SourceInfo,
+    /// Writer.
+    pub tool: ToolInfo,
+}
+
+impl FitDocument {
+    /// Wrap an outcome with its source.
+    pub fn new(outcome: &FitOutcome, source: SourceInfo) -> Self {
+        let (mut resonance_estimate, mut procedure_estimate) = (None, None);
+        if let Some(e) = &outcome.estimate {
+            if e.name == "procedure_estimate" {
+                procedure_estimate = Some(e.parameters.clone());
+            } else {
+                resonance_estimate = Some(e.parameters.clone());
+            }
+        }
+        FitDocument {
+            schema: FIT_SCHEMA.into(),
+            model: outcome.model,
+            parameters: outcome.parameters.clone(),
+            std_error: outcome.std_error.clone(),
+            free: outcome.free.clone(),
+            condition_number: outcome.condition_number,
+            undetermined: outcome.undetermined.clone(),
+            resonances: outcome.resonances.clone(),
+            resonance_estimate,
+            procedure_estimate,
+            residuals: outcome.residuals.clone(),
+            convergence: outcome.convergence.clone(),
+            steps: outcome.steps.clone(),
+            notes: outcome.notes.clone(),
+            source,
+            tool: ToolInfo::default(),
+        }
+    }
+
+    /// Pretty JSON text.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("fit document serialises")
+    }
+}
