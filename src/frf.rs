@@ -232,12 +232,18 @@ impl Frf {
                 self.quantity, target
             ));
             if out.frequency_hz.is_empty() {
-                return Err(Error::Input("no data left after dropping the 0 Hz line".into()));
+                return Err(Error::Input(
+                    "no data left after dropping the 0 Hz line".into(),
+                ));
             }
         }
         for (v, f) in out.values.iter_mut().zip(&out.frequency_hz) {
             let iw = Complex64::new(0.0, 2.0 * PI * f);
-            *v = if k > 0 { *v * iw.powi(k) } else { *v / iw.powi(-k) };
+            *v = if k > 0 {
+                *v * iw.powi(k)
+            } else {
+                *v / iw.powi(-k)
+            };
         }
         Ok(out)
     }
@@ -333,7 +339,8 @@ pub fn parse_grid(text: &str) -> Result<Vec<f64>> {
         .map(|p| p.trim().parse::<f64>().map_err(|_| bad()))
         .collect::<Result<_>>()?;
     let (lo, hi, step) = (v[0], v[1], v[2]);
-    if !(lo.is_finite() && hi.is_finite() && step.is_finite() && lo >= 0.0 && hi > lo && step > 0.0) {
+    if !(lo.is_finite() && hi.is_finite() && step.is_finite() && lo >= 0.0 && hi > lo && step > 0.0)
+    {
         return Err(Error::Usage(format!(
             "frequency grid `{text}`: need 0 ≤ LO < HI and STEP > 0"
         )));
@@ -365,7 +372,11 @@ mod tests {
     fn conversions_are_exact_inverses() {
         let h = sample(Quantity::Mobility).band(1.0, 1e9).unwrap();
         for q in [Quantity::Receptance, Quantity::Accelerance] {
-            let back = h.to_quantity(q).unwrap().to_quantity(Quantity::Mobility).unwrap();
+            let back = h
+                .to_quantity(q)
+                .unwrap()
+                .to_quantity(Quantity::Mobility)
+                .unwrap();
             for (a, b) in back.values.iter().zip(&h.values) {
                 assert!((a - b).norm() <= 1e-15 * b.norm());
             }
@@ -374,7 +385,12 @@ mod tests {
 
     #[test]
     fn mobility_is_i_omega_receptance() {
-        let h = Frf::new(vec![1.0], vec![Complex64::new(1.0, 0.0)], Quantity::Receptance).unwrap();
+        let h = Frf::new(
+            vec![1.0],
+            vec![Complex64::new(1.0, 0.0)],
+            Quantity::Receptance,
+        )
+        .unwrap();
         let y = h.mobility().unwrap();
         assert!((y.values[0] - Complex64::new(0.0, 2.0 * PI)).norm() < 1e-15);
         let a = h.to_quantity(Quantity::Accelerance).unwrap();

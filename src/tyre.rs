@@ -55,15 +55,17 @@ impl TyreDescription {
                         .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
                     Error::parse(path, line, format!("invalid TOML: {}", e.message()))
                 })?;
-                let json = serde_json::to_value(v).map_err(|e| Error::parse(path, None, e.to_string()))?;
+                let json =
+                    serde_json::to_value(v).map_err(|e| Error::parse(path, None, e.to_string()))?;
                 match json {
                     Value::Object(m) => m.into_iter().collect(),
                     _ => return Err(Error::parse(path, None, "expected a table at top level")),
                 }
             }
             "json" => {
-                let v: Value = serde_json::from_str(&text)
-                    .map_err(|e| Error::parse(path, Some(e.line()), format!("invalid JSON: {e}")))?;
+                let v: Value = serde_json::from_str(&text).map_err(|e| {
+                    Error::parse(path, Some(e.line()), format!("invalid JSON: {e}"))
+                })?;
                 match v {
                     Value::Object(m) => m.into_iter().collect(),
                     _ => return Err(Error::parse(path, None, "expected an object at top level")),
@@ -81,7 +83,10 @@ impl TyreDescription {
                 return Err(Error::parse(
                     path,
                     None,
-                    format!("unknown section `{k}` (known: {})", KNOWN_SECTIONS.join(", ")),
+                    format!(
+                        "unknown section `{k}` (known: {})",
+                        KNOWN_SECTIONS.join(", ")
+                    ),
                 ));
             }
         }
@@ -95,11 +100,16 @@ impl TyreDescription {
     pub fn from_sections(sections: &[(&str, &Parameters)]) -> Self {
         let mut document = BTreeMap::new();
         for (name, p) in sections {
-            let obj: serde_json::Map<String, Value> =
-                p.iter().map(|(k, v)| (k.clone(), Value::from(*v))).collect();
+            let obj: serde_json::Map<String, Value> = p
+                .iter()
+                .map(|(k, v)| (k.clone(), Value::from(*v)))
+                .collect();
             document.insert(name.to_string(), Value::Object(obj));
         }
-        TyreDescription { path: None, document }
+        TyreDescription {
+            path: None,
+            document,
+        }
     }
 
     fn where_(&self) -> String {

@@ -167,22 +167,20 @@ pub fn parse_resonance_list(text: &str) -> Result<Vec<(f64, Option<i64>)>> {
             Some((f, o)) => (f, Some(o)),
             None => (item, None),
         };
-        let fv: f64 = f
-            .trim()
-            .parse()
-            .map_err(|_| Error::Usage(format!("--resonances: `{item}` is not a frequency in Hz")))?;
+        let fv: f64 = f.trim().parse().map_err(|_| {
+            Error::Usage(format!("--resonances: `{item}` is not a frequency in Hz"))
+        })?;
         if !(fv.is_finite() && fv > 0.0) {
             return Err(Error::Usage(format!(
                 "--resonances: `{item}` must be a positive frequency"
             )));
         }
-        let ov =
-            match o {
-                Some(o) => Some(o.trim().parse::<i64>().map_err(|_| {
-                    Error::Usage(format!("--resonances: order in `{item}` is not an integer"))
-                })?),
-                None => None,
-            };
+        let ov = match o {
+            Some(o) => Some(o.trim().parse::<i64>().map_err(|_| {
+                Error::Usage(format!("--resonances: order in `{item}` is not an integer"))
+            })?),
+            None => None,
+        };
         out.push((fv, ov));
     }
     if out.is_empty() {

@@ -8,5 +8,7 @@ use crate::tyre::TyreDescription;
 /// Fit the plate model (placeholder).
 pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
     let _ = (frf, tyre, options);
-    Err(Error::Usage("fitting the plate model is not built yet".into()))
+    Err(Error::Usage(
+        "fitting the plate model is not built yet".into(),
+    ))
 }

@@ -158,12 +158,18 @@ pub fn build_model(
     options: &ModelOptions,
 ) -> Result<Box<dyn MobilityModel>> {
     match kind {
-        ModelKind::Ring => Ok(Box::new(ring::RingModel::from_parameters(parameters, options)?)),
-        ModelKind::Plate => Ok(Box::new(plate::PlateModel::from_parameters(parameters, options)?)),
+        ModelKind::Ring => Ok(Box::new(ring::RingModel::from_parameters(
+            parameters, options,
+        )?)),
+        ModelKind::Plate => Ok(Box::new(plate::PlateModel::from_parameters(
+            parameters, options,
+        )?)),
         ModelKind::Timoshenko => Ok(Box::new(timoshenko::TimoshenkoModel::from_parameters(
             parameters, options,
         )?)),
-        ModelKind::Sdof => Ok(Box::new(sdof::SdofModel::from_parameters(parameters, options)?)),
+        ModelKind::Sdof => Ok(Box::new(sdof::SdofModel::from_parameters(
+            parameters, options,
+        )?)),
     }
 }
 
@@ -191,7 +197,10 @@ pub fn check_known_keys(parameters: &Parameters, known: &[&str], model: ModelKin
 /// Check a parameter value is finite (and, when `positive`, > 0; else ≥ 0 when `non_negative`).
 pub fn check_value(key: &str, value: f64, positive: bool, non_negative: bool) -> Result<()> {
     if !value.is_finite() {
-        return Err(Error::parameter(key, format!("value {value} is not finite")));
+        return Err(Error::parameter(
+            key,
+            format!("value {value} is not finite"),
+        ));
     }
     if positive && value <= 0.0 {
         return Err(Error::parameter(key, format!("must be > 0 (got {value})")));
