@@ -1,45 +1,828 @@
-//! PLACEHOLDER: replaced by the ring model implementation.
+//! Rotating ring on an elastic foundation (SPEC §2, paper §2.2, Huang &
+//! Soedel 1987), with the corrected tangential membrane term `n² EA/R²` in d2.
+//!
+//! For a harmonic `(u_r, u_θ) = (A_n, B_n) exp(i(nθ + ωt))` the equations of
+//! motion per unit length are
+//!
+//! ```text
+//! ρA · [ d3 − ω²          i (d1 − 2Ωω) ] [A_n]   [Q_r,n]
+//!      [ −i (d1 − 2Ωω)    d2 − ω²      ] [B_n] = [Q_θ,n]
+//! d1 = [ n³ EI/R⁴ + n EA/R² + 2n p b/R + 2n ρA Ω² ] / ρA
+//! d2 = [ n² EI/R⁴ + n² EA/R² + (n²+1) p b/R + n² ρA Ω² + kθ ] / ρA
+//! d3 = [ n⁴ EI/R⁴ + EA/R² + (n²+1) p b/R + n² ρA Ω² + kr ] / ρA
+//! ```
+//!
+//! and the radial receptance at angle θ of a radial point force at θ = 0 is
+//!
+//! ```text
+//! H(θ, ω) = 1/(2π R ρA) · Σ_n e^{inθ} (d2 − ω²) / [(d3 − ω²)(d2 − ω²) − (d1 − 2Ωω)²]
+//! ```
+//!
+//! Damping: loss factors (kr·(1+iη_r), kθ·(1+iη_θ), the belt terms EA, EI and
+//! p·b by (1+iη_belt)) and/or proportional damping (d → (1+iωβ)d,
+//! −ω² → −ω² + iωα; the Coriolis term −2Ωω and the centrifugal terms ρAΩ²
+//! are not damped by the loss factors).
+
+use std::f64::consts::PI;
 
 use num_complex::Complex64;
 
 use crate::error::{Error, Result};
-use crate::model::{MobilityModel, Mode, ModelKind, ModelOptions, Parameters};
+use crate::model::{
+    check_known_keys, check_value, require, MobilityModel, Mode, ModelKind, ModelOptions,
+    Parameters,
+};
+use crate::tyre::TyreDescription;
 
-/// PLACEHOLDER for the ring model.
+/// Every ring parameter key (SI units in the name).
+pub const RING_KEYS: [&str; 14] = [
+    "radius_m",
+    "width_m",
+    "mass_per_length_kg_m",
+    "ea_n",
+    "ei_n_m2",
+    "pressure_pa",
+    "rotation_rad_s",
+    "kr_n_m2",
+    "ktheta_n_m2",
+    "eta_r",
+    "eta_theta",
+    "eta_belt",
+    "alpha_per_s",
+    "beta_s",
+];
+
+/// Keys that must be given; the others default to 0.
+pub const RING_REQUIRED: [&str; 7] = [
+    "radius_m",
+    "width_m",
+    "mass_per_length_kg_m",
+    "ea_n",
+    "ei_n_m2",
+    "kr_n_m2",
+    "ktheta_n_m2",
+];
+
+/// Upper end of the ring's validity band (waves across the width cut on; paper §4.1), Hz.
+pub const RING_VALIDITY_HI_HZ: f64 = 400.0;
+
+/// Hard cap on the number of harmonics of the automatic truncation.
+const MAX_AUTO_HARMONIC: usize = 200_000;
+
+/// The ring's physical parameters, SI.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RingParameters {
+    /// Mean radius R, m.
+    pub radius_m: f64,
+    /// Tread width b, m.
+    pub width_m: f64,
+    /// Mass per unit circumferential length ρA, kg/m.
+    pub mass_per_length_kg_m: f64,
+    /// Membrane stiffness EA, N.
+    pub ea_n: f64,
+    /// Bending stiffness EI, N m².
+    pub ei_n_m2: f64,
+    /// Inflation pressure p, Pa.
+    pub pressure_pa: f64,
+    /// Rotation speed Ω, rad/s.
+    pub rotation_rad_s: f64,
+    /// Radial foundation stiffness kr, N/m².
+    pub kr_n_m2: f64,
+    /// Tangential foundation stiffness kθ, N/m².
+    pub ktheta_n_m2: f64,
+    /// Loss factor of kr.
+    pub eta_r: f64,
+    /// Loss factor of kθ.
+    pub eta_theta: f64,
+    /// Loss factor of the belt terms (EA, EI, p b).
+    pub eta_belt: f64,
+    /// Mass-proportional damping α, 1/s.
+    pub alpha_per_s: f64,
+    /// Stiffness-proportional damping β, s.
+    pub beta_s: f64,
+}
+
+impl RingParameters {
+    fn slot(&mut self, key: &str) -> Option<&mut f64> {
+        Some(match key {
+            "radius_m" => &mut self.radius_m,
+            "width_m" => &mut self.width_m,
+            "mass_per_length_kg_m" => &mut self.mass_per_length_kg_m,
+            "ea_n" => &mut self.ea_n,
+            "ei_n_m2" => &mut self.ei_n_m2,
+            "pressure_pa" => &mut self.pressure_pa,
+            "rotation_rad_s" => &mut self.rotation_rad_s,
+            "kr_n_m2" => &mut self.kr_n_m2,
+            "ktheta_n_m2" => &mut self.ktheta_n_m2,
+            "eta_r" => &mut self.eta_r,
+            "eta_theta" => &mut self.eta_theta,
+            "eta_belt" => &mut self.eta_belt,
+            "alpha_per_s" => &mut self.alpha_per_s,
+            "beta_s" => &mut self.beta_s,
+            _ => return None,
+        })
+    }
+
+    /// All parameters by JSON key.
+    pub fn to_map(&self) -> Parameters {
+        let mut c = *self;
+        RING_KEYS
+            .iter()
+            .map(|k| (k.to_string(), *c.slot(k).expect("known key")))
+            .collect()
+    }
+
+    /// Check one value for its key (finite; positive for geometry, mass and
+    /// belt stiffnesses; non-negative for foundation, pressure and damping).
+    pub fn check(key: &str, value: f64) -> Result<()> {
+        match key {
+            "radius_m" | "width_m" | "mass_per_length_kg_m" | "ea_n" | "ei_n_m2" => {
+                check_value(key, value, true, false)
+            }
+            "rotation_rad_s" => check_value(key, value, false, false),
+            _ => check_value(key, value, false, true),
+        }
+    }
+
+    /// The undamped coefficients `(d1, d2, d3)` of order n (SPEC §2, per unit mass, rad²/s²).
+    pub fn coefficients(&self, n: i64) -> (f64, f64, f64) {
+        let (b1, b2, b3) = self.belt_terms(n);
+        let (c1, c2, c3) = self.centrifugal_terms(n);
+        let m = self.mass_per_length_kg_m;
+        (
+            (b1 + c1) / m,
+            (b2 + c2 + self.ktheta_n_m2) / m,
+            (b3 + c3 + self.kr_n_m2) / m,
+        )
+    }
+
+    /// Belt (EI, EA, p b) parts of d1, d2, d3 times ρA (N/m²).
+    fn belt_terms(&self, n: i64) -> (f64, f64, f64) {
+        let nf = n as f64;
+        let r = self.radius_m;
+        let ei = self.ei_n_m2 / r.powi(4);
+        let ea = self.ea_n / (r * r);
+        let p = self.pressure_pa * self.width_m / r;
+        let n2 = nf * nf;
+        (
+            nf * n2 * ei + nf * ea + 2.0 * nf * p,
+            n2 * ei + n2 * ea + (n2 + 1.0) * p,
+            n2 * n2 * ei + ea + (n2 + 1.0) * p,
+        )
+    }
+
+    /// Centrifugal (ρAΩ²) parts of d1, d2, d3 times ρA (N/m²).
+    fn centrifugal_terms(&self, n: i64) -> (f64, f64, f64) {
+        let nf = n as f64;
+        let w = self.mass_per_length_kg_m * self.rotation_rad_s * self.rotation_rad_s;
+        (2.0 * nf * w, nf * nf * w, nf * nf * w)
+    }
+
+    /// The loss-factor-damped coefficients `(d1, d2, d3)` of order n, complex, per unit mass.
+    pub fn damped_coefficients(&self, n: i64) -> [Complex64; 3] {
+        let (b1, b2, b3) = self.belt_terms(n);
+        let (c1, c2, c3) = self.centrifugal_terms(n);
+        let m = self.mass_per_length_kg_m;
+        let gb = Complex64::new(1.0, self.eta_belt);
+        let kt = Complex64::new(self.ktheta_n_m2, self.ktheta_n_m2 * self.eta_theta);
+        let kr = Complex64::new(self.kr_n_m2, self.kr_n_m2 * self.eta_r);
+        [
+            (gb * b1 + c1) / m,
+            (gb * b2 + c2 + kt) / m,
+            (gb * b3 + c3 + kr) / m,
+        ]
+    }
+
+    /// All real roots ω (rad/s, ascending, negative ones included) of Eq. 10 for order n,
+    /// undamped: `ω⁴ − (4Ω² + d2 + d3) ω² + 4 d1 Ω ω + d2 d3 − d1² = 0`.
+    pub fn natural_frequencies_rad_s(&self, n: i64) -> Vec<f64> {
+        let (d1, d2, d3) = self.coefficients(n);
+        let om = self.rotation_rad_s;
+        let mut roots = Vec::with_capacity(4);
+        if om == 0.0 {
+            // ω² = [(d2 + d3) ∓ √((d2 − d3)² + 4 d1²)] / 2
+            let s = ((d2 - d3).powi(2) + 4.0 * d1 * d1).sqrt();
+            for w2 in [0.5 * (d2 + d3 - s), 0.5 * (d2 + d3 + s)] {
+                if w2 >= 0.0 {
+                    let w = w2.sqrt();
+                    roots.push(w);
+                    roots.push(-w);
+                }
+            }
+        } else {
+            let c2 = -(4.0 * om * om + d2 + d3);
+            let c1 = 4.0 * d1 * om;
+            let c0 = d2 * d3 - d1 * d1;
+            roots = real_roots_quartic(c2, c1, c0);
+        }
+        roots.sort_by(f64::total_cmp);
+        roots
+    }
+
+    /// Radial share `|A|²/(|A|²+|B|²)` of the undamped mode (n, ω) (SPEC §2:
+    /// `B/A = i (d3 − ω²)/(d1 − 2Ωω)`, taken from the better-conditioned row).
+    pub fn radial_share(&self, n: i64, omega: f64) -> f64 {
+        let (d1, d2, d3) = self.coefficients(n);
+        let c = d1 - 2.0 * self.rotation_rad_s * omega;
+        let x3 = d3 - omega * omega;
+        let x2 = d2 - omega * omega;
+        // Row 1 gives (A, B) ∝ (i c, −x3); row 2 gives (A, B) ∝ (x2, i c).
+        let row1 = x3 * x3 + c * c;
+        let row2 = x2 * x2 + c * c;
+        if row1 == 0.0 && row2 == 0.0 {
+            return 0.5;
+        }
+        if row1 >= row2 {
+            c * c / row1
+        } else {
+            x2 * x2 / row2
+        }
+    }
+}
+
+/// Remainder `Σ_{k>N} T_k` of a sum whose terms behave like `c4/k⁴ + c6/k⁶`, with c4, c6
+/// fitted to the last two terms `T_N`, `T_{N−1}`, and `Σ_{k>N} k⁻ˢ ≈ 1/((s−1)(N+½)^{s−1})`.
+fn tail_two_terms(n: usize, t_n: Complex64, t_prev: Complex64) -> Complex64 {
+    let nf = n as f64;
+    let mf = nf - 1.0;
+    let a = t_n * nf.powi(4);
+    let b = t_prev * mf.powi(4);
+    let c6 = (b - a) / (1.0 / (mf * mf) - 1.0 / (nf * nf));
+    let c4 = a - c6 / (nf * nf);
+    let x = nf + 0.5;
+    c4 / (3.0 * x.powi(3)) + c6 / (5.0 * x.powi(5))
+}
+
+/// Real roots of the monic quartic `x⁴ + c2 x² + c1 x + c0`: the critical points
+/// (roots of the depressed cubic derivative) split the line into monotone pieces,
+/// each sign change is bisected to machine precision.
+fn real_roots_quartic(c2: f64, c1: f64, c0: f64) -> Vec<f64> {
+    let p = |x: f64| ((x * x + c2) * x + c1) * x + c0;
+    // p'(x) = 4x³ + 2 c2 x + c1 = 0  ⇔  x³ + (c2/2) x + c1/4 = 0.
+    let mut crit = depressed_cubic_roots(0.5 * c2, 0.25 * c1);
+    crit.sort_by(f64::total_cmp);
+    let bound = 1.0 + c2.abs().max(c1.abs()).max(c0.abs());
+    let mut knots = vec![-bound];
+    knots.extend(crit.iter().copied().filter(|x| x.abs() < bound));
+    knots.push(bound);
+    let mut roots = Vec::new();
+    for w in knots.windows(2) {
+        let (mut a, mut b) = (w[0], w[1]);
+        let (mut pa, pb) = (p(a), p(b));
+        if pa == 0.0 {
+            if roots.last().is_none_or(|r: &f64| *r != a) {
+                roots.push(a);
+            }
+            continue;
+        }
+        if pb == 0.0 {
+            roots.push(b);
+            continue;
+        }
+        if pa.signum() == pb.signum() {
+            continue;
+        }
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if m <= a || m >= b {
+                break;
+            }
+            let pm = p(m);
+            if pm == 0.0 {
+                a = m;
+                b = m;
+                break;
+            }
+            if pm.signum() == pa.signum() {
+                a = m;
+                pa = pm;
+            } else {
+                b = m;
+            }
+        }
+        roots.push(0.5 * (a + b));
+    }
+    roots
+}
+
+/// Real roots of `x³ + p x + q = 0` (trigonometric form for three roots, Cardano for one).
+fn depressed_cubic_roots(p: f64, q: f64) -> Vec<f64> {
+    if p == 0.0 {
+        return vec![(-q).cbrt()];
+    }
+    let disc = -(4.0 * p * p * p + 27.0 * q * q);
+    if disc > 0.0 {
+        let m = 2.0 * (-p / 3.0).sqrt();
+        let arg = (3.0 * q / (p * m)).clamp(-1.0, 1.0);
+        let t = arg.acos() / 3.0;
+        (0..3)
+            .map(|k| m * (t - 2.0 * PI * k as f64 / 3.0).cos())
+            .collect()
+    } else {
+        let s = (q * q / 4.0 + p * p * p / 27.0).max(0.0).sqrt();
+        vec![(-q / 2.0 + s).cbrt() + (-q / 2.0 - s).cbrt()]
+    }
+}
+
+/// The ring model with its solver settings and receiver angle.
 #[derive(Debug, Clone)]
 pub struct RingModel {
-    parameters: Parameters,
+    /// Physical parameters.
+    pub params: RingParameters,
+    /// Truncation settings (`max_harmonic`: fixed N, else automatic to `tolerance`).
+    pub options: ModelOptions,
+    /// Receiver angle θ from the driving point, rad (0: driving-point mobility).
+    pub receiver_angle_rad: f64,
+}
+
+/// Per-harmonic data of one order n, precomputed once per mobility call.
+#[derive(Clone, Copy)]
+struct Harmonic {
+    d: [Complex64; 3],
+    /// Same for −n (differs from n only in the sign of d1).
+    dm1: Complex64,
+    /// Undamped lower-branch ω² at Ω = 0 (for the automatic truncation's start).
+    lower_w2: f64,
 }
 
 impl RingModel {
-    /// Build from parameters by JSON key.
-    pub fn from_parameters(parameters: &Parameters, _options: &ModelOptions) -> Result<Self> {
-        let _ = parameters;
-        Err(Error::Usage("the ring model is not built yet".into()))
+    /// Build from parameters by JSON key: unknown keys are errors; `radius_m`, `width_m`,
+    /// `mass_per_length_kg_m`, `ea_n`, `ei_n_m2`, `kr_n_m2`, `ktheta_n_m2` are required,
+    /// the others default to 0.
+    pub fn from_parameters(parameters: &Parameters, options: &ModelOptions) -> Result<Self> {
+        check_known_keys(parameters, &RING_KEYS, ModelKind::Ring)?;
+        for k in RING_REQUIRED {
+            require(parameters, k)?;
+        }
+        let mut params = RingParameters {
+            radius_m: 0.0,
+            width_m: 0.0,
+            mass_per_length_kg_m: 0.0,
+            ea_n: 0.0,
+            ei_n_m2: 0.0,
+            pressure_pa: 0.0,
+            rotation_rad_s: 0.0,
+            kr_n_m2: 0.0,
+            ktheta_n_m2: 0.0,
+            eta_r: 0.0,
+            eta_theta: 0.0,
+            eta_belt: 0.0,
+            alpha_per_s: 0.0,
+            beta_s: 0.0,
+        };
+        for (k, v) in parameters {
+            RingParameters::check(k, *v)?;
+            *params.slot(k).expect("checked key") = *v;
+        }
+        check_options(options)?;
+        Ok(RingModel {
+            params,
+            options: options.clone(),
+            receiver_angle_rad: 0.0,
+        })
     }
+
+    /// Ring parameters from a tyre description (SPEC §2). Keys of the `[ring]` section are
+    /// used as given; missing ones are derived: `R = rim_radius + sidewall_height − h/2`,
+    /// `A = b h`, `I = b h³/12`, `ρA = density·A`, `EA = E A`, `EI = E I` (h the tread
+    /// thickness, b the section width, E `young_pa`), `width_m = b`, `pressure_pa` from
+    /// `[rig]`. kr, kθ are left out when not given (they are what a fit identifies).
+    /// Returns the parameters and notes saying what was derived.
+    pub fn from_tyre(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
+        let mut p = tyre.section_numbers("ring")?;
+        check_known_keys(&p, &RING_KEYS, ModelKind::Ring)?;
+        for (k, v) in &p {
+            RingParameters::check(k, *v)?;
+        }
+        let geo = tyre.section_numbers("geometry")?;
+        let mat = tyre.section_numbers("material")?;
+        let rig = tyre.section_numbers("rig")?;
+        let mut notes = Vec::new();
+        let where_ = tyre
+            .path
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| "tyre description".into());
+        let need = |sec: &Parameters, s: &str, k: &str, what: &str| -> Result<f64> {
+            sec.get(k).copied().ok_or_else(|| {
+                Error::parameter(
+                    what,
+                    format!("{where_}: not in [ring] and cannot be derived: [{s}] {k} is missing"),
+                )
+            })
+        };
+        if !p.contains_key("width_m") {
+            let b = need(&geo, "geometry", "section_width_m", "width_m")?;
+            p.insert("width_m".into(), b);
+            notes.push(format!("width_m = {b} m from [geometry] section_width_m"));
+        }
+        if !p.contains_key("radius_m") {
+            let rim = need(&geo, "geometry", "rim_radius_m", "radius_m")?;
+            let side = need(&geo, "geometry", "sidewall_height_m", "radius_m")?;
+            let h = need(&geo, "geometry", "tread_thickness_m", "radius_m")?;
+            let r = rim + side - 0.5 * h;
+            p.insert("radius_m".into(), r);
+            notes.push(format!(
+                "radius_m = {r:.6} m = rim radius + sidewall height − h/2 ([geometry])"
+            ));
+        }
+        let b = p["width_m"];
+        let area = |what: &str| -> Result<(f64, f64)> {
+            let h = need(&geo, "geometry", "tread_thickness_m", what)?;
+            let bg = geo.get("section_width_m").copied().unwrap_or(b);
+            Ok((bg * h, bg * h.powi(3) / 12.0))
+        };
+        if !p.contains_key("mass_per_length_kg_m") {
+            let rho = need(&mat, "material", "density_kg_m3", "mass_per_length_kg_m")?;
+            let (a, _) = area("mass_per_length_kg_m")?;
+            p.insert("mass_per_length_kg_m".into(), rho * a);
+            notes.push(format!(
+                "mass_per_length_kg_m = {:.6} kg/m = density · b h",
+                rho * a
+            ));
+        }
+        if !p.contains_key("ea_n") {
+            let e = need(&mat, "material", "young_pa", "ea_n")?;
+            let (a, _) = area("ea_n")?;
+            p.insert("ea_n".into(), e * a);
+            notes.push(format!("ea_n = {:.6e} N = E · b h", e * a));
+        }
+        if !p.contains_key("ei_n_m2") {
+            let e = need(&mat, "material", "young_pa", "ei_n_m2")?;
+            let (_, i) = area("ei_n_m2")?;
+            p.insert("ei_n_m2".into(), e * i);
+            notes.push(format!("ei_n_m2 = {:.6e} N m² = E · b h³/12", e * i));
+        }
+        if !p.contains_key("pressure_pa") {
+            match rig.get("pressure_pa") {
+                Some(v) => {
+                    RingParameters::check("pressure_pa", *v)?;
+                    p.insert("pressure_pa".into(), *v);
+                    notes.push(format!("pressure_pa = {v} Pa from [rig]"));
+                }
+                None => {
+                    p.insert("pressure_pa".into(), 0.0);
+                    notes.push("pressure_pa not given: 0 Pa assumed".into());
+                }
+            }
+        }
+        for (k, v) in &p {
+            RingParameters::check(k, *v)?;
+        }
+        Ok((p, notes))
+    }
+
+    /// The same model with another receiver angle θ (rad from the driving point).
+    pub fn with_receiver_angle(mut self, theta_rad: f64) -> Self {
+        self.receiver_angle_rad = theta_rad;
+        self
+    }
+
+    /// Mass of the whole ring `2π R ρA`, kg.
+    pub fn ring_mass_kg(&self) -> f64 {
+        2.0 * PI * self.params.radius_m * self.params.mass_per_length_kg_m
+    }
+
+    /// Receptance `H(θ, ω)` in m/N at each frequency (SPEC §2 sum), with the number
+    /// of harmonics N used at each frequency (|n| ≤ N).
+    ///
+    /// With `options.max_harmonic = Some(N)` the sum is the exact truncated sum over
+    /// |n| ≤ N. Otherwise the truncation is automatic: harmonics are added past the
+    /// last resonant order (n ≥ 8 and lower-branch ω_n > 2ω) and, at the driving point,
+    /// the remainder is estimated from the asymptotic decay of the terms,
+    /// `T_n ≈ c4/n⁴ + c6/n⁶` (c4, c6 from the last two terms,
+    /// `Σ_{k>N} k⁻ˢ ≈ 1/((s−1)(N+½)^{s−1})`) and added; the sum stops when N times the
+    /// change of that estimate from one order to the next is below `tolerance · |H|`
+    /// (measured: the error is then 5–10× below the tolerance, N ≈ 120–260 for 1e-6–1e-8
+    /// on the paper's tyre). For θ ≠ 0, where the terms oscillate, no remainder is added
+    /// and the sum stops when the bound `|T_N| N/3 ≤ tolerance · |H|` holds.
+    pub fn receptance_with_harmonics(&self, frequency_hz: &[f64]) -> (Vec<Complex64>, Vec<usize>) {
+        let mut table = self.harmonic_table(64);
+        let mut out = Vec::with_capacity(frequency_hz.len());
+        let mut used = Vec::with_capacity(frequency_hz.len());
+        for &f in frequency_hz {
+            let (h, n) = self.receptance_one(2.0 * PI * f, &mut table);
+            out.push(h);
+            used.push(n);
+        }
+        (out, used)
+    }
+
+    /// Receptance `H = u/F` (m/N) at each frequency (see [`Self::receptance_with_harmonics`]).
+    pub fn receptance(&self, frequency_hz: &[f64]) -> Vec<Complex64> {
+        self.receptance_with_harmonics(frequency_hz).0
+    }
+
+    fn harmonic(&self, n: usize) -> Harmonic {
+        let d = self.params.damped_coefficients(n as i64);
+        let dm1 = self.params.damped_coefficients(-(n as i64))[0];
+        let (d1, d2, d3) = self.params.coefficients(n as i64);
+        let s = ((d2 - d3).powi(2) + 4.0 * d1 * d1).sqrt();
+        Harmonic {
+            d,
+            dm1,
+            lower_w2: 0.5 * (d2 + d3 - s),
+        }
+    }
+
+    fn harmonic_table(&self, n: usize) -> Vec<Harmonic> {
+        let n = match self.options.max_harmonic {
+            Some(m) => m,
+            None => n,
+        };
+        (0..=n).map(|k| self.harmonic(k)).collect()
+    }
+
+    /// One frequency: returns `H` and the N used.
+    fn receptance_one(&self, omega: f64, table: &mut Vec<Harmonic>) -> (Complex64, usize) {
+        let p = &self.params;
+        let scale = 1.0 / (2.0 * PI * p.radius_m * p.mass_per_length_kg_m);
+        let g = Complex64::new(1.0, omega * p.beta_s);
+        let w = Complex64::new(omega * omega, -omega * p.alpha_per_s);
+        let cor = 2.0 * p.rotation_rad_s * omega;
+        let rotating = p.rotation_rad_s != 0.0;
+        let theta = self.receiver_angle_rad;
+        let driving = theta == 0.0;
+        let term = |d1: Complex64, d2: Complex64, d3: Complex64| -> Complex64 {
+            let x2 = g * d2 - w;
+            let x3 = g * d3 - w;
+            let c = g * d1 - cor;
+            x2 / (x3 * x2 - c * c)
+        };
+        // Sum of the ±n pair at order n ≥ 1 (with the receiver phase).
+        let pair = |h: &Harmonic, n: usize| -> Complex64 {
+            let tp = term(h.d[0], h.d[1], h.d[2]);
+            let tm = if rotating {
+                term(h.dm1, h.d[1], h.d[2])
+            } else {
+                tp
+            };
+            if driving {
+                tp + tm
+            } else {
+                let e = Complex64::from_polar(1.0, n as f64 * theta);
+                e * tp + e.conj() * tm
+            }
+        };
+        let h0 = &table[0];
+        let mut sum = term(h0.d[0], h0.d[1], h0.d[2]);
+        if let Some(nmax) = self.options.max_harmonic {
+            for (n, h) in table.iter().enumerate().take(nmax + 1).skip(1) {
+                sum += pair(h, n);
+            }
+            return (sum * scale, nmax);
+        }
+        let tol = self.options.tolerance;
+        let w2 = omega * omega;
+        let mut n = 1usize;
+        let mut prev_tail = Complex64::new(0.0, 0.0);
+        let mut prev_t = Complex64::new(0.0, 0.0);
+        loop {
+            if n >= table.len() {
+                let next = table.len();
+                let extra = next.max(64);
+                table.extend((next..next + extra).map(|k| self.harmonic(k)));
+            }
+            let h = table[n];
+            let t = pair(&h, n);
+            sum += t;
+            let past_resonances = n >= 8 && h.lower_w2 > 4.0 * w2;
+            if driving {
+                let tail = tail_two_terms(n, t, prev_t);
+                let change = (prev_tail - t - tail).norm();
+                prev_tail = tail;
+                prev_t = t;
+                if past_resonances && change * n as f64 <= tol * (sum + tail).norm() {
+                    return ((sum + tail) * scale, n);
+                }
+            } else if past_resonances && t.norm() * n as f64 / 3.0 <= tol * sum.norm() {
+                return (sum * scale, n);
+            }
+            if n >= MAX_AUTO_HARMONIC {
+                return (sum * scale, n);
+            }
+            n += 1;
+        }
+    }
+
+    /// Receptance by modal superposition (paper Eq. 7) for proportional damping at Ω = 0,
+    /// over |n| ≤ N: per harmonic, the Hermitian stiffness `[[d3, i d1], [−i d1, d2]]`
+    /// has modes ω_j² with radial shares s_j, and
+    /// `H = 1/(2πRρA) Σ_n Σ_j s_j / ((1 + iωβ)(1 + iη) ω_j² − ω² + iωα)`.
+    /// Needs Ω = 0 and equal loss factors η_r = η_θ = η_belt = η (uniform structural
+    /// damping, which is proportional too).
+    pub fn receptance_modal(&self, frequency_hz: &[f64], nmax: usize) -> Result<Vec<Complex64>> {
+        let p = &self.params;
+        if p.rotation_rad_s != 0.0 {
+            return Err(Error::parameter(
+                "rotation_rad_s",
+                "the modal form is for a ring at rest (Ω = 0)",
+            ));
+        }
+        if p.eta_r != p.eta_belt || p.eta_theta != p.eta_belt {
+            return Err(Error::parameter(
+                "eta_r",
+                "the modal form needs equal loss factors (proportional damping)",
+            ));
+        }
+        let eta = p.eta_belt;
+        let mut modes: Vec<(f64, f64, f64)> = Vec::new(); // (ω², share, multiplicity)
+        for n in 0..=nmax {
+            let mult = if n == 0 { 1.0 } else { 2.0 };
+            let (d1, d2, d3) = p.coefficients(n as i64);
+            let s = ((d2 - d3).powi(2) + 4.0 * d1 * d1).sqrt();
+            for w2 in [0.5 * (d2 + d3 - s), 0.5 * (d2 + d3 + s)] {
+                let share = p.radial_share(n as i64, w2.max(0.0).sqrt());
+                // radial_share uses ω; for a negative ω² (unstable) use the row formula directly.
+                let share = if w2 < 0.0 {
+                    let x3 = d3 - w2;
+                    d1 * d1 / (x3 * x3 + d1 * d1)
+                } else {
+                    share
+                };
+                modes.push((w2, share, mult));
+            }
+        }
+        let scale = 1.0 / (2.0 * PI * p.radius_m * p.mass_per_length_kg_m);
+        Ok(frequency_hz
+            .iter()
+            .map(|&f| {
+                let om = 2.0 * PI * f;
+                let g = Complex64::new(1.0, om * p.beta_s) * Complex64::new(1.0, eta);
+                let w = Complex64::new(om * om, -om * p.alpha_per_s);
+                let mut s = Complex64::new(0.0, 0.0);
+                for &(w2, share, mult) in &modes {
+                    s += mult * share / (g * w2 - w);
+                }
+                s * scale
+            })
+            .collect())
+    }
+
+    /// Natural frequencies with branch and radial share for order n (positive roots
+    /// of Eq. 10, ascending). Branch: `lower`/`upper` for n ≠ 0; at n = 0
+    /// `breathing` (radial share > ½) or `rotation`.
+    pub fn modes_of_order(&self, n: i64) -> Vec<Mode> {
+        let roots: Vec<f64> = self
+            .params
+            .natural_frequencies_rad_s(n)
+            .into_iter()
+            .filter(|w| *w > 0.0)
+            .collect();
+        let count = roots.len();
+        roots
+            .iter()
+            .enumerate()
+            .map(|(i, &w)| {
+                let share = self.params.radial_share(n, w);
+                let branch = if n == 0 {
+                    if share > 0.5 {
+                        "breathing".to_string()
+                    } else {
+                        "rotation".to_string()
+                    }
+                } else if count == 2 {
+                    if i == 0 { "lower" } else { "upper" }.to_string()
+                } else {
+                    format!("root {}", i + 1)
+                };
+                Mode {
+                    order: n,
+                    lateral_order: None,
+                    branch: Some(branch),
+                    frequency_hz: w / (2.0 * PI),
+                    radial_share: Some(share),
+                    loss_factor: None,
+                }
+            })
+            .collect()
+    }
+}
+
+fn check_options(options: &ModelOptions) -> Result<()> {
+    if !(options.tolerance.is_finite() && options.tolerance > 0.0 && options.tolerance < 1.0) {
+        return Err(Error::parameter(
+            "tolerance",
+            format!("must be in (0, 1) (got {})", options.tolerance),
+        ));
+    }
+    if let Some(n) = options.max_harmonic {
+        if n > MAX_AUTO_HARMONIC {
+            return Err(Error::parameter(
+                "max_harmonic",
+                format!("at most {MAX_AUTO_HARMONIC} (got {n})"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 impl MobilityModel for RingModel {
     fn kind(&self) -> ModelKind {
         ModelKind::Ring
     }
+
+    /// `Y = iω H` (m/(N s)).
     fn mobility(&self, frequency_hz: &[f64]) -> Vec<Complex64> {
-        vec![Complex64::new(0.0, 0.0); frequency_hz.len()]
+        self.receptance(frequency_hz)
+            .into_iter()
+            .zip(frequency_hz)
+            .map(|(h, f)| Complex64::new(0.0, 2.0 * PI * f) * h)
+            .collect()
     }
+
     fn parameters(&self) -> Parameters {
-        self.parameters.clone()
+        self.params.to_map()
     }
+
     fn set_parameter(&mut self, key: &str, value: f64) -> Result<()> {
-        self.parameters.insert(key.into(), value);
+        if !RING_KEYS.contains(&key) {
+            return Err(Error::parameter(
+                key,
+                format!("not a ring parameter (known: {})", RING_KEYS.join(", ")),
+            ));
+        }
+        RingParameters::check(key, value)?;
+        *self.params.slot(key).expect("known key") = value;
         Ok(())
     }
+
     fn validity_band_hz(&self) -> (f64, f64) {
-        (0.0, f64::INFINITY)
+        (0.0, RING_VALIDITY_HI_HZ)
     }
-    fn modes(&self, _max_order: usize) -> Vec<Mode> {
-        Vec::new()
+
+    /// Positive natural frequencies for |n| ≤ `max_order` (n ≥ 0 only at Ω = 0, where
+    /// ±n coincide; both signs when rotating), sorted by frequency.
+    fn modes(&self, max_order: usize) -> Vec<Mode> {
+        let lo = if self.params.rotation_rad_s == 0.0 {
+            0
+        } else {
+            -(max_order as i64)
+        };
+        let mut all: Vec<Mode> = (lo..=max_order as i64)
+            .flat_map(|n| self.modes_of_order(n))
+            .collect();
+        all.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+        all
     }
+
     fn clone_box(&self) -> Box<dyn MobilityModel> {
         Box::new(self.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec_params() -> Parameters {
+        [
+            ("radius_m", 0.275),
+            ("width_m", 0.165),
+            ("mass_per_length_kg_m", 1.815),
+            ("ea_n", 1.32e5),
+            ("ei_n_m2", 1.1),
+            ("pressure_pa", 2e5),
+            ("kr_n_m2", 1.244e6),
+            ("ktheta_n_m2", 9.455e5),
+        ]
+        .iter()
+        .map(|(k, v)| (k.to_string(), *v))
+        .collect()
+    }
+
+    #[test]
+    fn quartic_roots_of_known_polynomial() {
+        // (x−1)(x+2)(x−3)(x+2.5) = x⁴ + 0.5x³ ... not depressed; use (x²−1)(x²−4) = x⁴ −5x² + 4.
+        let r = real_roots_quartic(-5.0, 0.0, 4.0);
+        let mut r = r;
+        r.sort_by(f64::total_cmp);
+        let want = [-2.0, -1.0, 1.0, 2.0];
+        assert_eq!(r.len(), 4);
+        for (a, b) in r.iter().zip(want) {
+            assert!((a - b).abs() < 1e-12, "{r:?}");
+        }
+        // x⁴ + 1 has no real roots.
+        assert!(real_roots_quartic(0.0, 0.0, 1.0).is_empty());
+    }
+
+    #[test]
+    fn spec_mode_list() {
+        let m = RingModel::from_parameters(&spec_params(), &ModelOptions::default()).unwrap();
+        let modes = m.modes(3);
+        let find = |n: i64, f: f64| {
+            modes
+                .iter()
+                .find(|x| x.order == n && (x.frequency_hz - f).abs() < 0.06)
+                .unwrap_or_else(|| panic!("no mode n={n} near {f} in {modes:?}"))
+                .radial_share
+                .unwrap()
+        };
+        assert!(find(0, 121.9) < 1e-12);
+        assert!((find(1, 123.3) - 0.46).abs() < 0.005);
+        assert!((find(1, 266.0) - 0.54).abs() < 0.005);
+        assert!((find(2, 139.0) - 0.76).abs() < 0.005);
+        find(3, 165.7);
+        assert!((find(0, 208.3) - 1.0).abs() < 1e-12);
     }
 }

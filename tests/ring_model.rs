@@ -1,0 +1,346 @@
+//! Ring model (SPEC §2): limits and identities that cannot be tuned, and the
+//! independent reference values of `tests/reference/ring.json` (copied from the
+//! project's shared reference set) to 1e-6 relative.
+
+use std::f64::consts::PI;
+
+use num_complex::Complex64;
+use serde_json::Value;
+use tyrefit::identify::ring::closed_form_two_resonances;
+use tyrefit::model::ring::RingModel;
+use tyrefit::model::{MobilityModel, ModelOptions, Parameters};
+
+fn reference() -> Value {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/reference/ring.json"
+    ))
+    .unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+fn params(v: &Value) -> Parameters {
+    v.as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, x)| (k.clone(), x.as_f64().unwrap()))
+        .collect()
+}
+
+fn spec() -> Parameters {
+    params(&reference()["natural_frequencies_static"]["parameters"])
+}
+
+fn fixed(n: usize) -> ModelOptions {
+    ModelOptions {
+        max_harmonic: Some(n),
+        ..ModelOptions::default()
+    }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+#[test]
+fn reference_forced_response_three_cases() {
+    let r = reference();
+    for case in r["cases"].as_array().unwrap() {
+        let p = params(&case["parameters"]);
+        let m = RingModel::from_parameters(&p, &fixed(400)).unwrap();
+        let f: Vec<f64> = case["frequency_hz"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let y = m.mobility(&f);
+        for (i, want) in case["mobility"].as_array().unwrap().iter().enumerate() {
+            let w = Complex64::new(want[0].as_f64().unwrap(), want[1].as_f64().unwrap());
+            let err = (y[i] - w).norm() / w.norm();
+            assert!(
+                err < 1e-6,
+                "case {} at {} Hz: got {}, want {w}, rel err {err:e}",
+                case["name"],
+                f[i],
+                y[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn reference_static_natural_frequencies_and_shares() {
+    let r = reference();
+    let m = RingModel::from_parameters(&spec(), &ModelOptions::default()).unwrap();
+    let modes = m.modes(10);
+    for want in r["natural_frequencies_static"]["modes"].as_array().unwrap() {
+        let n = want["order"].as_i64().unwrap();
+        let f = want["frequency_hz"].as_f64().unwrap();
+        let s = want["radial_share"].as_f64().unwrap();
+        let got = modes
+            .iter()
+            .filter(|x| x.order == n)
+            .min_by(|a, b| {
+                (a.frequency_hz - f)
+                    .abs()
+                    .total_cmp(&(b.frequency_hz - f).abs())
+            })
+            .unwrap();
+        assert!(rel(got.frequency_hz, f) < 1e-6, "n={n}: {got:?} vs {f}");
+        let share = got.radial_share.unwrap();
+        assert!(
+            (share - s).abs() < 1e-6 * s.max(1.0),
+            "n={n}: share {share} vs {s}"
+        );
+    }
+    // 11 orders × 2 branches, nothing else.
+    assert_eq!(modes.len(), 22);
+}
+
+#[test]
+fn reference_rotating_natural_frequencies_all_real_roots() {
+    let r = reference();
+    let c = &r["natural_frequencies_rotating"];
+    let m =
+        RingModel::from_parameters(&params(&c["parameters"]), &ModelOptions::default()).unwrap();
+    for want in c["modes"].as_array().unwrap() {
+        let n = want["order"].as_i64().unwrap();
+        let got = m.params.natural_frequencies_rad_s(n);
+        let want: Vec<f64> = want["frequencies_hz"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert_eq!(got.len(), want.len(), "n={n}: {got:?}");
+        for (g, w) in got.iter().zip(&want) {
+            assert!(
+                rel(g / (2.0 * PI), *w) < 1e-6,
+                "n={n}: {} Hz vs {w}",
+                g / (2.0 * PI)
+            );
+        }
+    }
+}
+
+#[test]
+fn reference_two_resonance_closed_form_roots() {
+    let r = reference();
+    let c = &r["two_resonance_inversion"];
+    let given = params(&c["given"]);
+    let res: Vec<(i64, f64)> = c["resonances"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| {
+            (
+                x["order"].as_i64().unwrap(),
+                x["frequency_hz"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    let roots = closed_form_two_resonances(&given, res[0], res[1]).unwrap();
+    let want = c["roots"].as_array().unwrap();
+    assert_eq!(roots.len(), want.len(), "{roots:?}");
+    for w in want {
+        let (kr, kt) = (
+            w["kr_n_m2"].as_f64().unwrap(),
+            w["ktheta_n_m2"].as_f64().unwrap(),
+        );
+        assert!(
+            roots
+                .iter()
+                .any(|(a, b)| rel(*a, kr) < 1e-6 && rel(*b, kt) < 1e-6),
+            "root ({kr}, {kt}) not in {roots:?}"
+        );
+    }
+}
+
+/// kr = kθ = p = Ω = 0: d2 d3 − d1² = 0 at n = 1 (rigid translation) and d2 = 0 at n = 0
+/// (rigid rotation), so both are zero-frequency modes; and at low frequency the point
+/// receptance is that of the free rigid mass, −ω² H M → 1.
+#[test]
+fn free_ring_rigid_body_modes() {
+    let mut p = spec();
+    for k in ["kr_n_m2", "ktheta_n_m2", "pressure_pa", "rotation_rad_s"] {
+        p.insert(k.into(), 0.0);
+    }
+    let m = RingModel::from_parameters(&p, &ModelOptions::default()).unwrap();
+    let (d1, d2, d3) = m.params.coefficients(1);
+    assert!((d2 * d3 - d1 * d1).abs() <= 1e-12 * d1 * d1);
+    let (_, d2_0, _) = m.params.coefficients(0);
+    assert_eq!(d2_0, 0.0);
+    let w1 = m.params.natural_frequencies_rad_s(1);
+    assert!(w1.iter().any(|w| w.abs() < 1e-6), "{w1:?}");
+    let w0 = m.params.natural_frequencies_rad_s(0);
+    assert!(w0.iter().any(|w| w.abs() < 1e-6), "{w0:?}");
+    let dev = |f: f64| {
+        let h = m.receptance(&[f])[0];
+        let om = 2.0 * PI * f;
+        (-om * om * h * m.ring_mass_kg() - 1.0).norm()
+    };
+    // the flexible modes add O(ω²) to the rigid-mass receptance
+    assert!(dev(0.01) < 1e-4, "{}", dev(0.01));
+    let order = (dev(0.1) / dev(0.01)).log10();
+    assert!((order - 2.0).abs() < 0.02, "deviation grows like f^{order}");
+    // With the paper's printed d2 (EA/R² instead of n² EA/R²) the rotation would not be
+    // a zero-frequency mode: check our d2 at n = 0 has no membrane term while d3 has.
+    assert!(m.params.coefficients(0).2 > 0.0);
+}
+
+/// Rotation splits the ±n waves symmetrically: the roots for −n are minus those for n.
+#[test]
+fn coriolis_splitting_symmetric_in_n() {
+    let mut p = spec();
+    p.insert("rotation_rad_s".into(), 45.0);
+    let m = RingModel::from_parameters(&p, &ModelOptions::default()).unwrap();
+    for n in 1..8 {
+        let a = m.params.natural_frequencies_rad_s(n);
+        let mut b: Vec<f64> = m
+            .params
+            .natural_frequencies_rad_s(-n)
+            .iter()
+            .map(|x| -x)
+            .collect();
+        b.sort_by(f64::total_cmp);
+        assert_eq!(a.len(), 4);
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() <= 1e-9 * x.abs(), "n={n}: {a:?} vs {b:?}");
+        }
+        // and it really splits: forward and backward positive roots differ
+        let pos_a: Vec<f64> = a.iter().copied().filter(|x| *x > 0.0).collect();
+        let pos_b: Vec<f64> = m
+            .params
+            .natural_frequencies_rad_s(-n)
+            .into_iter()
+            .filter(|x| *x > 0.0)
+            .collect();
+        assert!((pos_a[0] - pos_b[0]).abs() > 1.0, "n={n}: no splitting");
+    }
+}
+
+/// Reciprocity: the transfer receptance from 0 to θ equals that from θ to 0, which for
+/// the ring is H_Ω(θ) = H_−Ω(−θ) (reversing the motion with the path); at rest H(θ) = H(−θ).
+#[test]
+fn reciprocity() {
+    let mut p = params(&reference()["cases"][2]["parameters"]);
+    let f = [60.0, 130.0, 210.0, 350.0];
+    for omega in [0.0, 60.0] {
+        p.insert("rotation_rad_s".into(), omega);
+        let fwd = RingModel::from_parameters(&p, &fixed(300)).unwrap();
+        let mut q = p.clone();
+        q.insert("rotation_rad_s".into(), -omega);
+        let back = RingModel::from_parameters(&q, &fixed(300)).unwrap();
+        for theta in [0.3, 1.7, 2.9] {
+            let a = fwd.clone().with_receiver_angle(theta).receptance(&f);
+            let b = back.clone().with_receiver_angle(-theta).receptance(&f);
+            for (x, y) in a.iter().zip(&b) {
+                assert!(
+                    (x - y).norm() <= 1e-12 * x.norm(),
+                    "Ω={omega} θ={theta}: {x} vs {y}"
+                );
+            }
+        }
+    }
+    // Rotation makes H(θ) ≠ H(−θ): the test above is not empty.
+    let m = RingModel::from_parameters(&p, &fixed(300)).unwrap();
+    let a = m.clone().with_receiver_angle(1.0).receptance(&[130.0])[0];
+    let b = m.with_receiver_angle(-1.0).receptance(&[130.0])[0];
+    assert!((a - b).norm() > 1e-3 * a.norm());
+}
+
+/// Modal superposition with mass-normalised modes equals the direct sum for proportional
+/// damping (Rayleigh α, β, and uniform structural damping).
+#[test]
+fn modal_form_equals_direct_sum() {
+    let f: Vec<f64> = (1..=120).map(|i| i as f64 * 5.0).collect();
+    for (alpha, beta, eta) in [(14.4, 8e-5, 0.0), (0.0, 0.0, 0.04), (5.0, 2e-5, 0.02)] {
+        let mut p = spec();
+        p.insert("alpha_per_s".into(), alpha);
+        p.insert("beta_s".into(), beta);
+        for k in ["eta_r", "eta_theta", "eta_belt"] {
+            p.insert(k.into(), eta);
+        }
+        let m = RingModel::from_parameters(&p, &fixed(250)).unwrap();
+        let direct = m.receptance(&f);
+        let modal = m.receptance_modal(&f, 250).unwrap();
+        for (i, (a, b)) in direct.iter().zip(&modal).enumerate() {
+            assert!((a - b).norm() <= 1e-9 * a.norm(), "{} Hz: {a} vs {b}", f[i]);
+        }
+    }
+    // unequal loss factors are not proportional: refused
+    let mut p = spec();
+    p.insert("eta_r".into(), 0.1);
+    let m = RingModel::from_parameters(&p, &fixed(10)).unwrap();
+    assert!(m.receptance_modal(&[100.0], 10).is_err());
+}
+
+/// Truncation: the tail of the fixed-N sum decays like N⁻³ (terms ~ n⁻⁴), and the
+/// automatic truncation reaches its tolerance against a very long sum.
+#[test]
+fn truncation_convergence() {
+    let mut p = spec();
+    p.insert("eta_r".into(), 0.05);
+    p.insert("eta_theta".into(), 0.05);
+    p.insert("eta_belt".into(), 0.05);
+    let f = [50.0, 150.0, 300.0];
+    let exact = RingModel::from_parameters(&p, &fixed(60_000))
+        .unwrap()
+        .receptance(&f);
+    let err = |n: usize| -> Vec<f64> {
+        let h = RingModel::from_parameters(&p, &fixed(n))
+            .unwrap()
+            .receptance(&f);
+        h.iter()
+            .zip(&exact)
+            .map(|(a, b)| (a - b).norm() / b.norm())
+            .collect()
+    };
+    let (e1, e2) = (err(200), err(400));
+    for i in 0..f.len() {
+        let rate = (e1[i] / e2[i]).log2();
+        assert!(
+            (rate - 3.0).abs() < 0.1,
+            "{} Hz: rate {rate} ({e1:?} {e2:?})",
+            f[i]
+        );
+    }
+    for tol in [1e-6, 1e-8, 1e-10] {
+        let m = RingModel::from_parameters(
+            &p,
+            &ModelOptions {
+                tolerance: tol,
+                ..ModelOptions::default()
+            },
+        )
+        .unwrap();
+        let (h, used) = m.receptance_with_harmonics(&f);
+        for i in 0..f.len() {
+            let e = (h[i] - exact[i]).norm() / exact[i].norm();
+            assert!(
+                e < 10.0 * tol.max(1e-12),
+                "tol {tol} at {} Hz: err {e:e} with N = {}",
+                f[i],
+                used[i]
+            );
+            assert!(used[i] < 3000, "N = {}", used[i]);
+        }
+    }
+}
+
+#[test]
+fn bad_parameters_are_named() {
+    let mut p = spec();
+    p.insert("kr".into(), 1.0);
+    let e = RingModel::from_parameters(&p, &ModelOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("`kr`"), "{e}");
+    let mut p = spec();
+    p.remove("ea_n");
+    let e = RingModel::from_parameters(&p, &ModelOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("ea_n"), "{e}");
+    let mut p = spec();
+    p.insert("radius_m".into(), -1.0);
+    let e = RingModel::from_parameters(&p, &ModelOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("radius_m"), "{e}");
+}
