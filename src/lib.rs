@@ -15,6 +15,10 @@
 //! [`report`] (JSON, CSV, HTML/SVG outputs), [`batch`], [`fe`] (periodic 3D
 //! finite elements) and [`cli`] (the command-line front end).
 
+// `!(a < b)` is used on purpose: it is also true when a value is NaN, which
+// is how invalid inputs are rejected.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod batch;
 pub mod cli;
 pub mod error;

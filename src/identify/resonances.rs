@@ -1,23 +1,33 @@
-//! Resonance peaks of a mobility: located between frequency lines, with a
-//! half-power loss factor and a prominence threshold.
+//! Resonance peaks (and anti-resonances) of a mobility.
 //!
-//! IN PROGRESS on main: the signatures below are the contract.
+//! A peak is a local maximum of `|Y|` whose topographic prominence — its
+//! level above the higher of the lowest points between it and the nearest
+//! higher ground on either side — reaches a threshold (default 1 dB), which
+//! keeps measurement noise (1 % complex noise moves the level by ≈ 0.09 dB)
+//! from creating peaks. Lines with coherence below 0.5 cannot be peaks.
+//!
+//! Location between lines: a local SDOF fit, exact for an isolated SDOF
+//! mobility (`1/|Y|² = k²/ω² + (c² − 2km) + m²ω²` is linear in its three
+//! coefficients), gives the natural frequency and damping. The loss factor
+//! `η = Δf/f₀` is taken from the measured −3 dB crossings (linear
+//! interpolation of |Y|²) when both lie inside the peak's own basin, else
+//! from a local SDOF fit (see `local_sdof_fit`).
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::frf::Frf;
 
-/// One peak of |Y|.
+/// One peak of |Y| (or of 1/|Y| for an anti-resonance).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Resonance {
     /// Peak frequency, interpolated between lines, Hz.
     pub frequency_hz: f64,
-    /// Peak level, dB re 1 m/(N s).
+    /// Mobility level at the peak line, dB re 1 m/(N s).
     pub level_db: f64,
-    /// Half-power loss factor `η = Δf/f0` when both −3 dB points are in the data.
+    /// Half-power loss factor `η = Δf/f0`, when it could be measured.
     pub loss_factor: Option<f64>,
-    /// Prominence above the higher of the two neighbouring minima, dB.
+    /// Prominence, dB.
     pub prominence_db: f64,
 }
 
@@ -41,13 +51,334 @@ impl Default for PeakSettings {
 
 /// Peaks of |Y| (the FRF is converted to mobility), in frequency order.
 pub fn find_peaks(frf: &Frf, settings: &PeakSettings) -> Result<Vec<Resonance>> {
-    let _ = (frf, settings);
-    Err(Error::Fit("resonance finder not built yet".into()))
+    let (f, mag2, coh) = prepare(frf, settings)?;
+    Ok(extrema(
+        &f,
+        &mag2,
+        coh.as_deref(),
+        settings.prominence_db,
+        false,
+    ))
 }
 
 /// Anti-resonances: peaks of 1/|Y| (minima of the mobility), same fields
-/// (level is that of Y at the minimum; loss factor from the half-power width of 1/|Y|).
+/// (`level_db` is that of Y at the minimum; loss factor from the half-power width of 1/|Y|).
 pub fn find_antiresonances(frf: &Frf, settings: &PeakSettings) -> Result<Vec<Resonance>> {
-    let _ = (frf, settings);
-    Err(Error::Fit("anti-resonance finder not built yet".into()))
+    let (f, mag2, coh) = prepare(frf, settings)?;
+    Ok(extrema(
+        &f,
+        &mag2,
+        coh.as_deref(),
+        settings.prominence_db,
+        true,
+    ))
+}
+
+type Prepared = (Vec<f64>, Vec<f64>, Option<Vec<f64>>);
+
+fn prepare(frf: &Frf, settings: &PeakSettings) -> Result<Prepared> {
+    let y = frf.mobility()?;
+    let y = match settings.band_hz {
+        Some((lo, hi)) => y.band(lo, hi)?,
+        None => y,
+    };
+    if y.len() < 3 {
+        return Err(Error::Fit(format!(
+            "{}only {} frequency lines in the band: at least 3 are needed to find a peak",
+            y.metadata
+                .source_path
+                .as_deref()
+                .map(|p| format!("{p}: "))
+                .unwrap_or_default(),
+            y.len()
+        )));
+    }
+    let mag2: Vec<f64> = y.values.iter().map(|v| v.norm_sqr()).collect();
+    Ok((y.frequency_hz, mag2, y.coherence))
+}
+
+/// Prominent maxima of `mag2` (or of `1/mag2` when `invert`).
+fn extrema(
+    f: &[f64],
+    mag2: &[f64],
+    coh: Option<&[f64]>,
+    min_prominence_db: f64,
+    invert: bool,
+) -> Vec<Resonance> {
+    let n = f.len();
+    // Work in dB of the quantity whose maxima we want.
+    let l: Vec<f64> = mag2
+        .iter()
+        .map(|m| {
+            let db = 10.0 * m.max(1e-300).log10();
+            if invert {
+                -db
+            } else {
+                db
+            }
+        })
+        .collect();
+    let mut out = Vec::new();
+    let mut i = 1;
+    while i + 1 < n {
+        // Plateaus: treat a run of equal values as one candidate at its centre.
+        if !(l[i] > l[i - 1]) {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j + 1 < n && l[j + 1] == l[i] {
+            j += 1;
+        }
+        if j + 1 >= n || !(l[j + 1] < l[i]) {
+            i = j + 1;
+            continue;
+        }
+        let peak = (i + j) / 2;
+        i = j + 1;
+        if let Some(c) = coh {
+            if c[peak] < 0.5 {
+                continue;
+            }
+        }
+        // Prominence: walk out to higher ground on each side.
+        let (mut left_min, mut a) = (l[peak], peak);
+        while a > 0 && l[a - 1] <= l[peak] {
+            a -= 1;
+            left_min = left_min.min(l[a]);
+        }
+        let (mut right_min, mut b) = (l[peak], peak);
+        while b + 1 < n && l[b + 1] <= l[peak] {
+            b += 1;
+            right_min = right_min.min(l[b]);
+        }
+        let prominence = l[peak] - left_min.max(right_min);
+        if prominence < min_prominence_db {
+            continue;
+        }
+        // Basin of this peak: down to the nearest minima on each side.
+        let mut lo = peak;
+        while lo > 0 && l[lo - 1] < l[lo] {
+            lo -= 1;
+        }
+        let mut hi = peak;
+        while hi + 1 < n && l[hi + 1] < l[hi] {
+            hi += 1;
+        }
+        let (f0, eta_fit) = local_sdof_fit(f, &l, peak, lo, hi);
+        let eta = half_power(f, &l, peak, lo, hi, f0).or(eta_fit);
+        let level = 10.0 * mag2[peak].max(1e-300).log10();
+        out.push(Resonance {
+            frequency_hz: f0,
+            level_db: level,
+            loss_factor: eta,
+            prominence_db: prominence,
+        });
+    }
+    out
+}
+
+/// Local SDOF fit around the peak. For `Y = iω/(k − mω² + icω)`,
+/// `1/|Y|² = α/ω² + β + γω²` exactly, with `γ = m²`, `α = k²`,
+/// `β = c² − 2km`: linear in (α, β, γ). A least-squares fit on up to two lines
+/// either side of the peak (inside its basin) gives `ω₀ = (α/γ)^¼` and
+/// `η = c/(mω₀) = √((β + 2√(αγ))/γ)/ω₀`. Returns (f₀, η).
+fn local_sdof_fit(f: &[f64], l: &[f64], peak: usize, lo: usize, hi: usize) -> (f64, Option<f64>) {
+    let s = peak.saturating_sub(2).max(lo);
+    let e = (peak + 2).min(hi);
+    if e - s + 1 < 3 || f[s] <= 0.0 {
+        return (f[peak], None);
+    }
+    // Scale ω by the peak line and q by its value for conditioning.
+    let wpk = f[peak];
+    let qpk = 10f64.powf(-l[peak] / 10.0);
+    let mut ata = [[0.0f64; 3]; 3];
+    let mut atb = [0.0f64; 3];
+    for k in s..=e {
+        let x = f[k] / wpk;
+        let q = 10f64.powf(-l[k] / 10.0) / qpk;
+        let row = [1.0 / (x * x), 1.0, x * x];
+        for r in 0..3 {
+            for c in 0..3 {
+                ata[r][c] += row[r] * row[c];
+            }
+            atb[r] += row[r] * q;
+        }
+    }
+    let Some([alpha, beta, gamma]) = solve3(ata, atb) else {
+        return (f[peak], None);
+    };
+    if !(alpha > 0.0 && gamma > 0.0) {
+        return (f[peak], None);
+    }
+    let x0 = (alpha / gamma).powf(0.25);
+    // Keep the vertex within the neighbouring lines.
+    let lo_x = f[peak.saturating_sub(1).max(lo)] / wpk;
+    let hi_x = f[(peak + 1).min(hi)] / wpk;
+    if !(x0 >= lo_x && x0 <= hi_x) {
+        return (f[peak], None);
+    }
+    let b = beta + 2.0 * (alpha * gamma).sqrt();
+    let eta = if b > 0.0 {
+        Some((b / gamma).sqrt() / x0)
+    } else {
+        None
+    };
+    (x0 * wpk, eta)
+}
+
+/// Half-power (−3 dB) crossings by linear interpolation of |·|² inside the basin.
+fn half_power(f: &[f64], l: &[f64], peak: usize, lo: usize, hi: usize, f0: f64) -> Option<f64> {
+    let p = |k: usize| 10f64.powf(l[k] / 10.0);
+    let target = p(peak) / 2.0;
+    let mut k = peak;
+    let left = loop {
+        if k == lo {
+            break None;
+        }
+        if p(k - 1) <= target {
+            let t = (p(k) - target) / (p(k) - p(k - 1));
+            break Some(f[k] - t * (f[k] - f[k - 1]));
+        }
+        k -= 1;
+    }?;
+    let mut k = peak;
+    let right = loop {
+        if k == hi {
+            break None;
+        }
+        if p(k + 1) <= target {
+            let t = (p(k) - target) / (p(k) - p(k + 1));
+            break Some(f[k] + t * (f[k + 1] - f[k]));
+        }
+        k += 1;
+    }?;
+    // A crossing is measured, not guessed, only when the half-power band holds
+    // at least three lines; narrower peaks use the local SDOF fit.
+    let inside = f.iter().filter(|&&x| x > left && x < right).count();
+    if inside < 3 || right - left <= 0.0 || f0 <= 0.0 {
+        return None;
+    }
+    Some((right - left) / f0)
+}
+
+fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
+    let m = nalgebra::Matrix3::from_fn(|r, c| a[r][c]);
+    let v = nalgebra::Vector3::new(b[0], b[1], b[2]);
+    m.lu().solve(&v).map(|x| [x[0], x[1], x[2]])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frf::Quantity;
+    use num_complex::Complex64;
+    use std::f64::consts::PI;
+
+    fn sdof(m: f64, k: f64, c: f64, f: &[f64]) -> Vec<Complex64> {
+        f.iter()
+            .map(|f| {
+                let w = 2.0 * PI * f;
+                Complex64::new(0.0, w) / Complex64::new(k - m * w * w, c * w)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn sdof_peak_and_loss_factor() {
+        let (m, k, c) = (10.0, 1e6, 50.0);
+        let f: Vec<f64> = (20..=2000).map(|i| i as f64).collect();
+        let frf = Frf::new(f.clone(), sdof(m, k, c, &f), Quantity::Mobility).unwrap();
+        let p = find_peaks(&frf, &PeakSettings::default()).unwrap();
+        assert_eq!(p.len(), 1);
+        let f0 = (k / m).sqrt() / (2.0 * PI);
+        // Mobility peaks exactly at the undamped natural frequency.
+        assert!(
+            (p[0].frequency_hz - f0).abs() < 1e-3,
+            "{} vs {f0}",
+            p[0].frequency_hz
+        );
+        let eta = c / (m * 2.0 * PI * f0); // Δω/ω0 = c/(m ω0)
+        let got = p[0].loss_factor.unwrap();
+        assert!((got - eta).abs() < 0.02 * eta, "{got} vs {eta}");
+    }
+
+    #[test]
+    fn coarse_grid_parabola_vertex() {
+        let (m, k, c) = (1.0, 4e5, 40.0);
+        let f: Vec<f64> = (0..200).map(|i| 10.0 + 2.7 * i as f64).collect();
+        let frf = Frf::new(f.clone(), sdof(m, k, c, &f), Quantity::Mobility).unwrap();
+        let p = find_peaks(&frf, &PeakSettings::default()).unwrap();
+        let f0 = (k / m).sqrt() / (2.0 * PI);
+        assert_eq!(p.len(), 1);
+        assert!(
+            (p[0].frequency_hz - f0).abs() < 0.02,
+            "{} vs {f0}",
+            p[0].frequency_hz
+        );
+    }
+
+    #[test]
+    fn noise_creates_no_peaks() {
+        let (m, k, c) = (10.0, 1e6, 50.0);
+        let f: Vec<f64> = (20..=2000).map(|i| i as f64).collect();
+        let mut state: u64 = 0x9E3779B97F4A7C15;
+        let mut rnd = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state as f64 / u64::MAX as f64) * 2.0 - 1.0
+        };
+        let v: Vec<Complex64> = sdof(m, k, c, &f)
+            .into_iter()
+            .map(|y| y * (1.0 + 0.01 * Complex64::new(rnd(), rnd())))
+            .collect();
+        let frf = Frf::new(f, v, Quantity::Mobility).unwrap();
+        assert_eq!(find_peaks(&frf, &PeakSettings::default()).unwrap().len(), 1);
+    }
+
+    #[test]
+    fn antiresonance_of_mass_spring_mass() {
+        // Receptance-type antiresonance: Y = iω (k − ω² m1) / (ω² [ω² m1 m2 − k (m1 + m2)]).
+        let (m1, m2, k) = (8.0, 7.0, 3e5);
+        let f: Vec<f64> = (1..=4000).map(|i| i as f64 * 0.1).collect();
+        let v: Vec<Complex64> = f
+            .iter()
+            .map(|f| {
+                let w = 2.0 * PI * f * Complex64::new(1.0, 0.0);
+                let kc = Complex64::new(k, 0.05 * k);
+                Complex64::new(0.0, 1.0) * w * (kc - w * w * m1)
+                    / (w * w * (w * w * m1 * m2 - kc * (m1 + m2)))
+            })
+            .collect();
+        let frf = Frf::new(f, v, Quantity::Mobility).unwrap();
+        let a = find_antiresonances(&frf, &PeakSettings::default()).unwrap();
+        let fa = (k / m1).sqrt() / (2.0 * PI);
+        assert_eq!(a.len(), 1, "{a:?}");
+        assert!(
+            (a[0].frequency_hz - fa).abs() < 0.05,
+            "{} vs {fa}",
+            a[0].frequency_hz
+        );
+        assert!((a[0].loss_factor.unwrap() - 0.05).abs() < 0.005, "{a:?}");
+        let p = find_peaks(&frf, &PeakSettings::default()).unwrap();
+        let fr = (k * (m1 + m2) / (m1 * m2)).sqrt() / (2.0 * PI);
+        assert_eq!(p.len(), 1);
+        assert!(
+            (p[0].frequency_hz - fr).abs() < 2e-3 * fr,
+            "{} vs {fr}",
+            p[0].frequency_hz
+        );
+    }
+
+    #[test]
+    fn too_few_lines_is_an_error() {
+        let frf = Frf::new(
+            vec![1.0, 2.0],
+            vec![Complex64::new(1.0, 0.0); 2],
+            Quantity::Mobility,
+        )
+        .unwrap();
+        assert!(find_peaks(&frf, &PeakSettings::default()).is_err());
+    }
 }
