@@ -1,45 +1,734 @@
-//! PLACEHOLDER: replaced by the plate model implementation.
+//! Orthotropic plate on a Winkler foundation (SPEC §4, paper §2.4 after Kropp 1989).
+//!
+//! The belt is a plate of length `lx = 2πR` (periodic in x) and width `ly`
+//! (simply supported at y = 0 and y = ly), mass per unit area m″, under
+//! tensions T0x, T0y, with bending stiffnesses Bx, By, Bxy, on a foundation of
+//! stiffness s (N/m³):
+//!
+//! `[−T0x ∂x² − T0y ∂y² + Bx ∂x⁴ + 2 Bxy ∂x²∂y² + By ∂y⁴ + s + m″ ∂t²] u = F`.
+//!
+//! Loss: Bx, By, Bxy carry `1 + iη_b`, T0x, T0y carry `1 + iη_t`, s carries
+//! `1 + iη_s`. With `kx = 2πm/lx` (m ≥ 0) and `ky = πn/ly` (n ≥ 1),
+//!
+//! `D_nm = Bx kx⁴ + 2 Bxy kx² ky² + By ky⁴ + T0x kx² + T0y ky² + s` (complex) and
+//!
+//! `G = 4/(lx ly) Σ_{n≥1} Σ_{m≥0} ε_m sin(ky y0) sin(ky y) cos(kx (x − x0)) / (D_nm − m″ω²)`,
+//! `ε_0 = ½`, `ε_m = 1`, `Y = iωG`.
+//!
+//! **Circumferential sum in closed form.** For each n, `D − m″ω²` is the
+//! quadratic `A q² + B q + C` in `q = m²` (`A = Bx c²`, `B = c (2 Bxy ky² + T0x)`,
+//! `C = By ky⁴ + T0y ky² + s − m″ω²`, `c = (2π/lx)²`). With its roots
+//! `q_j = −z_j²` the partial fractions and
+//! `Σ_{m∈ℤ} cos(m a)/(m² + z²) = π cosh(z(π − a)) / (z sinh(πz))` (0 ≤ a ≤ 2π)
+//! give the m-sum exactly; it is evaluated in the overflow-free form
+//! `(e^{−za} + e^{−z(2π−a)}) / (1 − e^{−2πz})` with Re z ≥ 0, and with the
+//! derivative form when the two roots nearly coincide (Bxy = √(Bx By) makes the
+//! bending operator a perfect square, so the roots approach each other as n grows).
+//!
+//! **Lateral sum.** With `ModelOptions::max_harmonic = Some(N)` the n-sum is
+//! truncated at N. Otherwise (the default) the first `N_head` orders — those up
+//! to where `|By| ky⁴ ≥ 200 m″ ω_max²` — are summed exactly at every frequency,
+//! and the remaining orders `n > N_head` (far from resonance at every
+//! requested frequency, hence an analytic, almost linear function of ω²) are
+//! summed once at 7 Chebyshev nodes in ω² over `[0, ω_max²]` up to
+//! `N_tail = max(8 N_head, 10 tol^{−1/3}, 200)` plus the analytic remainder
+//! `Σ_{n>N_tail} ½ f(n) ≈ f(N_tail + ½)(N_tail + ½)/4` of the non-oscillating
+//! part (`f ∝ n⁻³`), then interpolated. This converges to the stated tolerance
+//! (`ModelOptions::tolerance`) at a cost of a few tens of terms per frequency.
+
+use std::f64::consts::PI;
 
 use num_complex::Complex64;
 
 use crate::error::{Error, Result};
-use crate::model::{MobilityModel, Mode, ModelKind, ModelOptions, Parameters};
+use crate::model::{
+    check_known_keys, check_value, require, MobilityModel, Mode, ModelKind, ModelOptions,
+    Parameters,
+};
+use crate::tyre::TyreDescription;
 
-/// PLACEHOLDER for the plate model.
-#[derive(Debug, Clone)]
-pub struct PlateModel {
-    parameters: Parameters,
+/// JSON keys of the plate model.
+pub const KEYS: [&str; 16] = [
+    "lx_m",
+    "ly_m",
+    "mass_per_area_kg_m2",
+    "bx_n_m",
+    "by_n_m",
+    "bxy_n_m",
+    "t0x_n_m",
+    "t0y_n_m",
+    "s_n_m3",
+    "eta_b",
+    "eta_t",
+    "eta_s",
+    "x0_m",
+    "y0_m",
+    "x_m",
+    "y_m",
+];
+
+/// Default number of lateral orders listed by [`MobilityModel::modes`].
+pub const DEFAULT_LATERAL_ORDERS: usize = 3;
+
+/// Mobility of an infinite orthotropic plate, paper Eq. 24:
+/// `Y∞ = 1 / (8 √(m″ Bxy))` in m/(N s), `Bxy = √(Bx By)` (N m), m″ in kg/m².
+pub fn infinite_plate_mobility(mass_per_area_kg_m2: f64, bxy_n_m: f64) -> f64 {
+    1.0 / (8.0 * (mass_per_area_kg_m2 * bxy_n_m).sqrt())
 }
 
-impl PlateModel {
-    /// Build from parameters by JSON key.
-    pub fn from_parameters(parameters: &Parameters, _options: &ModelOptions) -> Result<Self> {
-        let _ = parameters;
-        Err(Error::Usage("the plate model is not built yet".into()))
+/// Complex infinite-plate mobility with the bending loss factor,
+/// `Y∞ = 1 / (8 √(m″ Bxy (1 + iη_b)))` (Eq. 24 with complex bending stiffness).
+pub fn infinite_plate_mobility_damped(
+    mass_per_area_kg_m2: f64,
+    bxy_n_m: f64,
+    eta_b: f64,
+) -> Complex64 {
+    let b = Complex64::new(bxy_n_m, bxy_n_m * eta_b);
+    1.0 / (8.0 * (mass_per_area_kg_m2 * b).sqrt())
+}
+
+/// The plate model (SPEC §4). Build with [`PlateModel::from_parameters`].
+#[derive(Debug, Clone)]
+pub struct PlateModel {
+    /// Circumferential length lx = 2πR, m.
+    pub lx_m: f64,
+    /// Width ly, m.
+    pub ly_m: f64,
+    /// Mass per unit area m″, kg/m².
+    pub mass_per_area_kg_m2: f64,
+    /// Circumferential bending stiffness Bx, N m.
+    pub bx_n_m: f64,
+    /// Lateral bending stiffness By, N m.
+    pub by_n_m: f64,
+    /// Twisting/coupling stiffness Bxy, N m; `None`: √(Bx By).
+    pub bxy_n_m: Option<f64>,
+    /// Circumferential tension T0x, N/m.
+    pub t0x_n_m: f64,
+    /// Lateral tension T0y, N/m.
+    pub t0y_n_m: f64,
+    /// Foundation stiffness s, N/m³.
+    pub s_n_m3: f64,
+    /// Bending loss factor η_b.
+    pub eta_b: f64,
+    /// Tension loss factor η_t.
+    pub eta_t: f64,
+    /// Foundation loss factor η_s.
+    pub eta_s: f64,
+    /// Excitation x0, m (default 0).
+    pub x0_m: f64,
+    /// Excitation y0, m (`None`: ly/2).
+    pub y0_m: Option<f64>,
+    /// Receiver x, m (`None`: x0).
+    pub x_m: Option<f64>,
+    /// Receiver y, m (`None`: y0).
+    pub y_m: Option<f64>,
+    /// Fixed lateral truncation (None: automatic to `tolerance`).
+    pub max_lateral_order: Option<usize>,
+    /// Relative tolerance of the automatic lateral sum.
+    pub tolerance: f64,
+}
+
+/// Complex coefficients of one lateral order: `D − m″ω² = A m⁴ + B m² + C`.
+#[derive(Debug, Clone, Copy)]
+struct Coefficients {
+    bx: Complex64,
+    by: Complex64,
+    bxy: Complex64,
+    t0x: Complex64,
+    t0y: Complex64,
+    s: Complex64,
+    c: f64,
+}
+
+fn expm1c(w: Complex64) -> Complex64 {
+    // e^w − 1 accurate for small |w|.
+    let (sy, cy) = w.im.sin_cos();
+    let em1 = w.re.exp_m1();
+    let half = (0.5 * w.im).sin();
+    Complex64::new(em1 * cy - 2.0 * half * half, (em1 + 1.0) * sy)
+}
+
+/// `S(z) = Σ_{m≥0} ε_m cos(m a)/(m² + z²) = (π/2) cosh(z(π−a)) / (z sinh(πz))`
+/// and its derivative, for Re z ≥ 0, 0 ≤ a < 2π, in overflow-free form.
+fn s_and_ds(z: Complex64, a: f64, want_derivative: bool) -> (Complex64, Complex64) {
+    let e1 = (-z * a).exp();
+    let e2 = (-z * (2.0 * PI - a)).exp();
+    let den = -expm1c(-2.0 * PI * z); // 1 − e^{−2πz}
+    let g = (e1 + e2) / den;
+    let s = 0.5 * PI * g / z;
+    if !want_derivative {
+        return (s, Complex64::new(0.0, 0.0));
     }
+    let u = PI - a;
+    let sh = (e1 - e2) / den; // sinh(zu)/sinh(πz)
+    let coth = (2.0 - den) / den; // (1 + e^{−2πz})/(1 − e^{−2πz})
+    let dg = u * sh - PI * g * coth;
+    let ds = 0.5 * PI * (dg / z - g / (z * z));
+    (s, ds)
+}
+
+/// `Σ_{m≥0} ε_m cos(m a) / (A m⁴ + B m² + C)` in closed form (partial fractions).
+fn circumferential_sum(a_: Complex64, b_: Complex64, c_: Complex64, a: f64) -> Complex64 {
+    let disc = (b_ * b_ - 4.0 * a_ * c_).sqrt();
+    let sgn = if (b_.conj() * disc).re >= 0.0 {
+        1.0
+    } else {
+        -1.0
+    };
+    let w = -0.5 * (b_ + sgn * disc);
+    let q1 = w / a_;
+    let q2 = c_ / w;
+    let dq = -sgn * disc / a_; // q1 − q2
+    let z1 = (-q1).sqrt();
+    let mut z2 = (-q2).sqrt();
+    if (z1 - z2).norm() > (z1 + z2).norm() {
+        z2 = -z2; // S is even in z; pick the representative closest to z1
+    }
+    let mut zm = 0.5 * (z1 + z2);
+    let h = 0.5 * (z1 - z2);
+    if h.norm() < 1e-5 * zm.norm() {
+        // Near-double root: (S(z1) − S(z2))/(A(q1 − q2)) → −S'(zm)/(2 A zm) + O(h²).
+        if zm.re < 0.0 {
+            zm = -zm; // the expression is even in zm
+        }
+        let (_, ds) = s_and_ds(zm, a, true);
+        -ds / (2.0 * a_ * zm)
+    } else {
+        let za = if z2.re < 0.0 { -z2 } else { z2 };
+        let (s1, _) = s_and_ds(z1, a, false);
+        let (s2, _) = s_and_ds(za, a, false);
+        (s1 - s2) / (a_ * dq)
+    }
+}
+
+impl Coefficients {
+    /// Lateral-order term `T_n(ω²) = Σ_m ε_m cos(m a)/(D − m″ω²)` at `ky`.
+    fn term(&self, ky: f64, m_w2: f64, a: f64) -> Complex64 {
+        let ky2 = ky * ky;
+        let a_ = self.bx * (self.c * self.c);
+        let b_ = self.c * (2.0 * ky2 * self.bxy + self.t0x);
+        let c_ = self.by * (ky2 * ky2) + self.t0y * ky2 + self.s - m_w2;
+        circumferential_sum(a_, b_, c_, a)
+    }
+
+    /// `D_nm` of SPEC §4 (complex).
+    fn d(&self, kx: f64, ky: f64) -> Complex64 {
+        let (kx2, ky2) = (kx * kx, ky * ky);
+        self.bx * (kx2 * kx2)
+            + 2.0 * kx2 * ky2 * self.bxy
+            + self.by * (ky2 * ky2)
+            + self.t0x * kx2
+            + self.t0y * ky2
+            + self.s
+    }
+}
+
+/// Chebyshev nodes on [0, 1] (first kind), count `K`.
+const CHEB_NODES: usize = 7;
+
+impl PlateModel {
+    /// Build from parameters by JSON key (see [`KEYS`]); `lx_m`, `ly_m`,
+    /// `mass_per_area_kg_m2`, `bx_n_m`, `by_n_m` are required, tensions,
+    /// foundation and loss factors default to 0, `bxy_n_m` to √(Bx By), the
+    /// excitation to (0, ly/2) and the receiver to the excitation point.
+    pub fn from_parameters(parameters: &Parameters, options: &ModelOptions) -> Result<Self> {
+        check_known_keys(parameters, &KEYS, ModelKind::Plate)?;
+        let get0 = |k: &str| parameters.get(k).copied().unwrap_or(0.0);
+        let mut model = PlateModel {
+            lx_m: require(parameters, "lx_m")?,
+            ly_m: require(parameters, "ly_m")?,
+            mass_per_area_kg_m2: require(parameters, "mass_per_area_kg_m2")?,
+            bx_n_m: require(parameters, "bx_n_m")?,
+            by_n_m: require(parameters, "by_n_m")?,
+            bxy_n_m: parameters.get("bxy_n_m").copied(),
+            t0x_n_m: get0("t0x_n_m"),
+            t0y_n_m: get0("t0y_n_m"),
+            s_n_m3: get0("s_n_m3"),
+            eta_b: get0("eta_b"),
+            eta_t: get0("eta_t"),
+            eta_s: get0("eta_s"),
+            x0_m: get0("x0_m"),
+            y0_m: parameters.get("y0_m").copied(),
+            x_m: parameters.get("x_m").copied(),
+            y_m: parameters.get("y_m").copied(),
+            max_lateral_order: options.max_harmonic,
+            tolerance: options.tolerance,
+        };
+        if let Some(n) = options.max_harmonic {
+            if n == 0 {
+                return Err(Error::Usage(
+                    "plate: max_harmonic (lateral truncation) must be ≥ 1".into(),
+                ));
+            }
+        }
+        if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
+            return Err(Error::Usage(format!(
+                "plate: tolerance must be > 0 (got {})",
+                options.tolerance
+            )));
+        }
+        model.model_tolerance_clamp();
+        model.validate()?;
+        Ok(model)
+    }
+
+    fn model_tolerance_clamp(&mut self) {
+        self.tolerance = self.tolerance.clamp(1e-14, 1e-2);
+    }
+
+    /// Check every parameter (finite; lengths, mass and bending stiffnesses > 0;
+    /// tensions, foundation and loss factors ≥ 0; points inside the plate width).
+    pub fn validate(&self) -> Result<()> {
+        for (k, v) in [
+            ("lx_m", self.lx_m),
+            ("ly_m", self.ly_m),
+            ("mass_per_area_kg_m2", self.mass_per_area_kg_m2),
+            ("bx_n_m", self.bx_n_m),
+            ("by_n_m", self.by_n_m),
+        ] {
+            check_value(k, v, true, false)?;
+        }
+        if let Some(b) = self.bxy_n_m {
+            check_value("bxy_n_m", b, true, false)?;
+        }
+        for (k, v) in [
+            ("t0x_n_m", self.t0x_n_m),
+            ("t0y_n_m", self.t0y_n_m),
+            ("s_n_m3", self.s_n_m3),
+            ("eta_b", self.eta_b),
+            ("eta_t", self.eta_t),
+            ("eta_s", self.eta_s),
+        ] {
+            check_value(k, v, false, true)?;
+        }
+        check_value("x0_m", self.x0_m, false, false)?;
+        if let Some(x) = self.x_m {
+            check_value("x_m", x, false, false)?;
+        }
+        for (k, v) in [("y0_m", self.y0()), ("y_m", self.y())] {
+            check_value(k, v, false, false)?;
+            if v < 0.0 || v > self.ly_m {
+                return Err(Error::parameter(
+                    k,
+                    format!("must lie in [0, ly_m = {}] (got {v})", self.ly_m),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Effective Bxy (N m): the given value or √(Bx By).
+    pub fn bxy(&self) -> f64 {
+        self.bxy_n_m
+            .unwrap_or_else(|| (self.bx_n_m * self.by_n_m).sqrt())
+    }
+
+    /// Excitation y0 (m).
+    pub fn y0(&self) -> f64 {
+        self.y0_m.unwrap_or(0.5 * self.ly_m)
+    }
+
+    /// Receiver x (m).
+    pub fn x(&self) -> f64 {
+        self.x_m.unwrap_or(self.x0_m)
+    }
+
+    /// Receiver y (m).
+    pub fn y(&self) -> f64 {
+        self.y_m.unwrap_or_else(|| self.y0())
+    }
+
+    /// Infinite-plate mobility of this plate, Eq. 24 (real, lossless form).
+    pub fn infinite_plate_mobility(&self) -> f64 {
+        infinite_plate_mobility(self.mass_per_area_kg_m2, self.bxy())
+    }
+
+    fn coefficients(&self) -> Coefficients {
+        let cb = Complex64::new(1.0, self.eta_b);
+        let ct = Complex64::new(1.0, self.eta_t);
+        let cs = Complex64::new(1.0, self.eta_s);
+        let k1 = 2.0 * PI / self.lx_m;
+        Coefficients {
+            bx: self.bx_n_m * cb,
+            by: self.by_n_m * cb,
+            bxy: self.bxy() * cb,
+            t0x: self.t0x_n_m * ct,
+            t0y: self.t0y_n_m * ct,
+            s: self.s_n_m3 * cs,
+            c: k1 * k1,
+        }
+    }
+
+    /// Circumferential phase `a = 2π ((x − x0)/lx mod 1)` ∈ [0, 2π).
+    fn phase(&self) -> f64 {
+        let r = ((self.x() - self.x0_m) / self.lx_m).rem_euclid(1.0);
+        let a = 2.0 * PI * r;
+        if a >= 2.0 * PI {
+            0.0
+        } else {
+            a
+        }
+    }
+
+    fn lateral_weight(&self, n: f64) -> f64 {
+        let ky = PI * n / self.ly_m;
+        (ky * self.y0()).sin() * (ky * self.y()).sin()
+    }
+
+    /// Lateral order where the automatic sum switches from per-frequency
+    /// terms to the interpolated tail: first n with `|By| ky⁴ ≥ 200 m″ ω_max²` (≥ 8).
+    fn head_order(&self, omega_max: f64) -> usize {
+        let target = 200.0 * self.mass_per_area_kg_m2 * omega_max * omega_max / self.by_n_m;
+        let ky = target.powf(0.25);
+        let n = (ky * self.ly_m / PI).ceil();
+        if n.is_finite() {
+            (n as usize).clamp(8, 1_000_000)
+        } else {
+            8
+        }
+    }
+
+    /// Receptance `H = G` (m/N) at each frequency (Hz), SPEC §4.
+    pub fn receptance(&self, frequency_hz: &[f64]) -> Vec<Complex64> {
+        let co = self.coefficients();
+        let a = self.phase();
+        let pref = 4.0 / (self.lx_m * self.ly_m);
+        let mpp = self.mass_per_area_kg_m2;
+        if let Some(nmax) = self.max_lateral_order {
+            let w: Vec<(f64, f64)> = (1..=nmax)
+                .map(|n| (PI * n as f64 / self.ly_m, self.lateral_weight(n as f64)))
+                .filter(|(_, w)| *w != 0.0)
+                .collect();
+            return frequency_hz
+                .iter()
+                .map(|f| {
+                    let om = 2.0 * PI * f;
+                    let mw2 = mpp * om * om;
+                    let s: Complex64 = w.iter().map(|(ky, wn)| *wn * co.term(*ky, mw2, a)).sum();
+                    pref * s
+                })
+                .collect();
+        }
+        let omega_max = frequency_hz
+            .iter()
+            .fold(0.0f64, |m, f| m.max((2.0 * PI * f).abs()));
+        let n_head = self.head_order(omega_max);
+        let n_tail = (8 * n_head)
+            .max((10.0 * self.tolerance.powf(-1.0 / 3.0)).ceil() as usize)
+            .max(200);
+        // Non-oscillating share of the lateral weight: ½ when y = y0.
+        let aligned = (self.y() - self.y0()).abs() <= 1e-12 * self.ly_m;
+        let head: Vec<(f64, f64)> = (1..=n_head)
+            .map(|n| (PI * n as f64 / self.ly_m, self.lateral_weight(n as f64)))
+            .filter(|(_, w)| *w != 0.0)
+            .collect();
+        let tail_terms: Vec<(f64, f64)> = (n_head + 1..=n_tail)
+            .map(|n| (PI * n as f64 / self.ly_m, self.lateral_weight(n as f64)))
+            .filter(|(_, w)| *w != 0.0)
+            .collect();
+        // Tail at Chebyshev nodes in X = m″ω² ∈ [0, X_max].
+        let x_max = (mpp * omega_max * omega_max).max(1e-300);
+        let nodes: Vec<f64> = (0..CHEB_NODES)
+            .map(|j| {
+                let t = ((2 * j + 1) as f64 * PI / (2 * CHEB_NODES) as f64).cos();
+                0.5 * x_max * (1.0 + t)
+            })
+            .collect();
+        let tail_at: Vec<Complex64> = nodes
+            .iter()
+            .map(|&xw| {
+                let mut s: Complex64 = tail_terms
+                    .iter()
+                    .map(|(ky, wn)| *wn * co.term(*ky, xw, a))
+                    .sum();
+                if aligned && a == 0.0 {
+                    let nh = n_tail as f64 + 0.5;
+                    let f = co.term(PI * nh / self.ly_m, xw, a);
+                    s += 0.25 * f * nh;
+                }
+                s
+            })
+            .collect();
+        frequency_hz
+            .iter()
+            .map(|f| {
+                let om = 2.0 * PI * f;
+                let mw2 = mpp * om * om;
+                let s: Complex64 = head.iter().map(|(ky, wn)| *wn * co.term(*ky, mw2, a)).sum();
+                pref * (s + barycentric_chebyshev(&nodes, &tail_at, mw2))
+            })
+            .collect()
+    }
+
+    /// Plain truncated double sum of SPEC §4 (n = 1..=n_max, m = 0..=m_max),
+    /// the test oracle for the closed-form circumferential sum. Mobility m/(N s).
+    pub fn mobility_double_sum(
+        &self,
+        frequency_hz: &[f64],
+        n_max: usize,
+        m_max: usize,
+    ) -> Vec<Complex64> {
+        let co = self.coefficients();
+        let pref = 4.0 / (self.lx_m * self.ly_m);
+        let dx = self.x() - self.x0_m;
+        frequency_hz
+            .iter()
+            .map(|f| {
+                let om = 2.0 * PI * f;
+                let mw2 = self.mass_per_area_kg_m2 * om * om;
+                let mut s = Complex64::new(0.0, 0.0);
+                for n in 1..=n_max {
+                    let ky = PI * n as f64 / self.ly_m;
+                    let wn = self.lateral_weight(n as f64);
+                    if wn == 0.0 {
+                        continue;
+                    }
+                    for m in 0..=m_max {
+                        let kx = 2.0 * PI * m as f64 / self.lx_m;
+                        let eps = if m == 0 { 0.5 } else { 1.0 };
+                        s += eps * wn * (kx * dx).cos() / (co.d(kx, ky) - mw2);
+                    }
+                }
+                Complex64::new(0.0, om) * pref * s
+            })
+            .collect()
+    }
+
+    /// Natural frequency (Hz) and modal loss factor of mode (m, n), Eq. 17–18:
+    /// `Ω = Re √(D_nm/m″)`, `η = Im √(D_nm/m″) / Ω`.
+    pub fn eigenfrequency(&self, m: usize, n: usize) -> (f64, f64) {
+        let co = self.coefficients();
+        let kx = 2.0 * PI * m as f64 / self.lx_m;
+        let ky = PI * n as f64 / self.ly_m;
+        let r = (co.d(kx, ky) / self.mass_per_area_kg_m2).sqrt();
+        (r.re / (2.0 * PI), r.im / r.re)
+    }
+
+    /// Modes for circumferential orders 0..=max_order and lateral orders
+    /// 1..=lateral_order, sorted by frequency (Eq. 17–18).
+    pub fn modes_with_lateral(&self, max_order: usize, lateral_order: usize) -> Vec<Mode> {
+        let mut out = Vec::new();
+        for n in 1..=lateral_order {
+            for m in 0..=max_order {
+                let (f, eta) = self.eigenfrequency(m, n);
+                out.push(Mode {
+                    order: m as i64,
+                    lateral_order: Some(n as i64),
+                    branch: None,
+                    frequency_hz: f,
+                    radial_share: None,
+                    loss_factor: Some(eta),
+                });
+            }
+        }
+        out.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+        out
+    }
+
+    /// Plate parameters from a tyre description: the `plate` section, with
+    /// `lx_m`, `ly_m` and `mass_per_area_kg_m2` derived when absent — from a
+    /// `ring` section (`lx = 2π radius_m`, `ly = width_m`,
+    /// `m″ = mass_per_length_kg_m / width_m`) or else from `geometry`/`material`
+    /// (`R = rim_radius_m + sidewall_height_m − h/2`, `ly = section_width_m`,
+    /// `m″ = density_kg_m3 · h`, h = `tread_thickness_m`). Returns the parameters
+    /// and one line per derived value saying from what it came.
+    pub fn from_tyre(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
+        let mut p = tyre.section_numbers("plate")?;
+        check_known_keys(&p, &KEYS, ModelKind::Plate)?;
+        let mut derived = Vec::new();
+        let ring = tyre.section_numbers("ring")?;
+        let geo = tyre.section_numbers("geometry")?;
+        let mat = tyre.section_numbers("material")?;
+        let h = geo.get("tread_thickness_m").copied();
+        let geo_radius = match (geo.get("rim_radius_m"), geo.get("sidewall_height_m"), h) {
+            (Some(r), Some(sw), Some(h)) => Some(r + sw - 0.5 * h),
+            _ => None,
+        };
+        if !p.contains_key("lx_m") {
+            if let Some(r) = ring.get("radius_m") {
+                p.insert("lx_m".into(), 2.0 * PI * r);
+                derived.push(format!("lx_m = 2π·ring.radius_m = {}", 2.0 * PI * r));
+            } else if let Some(r) = geo_radius {
+                p.insert("lx_m".into(), 2.0 * PI * r);
+                derived.push(format!(
+                    "lx_m = 2π(geometry.rim_radius_m + sidewall_height_m − tread_thickness_m/2) = {}",
+                    2.0 * PI * r
+                ));
+            }
+        }
+        if !p.contains_key("ly_m") {
+            if let Some(b) = ring.get("width_m") {
+                p.insert("ly_m".into(), *b);
+                derived.push(format!("ly_m = ring.width_m = {b}"));
+            } else if let Some(b) = geo.get("section_width_m") {
+                p.insert("ly_m".into(), *b);
+                derived.push(format!("ly_m = geometry.section_width_m = {b}"));
+            }
+        }
+        if !p.contains_key("mass_per_area_kg_m2") {
+            let ring_width = ring.get("width_m").or(geo.get("section_width_m"));
+            if let (Some(ra), Some(b)) = (ring.get("mass_per_length_kg_m"), ring_width) {
+                p.insert("mass_per_area_kg_m2".into(), ra / b);
+                derived.push(format!(
+                    "mass_per_area_kg_m2 = ring.mass_per_length_kg_m / width = {}",
+                    ra / b
+                ));
+            } else if let (Some(rho), Some(h)) = (mat.get("density_kg_m3"), h) {
+                p.insert("mass_per_area_kg_m2".into(), rho * h);
+                derived.push(format!(
+                    "mass_per_area_kg_m2 = material.density_kg_m3 · geometry.tread_thickness_m = {}",
+                    rho * h
+                ));
+            }
+        }
+        Ok((p, derived))
+    }
+}
+
+/// Barycentric interpolation at Chebyshev points of the first kind
+/// (weights `(−1)^j sin((2j+1)π/(2K))`).
+fn barycentric_chebyshev(nodes: &[f64], values: &[Complex64], x: f64) -> Complex64 {
+    let k = nodes.len();
+    let mut num = Complex64::new(0.0, 0.0);
+    let mut den = 0.0;
+    for j in 0..k {
+        let d = x - nodes[j];
+        let wj =
+            if j % 2 == 0 { 1.0 } else { -1.0 } * ((2 * j + 1) as f64 * PI / (2 * k) as f64).sin();
+        if d == 0.0 {
+            return values[j];
+        }
+        num += values[j] * (wj / d);
+        den += wj / d;
+    }
+    num / den
 }
 
 impl MobilityModel for PlateModel {
     fn kind(&self) -> ModelKind {
         ModelKind::Plate
     }
+
     fn mobility(&self, frequency_hz: &[f64]) -> Vec<Complex64> {
-        vec![Complex64::new(0.0, 0.0); frequency_hz.len()]
+        self.receptance(frequency_hz)
+            .into_iter()
+            .zip(frequency_hz)
+            .map(|(h, f)| Complex64::new(0.0, 2.0 * PI * f) * h)
+            .collect()
     }
+
     fn parameters(&self) -> Parameters {
-        self.parameters.clone()
+        let mut p = Parameters::new();
+        for (k, v) in [
+            ("lx_m", self.lx_m),
+            ("ly_m", self.ly_m),
+            ("mass_per_area_kg_m2", self.mass_per_area_kg_m2),
+            ("bx_n_m", self.bx_n_m),
+            ("by_n_m", self.by_n_m),
+            ("bxy_n_m", self.bxy()),
+            ("t0x_n_m", self.t0x_n_m),
+            ("t0y_n_m", self.t0y_n_m),
+            ("s_n_m3", self.s_n_m3),
+            ("eta_b", self.eta_b),
+            ("eta_t", self.eta_t),
+            ("eta_s", self.eta_s),
+            ("x0_m", self.x0_m),
+            ("y0_m", self.y0()),
+            ("x_m", self.x()),
+            ("y_m", self.y()),
+        ] {
+            p.insert(k.into(), v);
+        }
+        p
     }
+
     fn set_parameter(&mut self, key: &str, value: f64) -> Result<()> {
-        self.parameters.insert(key.into(), value);
+        let mut next = self.clone();
+        match key {
+            "lx_m" => next.lx_m = value,
+            "ly_m" => next.ly_m = value,
+            "mass_per_area_kg_m2" => next.mass_per_area_kg_m2 = value,
+            "bx_n_m" => next.bx_n_m = value,
+            "by_n_m" => next.by_n_m = value,
+            "bxy_n_m" => next.bxy_n_m = Some(value),
+            "t0x_n_m" => next.t0x_n_m = value,
+            "t0y_n_m" => next.t0y_n_m = value,
+            "s_n_m3" => next.s_n_m3 = value,
+            "eta_b" => next.eta_b = value,
+            "eta_t" => next.eta_t = value,
+            "eta_s" => next.eta_s = value,
+            "x0_m" => next.x0_m = value,
+            "y0_m" => next.y0_m = Some(value),
+            "x_m" => next.x_m = Some(value),
+            "y_m" => next.y_m = Some(value),
+            other => {
+                return Err(Error::parameter(
+                    other,
+                    format!("not a plate parameter (known: {})", KEYS.join(", ")),
+                ))
+            }
+        }
+        next.validate()?;
+        *self = next;
         Ok(())
     }
+
+    /// The plate describes the belt's waves: from about the first lateral
+    /// cut-on region (50 Hz) to 2.5 kHz (paper Figures, reference data).
     fn validity_band_hz(&self) -> (f64, f64) {
-        (0.0, f64::INFINITY)
+        (50.0, 2500.0)
     }
-    fn modes(&self, _max_order: usize) -> Vec<Mode> {
-        Vec::new()
+
+    fn modes(&self, max_order: usize) -> Vec<Mode> {
+        self.modes_with_lateral(max_order, DEFAULT_LATERAL_ORDERS)
     }
+
     fn clone_box(&self) -> Box<dyn MobilityModel> {
         Box::new(self.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closed_form_circumferential_sum_matches_direct_sum() {
+        // Σ_{m≥0} ε_m cos(m a)/(A m⁴ + B m² + C) for arbitrary complex coefficients.
+        let a_ = Complex64::new(2.0, 0.3);
+        let b_ = Complex64::new(5.0, -1.0);
+        let c_ = Complex64::new(-3.0, 0.7);
+        for a in [0.0, 0.3, 2.0, PI, 5.9] {
+            let mut direct = Complex64::new(0.0, 0.0);
+            for m in 0..200_000 {
+                let m2 = (m as f64) * (m as f64);
+                let e = if m == 0 { 0.5 } else { 1.0 };
+                direct += e * (m as f64 * a).cos() / (a_ * m2 * m2 + b_ * m2 + c_);
+            }
+            let closed = circumferential_sum(a_, b_, c_, a);
+            assert!((closed - direct).norm() < 1e-12 * direct.norm(), "a={a} {closed} {direct}");
+        }
+    }
+
+    #[test]
+    fn near_double_root_branch_is_continuous() {
+        // B² = 4AC exactly (double root) and slightly off it.
+        let a_ = Complex64::new(1.0, 0.1);
+        let q0 = Complex64::new(-4.0, -0.5);
+        let b_ = -2.0 * a_ * q0;
+        let c_ = a_ * q0 * q0;
+        let exact = circumferential_sum(a_, b_, c_, 0.0);
+        let mut direct = Complex64::new(0.0, 0.0);
+        for m in 0..100_000 {
+            let m2 = (m as f64) * (m as f64);
+            let e = if m == 0 { 0.5 } else { 1.0 };
+            direct += e / (a_ * m2 * m2 + b_ * m2 + c_);
+        }
+        assert!((exact - direct).norm() < 1e-10 * direct.norm());
+        for d in [1e-12, 1e-9, 1e-6, 1e-3] {
+            let c2 = c_ * (1.0 + d);
+            let v = circumferential_sum(a_, b_, c2, 0.0);
+            assert!((v - exact).norm() < 10.0 * d * exact.norm() + 1e-9 * exact.norm());
+        }
     }
 }
