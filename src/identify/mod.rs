@@ -16,6 +16,7 @@ use crate::frf::Frf;
 use crate::model::{ModelKind, ModelOptions, Parameters};
 use crate::tyre::TyreDescription;
 
+pub mod assign;
 pub mod curve;
 pub mod lsq;
 pub mod plate;
