@@ -1,5 +1,11 @@
 //! File formats: CSV test-rig/FE exports ([`csv`]) and Universal File Format
-//! dataset 58 ([`uff`]), plus atomic output ([`atomic`]).
+//! dataset 58 ([`uff`]), unit parsing ([`units`]), format detection
+//! ([`detect`]) and atomic output ([`atomic`]).
+//!
+//! Every loader returns values in SI units of the quantity the file holds
+//! (receptance m/N, mobility m/(N s), accelerance (m/s²)/N) on a strictly
+//! increasing frequency grid, with what it understood and assumed in
+//! [`crate::frf::FrfMetadata`].
 
 use std::path::Path;
 
@@ -7,6 +13,9 @@ use crate::error::{Error, Result};
 use crate::frf::{Frf, Quantity};
 
 pub mod atomic;
+pub mod csv;
+pub mod uff;
+pub mod units;
 
 pub use atomic::write_atomic;
 
@@ -19,31 +28,113 @@ pub struct LoadOptions {
     pub unit: Option<String>,
 }
 
+/// A file format tyrefit reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// Delimited text (CSV, TSV, whitespace columns).
+    Csv,
+    /// Universal File Format (datasets 58 / 58b).
+    Uff,
+}
+
+/// Detect the format from the content (a UFF file's first non-blank line is
+/// `-1`); the extension (`.uff`, `.unv`, `.uf`) only decides for an empty file.
+pub fn detect(path: &Path, bytes: &[u8]) -> Format {
+    if uff::looks_like_uff(bytes) {
+        return Format::Uff;
+    }
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if bytes.iter().all(|b| b.is_ascii_whitespace()) && matches!(ext.as_str(), "uff" | "unv" | "uf")
+    {
+        return Format::Uff;
+    }
+    Format::Csv
+}
+
+/// True when the FRF is a frequency response function (not a time signal,
+/// spectrum or PSD read from a UFF file): `metadata.labels["kind"]` is `frf`
+/// or absent (FRFs built in memory, model output).
+pub fn is_frf(frf: &Frf) -> bool {
+    frf.metadata
+        .labels
+        .get("kind")
+        .map(|k| k == "frf")
+        .unwrap_or(true)
+}
+
 /// Read every dataset of a CSV or UFF58 file (format detected from content and extension).
 /// Values are converted to SI; the quantity is what the file holds.
+/// A UFF file gives one entry per dataset 58/58b in file order, non-FRF
+/// datasets included (see [`is_frf`] and the [`uff`] module notes); a CSV
+/// file gives one entry.
 pub fn load_all(path: &Path, options: &LoadOptions) -> Result<Vec<Frf>> {
-    let _ = options;
-    Err(Error::Usage(format!(
-        "{}: loaders are not built yet",
-        path.display()
-    )))
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    parse_all(&bytes, path, options)
+}
+
+/// [`load_all`] on bytes already in memory (`path` names them in messages).
+pub fn parse_all(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Vec<Frf>> {
+    if bytes.iter().all(|b| b.is_ascii_whitespace()) {
+        return Err(Error::parse(path, Some(1), "empty file"));
+    }
+    match detect(path, bytes) {
+        Format::Uff => uff::parse(bytes, path, options),
+        Format::Csv => Ok(vec![csv::parse(bytes, path, options)?]),
+    }
 }
 
 /// Read one dataset (`dataset`: 0-based index; None: the only or first FRF dataset).
+/// A dataset that is not an FRF (time signal, PSD, ...) is refused with a
+/// message saying what it is.
 pub fn load(path: &Path, dataset: Option<usize>, options: &LoadOptions) -> Result<Frf> {
     let mut all = load_all(path, options)?;
     let n = all.len();
+    let describe = |f: &Frf| {
+        format!(
+            "{} (function type {})",
+            f.metadata
+                .labels
+                .get("kind")
+                .map(String::as_str)
+                .unwrap_or("?"),
+            f.metadata
+                .labels
+                .get("function_type")
+                .map(String::as_str)
+                .unwrap_or("?")
+        )
+    };
     match dataset {
-        Some(i) if i < n => Ok(all.swap_remove(i)),
+        Some(i) if i < n => {
+            if !is_frf(&all[i]) {
+                return Err(Error::Input(format!(
+                    "{}: dataset {i} is a {}, not a frequency response function; tyrefit fits FRFs only",
+                    path.display(),
+                    describe(&all[i])
+                )));
+            }
+            Ok(all.swap_remove(i))
+        }
         Some(i) => Err(Error::Usage(format!(
             "{}: dataset {i} out of range (the file has {n} dataset{}, 0..{})",
             path.display(),
             if n == 1 { "" } else { "s" },
             n.saturating_sub(1)
         ))),
-        None => all
-            .into_iter()
-            .next()
-            .ok_or_else(|| Error::Input(format!("{}: no datasets", path.display()))),
+        None => match all.iter().position(is_frf) {
+            Some(i) => Ok(all.swap_remove(i)),
+            None => Err(Error::Input(format!(
+                "{}: no FRF dataset in the file ({})",
+                path.display(),
+                all.iter()
+                    .enumerate()
+                    .map(|(i, f)| format!("dataset {i}: {}", describe(f)))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            ))),
+        },
     }
 }
