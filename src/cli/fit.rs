@@ -1,12 +1,310 @@
-//! PLACEHOLDER: the `fit` subcommand, to be built.
+//! `tyrefit fit`: identify a model's parameters from a mobility file (or a list of
+//! natural frequencies), write the `tyrefit.fit/1` JSON and print a summary.
+
+use std::path::PathBuf;
 
 use crate::error::{Error, Result};
+use crate::frf::{parse_band, Frf};
+use crate::identify::{self, parse_resonance_list, FitOptions, FitOutcome};
+use crate::io::LoadOptions;
+use crate::model::ModelKind;
+use crate::report::{FitDocument, SourceInfo};
+use crate::tyre::TyreDescription;
 
-/// Arguments of `tyrefit fit` (placeholder).
+/// Arguments of `tyrefit fit`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Model to fit: ring, plate, timoshenko or sdof.
+    #[arg(long, default_value = "ring")]
+    pub model: String,
+    /// Tyre description (TOML or JSON): given parameters, geometry, material, rig.
+    #[arg(long)]
+    pub tyre: Option<PathBuf>,
+    /// Mobility, accelerance or receptance file (CSV or UFF58).
+    pub file: Option<PathBuf>,
+    /// Fit band LO:HI in Hz (default: the model's, 20:400 for the ring).
+    #[arg(long)]
+    pub band: Option<String>,
+    /// Circumferential orders of the resonances, in frequency order, e.g. 1,2,3.
+    #[arg(long)]
+    pub orders: Option<String>,
+    /// Parameters to identify, e.g. kr_n_m2,ktheta_n_m2,ei_n_m2.
+    #[arg(long)]
+    pub free: Option<String>,
+    /// Skip the whole-curve refinement.
+    #[arg(long)]
+    pub no_refine: bool,
+    /// Natural frequencies (Hz, optional `:order`) to fit instead of a file, e.g. 114,137:2.
+    #[arg(long)]
+    pub resonances: Option<String>,
+    /// Peak prominence threshold, dB.
+    #[arg(long, default_value_t = 1.0)]
+    pub prominence_db: f64,
+    /// Radial share above which a mode is taken as visible in a radial mobility.
+    #[arg(long, default_value_t = 0.3)]
+    pub radial_share_threshold: f64,
+    /// Dataset index in the file (0-based).
+    #[arg(long)]
+    pub dataset: Option<usize>,
+    /// Quantity when the file does not say (mobility, accelerance, receptance).
+    #[arg(long)]
+    pub quantity: Option<String>,
+    /// Unit when the file does not say (e.g. g/N).
+    #[arg(long)]
+    pub unit: Option<String>,
+    /// Write the fit JSON to PATH (`-`: standard output, the summary then goes to stderr).
+    #[arg(long)]
+    pub json: Option<String>,
+    /// Write the report (HTML, SVG plots, curves CSV) to DIR.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
 
-/// Run `tyrefit fit` (placeholder).
-pub fn run(_args: &Args) -> Result<()> {
-    Err(Error::Usage("`tyrefit fit` is not built yet".into()))
+/// Everything a fit produced: the data (None for `--resonances`), the outcomes and
+/// their documents (one per model fitted).
+#[derive(Debug, Clone)]
+pub struct FitRun {
+    /// The loaded FRF.
+    pub frf: Option<Frf>,
+    /// One outcome per fitted model.
+    pub outcomes: Vec<FitOutcome>,
+    /// The `tyrefit.fit/1` documents, same order.
+    pub documents: Vec<FitDocument>,
+}
+
+/// Build the fit options from the command line.
+pub fn fit_options(args: &Args) -> Result<FitOptions> {
+    let mut o = FitOptions {
+        band_hz: args.band.as_deref().map(parse_band).transpose()?,
+        refine: !args.no_refine,
+        prominence_db: args.prominence_db,
+        radial_share_threshold: args.radial_share_threshold,
+        ..FitOptions::default()
+    };
+    if let Some(text) = &args.orders {
+        let mut v = Vec::new();
+        for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            v.push(item.parse::<i64>().map_err(|_| {
+                Error::Usage(format!("--orders: `{item}` is not an integer order"))
+            })?);
+        }
+        if v.is_empty() {
+            return Err(Error::Usage("--orders: no orders given".into()));
+        }
+        o.orders = Some(v);
+    }
+    if let Some(text) = &args.free {
+        let v: Vec<String> = text
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .collect();
+        if v.is_empty() {
+            return Err(Error::Usage("--free: no parameters given".into()));
+        }
+        o.free = Some(v);
+    }
+    if let Some(text) = &args.resonances {
+        o.resonances_hz = Some(parse_resonance_list(text)?);
+    }
+    if !(o.radial_share_threshold >= 0.0 && o.radial_share_threshold <= 1.0) {
+        return Err(Error::Usage(format!(
+            "--radial-share-threshold {}: must be in [0, 1]",
+            o.radial_share_threshold
+        )));
+    }
+    Ok(o)
+}
+
+/// Load the data, fit, and build the documents (no output written).
+pub fn run_fit(args: &Args) -> Result<FitRun> {
+    let kind: ModelKind = args.model.parse()?;
+    let options = fit_options(args)?;
+    let tyre = match &args.tyre {
+        Some(p) => TyreDescription::load(p)?,
+        None => TyreDescription::default(),
+    };
+    let frf = match (&args.file, &options.resonances_hz) {
+        (Some(path), None) => {
+            let lo = LoadOptions {
+                quantity: args.quantity.as_deref().map(str::parse).transpose()?,
+                unit: args.unit.clone(),
+            };
+            Some(crate::io::load(path, args.dataset, &lo)?)
+        }
+        (Some(_), Some(_)) => {
+            return Err(Error::Usage(
+                "give either a mobility FILE or --resonances, not both".into(),
+            ))
+        }
+        (None, Some(_)) => None,
+        (None, None) => {
+            return Err(Error::Usage(
+                "give a mobility FILE to fit, or --resonances f1,f2,…".into(),
+            ))
+        }
+    };
+    let outcome = identify::fit(kind, frf.as_ref(), &tyre, &options)?;
+    let source = match &frf {
+        Some(f) => SourceInfo::from_frf(f)?,
+        None => SourceInfo {
+            path: None,
+            format: Some("resonances".into()),
+            sha256: None,
+            dataset: None,
+        },
+    };
+    let document = FitDocument::new(&outcome, source);
+    Ok(FitRun {
+        frf,
+        outcomes: vec![outcome],
+        documents: vec![document],
+    })
+}
+
+/// Unit of a parameter key, for tables.
+pub fn unit_of(key: &str) -> &'static str {
+    match key {
+        "ei_n_m2" | "bx_n_m" | "by_n_m" | "bxy_n_m" => "N m²",
+        "kr_n_m2" | "ktheta_n_m2" => "N/m²",
+        "mass_per_length_kg_m" => "kg/m",
+        _ => {
+            let suffixes: [(&str, &str); 12] = [
+                ("_n_m3", "N/m³"),
+                ("_n_m2", "N/m²"),
+                ("_n_m", "N/m"),
+                ("_kg_m2", "kg/m²"),
+                ("_kg_m", "kg/m"),
+                ("_kg", "kg"),
+                ("_rad_s", "rad/s"),
+                ("_per_s", "1/s"),
+                ("_pa", "Pa"),
+                ("_hz", "Hz"),
+                ("_m", "m"),
+                ("_n", "N"),
+            ];
+            for (s, u) in suffixes {
+                if key.ends_with(s) {
+                    return u;
+                }
+            }
+            if key.ends_with("_s") {
+                "s"
+            } else {
+                ""
+            }
+        }
+    }
+}
+
+/// Human summary: parameters with units and standard errors, matched resonances,
+/// residuals and notes.
+pub fn summary(outcome: &FitOutcome) -> String {
+    let mut s = format!("model: {}\n\nparameters\n", outcome.model);
+    let est = outcome.estimate.as_ref();
+    s.push_str(&format!(
+        "  {:<22} {:>14} {:>12} {:<6} {:>14}\n",
+        "key",
+        "value",
+        "std_error",
+        "unit",
+        est.map(|e| e.name.as_str()).unwrap_or("")
+    ));
+    for (k, v) in &outcome.parameters {
+        let fitted = outcome.free.contains(k);
+        let se = outcome
+            .std_error
+            .get(k)
+            .map(|e| format!("{e:.4e}"))
+            .unwrap_or_else(|| if fitted { "?".into() } else { "given".into() });
+        let e = est
+            .and_then(|e| e.parameters.get(k))
+            .filter(|_| fitted)
+            .map(|x| format!("{x:.6e}"))
+            .unwrap_or_default();
+        s.push_str(&format!(
+            "{} {:<22} {:>14.6e} {:>12} {:<6} {:>14}\n",
+            if fitted { "*" } else { " " },
+            k,
+            v,
+            se,
+            unit_of(k),
+            e
+        ));
+    }
+    if let Some(c) = outcome.condition_number {
+        s.push_str(&format!("  condition number {c:.3e}\n"));
+    }
+    if !outcome.undetermined.is_empty() {
+        s.push_str(&format!(
+            "  NOT DETERMINED by the data: {}\n",
+            outcome.undetermined.join(", ")
+        ));
+    }
+    s.push_str(&format!(
+        "  convergence: {} after {} iterations ({})\n",
+        if outcome.convergence.converged {
+            "converged"
+        } else {
+            "NOT converged"
+        },
+        outcome.convergence.iterations,
+        outcome.convergence.reason
+    ));
+    if !outcome.resonances.is_empty() {
+        s.push_str(
+            "\nresonances\n  measured_hz   model_hz   diff_%  order  branch      loss_factor\n",
+        );
+        for r in &outcome.resonances {
+            s.push_str(&format!(
+                "  {:>11.3} {:>10.3} {:>8.3} {:>6}  {:<10}  {:>11}\n",
+                r.measured_hz,
+                r.model_hz,
+                100.0 * (r.model_hz / r.measured_hz - 1.0),
+                r.order,
+                r.branch,
+                r.loss_factor
+                    .map(|e| format!("{e:.4}"))
+                    .unwrap_or_else(|| "-".into())
+            ));
+        }
+    }
+    if let Some(r) = &outcome.residuals {
+        s.push_str(&format!(
+            "\nresiduals {:.0}–{:.0} Hz: rms {:.3} dB, max |ΔL| {:.3} dB, FRAC {:.4} ({} lines)\n",
+            r.band_hz.0, r.band_hz.1, r.rms_db, r.max_abs_db, r.frac, r.points
+        ));
+    }
+    for n in &outcome.notes {
+        s.push_str(&format!("note: {n}\n"));
+    }
+    s
+}
+
+/// Run `tyrefit fit`.
+pub fn run(args: &Args) -> Result<()> {
+    if args.out.is_some() {
+        return Err(Error::Usage(
+            "--out (HTML report) is not available in this build yet; use --json".into(),
+        ));
+    }
+    let run = run_fit(args)?;
+    let to_stdout = args.json.as_deref() == Some("-");
+    for (outcome, doc) in run.outcomes.iter().zip(&run.documents) {
+        match args.json.as_deref() {
+            Some("-") => println!("{}", doc.to_json()),
+            Some(path) => {
+                let mut text = doc.to_json();
+                text.push('\n');
+                crate::io::write_atomic(std::path::Path::new(path), text.as_bytes())?;
+            }
+            None => {}
+        }
+        if to_stdout {
+            eprint!("{}", summary(outcome));
+        } else {
+            print!("{}", summary(outcome));
+        }
+    }
+    Ok(())
 }

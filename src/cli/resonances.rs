@@ -1,12 +1,79 @@
-//! PLACEHOLDER: the `resonances` subcommand, to be built.
+//! `tyrefit resonances`: the resonance peaks of a mobility file.
 
-use crate::error::{Error, Result};
+use std::path::PathBuf;
 
-/// Arguments of `tyrefit resonances` (placeholder).
+use crate::error::Result;
+use crate::frf::parse_band;
+use crate::identify::resonances::{find_peaks, PeakSettings, Resonance};
+use crate::io::LoadOptions;
+
+/// Arguments of `tyrefit resonances`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Mobility, accelerance or receptance file (CSV or UFF58).
+    pub file: PathBuf,
+    /// Band LO:HI in Hz (default: all data).
+    #[arg(long)]
+    pub band: Option<String>,
+    /// Minimum peak prominence, dB.
+    #[arg(long, default_value_t = 1.0)]
+    pub prominence_db: f64,
+    /// Dataset index in the file (0-based).
+    #[arg(long)]
+    pub dataset: Option<usize>,
+    /// Quantity when the file does not say (mobility, accelerance, receptance).
+    #[arg(long)]
+    pub quantity: Option<String>,
+    /// Unit when the file does not say (e.g. g/N).
+    #[arg(long)]
+    pub unit: Option<String>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
 
-/// Run `tyrefit resonances` (placeholder).
-pub fn run(_args: &Args) -> Result<()> {
-    Err(Error::Usage("`tyrefit resonances` is not built yet".into()))
+/// The peaks as a text table.
+pub fn table(peaks: &[Resonance]) -> String {
+    let mut s = String::from("frequency_hz  level_db  loss_factor  prominence_db\n");
+    for p in peaks {
+        s.push_str(&format!(
+            "{:>12.3}  {:>8.2}  {:>11}  {:>13.2}\n",
+            p.frequency_hz,
+            p.level_db,
+            p.loss_factor
+                .map(|e| format!("{e:.4}"))
+                .unwrap_or_else(|| "-".into()),
+            p.prominence_db
+        ));
+    }
+    s
+}
+
+/// Run `tyrefit resonances`.
+pub fn run(args: &Args) -> Result<()> {
+    let options = LoadOptions {
+        quantity: args.quantity.as_deref().map(str::parse).transpose()?,
+        unit: args.unit.clone(),
+    };
+    let frf = crate::io::load(&args.file, args.dataset, &options)?;
+    let band = args.band.as_deref().map(parse_band).transpose()?;
+    let peaks = find_peaks(
+        &frf,
+        &PeakSettings {
+            band_hz: band,
+            prominence_db: args.prominence_db,
+        },
+    )?;
+    if args.json {
+        let doc = serde_json::json!({
+            "file": args.file.display().to_string(),
+            "band_hz": band.map(|(a, b)| vec![a, b]),
+            "prominence_db": args.prominence_db,
+            "resonances": peaks,
+        });
+        println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+    } else {
+        print!("{}", table(&peaks));
+    }
+    Ok(())
 }

@@ -1,12 +1,185 @@
-//! PLACEHOLDER: the `simulate` subcommand, to be built.
+//! `tyrefit simulate`: a model's mobility on a frequency grid, written as canonical CSV.
+
+use std::path::{Path, PathBuf};
+
+use num_complex::Complex64;
+use serde_json::Value;
 
 use crate::error::{Error, Result};
+use crate::frf::{parse_grid, Frf, Quantity};
+use crate::model::{build_model, ModelKind, ModelOptions, Parameters};
 
-/// Arguments of `tyrefit simulate` (placeholder).
+/// Arguments of `tyrefit simulate`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Model (ring, plate, timoshenko, sdof); default: the `model` of the parameter file.
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Parameter file: a fit JSON (`tyrefit.fit/1`) or `{"model": …, "parameters": {…}}`.
+    #[arg(long)]
+    pub params: PathBuf,
+    /// Frequency grid LO:HI:STEP in Hz, e.g. 20:400:0.5.
+    #[arg(long)]
+    pub freq: String,
+    /// Output canonical CSV.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Quantity to write (mobility, accelerance, receptance).
+    #[arg(long, default_value = "mobility")]
+    pub quantity: String,
+    /// Fixed harmonic truncation (default: automatic to --tolerance).
+    #[arg(long)]
+    pub max_harmonic: Option<usize>,
+    /// Relative tolerance of the automatic truncation.
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// Add complex noise of this relative standard deviation (e.g. 0.01 for 1 %),
+    /// `Y (1 + ε)` with ε complex normal, to make synthetic measurements.
+    #[arg(long)]
+    pub noise: Option<f64>,
+    /// Seed of the noise generator (SplitMix64).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
 
-/// Run `tyrefit simulate` (placeholder).
-pub fn run(_args: &Args) -> Result<()> {
-    Err(Error::Usage("`tyrefit simulate` is not built yet".into()))
+/// Read a parameter file: a fit document or `{"model": …, "parameters": {…}}`.
+/// Returns the model named in the file (if any) and the parameters.
+pub fn read_parameter_file(path: &Path) -> Result<(Option<ModelKind>, Parameters)> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let v: Value = serde_json::from_str(&text)
+        .map_err(|e| Error::parse(path, Some(e.line()), format!("invalid JSON: {e}")))?;
+    let obj = v
+        .as_object()
+        .ok_or_else(|| Error::parse(path, None, "expected a JSON object"))?;
+    let model = match obj.get("model") {
+        None => None,
+        Some(Value::String(s)) => Some(
+            s.parse::<ModelKind>()
+                .map_err(|e| Error::parse(path, None, e.to_string()))?,
+        ),
+        Some(other) => {
+            return Err(Error::parse(
+                path,
+                None,
+                format!("`model` must be a string, got {other}"),
+            ))
+        }
+    };
+    let params = obj.get("parameters").ok_or_else(|| {
+        Error::parse(
+            path,
+            None,
+            "no `parameters` object (expected a fit JSON or {\"model\": …, \"parameters\": {…}})",
+        )
+    })?;
+    let params = params
+        .as_object()
+        .ok_or_else(|| Error::parse(path, None, "`parameters` must be an object"))?;
+    let mut out = Parameters::new();
+    for (k, x) in params {
+        match x.as_f64() {
+            Some(f) if f.is_finite() => {
+                out.insert(k.clone(), f);
+            }
+            _ => {
+                return Err(Error::parse(
+                    path,
+                    None,
+                    format!("parameters.{k}: expected a finite number, got {x}"),
+                ))
+            }
+        }
+    }
+    Ok((model, out))
+}
+
+/// Resolve `--model` against the file's `model`.
+pub fn resolve_model(
+    flag: Option<&str>,
+    from_file: Option<ModelKind>,
+    path: &Path,
+) -> Result<ModelKind> {
+    match (flag, from_file) {
+        (Some(f), file) => {
+            let k: ModelKind = f.parse()?;
+            if let Some(file) = file {
+                if file != k {
+                    return Err(Error::Usage(format!(
+                        "--model {k} but {} holds {file} parameters",
+                        path.display()
+                    )));
+                }
+            }
+            Ok(k)
+        }
+        (None, Some(k)) => Ok(k),
+        (None, None) => Err(Error::Usage(format!(
+            "{} names no model: give --model",
+            path.display()
+        ))),
+    }
+}
+
+/// SplitMix64 generator with Box–Muller normals (reproducible synthetic noise).
+pub struct SplitMix(pub u64);
+
+impl SplitMix {
+    /// Next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Standard normal.
+    pub fn normal(&mut self) -> f64 {
+        let u1 = self.uniform().max(1e-300);
+        let u2 = self.uniform();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+}
+
+/// Run `tyrefit simulate`.
+pub fn run(args: &Args) -> Result<()> {
+    let (file_model, params) = read_parameter_file(&args.params)?;
+    let kind = resolve_model(args.model.as_deref(), file_model, &args.params)?;
+    let grid = parse_grid(&args.freq)?;
+    let quantity: Quantity = args.quantity.parse()?;
+    let mut options = ModelOptions {
+        max_harmonic: args.max_harmonic,
+        ..ModelOptions::default()
+    };
+    if let Some(t) = args.tolerance {
+        options.tolerance = t;
+    }
+    let model = build_model(kind, &params, &options)?;
+    let mut y = model.mobility(&grid);
+    if let Some(noise) = args.noise {
+        if !(noise.is_finite() && noise >= 0.0) {
+            return Err(Error::Usage(format!("--noise {noise}: must be ≥ 0")));
+        }
+        let mut rng = SplitMix(args.seed);
+        let s = noise / std::f64::consts::SQRT_2;
+        for v in &mut y {
+            let e = Complex64::new(rng.normal(), rng.normal()) * s;
+            *v *= Complex64::new(1.0, 0.0) + e;
+        }
+    }
+    let mut frf = Frf::new(grid, y, Quantity::Mobility)?;
+    if quantity != Quantity::Mobility {
+        frf = frf.to_quantity(quantity)?;
+    }
+    crate::io::csv::write_canonical(&args.out, &frf)?;
+    println!(
+        "wrote {} ({} lines, {} of the {kind} model)",
+        args.out.display(),
+        frf.len(),
+        quantity
+    );
+    Ok(())
 }

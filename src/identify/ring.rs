@@ -20,6 +20,9 @@ use crate::tyre::TyreDescription;
 /// Default fit band of the ring, Hz (its validity, SPEC §2).
 pub const DEFAULT_BAND_HZ: (f64, f64) = (20.0, RING_VALIDITY_HI_HZ);
 
+/// Most lines used by the whole-curve refinement (the band is thinned to this).
+const REFINE_LINES: usize = 400;
+
 /// Loss factor assumed when no peak gives a half-power bandwidth.
 const DEFAULT_LOSS_FACTOR: f64 = 0.03;
 
@@ -170,7 +173,7 @@ fn lsq_std_errors(free: &[String], res: &LsqResult) -> Parameters {
 pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
     let (given, mut notes) = given_parameters(tyre)?;
     let model_options = ModelOptions {
-        tolerance: options.model_options.tolerance.max(1e-7),
+        tolerance: options.model_options.tolerance.max(1e-6),
         ..options.model_options.clone()
     };
     let free: Vec<String> = options
@@ -439,7 +442,22 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                 rfree.push(k.into());
             }
         }
-        match curve::refine(final_model.as_ref(), y, band, &rfree, &settings) {
+        // The level fit uses at most REFINE_LINES lines of the band (every k-th line):
+        // the curve is smooth on that scale and it keeps a fit of a long file fast.
+        let yb = y.band(band.0, band.1)?;
+        let step = yb.len().div_ceil(REFINE_LINES).max(1);
+        let keep: Vec<usize> = (0..yb.len()).step_by(step).collect();
+        let thin = Frf {
+            frequency_hz: keep.iter().map(|&i| yb.frequency_hz[i]).collect(),
+            values: keep.iter().map(|&i| yb.values[i]).collect(),
+            quantity: yb.quantity,
+            coherence: yb
+                .coherence
+                .as_ref()
+                .map(|c| keep.iter().map(|&i| c[i]).collect()),
+            metadata: yb.metadata.clone(),
+        };
+        match curve::refine(final_model.as_ref(), &thin, band, &rfree, &settings) {
             Ok((m, res)) => {
                 std_error = lsq_std_errors(&rfree, &res);
                 condition = Some(res.condition_number).filter(|c| c.is_finite());
@@ -448,6 +466,7 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                     "step": "curve_refinement",
                     "band_hz": [band.0, band.1],
                     "free": rfree,
+                    "lines": thin.len(),
                     "rms_db": rms(&res.residuals),
                     "condition_number": finite_or_null(res.condition_number),
                     "convergence": res.convergence,

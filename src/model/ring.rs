@@ -66,6 +66,9 @@ pub const RING_REQUIRED: [&str; 7] = [
 /// Upper end of the ring's validity band (waves across the width cut on; paper §4.1), Hz.
 pub const RING_VALIDITY_HI_HZ: f64 = 400.0;
 
+/// Orders between two checks of the automatic truncation.
+const CHECK_EVERY: usize = 4;
+
 /// Hard cap on the number of harmonics of the automatic truncation.
 const MAX_AUTO_HARMONIC: usize = 200_000;
 
@@ -543,10 +546,16 @@ impl RingModel {
         let rotating = p.rotation_rad_s != 0.0;
         let theta = self.receiver_angle_rad;
         let driving = theta == 0.0;
+        let proportional = p.beta_s != 0.0;
         let term = |d1: Complex64, d2: Complex64, d3: Complex64| -> Complex64 {
-            let x2 = g * d2 - w;
-            let x3 = g * d3 - w;
-            let c = g * d1 - cor;
+            let (d1, d2, d3) = if proportional {
+                (g * d1, g * d2, g * d3)
+            } else {
+                (d1, d2, d3)
+            };
+            let x2 = d2 - w;
+            let x3 = d3 - w;
+            let c = d1 - cor;
             x2 / (x3 * x2 - c * c)
         };
         // Sum of the ±n pair at order n ≥ 1 (with the receiver phase).
@@ -577,6 +586,7 @@ impl RingModel {
         let mut n = 1usize;
         let mut prev_tail = Complex64::new(0.0, 0.0);
         let mut prev_t = Complex64::new(0.0, 0.0);
+        let mut since_check = Complex64::new(0.0, 0.0);
         loop {
             if n >= table.len() {
                 let next = table.len();
@@ -588,13 +598,20 @@ impl RingModel {
             sum += t;
             let past_resonances = n >= 8 && h.lower_w2 > 4.0 * w2;
             if driving {
-                let tail = tail_two_terms(n, t, prev_t);
-                let change = (prev_tail - t - tail).norm();
-                prev_tail = tail;
-                prev_t = t;
-                if past_resonances && change * n as f64 <= tol * (sum + tail).norm() {
-                    return ((sum + tail) * scale, n);
+                // the remainder estimate is checked every CHECK_EVERY orders: its change
+                // over that span, per order, times N bounds the error (see the docs)
+                if past_resonances && n % CHECK_EVERY == 0 {
+                    let tail = tail_two_terms(n, t, prev_t);
+                    let change = (prev_tail - (since_check + t) - tail).norm() / CHECK_EVERY as f64;
+                    prev_tail = tail;
+                    since_check = Complex64::new(0.0, 0.0);
+                    if change * n as f64 <= tol * (sum + tail).norm() {
+                        return ((sum + tail) * scale, n);
+                    }
+                } else {
+                    since_check += t;
                 }
+                prev_t = t;
             } else if past_resonances && t.norm() * n as f64 / 3.0 <= tol * sum.norm() {
                 return (sum * scale, n);
             }
