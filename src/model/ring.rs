@@ -600,7 +600,7 @@ impl RingModel {
             if driving {
                 // the remainder estimate is checked every CHECK_EVERY orders: its change
                 // over that span, per order, times N bounds the error (see the docs)
-                if past_resonances && n % CHECK_EVERY == 0 {
+                if past_resonances && n.is_multiple_of(CHECK_EVERY) {
                     let tail = tail_two_terms(n, t, prev_t);
                     let change = (prev_tail - (since_check + t) - tail).norm() / CHECK_EVERY as f64;
                     prev_tail = tail;

@@ -1,0 +1,70 @@
+//! Ring benchmarks: forward mobility at 2 000 frequencies (target < 5 ms) and a full
+//! fit of a 3 200-line file (target < 100 ms).
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use tyrefit::identify::{fit, FitOptions};
+use tyrefit::model::ring::RingModel;
+use tyrefit::model::{MobilityModel, ModelKind, ModelOptions, Parameters};
+use tyrefit::tyre::TyreDescription;
+
+fn params() -> Parameters {
+    [
+        ("radius_m", 0.275),
+        ("width_m", 0.165),
+        ("mass_per_length_kg_m", 1.815),
+        ("ea_n", 1.32e5),
+        ("ei_n_m2", 1.1),
+        ("pressure_pa", 2e5),
+        ("kr_n_m2", 1.244e6),
+        ("ktheta_n_m2", 9.455e5),
+        ("eta_r", 0.05),
+        ("eta_theta", 0.05),
+        ("eta_belt", 0.05),
+    ]
+    .iter()
+    .map(|(k, v)| (k.to_string(), *v))
+    .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let model = RingModel::from_parameters(&params(), &ModelOptions::default()).unwrap();
+    let f: Vec<f64> = (0..2000).map(|i| 20.0 + i as f64 * 0.19).collect();
+    let mut g = c.benchmark_group("ring");
+    g.sample_size(10);
+    g.measurement_time(std::time::Duration::from_secs(3));
+    g.bench_function("mobility_2000_freqs_tol1e-8", |b| {
+        b.iter(|| black_box(model.mobility(black_box(&f))))
+    });
+    let fast = RingModel::from_parameters(
+        &params(),
+        &ModelOptions {
+            tolerance: 1e-6,
+            ..ModelOptions::default()
+        },
+    )
+    .unwrap();
+    g.bench_function("mobility_2000_freqs_tol1e-6", |b| {
+        b.iter(|| black_box(fast.mobility(black_box(&f))))
+    });
+    // a 3 200-line measurement: 0.25 Hz lines from 10 Hz, 1 % complex noise
+    let root = env!("CARGO_MANIFEST_DIR");
+    let frf = tyrefit::io::load(
+        &Path::new(root).join("measurements/ring_2.0bar_synthetic.csv"),
+        None,
+        &Default::default(),
+    )
+    .unwrap();
+    let tyre = TyreDescription::load(&Path::new(root).join("measurements/165-70R13.toml")).unwrap();
+    g.bench_function(format!("fit_{}_lines", frf.len()), |b| {
+        b.iter(|| {
+            black_box(fit(ModelKind::Ring, Some(&frf), &tyre, &FitOptions::default()).unwrap())
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
