@@ -377,3 +377,40 @@ fn mass_spring_mass_antiresonance_and_limits() {
     assert!(MassSpringMass::new(-1.0, mt, k, 0.0).is_err());
     assert!(foundation_from_antiresonance(0.0, mr, lx, ly).is_err());
 }
+
+#[test]
+fn automatic_sum_matches_richardson_extrapolated_truncation() {
+    // For a = 0 the truncation error of the n-sum is c/N² + O(N⁻³): Richardson
+    // on N = 20 000 and 40 000 gives the limit to ≈1e-10, independently of the
+    // tail model of the automatic sum. Driving points on and off the centre
+    // line and a lateral transfer point (oscillating lateral weights).
+    for (y0, y) in [
+        (None, None),
+        (Some(0.04), Some(0.04)),
+        (None, Some(0.03)),
+        (Some(0.01), Some(0.012)),
+    ] {
+        let mut p = table3();
+        if let Some(v) = y0 {
+            p.insert("y0_m".into(), v);
+        }
+        if let Some(v) = y {
+            p.insert("y_m".into(), v);
+        }
+        let f = [120.0, 700.0, 2400.0];
+        let auto = PlateModel::from_parameters(&p, &opts(None))
+            .unwrap()
+            .mobility(&f);
+        let y1 = PlateModel::from_parameters(&p, &opts(Some(20_000)))
+            .unwrap()
+            .mobility(&f);
+        let y2 = PlateModel::from_parameters(&p, &opts(Some(40_000)))
+            .unwrap()
+            .mobility(&f);
+        for i in 0..f.len() {
+            let limit = y2[i] + (y2[i] - y1[i]) / 3.0;
+            let e = rel(auto[i], limit);
+            assert!(e < 1e-8, "y0={y0:?} y={y:?} f={}: {e:e}", f[i]);
+        }
+    }
+}

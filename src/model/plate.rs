@@ -39,6 +39,7 @@
 use std::f64::consts::PI;
 
 use num_complex::Complex64;
+use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::model::{
@@ -151,9 +152,13 @@ fn expm1c(w: Complex64) -> Complex64 {
 /// `S(z) = Σ_{m≥0} ε_m cos(m a)/(m² + z²) = (π/2) cosh(z(π−a)) / (z sinh(πz))`
 /// and its derivative, for Re z ≥ 0, 0 ≤ a < 2π, in overflow-free form.
 fn s_and_ds(z: Complex64, a: f64, want_derivative: bool) -> (Complex64, Complex64) {
-    let e1 = (-z * a).exp();
-    let e2 = (-z * (2.0 * PI - a)).exp();
-    let den = -expm1c(-2.0 * PI * z); // 1 − e^{−2πz}
+    let em = expm1c(-2.0 * PI * z);
+    let den = -em; // 1 − e^{−2πz}
+    let (e1, e2) = if a == 0.0 {
+        (Complex64::new(1.0, 0.0), em + 1.0)
+    } else {
+        ((-z * a).exp(), (-z * (2.0 * PI - a)).exp())
+    };
     let g = (e1 + e2) / den;
     let s = 0.5 * PI * g / z;
     if !want_derivative {
@@ -184,6 +189,12 @@ fn circumferential_sum(a_: Complex64, b_: Complex64, c_: Complex64, a: f64) -> C
     if (z1 - z2).norm() > (z1 + z2).norm() {
         z2 = -z2; // S is even in z; pick the representative closest to z1
     }
+    let za = if z2.re < 0.0 { -z2 } else { z2 };
+    if a == 0.0 && 2.0 * PI * z1.re.min(za.re) > 40.0 {
+        // e^{−2πz} < 1e-17 for both roots: S(z) = π/(2z) to machine precision and
+        // (S(z1) − S(z2))/(A(q1 − q2)) = π / (2 A z1 z2 (z1 + z2)) without cancellation.
+        return 0.5 * PI / (a_ * z1 * za * (z1 + za));
+    }
     let mut zm = 0.5 * (z1 + z2);
     let h = 0.5 * (z1 - z2);
     if h.norm() < 1e-5 * zm.norm() {
@@ -194,7 +205,6 @@ fn circumferential_sum(a_: Complex64, b_: Complex64, c_: Complex64, a: f64) -> C
         let (_, ds) = s_and_ds(zm, a, true);
         -ds / (2.0 * a_ * zm)
     } else {
-        let za = if z2.re < 0.0 { -z2 } else { z2 };
         let (s1, _) = s_and_ds(z1, a, false);
         let (s2, _) = s_and_ds(za, a, false);
         (s1 - s2) / (a_ * dq)
@@ -222,6 +232,18 @@ impl Coefficients {
             + self.s
     }
 }
+
+/// 8-point Gauss–Legendre nodes and weights on [−1, 1].
+const GAUSS8: [(f64, f64); 8] = [
+    (-0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
+    (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
+    (-0.525_532_409_916_329, 0.313_706_645_877_887_3),
+    (-0.183_434_642_495_649_8, 0.362_683_783_378_362),
+    (0.183_434_642_495_649_8, 0.362_683_783_378_362),
+    (0.525_532_409_916_329, 0.313_706_645_877_887_3),
+    (0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
+    (0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
+];
 
 /// Chebyshev nodes on [0, 1] (first kind), count `K`.
 const CHEB_NODES: usize = 7;
@@ -372,7 +394,13 @@ impl PlateModel {
 
     fn lateral_weight(&self, n: f64) -> f64 {
         let ky = PI * n / self.ly_m;
-        (ky * self.y0()).sin() * (ky * self.y()).sin()
+        let w = (ky * self.y0()).sin() * (ky * self.y()).sin();
+        // sin(nπ/2) for even n is ~1e-16, not 0: drop such nodal orders exactly.
+        if w.abs() < 1e-13 {
+            0.0
+        } else {
+            w
+        }
     }
 
     /// Lateral order where the automatic sum switches from per-frequency
@@ -386,6 +414,83 @@ impl PlateModel {
         } else {
             8
         }
+    }
+
+    /// Last lateral order summed term by term in the automatic mode: at least
+    /// `8 N_head`, `2 tol^{−1/4}` and 64; for a receiver at the excitation's x
+    /// (a = 0) far enough that the summation-by-parts remainder of every
+    /// oscillating lateral component converges (`N |1 − e^{iθ}| ≥ 60`); for
+    /// a ≠ 0 far enough that the terms have decayed like `e^{−Re z · a} < e^{−45}`.
+    fn tail_order(&self, n_head: usize, a: f64) -> usize {
+        let mut n = (8 * n_head)
+            .max((2.0 * self.tolerance.powf(-0.25)).ceil() as usize)
+            .max(64) as f64;
+        if a == 0.0 {
+            for theta in self.lateral_angles() {
+                let gap = 2.0 * (0.5 * theta).sin().abs();
+                if gap > 1e-12 {
+                    n = n.max(60.0 / gap);
+                }
+            }
+        } else {
+            let a_min = a.min(2.0 * PI - a);
+            let ratio = (self.by_n_m / self.bx_n_m).powf(0.25);
+            let k1 = 2.0 * PI / self.lx_m;
+            let ky = 45.0 * k1 / (a_min * ratio);
+            n = n.max(ky * self.ly_m / PI);
+        }
+        n.min(200_000.0).ceil() as usize
+    }
+
+    /// The two lateral angles of `sin(ky y0) sin(ky y) = ½cos(nθ1) − ½cos(nθ2)`,
+    /// `θ1 = π(y − y0)/ly`, `θ2 = π(y + y0)/ly`.
+    fn lateral_angles(&self) -> [f64; 2] {
+        [
+            PI * (self.y() - self.y0()) / self.ly_m,
+            PI * (self.y() + self.y0()) / self.ly_m,
+        ]
+    }
+
+    /// `Σ_{n>N} sin(ky y0) sin(ky y) T_n` for a = 0. Per component `½cos(nθ)`:
+    /// θ ≡ 0 — Euler–Maclaurin with the midpoint rule,
+    /// `Σ_{n>N} f(n) ≈ ∫_{N+½}^∞ f + f′(N+½)/24`, the integral by 8-point
+    /// Gauss–Legendre in `t = (N+½)/n`; otherwise summation by parts,
+    /// `Σ_{n≥M} rⁿ f(n) ≈ Σ_{k<3} r^{M+k} Δᵏf(M)/(1 − r)^{k+1}`, r = e^{±iθ}.
+    fn tail_remainder(&self, co: &Coefficients, n_tail: usize, xw: f64) -> Complex64 {
+        let f = |n: f64| co.term(PI * n / self.ly_m, xw, 0.0);
+        let nn = n_tail as f64;
+        let f0 = f(nn);
+        let f1 = f(nn + 1.0);
+        let f2 = f(nn + 2.0);
+        let f3 = f(nn + 3.0);
+        let mut total = Complex64::new(0.0, 0.0);
+        for (coef, theta) in [
+            (0.5, self.lateral_angles()[0]),
+            (-0.5, self.lateral_angles()[1]),
+        ] {
+            let th = theta.rem_euclid(2.0 * PI);
+            if th.min(2.0 * PI - th) < 1e-12 {
+                let m = nn + 0.5;
+                let mut integral = Complex64::new(0.0, 0.0);
+                for (x, w) in GAUSS8 {
+                    let t = 0.5 * (1.0 + x);
+                    integral += 0.5 * w * f(m / t) * (m / (t * t));
+                }
+                total += coef * (integral + (f1 - f0) / 24.0);
+            } else {
+                let d1 = f2 - f1;
+                let d2 = f3 - 2.0 * f2 + f1;
+                let mut s = Complex64::new(0.0, 0.0);
+                for sign in [1.0, -1.0] {
+                    let r = Complex64::from_polar(1.0, sign * theta);
+                    let om = 1.0 - r;
+                    let rm = r.powf(nn + 1.0);
+                    s += rm * (f1 / om + r * d1 / (om * om) + r * r * d2 / (om * om * om));
+                }
+                total += coef * 0.5 * s;
+            }
+        }
+        total
     }
 
     /// Receptance `H = G` (m/N) at each frequency (Hz), SPEC §4.
@@ -413,11 +518,7 @@ impl PlateModel {
             .iter()
             .fold(0.0f64, |m, f| m.max((2.0 * PI * f).abs()));
         let n_head = self.head_order(omega_max);
-        let n_tail = (8 * n_head)
-            .max((10.0 * self.tolerance.powf(-1.0 / 3.0)).ceil() as usize)
-            .max(200);
-        // Non-oscillating share of the lateral weight: ½ when y = y0.
-        let aligned = (self.y() - self.y0()).abs() <= 1e-12 * self.ly_m;
+        let n_tail = self.tail_order(n_head, a);
         let head: Vec<(f64, f64)> = (1..=n_head)
             .map(|n| (PI * n as f64 / self.ly_m, self.lateral_weight(n as f64)))
             .filter(|(_, w)| *w != 0.0)
@@ -435,22 +536,21 @@ impl PlateModel {
             })
             .collect();
         let tail_at: Vec<Complex64> = nodes
-            .iter()
+            .par_iter()
             .map(|&xw| {
                 let mut s: Complex64 = tail_terms
                     .iter()
                     .map(|(ky, wn)| *wn * co.term(*ky, xw, a))
                     .sum();
-                if aligned && a == 0.0 {
-                    let nh = n_tail as f64 + 0.5;
-                    let f = co.term(PI * nh / self.ly_m, xw, a);
-                    s += 0.25 * f * nh;
+                if a == 0.0 {
+                    s += self.tail_remainder(&co, n_tail, xw);
                 }
                 s
             })
             .collect();
         frequency_hz
-            .iter()
+            .par_iter()
+            .with_min_len(128)
             .map(|f| {
                 let om = 2.0 * PI * f;
                 let mw2 = mpp * om * om;
@@ -706,7 +806,10 @@ mod tests {
                 direct += e * (m as f64 * a).cos() / (a_ * m2 * m2 + b_ * m2 + c_);
             }
             let closed = circumferential_sum(a_, b_, c_, a);
-            assert!((closed - direct).norm() < 1e-12 * direct.norm(), "a={a} {closed} {direct}");
+            assert!(
+                (closed - direct).norm() < 1e-12 * direct.norm(),
+                "a={a} {closed} {direct}"
+            );
         }
     }
 
