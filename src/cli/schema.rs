@@ -1,12 +1,35 @@
-//! PLACEHOLDER: the `schema` subcommand, to be built.
+//! `tyrefit schema [fit|params|summary]`: print the JSON Schema (draft
+//! 2020-12) of an output document; without a name, an object holding all three.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::report::schema::{schema, SCHEMA_NAMES};
 
-/// Arguments of `tyrefit schema` (placeholder).
+/// Arguments of `tyrefit schema`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Which document: `fit` (fit.json), `params` (what simulate reads back) or
+    /// `summary` (batch summary.json). Omitted: all three, keyed by name.
+    #[arg(value_parser = ["fit", "params", "summary"])]
+    pub document: Option<String>,
+}
 
-/// Run `tyrefit schema` (placeholder).
-pub fn run(_args: &Args) -> Result<()> {
-    Err(Error::Usage("`tyrefit schema` is not built yet".into()))
+/// The text `tyrefit schema` prints.
+pub fn schema_text(args: &Args) -> Result<String> {
+    let value = match &args.document {
+        Some(name) => schema(name)?,
+        None => {
+            let mut all = serde_json::Map::new();
+            for n in SCHEMA_NAMES {
+                all.insert(n.to_string(), schema(n)?);
+            }
+            serde_json::Value::Object(all)
+        }
+    };
+    Ok(serde_json::to_string_pretty(&value).expect("schema serialises"))
+}
+
+/// Run `tyrefit schema`.
+pub fn run(args: &Args) -> Result<()> {
+    println!("{}", schema_text(args)?);
+    Ok(())
 }

@@ -1,6 +1,230 @@
-//! Outputs: the fit JSON document ([`document`]) and, to be built, the
-//! curves CSV, HTML report and SVG plots.
+//! Outputs of a fit: the `tyrefit.fit/1` JSON document ([`document`],
+//! [`compare::FitCollection`] for several models), `curves.csv`, the
+//! self-contained `report.html` ([`html`]) and `level.svg` ([`svg`]), all
+//! written by [`write_fit_report`]; JSON Schemas of every document and a
+//! small validator ([`schema`]); reading parameters back ([`params`]).
 
+pub mod compare;
 pub mod document;
+pub mod escape;
+pub mod html;
+pub mod params;
+pub mod schema;
+pub mod svg;
 
+use std::fmt::Write;
+use std::path::Path;
+
+pub use compare::{BandWinner, FitCollection, SkippedModel};
 pub use document::{FitDocument, SourceInfo, ToolInfo};
+pub use escape::html_escape;
+
+use crate::error::{Error, Result};
+use crate::frf::{level_db, Frf};
+use crate::identify::{residuals, FitOutcome};
+use crate::io::write_atomic;
+use crate::model::{MobilityModel, ModelKind};
+
+/// Names of the files [`write_fit_report`] writes into its directory.
+pub const REPORT_FILES: [&str; 4] = ["fit.json", "curves.csv", "report.html", "level.svg"];
+
+/// Most points drawn per curve in the SVG plots; longer curves are thinned by
+/// a fixed stride (the CSV always holds every line).
+pub const MAX_PLOT_POINTS: usize = 8000;
+
+/// The frequency grid of the curves: the measured lines, or (without a
+/// measurement) 400 log-spaced points over the union of the fits' residual
+/// bands, else their validity bands clipped to 10 Hz – 5 kHz.
+pub fn curve_grid(
+    measured: Option<&Frf>,
+    fits: &[(FitOutcome, Box<dyn MobilityModel>)],
+) -> Vec<f64> {
+    if let Some(m) = measured {
+        return m.frequency_hz.clone();
+    }
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for (o, m) in fits {
+        let (a, b) = match &o.residuals {
+            Some(r) => r.band_hz,
+            None => m.validity_band_hz(),
+        };
+        lo = lo.min(a.max(10.0));
+        hi = hi.max(b.min(5000.0));
+    }
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        lo = 10.0;
+        hi = 2000.0;
+    }
+    let n = 400;
+    (0..n)
+        .map(|i| (lo.ln() + (hi.ln() - lo.ln()) * i as f64 / (n - 1) as f64).exp())
+        .collect()
+}
+
+/// `curves.csv`: header
+/// `frequency_hz,measured_re,measured_im,measured_level_db,<m>_re,<m>_im,<m>_level_db,…`
+/// (one triple per model, named by model; the measured triple only with a
+/// measurement). Re/Im in m/(N s), levels in dB re 1 m/(N s); a level of a
+/// zero value is an empty field. Numbers are written in Rust's shortest
+/// round-trip form.
+pub fn curves_csv(
+    frequency_hz: &[f64],
+    measured: Option<&[num_complex::Complex64]>,
+    models: &[(String, Vec<num_complex::Complex64>)],
+) -> String {
+    let mut s = String::with_capacity(64 * frequency_hz.len() * (1 + models.len()));
+    s.push_str("frequency_hz");
+    if measured.is_some() {
+        s.push_str(",measured_re,measured_im,measured_level_db");
+    }
+    for (name, _) in models {
+        let _ = write!(s, ",{name}_re,{name}_im,{name}_level_db");
+    }
+    s.push('\n');
+    let cell = |s: &mut String, v: num_complex::Complex64| {
+        let l = level_db(v);
+        if l.is_finite() {
+            let _ = write!(s, ",{},{},{}", v.re, v.im, l);
+        } else {
+            let _ = write!(s, ",{},{},", v.re, v.im);
+        }
+    };
+    for (i, f) in frequency_hz.iter().enumerate() {
+        let _ = write!(s, "{f}");
+        if let Some(m) = measured {
+            cell(&mut s, m[i]);
+        }
+        for (_, y) in models {
+            cell(&mut s, y[i]);
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Column names used in `curves.csv` for each fit: the model name, or
+/// `name_2`, `name_3` … when the same model appears more than once.
+pub fn curve_names(fits: &[(FitOutcome, Box<dyn MobilityModel>)]) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for (o, _) in fits {
+        let base = o.model.name().to_string();
+        let count = names
+            .iter()
+            .filter(|n| **n == base || n.starts_with(&format!("{base}_")))
+            .count();
+        names.push(if count == 0 {
+            base
+        } else {
+            format!("{base}_{}", count + 1)
+        });
+    }
+    names
+}
+
+/// Write the report of one fit (or of several models fitted to the same
+/// data) into `dir` (created when missing), every file atomically:
+///
+/// - `fit.json`: one [`FitDocument`] when exactly one model was fitted and
+///   none skipped; otherwise a [`FitCollection`] (`schema`, `source`, `tool`,
+///   `fits`, `skipped`, `best_by_band`). Both carry `"schema": "tyrefit.fit/1"`;
+///   see `tyrefit schema fit`.
+/// - `curves.csv`: see [`curves_csv`].
+/// - `report.html`: one self-contained page, see [`html::fit_report_html`].
+/// - `level.svg`: the level plot alone.
+///
+/// `measured` is the data the models were fitted to (any quantity; converted
+/// to mobility), None for a fit to a list of natural frequencies. When a fit
+/// has no residuals and a measurement is given, they are computed over the
+/// model's validity band clipped to the data. Errors: no fit given; a
+/// measurement that cannot be converted to mobility; a write failure.
+pub fn write_fit_report(
+    dir: &Path,
+    measured: Option<&Frf>,
+    fits: &[(FitOutcome, Box<dyn MobilityModel>)],
+    source: &SourceInfo,
+    skipped: &[(ModelKind, String)],
+) -> Result<()> {
+    if fits.is_empty() {
+        let why: Vec<String> = skipped.iter().map(|(m, r)| format!("{m}: {r}")).collect();
+        return Err(Error::Fit(format!(
+            "no model was fitted, nothing to report{}",
+            if why.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", why.join("; "))
+            }
+        )));
+    }
+    let measured = match measured {
+        Some(m) => Some(m.mobility()?),
+        None => None,
+    };
+    let grid = curve_grid(measured.as_ref(), fits);
+    let names = curve_names(fits);
+    let model_curves: Vec<(String, Vec<num_complex::Complex64>)> = fits
+        .iter()
+        .zip(&names)
+        .map(|((_, m), n)| (n.clone(), m.mobility(&grid)))
+        .collect();
+    // Outcomes with residuals filled in where possible.
+    let outcomes: Vec<FitOutcome> = fits
+        .iter()
+        .zip(&model_curves)
+        .map(|((o, m), (_, y))| {
+            let mut o = o.clone();
+            if o.residuals.is_none() {
+                if let Some(meas) = &measured {
+                    let (vlo, vhi) = m.validity_band_hz();
+                    let f = &meas.frequency_hz;
+                    let band = (vlo.max(f[0]), vhi.min(f[f.len() - 1]));
+                    if band.0 <= band.1 {
+                        o.residuals = Some(residuals::compute(f, &meas.values, y, band));
+                        o.notes.push(format!(
+                            "residuals computed by the report over the model's validity band clipped to the data, {:.6}–{:.6} Hz",
+                            band.0, band.1
+                        ));
+                    }
+                }
+            }
+            o
+        })
+        .collect();
+    let models: Vec<&dyn MobilityModel> = fits.iter().map(|(_, m)| m.as_ref()).collect();
+    let best = match &measured {
+        Some(m) if fits.len() > 1 => compare::best_by_band(m, &models),
+        _ => Vec::new(),
+    };
+    let docs: Vec<FitDocument> = outcomes
+        .iter()
+        .map(|o| FitDocument::new(o, source.clone()))
+        .collect();
+    let json = if docs.len() == 1 && skipped.is_empty() {
+        docs[0].to_json()
+    } else {
+        FitCollection::new(docs, source.clone(), skipped, best.clone()).to_json()
+    };
+    let csv = curves_csv(
+        &grid,
+        measured.as_ref().map(|m| m.values.as_slice()),
+        &model_curves,
+    );
+    let page = html::ReportPage {
+        source,
+        measured: measured.as_ref(),
+        grid: &grid,
+        outcomes: &outcomes,
+        models: &models,
+        names: &names,
+        curves: &model_curves,
+        skipped,
+        best_by_band: &best,
+    };
+    let level = page.level_plot().to_svg(true);
+    let report = page.to_html();
+    write_atomic(&dir.join("fit.json"), json.as_bytes())?;
+    write_atomic(&dir.join("curves.csv"), csv.as_bytes())?;
+    write_atomic(&dir.join("report.html"), report.as_bytes())?;
+    write_atomic(&dir.join("level.svg"), level.as_bytes())?;
+    Ok(())
+}

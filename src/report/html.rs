@@ -1,0 +1,456 @@
+//! The self-contained HTML report of a fit: inline SVG plots (level in dB re
+//! 1 m/(N s) on a log frequency axis with measured and fitted curves, phase,
+//! level residual), resonance markers with measured/model frequencies, the
+//! models' validity bands shaded, parameter, resonance and band tables. No
+//! script, no external resource; every string from an input file is escaped.
+
+use std::fmt::Write;
+
+use num_complex::Complex64;
+
+use super::compare::{winner_runs, BandWinner};
+use super::document::SourceInfo;
+use super::escape::html_escape as esc;
+use super::svg::{model_colour, Marker, Plot, Series, Shade, MEASURED_COLOUR};
+use super::MAX_PLOT_POINTS;
+use crate::frf::{level_db, Frf};
+use crate::identify::residuals::{third_octave_index, third_octave_nominal};
+use crate::identify::FitOutcome;
+use crate::model::{MobilityModel, ModelKind};
+
+/// Everything the page shows.
+pub struct ReportPage<'a> {
+    /// Input provenance.
+    pub source: &'a SourceInfo,
+    /// The measurement as mobility.
+    pub measured: Option<&'a Frf>,
+    /// Frequency grid of the curves.
+    pub grid: &'a [f64],
+    /// One outcome per fitted model.
+    pub outcomes: &'a [FitOutcome],
+    /// The fitted models.
+    pub models: &'a [&'a dyn MobilityModel],
+    /// Curve names (`ring`, `plate`, …).
+    pub names: &'a [String],
+    /// Model mobility on `grid`, per model.
+    pub curves: &'a [(String, Vec<Complex64>)],
+    /// Models not fitted, with reasons.
+    pub skipped: &'a [(ModelKind, String)],
+    /// Best model per band (several models only).
+    pub best_by_band: &'a [BandWinner],
+}
+
+/// A number with 5 significant digits (exponent form outside 1e-3..1e6).
+pub fn fmt_num(v: f64) -> String {
+    if !v.is_finite() {
+        return "–".into();
+    }
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e6).contains(&a) {
+        format!("{v:.4e}")
+    } else {
+        let digits = if a == 0.0 {
+            4
+        } else {
+            (4 - a.log10().floor() as i32).clamp(0, 8) as usize
+        };
+        format!("{v:.digits$}")
+    }
+}
+
+fn thin<T: Copy>(v: &[T]) -> Vec<T> {
+    let stride = v.len().div_ceil(MAX_PLOT_POINTS).max(1);
+    v.iter().step_by(stride).copied().collect()
+}
+
+impl<'a> ReportPage<'a> {
+    fn label(&self) -> String {
+        self.source
+            .path
+            .as_deref()
+            .map(|p| {
+                std::path::Path::new(p)
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| p.to_string())
+            })
+            .unwrap_or_else(|| "(no file)".into())
+    }
+
+    fn shades_and_markers(&self, plot: &mut Plot) {
+        for (m, name) in self.models.iter().zip(self.names) {
+            let (lo, hi) = m.validity_band_hz();
+            plot.shades.push(Shade {
+                lo,
+                hi: if hi.is_finite() { hi } else { 1e12 },
+                colour: model_colour(m.kind().name()).into(),
+                label: format!("{name} validity {}–{} Hz", fmt_num(lo), fmt_num(hi)),
+            });
+        }
+        let mut seen: Vec<f64> = Vec::new();
+        for (o, name) in self.outcomes.iter().zip(self.names) {
+            for r in &o.resonances {
+                if !seen.iter().any(|s| (s - r.measured_hz).abs() < 1e-9) {
+                    seen.push(r.measured_hz);
+                    plot.markers.push(Marker {
+                        x: r.measured_hz,
+                        label: format!("measured n={} {:.1} Hz", r.order, r.measured_hz),
+                        colour: "#555555".into(),
+                        dashed: false,
+                    });
+                }
+                plot.markers.push(Marker {
+                    x: r.model_hz,
+                    label: format!(
+                        "{name} n={} {} {:.1} Hz (measured {:.1})",
+                        r.order, r.branch, r.model_hz, r.measured_hz
+                    ),
+                    colour: model_colour(o.model.name()).into(),
+                    dashed: true,
+                });
+            }
+        }
+    }
+
+    /// Level `20 log10 |Y|` in dB re 1 m/(N s) against frequency (log axis).
+    pub fn level_plot(&self) -> Plot {
+        let mut p = Plot::new(
+            "level",
+            &format!("Driving-point mobility level — {}", self.label()),
+            "Frequency (Hz)",
+            "Level (dB re 1 m/(N s))",
+            true,
+        );
+        let x = thin(self.grid);
+        if let Some(m) = self.measured {
+            p.series.push(Series {
+                name: "measured".into(),
+                x: x.clone(),
+                y: thin(&m.values).into_iter().map(level_db).collect(),
+                colour: MEASURED_COLOUR.into(),
+                dashed: false,
+                dots: false,
+            });
+        }
+        for (name, y) in self.curves {
+            let kind = self
+                .models
+                .iter()
+                .zip(self.names)
+                .find(|(_, n)| *n == name)
+                .map(|(m, _)| m.kind().name())
+                .unwrap_or("");
+            p.series.push(Series {
+                name: name.clone(),
+                x: x.clone(),
+                y: thin(y).into_iter().map(level_db).collect(),
+                colour: model_colour(kind).into(),
+                dashed: false,
+                dots: false,
+            });
+        }
+        self.shades_and_markers(&mut p);
+        p
+    }
+
+    /// Phase of `Y` in degrees.
+    pub fn phase_plot(&self) -> Plot {
+        let mut p = Plot::new("phase", "Phase", "Frequency (Hz)", "Phase (degrees)", true);
+        p.y_range = Some((-190.0, 190.0));
+        p.size.1 = 300.0;
+        let x = thin(self.grid);
+        let phase = |v: &[Complex64]| -> Vec<f64> {
+            thin(v).into_iter().map(|c| c.arg().to_degrees()).collect()
+        };
+        if let Some(m) = self.measured {
+            p.series.push(Series {
+                name: "measured".into(),
+                x: x.clone(),
+                y: phase(&m.values),
+                colour: MEASURED_COLOUR.into(),
+                dashed: false,
+                dots: false,
+            });
+        }
+        for ((name, y), m) in self.curves.iter().zip(self.models) {
+            p.series.push(Series {
+                name: name.clone(),
+                x: x.clone(),
+                y: phase(y),
+                colour: model_colour(m.kind().name()).into(),
+                dashed: false,
+                dots: false,
+            });
+        }
+        p
+    }
+
+    /// `ΔL = L_model − L_measured` in dB (None without a measurement).
+    pub fn residual_plot(&self) -> Option<Plot> {
+        let m = self.measured?;
+        let mut p = Plot::new(
+            "residual",
+            "Level residual L_model − L_measured",
+            "Frequency (Hz)",
+            "ΔL (dB)",
+            true,
+        );
+        p.size.1 = 300.0;
+        let x = thin(self.grid);
+        let lm: Vec<f64> = thin(&m.values).into_iter().map(level_db).collect();
+        for ((name, y), model) in self.curves.iter().zip(self.models) {
+            let la: Vec<f64> = thin(y).into_iter().map(level_db).collect();
+            p.series.push(Series {
+                name: name.clone(),
+                x: x.clone(),
+                y: la.iter().zip(&lm).map(|(a, b)| a - b).collect(),
+                colour: model_colour(model.kind().name()).into(),
+                dashed: false,
+                dots: false,
+            });
+        }
+        self.shades_and_markers(&mut p);
+        p.markers.clear();
+        Some(p)
+    }
+
+    /// The whole page.
+    pub fn to_html(&self) -> String {
+        let mut h = String::new();
+        let title = format!("tyrefit report — {}", self.label());
+        let _ = write!(
+            h,
+            "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\n\
+             body{{font-family:sans-serif;margin:1.5em;max-width:1000px;color:#111}}\n\
+             table{{border-collapse:collapse;margin:0.5em 0 1em}}td,th{{border:1px solid #bbb;padding:2px 6px;text-align:right}}\n\
+             th{{background:#eee}}td.l,th.l{{text-align:left}}h2{{margin-top:1.4em;border-bottom:1px solid #ccc}}\n\
+             .small{{font-size:0.85em;color:#444}}.best{{font-weight:bold}}\n</style>\n</head>\n<body>\n<h1>{}</h1>\n",
+            esc(&title),
+            esc(&title)
+        );
+        // Source.
+        h.push_str("<h2>Source</h2>\n<table>\n");
+        let row = |h: &mut String, k: &str, v: &str| {
+            let _ = writeln!(
+                h,
+                "<tr><th class=\"l\">{}</th><td class=\"l\">{}</td></tr>",
+                esc(k),
+                esc(v)
+            );
+        };
+        row(&mut h, "file", self.source.path.as_deref().unwrap_or("–"));
+        row(
+            &mut h,
+            "format",
+            self.source.format.as_deref().unwrap_or("–"),
+        );
+        row(
+            &mut h,
+            "sha256",
+            self.source.sha256.as_deref().unwrap_or("–"),
+        );
+        if let Some(d) = self.source.dataset {
+            row(&mut h, "dataset", &d.to_string());
+        }
+        if let Some(m) = self.measured {
+            row(
+                &mut h,
+                "lines",
+                &format!(
+                    "{} from {} to {} Hz",
+                    m.len(),
+                    fmt_num(m.frequency_hz[0]),
+                    fmt_num(m.frequency_hz[m.len() - 1])
+                ),
+            );
+            if let Some(u) = &m.metadata.original_unit {
+                row(&mut h, "unit in file", u);
+            }
+            for (k, v) in &m.metadata.labels {
+                row(&mut h, k, v);
+            }
+            for w in &m.metadata.warnings {
+                row(&mut h, "loader warning", w);
+            }
+        }
+        h.push_str("</table>\n");
+        // Plots.
+        h.push_str("<h2>Level</h2>\n");
+        h.push_str(&self.level_plot().to_svg(false));
+        h.push_str("<p class=\"small\">Shaded: each model's validity band. Solid grey lines: measured resonances; dashed coloured lines: the fitted model's natural frequencies of the assigned modes (hover for values).</p>\n");
+        h.push_str("<h2>Phase</h2>\n");
+        h.push_str(&self.phase_plot().to_svg(false));
+        if let Some(p) = self.residual_plot() {
+            h.push_str("<h2>Residual</h2>\n");
+            h.push_str(&p.to_svg(false));
+        }
+        // Comparison.
+        if !self.best_by_band.is_empty() {
+            h.push_str("<h2>Which model fits best, per one-third-octave band</h2>\n");
+            let runs = winner_runs(self.best_by_band);
+            let text: Vec<String> = runs
+                .iter()
+                .map(|(m, lo, hi)| format!("{m} {}–{} Hz", fmt_num(*lo), fmt_num(*hi)))
+                .collect();
+            let _ = writeln!(
+                h,
+                "<p>Smallest RMS level difference over the whole measurement: <b>{}</b>.</p>",
+                esc(&text.join(", "))
+            );
+            h.push_str("<table>\n<tr><th>band (Hz)</th><th>lines</th>");
+            for n in self.names {
+                let _ = write!(h, "<th>{} RMS dB</th>", esc(n));
+            }
+            h.push_str("<th class=\"l\">best</th><th class=\"l\">within validity</th></tr>\n");
+            for b in self.best_by_band {
+                let _ = write!(
+                    h,
+                    "<tr><td>{}</td><td>{}</td>",
+                    fmt_num(b.nominal_hz),
+                    b.points
+                );
+                for (n, m) in self.names.iter().zip(self.models) {
+                    let v = b.rms_db.get(m.kind().name()).copied().unwrap_or(f64::NAN);
+                    let cls = if b.best == Some(m.kind()) {
+                        " class=\"best\""
+                    } else {
+                        ""
+                    };
+                    let _ = write!(h, "<td{cls} title=\"{}\">{:.2}</td>", esc(n), v);
+                }
+                let valid: Vec<&str> = b.within_validity.iter().map(|k| k.name()).collect();
+                let _ = writeln!(
+                    h,
+                    "<td class=\"l\">{}</td><td class=\"l\">{}</td></tr>",
+                    b.best.map(|k| k.name()).unwrap_or("–"),
+                    valid.join(", ")
+                );
+            }
+            h.push_str("</table>\n");
+        }
+        if !self.skipped.is_empty() {
+            h.push_str("<h2>Models not fitted</h2>\n<ul>\n");
+            for (m, r) in self.skipped {
+                let _ = writeln!(h, "<li><b>{}</b>: {}</li>", esc(m.name()), esc(r));
+            }
+            h.push_str("</ul>\n");
+        }
+        // Per model.
+        for (o, (name, model)) in self.outcomes.iter().zip(self.names.iter().zip(self.models)) {
+            let _ = writeln!(h, "<h2>Model: {}</h2>", esc(name));
+            let (vlo, vhi) = model.validity_band_hz();
+            let _ = writeln!(
+                h,
+                "<p class=\"small\">Validity band {}–{} Hz. Optimiser: {} after {} iterations ({}), cost {}.{}</p>",
+                fmt_num(vlo),
+                fmt_num(vhi),
+                if o.convergence.converged { "converged" } else { "not converged" },
+                o.convergence.iterations,
+                esc(&o.convergence.reason),
+                fmt_num(o.convergence.cost),
+                o.condition_number
+                    .map(|c| format!(" Condition number of the scaled Jacobian {}.", fmt_num(c)))
+                    .unwrap_or_default()
+            );
+            h.push_str("<table>\n<tr><th class=\"l\">parameter</th><th>value (SI)</th><th>std error</th><th>rel. %</th><th class=\"l\">status</th>");
+            if o.estimate.is_some() {
+                h.push_str("<th>estimate before refinement</th>");
+            }
+            h.push_str("</tr>\n");
+            for (k, v) in &o.parameters {
+                let se = o.std_error.get(k).copied();
+                let status = if o.undetermined.contains(k) {
+                    "undetermined"
+                } else if o.free.contains(k) {
+                    "fitted"
+                } else {
+                    "given"
+                };
+                let _ = write!(
+                    h,
+                    "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td>",
+                    esc(k),
+                    fmt_num(*v),
+                    se.map(fmt_num).unwrap_or_else(|| "–".into()),
+                    se.filter(|_| *v != 0.0)
+                        .map(|s| format!("{:.2}", 100.0 * s / v.abs()))
+                        .unwrap_or_else(|| "–".into()),
+                    status
+                );
+                if let Some(e) = &o.estimate {
+                    let _ = write!(
+                        h,
+                        "<td>{}</td>",
+                        e.parameters
+                            .get(k)
+                            .map(|x| fmt_num(*x))
+                            .unwrap_or_else(|| "–".into())
+                    );
+                }
+                h.push_str("</tr>\n");
+            }
+            h.push_str("</table>\n");
+            if !o.resonances.is_empty() {
+                h.push_str("<table>\n<tr><th>order</th><th class=\"l\">branch</th><th>measured (Hz)</th><th>model (Hz)</th><th>difference %</th><th>loss factor</th></tr>\n");
+                for r in &o.resonances {
+                    let _ = writeln!(
+                        h,
+                        "<tr><td>{}{}</td><td class=\"l\">{}</td><td>{:.2}</td><td>{:.2}</td><td>{:+.2}</td><td>{}</td></tr>",
+                        r.order,
+                        r.lateral_order.map(|l| format!(",{l}")).unwrap_or_default(),
+                        esc(&r.branch),
+                        r.measured_hz,
+                        r.model_hz,
+                        100.0 * (r.model_hz - r.measured_hz) / r.measured_hz,
+                        r.loss_factor.map(fmt_num).unwrap_or_else(|| "–".into())
+                    );
+                }
+                h.push_str("</table>\n");
+            }
+            if let Some(r) = &o.residuals {
+                let _ = writeln!(
+                    h,
+                    "<p>Residuals over {}–{} Hz ({} lines): RMS {:.2} dB, max |ΔL| {:.2} dB, FRAC {:.4}.</p>",
+                    fmt_num(r.band_hz.0),
+                    fmt_num(r.band_hz.1),
+                    r.points,
+                    r.rms_db,
+                    r.max_abs_db,
+                    r.frac
+                );
+                if !r.third_octave.is_empty() {
+                    h.push_str("<table>\n<tr><th>band (Hz)</th><th>lo</th><th>hi</th><th>lines</th><th>RMS dB</th><th>max |ΔL| dB</th><th>mean ΔL dB</th><th>FRAC</th></tr>\n");
+                    for b in &r.third_octave {
+                        let _ = writeln!(
+                            h,
+                            "<tr><td>{}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:+.2}</td><td>{:.4}</td></tr>",
+                            fmt_num(third_octave_nominal(third_octave_index(b.centre_hz))),
+                            b.lo_hz,
+                            b.hi_hz,
+                            b.points,
+                            b.rms_db,
+                            b.max_abs_db,
+                            b.mean_db,
+                            b.frac
+                        );
+                    }
+                    h.push_str("</table>\n");
+                }
+            }
+            if !o.notes.is_empty() {
+                h.push_str("<ul class=\"small\">\n");
+                for n in &o.notes {
+                    let _ = writeln!(h, "<li>{}</li>", esc(n));
+                }
+                h.push_str("</ul>\n");
+            }
+        }
+        let _ = writeln!(
+            h,
+            "<p class=\"small\">Written by {} {}. Levels in dB re 1 m/(N s); SI units throughout.</p>\n</body>\n</html>",
+            env!("CARGO_PKG_NAME"),
+            env!("CARGO_PKG_VERSION")
+        );
+        h
+    }
+}

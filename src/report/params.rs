@@ -1,0 +1,175 @@
+//! Reading a fitted model back from tyrefit's own JSON: a fit document, a
+//! multi-model fit collection, a batch summary (or one of its rows), or any
+//! `{"model", "parameters"}` object (schema `params`). This is what lets
+//! `simulate` regenerate a fitted model on another frequency grid.
+
+use std::path::Path;
+
+use serde_json::Value;
+
+use crate::error::{Error, Result};
+use crate::model::{ModelKind, Parameters};
+
+/// One model with its parameters, read from a document.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelParameters {
+    /// Which model.
+    pub model: ModelKind,
+    /// Parameters by JSON key, SI.
+    pub parameters: Parameters,
+}
+
+fn from_object(v: &Value, where_: &str) -> Result<ModelParameters> {
+    let model: ModelKind = v
+        .get("model")
+        .and_then(Value::as_str)
+        .ok_or_else(|| Error::Input(format!("{where_}: no `model` name")))?
+        .parse()?;
+    let obj = v
+        .get("parameters")
+        .and_then(Value::as_object)
+        .ok_or_else(|| Error::Input(format!("{where_}: no `parameters` object")))?;
+    let mut parameters = Parameters::new();
+    for (k, x) in obj {
+        let x = x.as_f64().ok_or_else(|| {
+            Error::parameter(k.clone(), format!("{where_}: value {x} is not a number"))
+        })?;
+        parameters.insert(k.clone(), x);
+    }
+    Ok(ModelParameters { model, parameters })
+}
+
+/// Pick the model parameters out of a parsed document. `model` chooses among
+/// the fits of a collection; `label` chooses a batch summary row (by label or
+/// file). A summary row must have status `ok`.
+pub fn model_parameters(
+    doc: &Value,
+    model: Option<ModelKind>,
+    label: Option<&str>,
+    where_: &str,
+) -> Result<ModelParameters> {
+    if let Some(fits) = doc.get("fits").and_then(Value::as_array) {
+        let names: Vec<&str> = fits
+            .iter()
+            .filter_map(|f| f.get("model").and_then(Value::as_str))
+            .collect();
+        let chosen = match model {
+            Some(m) => fits
+                .iter()
+                .find(|f| f.get("model").and_then(Value::as_str) == Some(m.name())),
+            None if fits.len() == 1 => fits.first(),
+            None => {
+                return Err(Error::Usage(format!(
+                    "{where_} holds several fits ({}): choose one with --model",
+                    names.join(", ")
+                )))
+            }
+        };
+        return chosen
+            .ok_or_else(|| {
+                Error::Usage(format!(
+                    "{where_} has no fit of that model (it has {})",
+                    names.join(", ")
+                ))
+            })
+            .and_then(|f| from_object(f, where_));
+    }
+    if let Some(rows) = doc.get("rows").and_then(Value::as_array) {
+        let labels: Vec<&str> = rows
+            .iter()
+            .filter_map(|r| r.get("label").and_then(Value::as_str))
+            .collect();
+        let row = match label {
+            Some(l) => rows.iter().find(|r| {
+                r.get("label").and_then(Value::as_str) == Some(l)
+                    || r.get("file").and_then(Value::as_str) == Some(l)
+            }),
+            None if rows.len() == 1 => rows.first(),
+            None => {
+                return Err(Error::Usage(format!(
+                    "{where_} is a batch summary with {} rows: choose one by label ({})",
+                    rows.len(),
+                    labels.join(", ")
+                )))
+            }
+        }
+        .ok_or_else(|| {
+            Error::Usage(format!(
+                "{where_}: no row `{}` (labels: {})",
+                label.unwrap_or(""),
+                labels.join(", ")
+            ))
+        })?;
+        return row_parameters(row, where_);
+    }
+    if doc.get("status").is_some() {
+        return row_parameters(doc, where_);
+    }
+    from_object(doc, where_)
+}
+
+fn row_parameters(row: &Value, where_: &str) -> Result<ModelParameters> {
+    if row.get("status").and_then(Value::as_str) != Some("ok") {
+        let label = row.get("label").and_then(Value::as_str).unwrap_or("?");
+        let err = row.get("error").and_then(Value::as_str).unwrap_or("");
+        return Err(Error::Input(format!(
+            "{where_}: row `{label}` failed in the batch ({err}); it has no parameters"
+        )));
+    }
+    from_object(row, where_)
+}
+
+/// Read a JSON file and pick the model parameters (see [`model_parameters`]).
+pub fn load_model_parameters(
+    path: &Path,
+    model: Option<ModelKind>,
+    label: Option<&str>,
+) -> Result<ModelParameters> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let doc: Value = serde_json::from_str(&text)
+        .map_err(|e| Error::parse(path, Some(e.line()), format!("invalid JSON: {e}")))?;
+    model_parameters(&doc, model, label, &path.display().to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn reads_every_shape() {
+        let fit =
+            json!({"schema": "tyrefit.fit/1", "model": "ring", "parameters": {"kr_n_m2": 1.2e6}});
+        let p = model_parameters(&fit, None, None, "a").unwrap();
+        assert_eq!(p.model, ModelKind::Ring);
+        assert_eq!(p.parameters["kr_n_m2"], 1.2e6);
+        let coll = json!({"fits": [fit, {"model": "sdof", "parameters": {"mass_kg": 3.0}}]});
+        assert!(model_parameters(&coll, None, None, "a").is_err());
+        let p = model_parameters(&coll, Some(ModelKind::Sdof), None, "a").unwrap();
+        assert_eq!(p.parameters["mass_kg"], 3.0);
+        assert!(model_parameters(&coll, Some(ModelKind::Plate), None, "a").is_err());
+        let summary = json!({"rows": [
+            {"label": "p1", "file": "a.csv", "status": "ok", "model": "ring", "parameters": {"kr_n_m2": 1.0}},
+            {"label": "p2", "file": "b.csv", "status": "failed", "error": "bad", "model": "ring", "parameters": {}}
+        ]});
+        assert_eq!(
+            model_parameters(&summary, None, Some("p1"), "s")
+                .unwrap()
+                .parameters["kr_n_m2"],
+            1.0
+        );
+        let e = model_parameters(&summary, None, Some("p2"), "s")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("failed") && e.contains("bad"), "{e}");
+        assert!(model_parameters(&summary, None, None, "s").is_err());
+        assert!(model_parameters(&json!({"model": "ring"}), None, None, "x").is_err());
+        assert!(model_parameters(
+            &json!({"model": "ring", "parameters": {"a": "b"}}),
+            None,
+            None,
+            "x"
+        )
+        .is_err());
+    }
+}
