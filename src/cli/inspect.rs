@@ -254,7 +254,14 @@ pub fn to_text(r: &InspectReport) -> String {
             g(d.frequency_min_hz),
             g(d.frequency_max_hz),
             g(d.resolution_hz),
-            if d.evenly_spaced { "" } else { " (uneven)" }
+            match (
+                d.evenly_spaced,
+                d.labels.get("abscissa_spacing").map(String::as_str)
+            ) {
+                (false, _) => " (uneven)",
+                (true, Some("uneven")) => " (stored as uneven abscissa)",
+                _ => "",
+            }
         );
         let _ = writeln!(s, "  coherence: {}", if d.coherence { "yes" } else { "no" });
         for key in [

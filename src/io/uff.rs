@@ -668,10 +668,7 @@ pub fn parse(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Vec<Frf
             }
             match found {
                 Some(k) => {
-                    if rest[..k]
-                        .iter()
-                        .any(|b| !b.is_ascii_whitespace() && *b != 0)
-                    {
+                    if rest[..k].iter().any(|b| !b.is_ascii_whitespace()) {
                         warnings.push(format!(
                             "{k} bytes of padding after the binary data ignored"
                         ));
@@ -1391,6 +1388,6 @@ mod tests {
     fn e_format() {
         assert_eq!(fmt_e(1.11340282863e-06, 20, 11), "   1.11340282863e-06");
         assert_eq!(fmt_e(20.0, 13, 5), "  2.00000e+01");
-        assert_eq!(fmt_e(-1e-100, 20, 11), "  -1.00000000000e-100");
+        assert_eq!(fmt_e(-1e-100, 20, 11), " -1.00000000000e-100");
     }
 }

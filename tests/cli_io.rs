@@ -1,0 +1,304 @@
+//! `tyrefit inspect` and `tyrefit convert` end to end: every shipped
+//! measurement, every conversion, exit status 2 with a one-line error on bad input.
+
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use num_complex::Complex64;
+use predicates::prelude::*;
+use tyrefit::io::{self, LoadOptions};
+use tyrefit::Quantity;
+
+fn root(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+fn tyrefit() -> Command {
+    Command::cargo_bin("tyrefit").unwrap()
+}
+
+fn sdof(f: f64) -> Complex64 {
+    let w = 2.0 * PI * f;
+    let iw = Complex64::new(0.0, w);
+    iw / (Complex64::new(1e6 - w * w * 10.0, 0.0) + iw * 50.0)
+}
+
+#[test]
+fn inspect_every_measurement() {
+    let mut n = 0;
+    for e in std::fs::read_dir(root("measurements")).unwrap() {
+        let p = e.unwrap().path();
+        if p.file_name().unwrap() == "README.md" {
+            continue;
+        }
+        n += 1;
+        let out = tyrefit().arg("inspect").arg(&p).assert().success();
+        let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+        assert!(text.contains("dataset 0: FRF"), "{}: {text}", p.display());
+        let out = tyrefit()
+            .arg("inspect")
+            .arg("--json")
+            .arg(&p)
+            .assert()
+            .success();
+        let j: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+        assert!(j["frf_datasets"].as_u64().unwrap() >= 1);
+        assert!(j["datasets"][0]["points"].as_u64().unwrap() > 100);
+    }
+    assert!(n >= 6);
+}
+
+#[test]
+fn inspect_reports_what_was_understood() {
+    let out = tyrefit()
+        .args(["inspect", "--json"])
+        .arg(root("tests/data/pyuff_hist_measurement_uff58_frf.uff"))
+        .assert()
+        .success();
+    let j: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(j["format"], "uff58");
+    assert_eq!(j["datasets"].as_array().unwrap().len(), 3);
+    let d = &j["datasets"][2];
+    assert_eq!(d["function_type"], 4);
+    assert_eq!(d["reference_node"], 3);
+    assert_eq!(d["quantity"], "accelerance");
+    assert_eq!(d["points"], 1001);
+    assert_eq!(d["frequency_max_hz"], 1000.0);
+    assert_eq!(d["resolution_hz"], 1.0);
+    assert_eq!(d["coherence"], false);
+    // text form: non-FRF datasets listed as such
+    tyrefit()
+        .arg("inspect")
+        .arg(root("tests/data/pyuff_sample_dataset58_psd.uff"))
+        .assert()
+        .success()
+        .stdout(predicate::str::contains(
+            "not an FRF (power spectral density)",
+        ))
+        .stdout(predicate::str::contains("uneven"));
+    // headerless file: the assumption is stated
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("h.txt");
+    std::fs::write(&p, "10 1e-5 2e-5\n20 3e-5 4e-5\n").unwrap();
+    tyrefit()
+        .arg("inspect")
+        .arg(&p)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains(
+            "headerless 3-column file read as frequency, real, imaginary mobility",
+        ));
+}
+
+fn load(p: &Path) -> tyrefit::Frf {
+    io::load(p, None, &LoadOptions::default()).unwrap()
+}
+
+#[test]
+fn convert_uff_to_csv_and_back_in_every_quantity() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = root("measurements/sdof_mobility_58b.uff");
+    let y = load(&input);
+    for q in ["mobility", "accelerance", "receptance"] {
+        let csv = dir.path().join(format!("{q}.csv"));
+        tyrefit()
+            .arg("convert")
+            .arg(&input)
+            .arg(&csv)
+            .args(["--to", q])
+            .assert()
+            .success()
+            .stdout(predicate::str::contains(q));
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let qq: Quantity = q.parse().unwrap();
+        assert!(text.starts_with(&format!(
+            "# quantity={q} unit={}\nfrequency_hz,re,im\n",
+            qq.si_unit()
+        )));
+        let c = load(&csv);
+        assert_eq!(c.quantity, qq);
+        assert_eq!(c.frequency_hz, y.frequency_hz);
+        for ((v, f), y0) in c.values.iter().zip(&c.frequency_hz).zip(&y.values) {
+            let iw = Complex64::new(0.0, 2.0 * PI * f);
+            let exact = match qq {
+                Quantity::Mobility => *y0,
+                Quantity::Accelerance => y0 * iw,
+                Quantity::Receptance => y0 / iw,
+            };
+            assert!((v - exact).norm() <= 1e-15 * exact.norm());
+        }
+        // and back to UFF58, then mobility again
+        let uff = dir.path().join(format!("{q}.uff"));
+        tyrefit()
+            .arg("convert")
+            .arg(&csv)
+            .arg(&uff)
+            .assert()
+            .success();
+        let u = load(&uff);
+        assert_eq!(u.quantity, qq);
+        let back = dir.path().join(format!("{q}_back.csv"));
+        tyrefit()
+            .arg("convert")
+            .arg(&uff)
+            .arg(&back)
+            .args(["--to", "mobility"])
+            .assert()
+            .success();
+        let b = load(&back);
+        for ((v, f), y0) in b.values.iter().zip(&b.frequency_hz).zip(&y.values) {
+            assert!((v - y0).norm() <= 1e-11 * y0.norm(), "{q} {f}");
+            assert!((y0 - sdof(*f)).norm() <= 1e-13 * y0.norm());
+        }
+    }
+}
+
+#[test]
+fn convert_dataset_selection_and_multi_dataset_uff() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = root("measurements/pyuff_hist_measurement_uff58_frf.uff");
+    let out = dir.path().join("d1.csv");
+    tyrefit()
+        .arg("convert")
+        .arg(&input)
+        .arg(&out)
+        .args(["--dataset", "1"])
+        .assert()
+        .success();
+    let d1 = io::load(&input, Some(1), &LoadOptions::default()).unwrap();
+    assert_eq!(load(&out).values, d1.values);
+    // all three FRFs to one UFF, as mobility (the DC line is dropped with a warning)
+    let uff = dir.path().join("all.uff");
+    tyrefit()
+        .arg("convert")
+        .arg(&input)
+        .arg(&uff)
+        .args(["--to", "mobility"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("3 datasets"))
+        .stderr(predicate::str::contains("0 Hz line was dropped"));
+    let all = io::load_all(&uff, &LoadOptions::default()).unwrap();
+    assert_eq!(all.len(), 3);
+    assert_eq!(all[2].metadata.reference_node, Some(3));
+    assert_eq!(all[2].quantity, Quantity::Mobility);
+    assert_eq!(all[2].len(), 1000);
+    // CSV output from a multi-dataset file needs --dataset
+    tyrefit()
+        .arg("convert")
+        .arg(&input)
+        .arg(dir.path().join("x.csv"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--dataset"));
+}
+
+#[test]
+fn convert_with_quantity_and_unit_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("g.txt");
+    std::fs::write(&p, "100 0.5 -0.25\n200 0.75 0.125\n").unwrap();
+    let out = dir.path().join("a.csv");
+    tyrefit()
+        .arg("convert")
+        .arg(&p)
+        .arg(&out)
+        .args(["--quantity", "accelerance", "--unit", "g/N"])
+        .assert()
+        .success();
+    let a = load(&out);
+    assert_eq!(a.quantity, Quantity::Accelerance);
+    assert_eq!(a.values[0], Complex64::new(0.5, -0.25) * 9.80665);
+    assert_eq!(a.metadata.original_unit.as_deref(), Some("(m/s^2)/N"));
+}
+
+fn fails(args: &[&str], needle: &str) {
+    let out = tyrefit().args(args).assert().code(2);
+    let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(err.starts_with("tyrefit: error: "), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(err.contains(needle), "expected `{needle}` in {err}");
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |n: &str| root(&format!("tests/data/{n}")).display().to_string();
+    let tmp = |n: &str, content: &str| {
+        let p = dir.path().join(n);
+        std::fs::write(&p, content).unwrap();
+        p.display().to_string()
+    };
+    let out_csv = dir.path().join("o.csv").display().to_string();
+    fails(
+        &["inspect", &d("pyuff_dataset_milestone_in_header.uff")],
+        "truncated",
+    );
+    fails(&["inspect", &tmp("empty.csv", "")], "empty file");
+    fails(
+        &["inspect", &tmp("nan.csv", "f,re,im\n1,2,3\n2,nan,1\n")],
+        "nan.csv:3:",
+    );
+    fails(
+        &["inspect", &tmp("dup.csv", "f,re,im\n1,2,3\n1,2,1\n")],
+        "dup.csv:3:",
+    );
+    fails(
+        &["inspect", &tmp("amb.csv", "f,re,re,im\n1,2,3,4\n")],
+        "ambiguous",
+    );
+    fails(
+        &["inspect", &tmp("miss.csv", "f,re\n1,2\n")],
+        "missing column",
+    );
+    fails(
+        &[
+            "inspect",
+            &tmp("unit.csv", "f,re [parsec/N],im [parsec/N]\n1,2,3\n"),
+        ],
+        "unknown unit",
+    );
+    fails(
+        &["inspect", &tmp("u.txt", "1 2 3\n"), "--unit", "parsec/N"],
+        "unknown unit",
+    );
+    fails(
+        &["inspect", &root("no/such/file.csv").display().to_string()],
+        "file.csv",
+    );
+    let uff = d("pyuff_hist_measurement_uff58_frf.uff");
+    fails(
+        &["convert", &uff, &out_csv, "--dataset", "7"],
+        "dataset 7 out of range",
+    );
+    fails(
+        &["convert", &d("pyuff_Sample_UFF58_ascii.uff"), &out_csv],
+        "no FRF dataset",
+    );
+    fails(
+        &[
+            "convert",
+            &d("pyuff_binary8byte.uff"),
+            &out_csv,
+            "--dataset",
+            "0",
+        ],
+        "not a frequency response function",
+    );
+    fails(
+        &[
+            "convert",
+            &uff,
+            &dir.path().join("o.xlsx").display().to_string(),
+        ],
+        "extension",
+    );
+    // clap's own usage errors also exit 2
+    tyrefit()
+        .args(["convert", &uff, &out_csv, "--to", "stiffness"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("unknown quantity `stiffness`"));
+    assert!(!dir.path().join("o.csv").exists());
+}

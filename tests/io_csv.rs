@@ -1,0 +1,452 @@
+//! CSV reader: every dialect (delimiters, decimal comma, comments, preamble,
+//! column layouts, units) against the analytic SDOF mobility; canonical
+//! writer round trip; every bad-input case.
+
+use std::f64::consts::PI;
+use std::path::Path;
+
+use num_complex::Complex64;
+use tyrefit::io::{self, csv, LoadOptions};
+use tyrefit::{Frf, Quantity};
+
+/// SDOF driving-point mobility `Y = iω/(k − ω²m + iωc)`, m = 10 kg, k = 1e6 N/m, c = 50 N s/m.
+fn sdof(f: f64) -> Complex64 {
+    let w = 2.0 * PI * f;
+    let iw = Complex64::new(0.0, w);
+    iw / (Complex64::new(1e6 - w * w * 10.0, 0.0) + iw * 50.0)
+}
+
+fn freqs() -> Vec<f64> {
+    (0..40).map(|i| 50.0 + 7.5 * i as f64).collect()
+}
+
+fn parse(text: &str) -> tyrefit::Result<Frf> {
+    csv::parse(text.as_bytes(), Path::new("t.csv"), &LoadOptions::default())
+}
+
+fn parse_opt(text: &str, q: Option<Quantity>, u: Option<&str>) -> tyrefit::Result<Frf> {
+    let o = LoadOptions {
+        quantity: q,
+        unit: u.map(str::to_string),
+    };
+    csv::parse(text.as_bytes(), Path::new("t.csv"), &o)
+}
+
+fn err(text: &str) -> String {
+    let e = parse(text).expect_err("should fail").to_string();
+    assert!(e.starts_with("t.csv"), "message names the file: {e}");
+    assert!(!e.contains('\n'), "one line: {e}");
+    e
+}
+
+/// Check an FRF against `scale_back · Y_sdof` (the SI value of the quantity).
+fn check(f: &Frf, q: Quantity, tol: f64) {
+    assert_eq!(f.quantity, q);
+    assert_eq!(f.frequency_hz, freqs());
+    for (fr, v) in f.frequency_hz.iter().zip(&f.values) {
+        let y = sdof(*fr);
+        let iw = Complex64::new(0.0, 2.0 * PI * fr);
+        let exact = match q {
+            Quantity::Mobility => y,
+            Quantity::Accelerance => y * iw,
+            Quantity::Receptance => y / iw,
+        };
+        assert!(
+            (v - exact).norm() <= tol * exact.norm(),
+            "{fr} Hz: {v} vs {exact}"
+        );
+    }
+    assert_eq!(f.metadata.format, "csv");
+    assert_eq!(f.metadata.source_path.as_deref(), Some("t.csv"));
+}
+
+fn rows(f: impl Fn(f64, Complex64) -> String) -> String {
+    freqs().iter().map(|&x| f(x, sdof(x)) + "\n").collect()
+}
+
+#[test]
+fn comma_re_im_with_units() {
+    let t = format!(
+        "frequency [Hz],re [m/(N s)],im [m/(N s)]\n{}",
+        rows(|f, y| format!("{f:?},{:e},{:e}", y.re, y.im))
+    );
+    let f = parse(&t).unwrap();
+    check(&f, Quantity::Mobility, 1e-15);
+    assert_eq!(f.metadata.labels["delimiter"], "comma");
+    assert_eq!(f.metadata.original_unit.as_deref(), Some("m/(N s)"));
+    assert!(f.metadata.warnings.is_empty(), "{:?}", f.metadata.warnings);
+}
+
+#[test]
+fn semicolon_decimal_comma() {
+    let t = format!(
+        "Freq (Hz);Real (m/s/N);Imag (m/s/N)\n{}",
+        rows(|f, y| format!("{f:?};{:.15e};{:.15e}", y.re, y.im).replace('.', ","))
+    );
+    let f = parse(&t).unwrap();
+    check(&f, Quantity::Mobility, 1e-14);
+    assert_eq!(f.metadata.labels["delimiter"], "semicolon");
+    assert_eq!(f.metadata.labels["decimal"], "comma");
+}
+
+#[test]
+fn tab_and_whitespace_with_bracketed_units() {
+    let t = format!(
+        "f [Hz]\tRe [(m/s^2)/N]\tIm [(m/s^2)/N]\n{}",
+        rows(|f, y| {
+            let a = y * Complex64::new(0.0, 2.0 * PI * f);
+            format!("{f:?}\t{:e}\t{:e}", a.re, a.im)
+        })
+    );
+    let f = parse(&t).unwrap();
+    check(&f, Quantity::Accelerance, 1e-15);
+    assert_eq!(f.metadata.labels["delimiter"], "tab");
+    // whitespace, units with spaces inside brackets, aligned columns
+    let t = format!(
+        "  Frequency [Hz]    Re [m/(N s)]    Im [m/(N s)]\n{}",
+        rows(|f, y| format!("  {f:>10.3}  {:>22e}  {:>22e}", y.re, y.im))
+    );
+    let f = parse(&t).unwrap();
+    check(&f, Quantity::Mobility, 1e-15);
+    assert_eq!(f.metadata.labels["delimiter"], "whitespace");
+}
+
+#[test]
+fn comments_and_preamble_are_kept() {
+    let t = format!(
+        "# exported by rig 3\n% matlab style\n// c style\nDate: 2024-05-01\nOperator;J. Doe\nunit: g/N\n\nfrequency,real,imag\n# a comment among the data\n{}",
+        rows(|f, y| {
+            let a = y * Complex64::new(0.0, 2.0 * PI * f) / 9.80665;
+            format!("{f:?},{:e},{:e}", a.re, a.im)
+        })
+    );
+    let f = parse(&t).unwrap();
+    check(&f, Quantity::Accelerance, 1e-14);
+    let l = &f.metadata.labels;
+    assert_eq!(l["Date"], "2024-05-01");
+    assert_eq!(l["Operator"], "J. Doe");
+    assert!(l["comment"].contains("exported by rig 3") && l["comment"].contains("c style"));
+    assert_eq!(f.metadata.original_unit.as_deref(), Some("g/N"));
+}
+
+#[test]
+fn magnitude_phase_degrees_and_radians() {
+    let t = format!(
+        "freq,mag [m/(N s)],phase [deg]\n{}",
+        rows(|f, y| format!("{f:?},{:e},{:?}", y.norm(), y.arg().to_degrees()))
+    );
+    check(&parse(&t).unwrap(), Quantity::Mobility, 1e-14);
+    let t = format!(
+        "Hz,Magnitude (mm/N),Phase (rad)\n{}",
+        rows(|f, y| {
+            let h = y / Complex64::new(0.0, 2.0 * PI * f) * 1e3;
+            format!("{f:?},{:e},{:?}", h.norm(), h.arg())
+        })
+    );
+    check(&parse(&t).unwrap(), Quantity::Receptance, 1e-14);
+    // `abs` and `phase_rad`
+    let t = format!(
+        "f,abs,phase_rad\n{}",
+        rows(|f, y| format!("{f:?},{:e},{:?}", y.norm(), y.arg()))
+    );
+    let f = parse(&t).unwrap();
+    check(&f, Quantity::Mobility, 1e-14);
+    assert!(f
+        .metadata
+        .warnings
+        .iter()
+        .any(|w| w.contains("read as mobility")));
+}
+
+#[test]
+fn level_db_and_phase() {
+    // dB re 1 m/(N s) in the unit
+    let t = format!(
+        "frequency [Hz],level [dB re 1 m/(N s)],phase [deg]\n{}",
+        rows(|f, y| format!(
+            "{f:?},{:?},{:?}",
+            20.0 * y.norm().log10(),
+            y.arg().to_degrees()
+        ))
+    );
+    check(&parse(&t).unwrap(), Quantity::Mobility, 1e-13);
+    // `dB` column; the reference is 1 unit given by --unit
+    let t = format!(
+        "f,dB,phase\n{}",
+        rows(|f, y| {
+            let a = y * Complex64::new(0.0, 2.0 * PI * f) / 9.80665;
+            format!(
+                "{f:?},{:?},{:?}",
+                20.0 * a.norm().log10(),
+                a.arg().to_degrees()
+            )
+        })
+    );
+    check(
+        &parse_opt(&t, None, Some("g/N")).unwrap(),
+        Quantity::Accelerance,
+        1e-13,
+    );
+    // semicolon + decimal comma + dB
+    let t = format!(
+        "Frequenz [Hz];Pegel [dB re 1 m/(N s)];Phase [deg]\n{}",
+        rows(|f, y| format!(
+            "{f:?};{:.12};{:.12}",
+            20.0 * y.norm().log10(),
+            y.arg().to_degrees()
+        )
+        .replace('.', ","))
+    );
+    check(&parse(&t).unwrap(), Quantity::Mobility, 1e-10);
+}
+
+#[test]
+fn complex_column_forms() {
+    for form in ["({:e}{:+e}j)", "{:e}{:+e}j", "{:e}{:+e}i"] {
+        let t = format!(
+            "frequency_hz,mobility [m/(N s)]\n{}",
+            rows(|f, y| {
+                let s = form.replacen("{:e}", &format!("{:e}", y.re), 1).replacen(
+                    "{:+e}",
+                    &format!("{:+e}", y.im),
+                    1,
+                );
+                format!("{f:?},{s}")
+            })
+        );
+        let f = parse(&t).unwrap();
+        check(&f, Quantity::Mobility, 1e-15);
+        assert_eq!(f.metadata.labels["columns"], "complex");
+    }
+    // headerless frequency + complex
+    let t = rows(|f, y| format!("{f:?} ({:e}{:+e}j)", y.re, y.im));
+    check(&parse(&t).unwrap(), Quantity::Mobility, 1e-15);
+    // single complex column with the grid in a comment
+    let t = format!(
+        "# f0=50 df=7.5 quantity=mobility\n{}",
+        rows(|_, y| format!("({:e}{:+e}j)", y.re, y.im))
+    );
+    check(&parse(&t).unwrap(), Quantity::Mobility, 1e-15);
+}
+
+#[test]
+fn coherence_column() {
+    let t = format!(
+        "f [Hz],re,im,coh\n{}",
+        rows(|f, y| format!("{f:?},{:e},{:e},{}", y.re, y.im, 1.0 - f * 1e-4))
+    );
+    let f = parse_opt(&t, Some(Quantity::Mobility), None).unwrap();
+    check(&f, Quantity::Mobility, 1e-15);
+    let c = f.coherence.as_ref().unwrap();
+    assert!((c[0] - (1.0 - 50.0e-4)).abs() < 1e-15);
+}
+
+#[test]
+fn headerless_three_columns_default_and_flags() {
+    let body = rows(|f, y| format!("{f:?} {:e} {:e}", y.re, y.im));
+    let f = parse(&body).unwrap();
+    check(&f, Quantity::Mobility, 1e-15);
+    assert!(f.metadata.warnings.iter().any(
+        |w| w.contains("headerless 3-column file read as frequency, real, imaginary mobility")
+    ));
+    // --quantity accelerance: the same numbers are accelerance
+    let f = parse_opt(&body, Some(Quantity::Accelerance), None).unwrap();
+    assert_eq!(f.quantity, Quantity::Accelerance);
+    assert_eq!(f.values[0], sdof(50.0));
+    // --unit mm/s/N scales
+    let f = parse_opt(&body, None, Some("mm/s/N")).unwrap();
+    assert_eq!(f.quantity, Quantity::Mobility);
+    assert!((f.values[0] - sdof(50.0) * 1e-3).norm() < 1e-18);
+    // --unit overrides a header unit, with a warning
+    let t = format!(
+        "f,re [m/(N s)],im [m/(N s)]\n{}",
+        rows(|f, y| format!("{f:?},{:e},{:e}", y.re, y.im))
+    );
+    let f = parse_opt(&t, None, Some("mm/s/N")).unwrap();
+    assert!(
+        f.metadata.warnings.iter().any(|w| w.contains("overrides")),
+        "{:?}",
+        f.metadata.warnings
+    );
+    // kHz frequency column
+    let t = format!(
+        "f [kHz],re,im\n{}",
+        rows(|f, y| format!("{:?},{:e},{:e}", f / 1e3, y.re, y.im))
+    );
+    let f = parse_opt(&t, Some(Quantity::Mobility), None).unwrap();
+    for (a, b) in f.frequency_hz.iter().zip(freqs()) {
+        assert!((a - b).abs() < 1e-12 * b);
+    }
+}
+
+#[test]
+fn canonical_round_trip_is_exact() {
+    let x: Vec<f64> = (0..300)
+        .map(|i| 0.1 + (i as f64) * 0.37 + 1e-9 * (i as f64).sin())
+        .collect();
+    let v: Vec<Complex64> = x
+        .iter()
+        .map(|&f| sdof(f) * (1.0 + 1e-7 * f.cos()))
+        .collect();
+    let c: Vec<f64> = x.iter().map(|f| 0.5 + 0.5 * f.sin().abs()).collect();
+    for q in [
+        Quantity::Mobility,
+        Quantity::Accelerance,
+        Quantity::Receptance,
+    ] {
+        let f = Frf::new(x.clone(), v.clone(), q)
+            .unwrap()
+            .with_coherence(c.clone())
+            .unwrap();
+        let s = csv::to_canonical_string(&f);
+        assert_eq!(
+            s.lines().next().unwrap(),
+            format!("# quantity={} unit={}", q.name(), q.si_unit())
+        );
+        assert_eq!(s.lines().nth(1).unwrap(), "frequency_hz,re,im,coherence");
+        let back = parse(&s).unwrap();
+        assert_eq!(back.quantity, q);
+        assert_eq!(back.frequency_hz, f.frequency_hz, "bit-exact frequencies");
+        assert_eq!(back.values, f.values, "bit-exact values");
+        assert_eq!(back.coherence, f.coherence);
+        assert!(
+            back.metadata.warnings.is_empty(),
+            "{:?}",
+            back.metadata.warnings
+        );
+    }
+    let f = Frf::new(x.clone(), v.clone(), Quantity::Mobility).unwrap();
+    assert_eq!(
+        csv::to_canonical_string(&f).lines().nth(1).unwrap(),
+        "frequency_hz,re,im"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("c.csv");
+    csv::write_canonical(&p, &f).unwrap();
+    assert_eq!(
+        io::load(&p, None, &LoadOptions::default()).unwrap().values,
+        f.values
+    );
+}
+
+#[test]
+fn latin1_bytes_in_preamble() {
+    let mut b: Vec<u8> = b"Sensor: B\xfcel\nf,re [m/(N s)],im [m/(N s)]\n".to_vec();
+    b.extend(rows(|f, y| format!("{f:?},{:e},{:e}", y.re, y.im)).bytes());
+    let f = csv::parse(&b, Path::new("t.csv"), &LoadOptions::default()).unwrap();
+    assert_eq!(f.metadata.labels["Sensor"], "Büel");
+}
+
+// ---- bad input -----------------------------------------------------------------
+
+#[test]
+fn empty_and_comment_only() {
+    assert!(err("").contains("empty file"));
+    assert!(err("# only\n\n% comments\n").contains("no data rows"));
+    assert!(err("f,re,im\n").contains("no numeric data"));
+    // the dispatcher
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("e.csv");
+    std::fs::write(&p, "\n\n").unwrap();
+    let e = io::load_all(&p, &LoadOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("e.csv:1: empty file"), "{e}");
+}
+
+#[test]
+fn missing_and_ambiguous_columns() {
+    let body = "1,2,3\n2,3,4\n";
+    let e = err(&format!("f,re,x\n{body}"));
+    assert!(
+        e.contains("t.csv:1:") && e.contains("missing column") && e.contains("imaginary"),
+        "{e}"
+    );
+    let e = err(&format!("a,re,im\n{body}"));
+    assert!(e.contains("no frequency column"), "{e}");
+    let e = err(&format!("f,re,re\n{body}"));
+    assert!(e.contains("ambiguous"), "{e}");
+    let e = err(&format!("f,freq,re\n{body}"));
+    assert!(e.contains("ambiguous") && e.contains("frequency"), "{e}");
+    let e = err("f,re,im,mag\n1,2,3,4\n2,3,4,5\n");
+    assert!(
+        e.contains("ambiguous") && e.contains("representation"),
+        "{e}"
+    );
+    let e = err(&format!("f,mag,x\n{body}"));
+    assert!(e.contains("no phase"), "{e}");
+    let e = err(&format!("f,x,y\n{body}"));
+    assert!(e.contains("missing columns"), "{e}");
+    let e = err("f,re,im,coh\n1,2,3\n");
+    assert!(
+        e.contains("header has 4 columns") && e.contains("data (line 2) has 3"),
+        "{e}"
+    );
+    let e = err("1,2,3,4\n2,3,4,5\n");
+    assert!(e.contains("no header row and 4"), "{e}");
+    let e = err("f,re,im\n1,2,3\n2,3\n");
+    assert!(
+        e.contains("t.csv:3:") && e.contains("2 fields, expected 3"),
+        "{e}"
+    );
+    let e = err("f,re,im\n1,2,3\n2,x,4\n");
+    assert!(
+        e.contains("t.csv:3:") && e.contains("column 2") && e.contains("not a number"),
+        "{e}"
+    );
+    let e = err("f,re,im\n1,2,3\n2,,4\n");
+    assert!(e.contains("t.csv:3:") && e.contains("empty field"), "{e}");
+    let e = err("(1+2j)\n(2+3j)\n");
+    assert!(e.contains("no frequency column"), "{e}");
+}
+
+#[test]
+fn nan_inf_and_bad_frequencies() {
+    for (bad, what) in [
+        ("NaN", "NaN"),
+        ("inf", "NaN or infinite"),
+        ("-Infinity", "NaN or infinite"),
+    ] {
+        let e = err(&format!("f,re,im\n1,2,3\n2,{bad},4\n"));
+        assert!(e.contains("t.csv:3:") && e.contains(what), "{e}");
+    }
+    let e = err("f,re,im\n1,2,3\nnan,2,3\n");
+    assert!(e.contains("t.csv:3:") && e.contains("NaN"), "{e}");
+    let e = err("f,c\n1,(nan+1j)\n2,(1+1j)\n");
+    assert!(e.contains("t.csv:2:") && e.contains("NaN"), "{e}");
+    let e = err("f,re,im\n1,2,3\n2,3,4\n2,3,4\n");
+    assert!(
+        e.contains("t.csv:4:") && e.contains("duplicate") && e.contains("strictly increasing"),
+        "{e}"
+    );
+    let e = err("f,re,im\n1,2,3\n3,3,4\n2,3,4\n");
+    assert!(e.contains("t.csv:4:") && e.contains("below"), "{e}");
+    let e = err("f,re,im\n-1,2,3\n");
+    assert!(e.contains("negative"), "{e}");
+}
+
+#[test]
+fn unknown_units() {
+    let e = err("f,re [furlong/N],im [furlong/N]\n1,2,3\n");
+    assert!(
+        e.contains("t.csv:1:") && e.contains("unknown unit `furlong/N`"),
+        "{e}"
+    );
+    let e = err("f [rpm],re,im\n1,2,3\n");
+    assert!(e.contains("unknown unit `rpm`"), "{e}");
+    let e = err("unit: m/s\nf,re,im\n1,2,3\n");
+    assert!(
+        e.contains("t.csv:1:") && e.contains("not a receptance"),
+        "{e}"
+    );
+    let e = err("f,mag,phase [grads]\n1,2,3\n");
+    assert!(e.contains("unknown unit"), "{e}");
+    let e = parse_opt("1 2 3\n", None, Some("bananas/N"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("unknown unit `bananas/N`"), "{e}");
+    let e = parse_opt("1 2 3\n", Some(Quantity::Receptance), Some("g/N"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--unit") && e.contains("--quantity"), "{e}");
+}
