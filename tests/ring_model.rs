@@ -344,3 +344,44 @@ fn bad_parameters_are_named() {
     let e = RingModel::from_parameters(&p, &ModelOptions::default()).unwrap_err();
     assert!(e.to_string().contains("radius_m"), "{e}");
 }
+
+/// The closed form over all harmonics (ring at rest) equals a 60 000-harmonic sum, for
+/// loss factors and proportional damping together, at the driving point and off it.
+#[test]
+fn closed_form_equals_long_sum() {
+    let mut p = spec();
+    for (k, v) in [
+        ("eta_r", 0.05),
+        ("eta_theta", 0.03),
+        ("eta_belt", 0.02),
+        ("alpha_per_s", 5.0),
+        ("beta_s", 2e-5),
+    ] {
+        p.insert(k.into(), v);
+    }
+    let f: Vec<f64> = (1..=100).map(|i| i as f64 * 10.0).collect();
+    for theta in [0.0, 0.7, 3.0, -1.2] {
+        let long = RingModel::from_parameters(&p, &fixed(60_000))
+            .unwrap()
+            .with_receiver_angle(theta)
+            .receptance(&f);
+        let m = RingModel::from_parameters(&p, &ModelOptions::default())
+            .unwrap()
+            .with_receiver_angle(theta);
+        assert!(m.uses_closed_form());
+        let cf = m.receptance_closed_form(&f).unwrap();
+        for (i, (a, b)) in long.iter().zip(&cf).enumerate() {
+            // the long sum's own remainder is ~1e-13 at θ = 0
+            assert!(
+                (a - b).norm() <= 1e-9 * a.norm(),
+                "θ={theta} {} Hz: {a} vs {b}",
+                f[i]
+            );
+        }
+    }
+    // rotating: no closed form, the harmonic sum is used
+    p.insert("rotation_rad_s".into(), 30.0);
+    let m = RingModel::from_parameters(&p, &ModelOptions::default()).unwrap();
+    assert!(m.receptance_closed_form(&f).is_none());
+    assert!(!m.uses_closed_form());
+}

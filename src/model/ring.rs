@@ -22,6 +22,9 @@
 //! p·b by (1+iη_belt)) and/or proportional damping (d → (1+iωβ)d,
 //! −ω² → −ω² + iωα; the Coriolis term −2Ωω and the centrifugal terms ρAΩ²
 //! are not damped by the loss factors).
+//!
+//! At rest the sum over all n has a closed form ([`RingModel::receptance_closed_form`]);
+//! rotating, it is truncated automatically ([`RingModel::receptance_with_harmonics`]).
 
 use std::f64::consts::PI;
 
@@ -254,6 +257,66 @@ fn tail_two_terms(n: usize, t_n: Complex64, t_prev: Complex64) -> Complex64 {
     let c4 = a - c6 / (nf * nf);
     let x = nf + 0.5;
     c4 / (3.0 * x.powi(3)) + c6 / (5.0 * x.powi(5))
+}
+
+/// `Σ_{n∈ℤ} e^{inθ}/(n² − z) = −π cos((π − θ)s)/(s sin(πs))`, s = √z taken with Im s ≥ 0
+/// (the sum is even in s) and written with decaying exponentials only:
+/// `−(π/s) · i (e^{i(2π−θ)s} + e^{iθs}) / (e^{2iπs} − 1)`, 0 ≤ θ < 2π.
+fn lattice_sum(z: Complex64, theta: f64) -> Complex64 {
+    let mut s = z.sqrt();
+    if s.im < 0.0 {
+        s = -s;
+    }
+    let i = Complex64::new(0.0, 1.0);
+    let num = (i * (2.0 * PI - theta) * s).exp() + (i * theta * s).exp();
+    let den = (i * 2.0 * PI * s).exp() - 1.0;
+    -(PI / s) * i * num / den
+}
+
+/// The three roots of `c3 m³ + c2 m² + c1 m + c0` (complex coefficients): Cardano on the
+/// depressed cubic, then Newton polishing.
+fn cubic_roots(c3: Complex64, c2: Complex64, c1: Complex64, c0: Complex64) -> [Complex64; 3] {
+    let a = c2 / c3;
+    let b = c1 / c3;
+    let c = c0 / c3;
+    let p = b - a * a / 3.0;
+    let q = 2.0 * a * a * a / 27.0 - a * b / 3.0 + c;
+    let d = (q * q / 4.0 + p * p * p / 27.0).sqrt();
+    let u1 = -q / 2.0 + d;
+    let u2 = -q / 2.0 - d;
+    let u3 = if u1.norm() >= u2.norm() { u1 } else { u2 };
+    let u = if u3.norm() == 0.0 {
+        Complex64::new(0.0, 0.0)
+    } else {
+        Complex64::from_polar(u3.norm().cbrt(), u3.arg() / 3.0)
+    };
+    let rot = Complex64::from_polar(1.0, 2.0 * PI / 3.0);
+    let mut roots = [Complex64::new(0.0, 0.0); 3];
+    let mut uk = u;
+    for r in roots.iter_mut() {
+        let t = if uk.norm() == 0.0 {
+            Complex64::new(0.0, 0.0)
+        } else {
+            uk - p / (3.0 * uk)
+        };
+        *r = t - a / 3.0;
+        uk *= rot;
+    }
+    for r in roots.iter_mut() {
+        for _ in 0..3 {
+            let f = ((*r + a) * *r + b) * *r + c;
+            let df = (3.0 * *r + 2.0 * a) * *r + b;
+            if df.norm() == 0.0 {
+                break;
+            }
+            let step = f / df;
+            *r -= step;
+            if step.norm() <= 1e-16 * r.norm() {
+                break;
+            }
+        }
+    }
+    roots
 }
 
 /// Real roots of the monic quartic `x⁴ + c2 x² + c1 x + c0`: the critical points
@@ -511,9 +574,78 @@ impl RingModel {
         (out, used)
     }
 
-    /// Receptance `H = u/F` (m/N) at each frequency (see [`Self::receptance_with_harmonics`]).
+    /// Receptance `H = u/F` (m/N) at each frequency. A ring at rest without a fixed
+    /// `max_harmonic` uses the exact closed form over all harmonics
+    /// ([`Self::receptance_closed_form`]); a rotating ring, `max_harmonic = Some(N)` or
+    /// `method = "sum"` use the harmonic sum ([`Self::receptance_with_harmonics`]).
     pub fn receptance(&self, frequency_hz: &[f64]) -> Vec<Complex64> {
+        if self.uses_closed_form() {
+            if let Some(h) = self.receptance_closed_form(frequency_hz) {
+                return h;
+            }
+        }
         self.receptance_with_harmonics(frequency_hz).0
+    }
+
+    /// True when [`Self::receptance`] uses the closed form.
+    pub fn uses_closed_form(&self) -> bool {
+        self.options.max_harmonic.is_none()
+            && self.params.rotation_rad_s == 0.0
+            && self.options.method != "sum"
+    }
+
+    /// The sum over every integer n in closed form, for a ring at rest (Ω = 0); None
+    /// when rotating. With m = n², every coefficient is a polynomial in m
+    /// (d1² = m (E m + H)², d2 = A m + B, d3 = E m² + F m + G, damping included), so
+    /// each term is a rational function `T(m) = (d2 − ω²)/Q(m)` with Q cubic. Its partial
+    /// fractions `Σ_k r_k/(m − m_k)` (roots m_k of Q, residues `r_k = P(m_k)/Q′(m_k)`) and
+    /// `Σ_{n∈ℤ} e^{inθ}/(n² − z) = −π cos((π − θ)√z) / (√z sin(π√z))` (0 ≤ θ < 2π) give
+    /// `H = 1/(2πRρA) Σ_k r_k S(m_k, θ)` with no truncation at all.
+    pub fn receptance_closed_form(&self, frequency_hz: &[f64]) -> Option<Vec<Complex64>> {
+        let p = &self.params;
+        if p.rotation_rad_s != 0.0 {
+            return None;
+        }
+        let rho_a = p.mass_per_length_kg_m;
+        let r = p.radius_m;
+        let ei = p.ei_n_m2 / r.powi(4) / rho_a;
+        let ea = p.ea_n / (r * r) / rho_a;
+        let pp = p.pressure_pa * p.width_m / r / rho_a;
+        let gb = Complex64::new(1.0, p.eta_belt);
+        let kt = Complex64::new(p.ktheta_n_m2, p.ktheta_n_m2 * p.eta_theta) / rho_a;
+        let kr = Complex64::new(p.kr_n_m2, p.kr_n_m2 * p.eta_r) / rho_a;
+        let theta = self.receiver_angle_rad.rem_euclid(2.0 * PI);
+        let scale = 1.0 / (2.0 * PI * r * rho_a);
+        let mut out = Vec::with_capacity(frequency_hz.len());
+        for &f in frequency_hz {
+            let om = 2.0 * PI * f;
+            let g = Complex64::new(1.0, om * p.beta_s);
+            let w = Complex64::new(om * om, -om * p.alpha_per_s);
+            let e1 = g * gb * ei;
+            let h = g * gb * (ea + 2.0 * pp);
+            let a2 = g * gb * (ei + ea + pp);
+            let b2 = g * (gb * pp + kt) - w;
+            let e3 = g * gb * ei;
+            let f3 = g * gb * pp;
+            let g3 = g * (gb * (ea + pp) + kr) - w;
+            let q3 = e3 * a2 - e1 * e1;
+            let q2 = e3 * b2 + f3 * a2 - 2.0 * e1 * h;
+            let q1 = f3 * b2 + g3 * a2 - h * h;
+            let q0 = g3 * b2;
+            let roots = cubic_roots(q3, q2, q1, q0);
+            let mut sum = Complex64::new(0.0, 0.0);
+            for m in roots {
+                let dq = (3.0 * q3 * m + 2.0 * q2) * m + q1;
+                let res = (a2 * m + b2) / dq;
+                sum += res * lattice_sum(m, theta);
+            }
+            out.push(sum * scale);
+        }
+        if out.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
+            Some(out)
+        } else {
+            None
+        }
     }
 
     fn harmonic(&self, n: usize) -> Harmonic {
