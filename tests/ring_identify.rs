@@ -310,3 +310,22 @@ fn undetermined_parameter_is_flagged() {
         out.parameters
     );
 }
+
+/// A band that starts above the n = 1 resonance: the first two peaks are n = 2, 3; the
+/// order hypotheses find it, and merged peaks (n = 4 with the n = 0 breathing mode,
+/// n = 6 with the n = 1 upper branch) leave those modes unmatched instead of shifting orders.
+#[test]
+fn band_above_first_order_and_merged_peaks() {
+    let frf = synthetic(0.05, 0.01, 7);
+    let opts = FitOptions {
+        band_hz: Some((130.0, 400.0)),
+        ..FitOptions::default()
+    };
+    let out = fit(Some(&frf), &tyre(), &opts).unwrap();
+    let orders: Vec<i64> = out.resonances.iter().map(|r| r.order).collect();
+    assert_eq!(orders[0], 2, "{:?}", out.resonances);
+    assert!(orders.windows(2).all(|w| w[1] == w[0] + 1), "{orders:?}");
+    assert!(out.resonances.iter().all(|r| r.branch == "lower"));
+    assert!(rel(out.parameters["kr_n_m2"], 1.244e6) < 0.02);
+    assert!(rel(out.parameters["ktheta_n_m2"], 9.455e5) < 0.02);
+}
