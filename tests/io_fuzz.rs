@@ -10,8 +10,18 @@ const UFF: &[u8] = include_bytes!("data/pyuff_non_ascii_header.uff");
 const UFF_B: &[u8] = include_bytes!("data/pyuff_binary8byte.uff");
 const UFF_PSD: &[u8] = include_bytes!("data/pyuff_time-history-not-all-columns-filled.uff");
 const CSV: &str = "# quantity=mobility unit=m/(N s)\nfrequency_hz,re,im,coherence\n1,2e-3,3e-4,0.9\n2,1e-3,-4e-4,0.8\n3,5e-4,1e-4,0.95\n";
+const UFF_58B: &[u8] = include_bytes!("data/sdof_mobility_58b.uff");
+const CSV_CPLX: &str = "f [kHz]\tH [g/N]\n0.1\t(1+2j)\n0.2\t(2-1e-3j)\n0.3\t-1.5+0.5i\n";
+const CSV_WS: &str = "% comment\n  Frequency [Hz]  Magnitude [m/(N s)]  Phase [rad]  coh\n 1  1e-3  0.1 0.9\n 2  2e-3 -0.2 0.5\n";
 const CSV_EU: &str =
     "Date: today\nf [Hz];Level [dB re 1 m/(N s)];Phase [deg]\n1,5;-60,2;10,5\n2,5;-61,0;12,0\n";
+
+fn fuzz_cases() -> u32 {
+    std::env::var("TYREFIT_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(256)
+}
 
 fn all_parsers(bytes: &[u8]) {
     let p = Path::new("fuzz.dat");
@@ -35,7 +45,8 @@ fn mutate(base: &[u8], cut: usize, edits: &[(usize, u8)]) -> Vec<u8> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
+    // 256 cases per property by default (well under a second); set TYREFIT_FUZZ_CASES for a longer run.
+    #![proptest_config(ProptestConfig { cases: fuzz_cases(), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn arbitrary_bytes(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
@@ -50,12 +61,15 @@ proptest! {
     }
 
     #[test]
-    fn mutated_valid_files(cut in 0usize..4000, edits in proptest::collection::vec((0usize..4000, any::<u8>()), 0..6), which in 0usize..5) {
+    fn mutated_valid_files(cut in 0usize..40000, edits in proptest::collection::vec((0usize..40000, any::<u8>()), 0..6), which in 0usize..8) {
         let base: &[u8] = match which {
             0 => UFF,
             1 => UFF_B,
             2 => UFF_PSD,
             3 => CSV.as_bytes(),
+            4 => UFF_58B,
+            5 => CSV_CPLX.as_bytes(),
+            6 => CSV_WS.as_bytes(),
             _ => CSV_EU.as_bytes(),
         };
         all_parsers(&mutate(base, cut.max(base.len() / 2), &edits));

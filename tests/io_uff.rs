@@ -722,3 +722,50 @@ fn writer_round_trips() {
     uff::write_uff58(&p, &[f]).unwrap();
     assert_eq!(io::load_all(&p, &opts()).unwrap().len(), 1);
 }
+
+#[test]
+fn coherence_round_trips_through_the_writer() {
+    for step in [0.5, 0.0] {
+        // step 0: an uneven grid
+        let x: Vec<f64> = (0..30)
+            .map(|i| {
+                10.0 + if step > 0.0 {
+                    step * i as f64
+                } else {
+                    (i * i) as f64 * 0.3
+                }
+            })
+            .collect();
+        let y = x.iter().map(|&f| sdof(f)).collect();
+        let c: Vec<f64> = x.iter().map(|f| 0.9 - f * 1e-3).collect();
+        let f = Frf::new(x.clone(), y, Quantity::Mobility)
+            .unwrap()
+            .with_coherence(c.clone())
+            .unwrap();
+        let all = parse(uff::to_uff58_string(&[f]).as_bytes()).unwrap();
+        assert_eq!(all.len(), 2);
+        assert_eq!(all[1].metadata.labels["kind"], "coherence");
+        let back = all[0].coherence.as_ref().expect("coherence attached");
+        for (a, b) in back.iter().zip(&c) {
+            assert!((a - b).abs() < 1e-12);
+        }
+        assert_eq!(all[0].frequency_hz.len(), x.len());
+    }
+}
+
+#[test]
+fn even_abscissa_with_non_positive_increment_is_rejected() {
+    let d = sdof_ds(6, true);
+    let good = ascii(&d, |v| format!("{v:>20.11e}"), 4);
+    for bad in ["-2.00000e0", "0.00000e0"] {
+        let e = parse(good.replacen("2.00000e0", bad, 1).as_bytes())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("increment")
+                && e.contains("strictly increasing")
+                && e.contains("synthetic.uff:"),
+            "{e}"
+        );
+    }
+}

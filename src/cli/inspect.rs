@@ -280,6 +280,13 @@ pub fn to_text(r: &InspectReport) -> String {
                 }
             }
         }
+        if r.format == "csv" {
+            for (k, v) in &d.labels {
+                if !["columns", "delimiter", "decimal", "header", "kind"].contains(&k.as_str()) {
+                    let _ = writeln!(s, "  preamble: {k} = {}", v.replace('\n', " / "));
+                }
+            }
+        }
         for w in &d.warnings {
             let _ = writeln!(s, "  warning: {w}");
         }

@@ -122,13 +122,13 @@ fn split_header_ws(line: &str) -> Vec<String> {
 /// Parse a real number; `decimal_comma` turns one `,` into `.`.
 #[inline]
 fn parse_real(field: &str, decimal_comma: bool, buf: &mut String) -> Option<f64> {
-    if let Ok(v) = field.parse::<f64>() {
-        return Some(v);
-    }
-    if decimal_comma && field.contains(',') {
+    if decimal_comma && field.as_bytes().contains(&b',') {
         buf.clear();
         buf.extend(field.chars().map(|c| if c == ',' { '.' } else { c }));
         return buf.parse::<f64>().ok();
+    }
+    if let Ok(v) = field.parse::<f64>() {
+        return Some(v);
     }
     // Fortran D exponent
     if field.contains(['d', 'D']) {
@@ -766,7 +766,10 @@ pub fn parse_with_grid(
             };
             if let Repr::DbPhase { .. } = repr.expect("set") {
                 // `dB`, `dB re 1 m/(N s)`, `dB re m/s/N`
-                let rest = unit[2..].trim();
+                let rest = match unit.get(..2) {
+                    Some(p) if p.eq_ignore_ascii_case("db") => unit[2..].trim(),
+                    _ => unit.as_str(),
+                };
                 let rest = rest
                     .strip_prefix("re ")
                     .or_else(|| rest.strip_prefix("re"))
@@ -926,6 +929,16 @@ pub fn parse_with_grid(
         (Some((_, s)), _) => s,
         (None, Some(r)) => r,
         (None, None) => scale,
+    };
+    let unit_text = if matches!(repr, Repr::DbPhase { .. }) {
+        let t = unit_text.trim();
+        if t.starts_with(|c: char| c.is_ascii_digit()) {
+            format!("dB re {t}")
+        } else {
+            format!("dB re 1 {t}")
+        }
+    } else {
+        unit_text
     };
 
     // ---- data rows ----------------------------------------------------------

@@ -1222,134 +1222,148 @@ fn entity(s: &str) -> String {
 /// resolution from the `E13.5` header fields) is written as even abscissa;
 /// any other grid is written uneven as `x, re, im` triplets in `3E20.12`
 /// (wider than the standard `E13.5` abscissa field, so no precision is lost).
+/// Coherence, when present, follows its FRF as a function type 6 dataset
+/// (real double, same DOFs), which the reader attaches back.
 pub fn to_uff58_string(frfs: &[Frf]) -> String {
     let mut s = String::new();
     for frf in frfs {
-        let md = &frf.metadata;
-        let id = |k: &str, default: &str| -> String {
-            md.labels
-                .get(k)
-                .filter(|v| !v.trim().is_empty())
-                .cloned()
-                .unwrap_or_else(|| default.to_string())
-        };
-        let _ = writeln!(s, "{:>6}", -1);
-        let _ = writeln!(s, "{:>6}", 58);
-        let _ = writeln!(s, "{}", pad80(&id("id1", "tyrefit export")));
-        let _ = writeln!(
-            s,
-            "{}",
-            pad80(
-                &md.source_path
-                    .clone()
-                    .map(|p| format!("from {p}"))
-                    .unwrap_or_else(|| "NONE".into())
-            )
-        );
-        let _ = writeln!(s, "{}", pad80("NONE"));
-        let _ = writeln!(
-            s,
-            "{}",
-            pad80(&format!("{} in {}", frf.quantity, frf.quantity.si_unit()))
-        );
-        let _ = writeln!(s, "{}", pad80("NONE"));
-        let _ = writeln!(
-            s,
-            "{:>5}{:>10}{:>5}{:>10} {:<10}{:>10}{:>4} {:<10}{:>10}{:>4}",
-            4,
-            0,
-            0,
-            0,
-            entity(
-                md.labels
-                    .get("response_entity")
-                    .map(String::as_str)
-                    .unwrap_or("")
-            ),
-            md.response_node.unwrap_or(0),
-            md.response_direction.unwrap_or(0),
-            entity(
-                md.labels
-                    .get("reference_entity")
-                    .map(String::as_str)
-                    .unwrap_or("")
-            ),
-            md.reference_node.unwrap_or(0),
-            md.reference_direction.unwrap_or(0)
-        );
-        let n = frf.len();
-        let f = &frf.frequency_hz;
-        let xmin_txt = fmt_e(f[0], 13, 5);
-        let dx = if n > 1 {
-            (f[n - 1] - f[0]) / (n - 1) as f64
-        } else {
-            1.0
-        };
-        let dx_txt = fmt_e(dx, 13, 5);
-        let even = {
-            let x0: f64 = xmin_txt.trim().parse().unwrap_or(f64::NAN);
-            let d0: f64 = dx_txt.trim().parse().unwrap_or(f64::NAN);
-            let tol = 1e-9 * d0.abs().max(f64::MIN_POSITIVE);
-            d0 > 0.0 && (0..n).all(|i| (x0 + i as f64 * d0 - f[i]).abs() <= tol)
-        };
-        let _ = writeln!(
-            s,
-            "{:>10}{:>10}{:>10}{}{}{}",
-            6,
-            n,
-            if even { 1 } else { 0 },
-            if even {
-                xmin_txt.clone()
-            } else {
-                fmt_e(0.0, 13, 5)
-            },
-            if even {
-                dx_txt.clone()
-            } else {
-                fmt_e(0.0, 13, 5)
-            },
-            fmt_e(0.0, 13, 5)
-        );
-        let (code, label, unit) = match frf.quantity {
-            Quantity::Receptance => (8, "Displacement", "m"),
-            Quantity::Mobility => (11, "Velocity", "m/s"),
-            Quantity::Accelerance => (12, "Acceleration", "m/s^2"),
-        };
-        let axis = |s: &mut String, code: i64, le: i64, fe: i64, label: &str, unit: &str| {
-            let _ = writeln!(s, "{code:>10}{le:>5}{fe:>5}{:>5} {label:<20} {unit:<20}", 0);
-        };
-        axis(&mut s, 18, 0, 0, "Frequency", "Hz");
-        axis(&mut s, code, 1, 0, label, unit);
-        axis(&mut s, 13, 0, 1, "Force", "N");
-        axis(&mut s, 0, 0, 0, "NONE", "NONE");
-        if even {
-            let mut k = 0;
-            for v in &frf.values {
-                for x in [v.re, v.im] {
-                    s.push_str(&fmt_e(x, 20, 11));
-                    k += 1;
-                    if k % 4 == 0 {
-                        s.push('\n');
-                    }
-                }
-            }
-            if k % 4 != 0 {
-                s.push('\n');
-            }
-        } else {
-            for (x, v) in f.iter().zip(&frf.values) {
-                let _ = writeln!(
-                    s,
-                    "{}{}{}",
-                    fmt_e(*x, 20, 11),
-                    fmt_e(v.re, 20, 11),
-                    fmt_e(v.im, 20, 11)
-                );
-            }
+        write_dataset(&mut s, frf, false);
+        if frf.coherence.is_some() {
+            write_dataset(&mut s, frf, true);
         }
-        let _ = writeln!(s, "{:>6}", -1);
     }
     s
+}
+
+/// One dataset: the FRF (function type 4, complex double) or, with
+/// `coherence`, its coherence (function type 6, real double, same DOFs).
+fn write_dataset(s: &mut String, frf: &Frf, coherence: bool) {
+    let md = &frf.metadata;
+    let id = |k: &str, default: &str| -> String {
+        md.labels
+            .get(k)
+            .filter(|v| !v.trim().is_empty())
+            .cloned()
+            .unwrap_or_else(|| default.to_string())
+    };
+    let _ = writeln!(s, "{:>6}", -1);
+    let _ = writeln!(s, "{:>6}", 58);
+    let _ = writeln!(s, "{}", pad80(&id("id1", "tyrefit export")));
+    let _ = writeln!(
+        s,
+        "{}",
+        pad80(
+            &md.source_path
+                .clone()
+                .map(|p| format!("from {p}"))
+                .unwrap_or_else(|| "NONE".into())
+        )
+    );
+    let _ = writeln!(s, "{}", pad80("NONE"));
+    let what = if coherence {
+        format!("coherence of the {}", frf.quantity)
+    } else {
+        format!("{} in {}", frf.quantity, frf.quantity.si_unit())
+    };
+    let _ = writeln!(s, "{}", pad80(&what));
+    let _ = writeln!(s, "{}", pad80("NONE"));
+    let _ = writeln!(
+        s,
+        "{:>5}{:>10}{:>5}{:>10} {:<10}{:>10}{:>4} {:<10}{:>10}{:>4}",
+        if coherence { 6 } else { 4 },
+        0,
+        0,
+        0,
+        entity(
+            md.labels
+                .get("response_entity")
+                .map(String::as_str)
+                .unwrap_or("")
+        ),
+        md.response_node.unwrap_or(0),
+        md.response_direction.unwrap_or(0),
+        entity(
+            md.labels
+                .get("reference_entity")
+                .map(String::as_str)
+                .unwrap_or("")
+        ),
+        md.reference_node.unwrap_or(0),
+        md.reference_direction.unwrap_or(0)
+    );
+    let n = frf.len();
+    let f = &frf.frequency_hz;
+    let xmin_txt = fmt_e(f[0], 13, 5);
+    let dx = if n > 1 {
+        (f[n - 1] - f[0]) / (n - 1) as f64
+    } else {
+        1.0
+    };
+    let dx_txt = fmt_e(dx, 13, 5);
+    let even = {
+        let x0: f64 = xmin_txt.trim().parse().unwrap_or(f64::NAN);
+        let d0: f64 = dx_txt.trim().parse().unwrap_or(f64::NAN);
+        let tol = 1e-9 * d0.abs().max(f64::MIN_POSITIVE);
+        d0 > 0.0 && (0..n).all(|i| (x0 + i as f64 * d0 - f[i]).abs() <= tol)
+    };
+    let zero = fmt_e(0.0, 13, 5);
+    let _ = writeln!(
+        s,
+        "{:>10}{:>10}{:>10}{}{}{}",
+        if coherence { 4 } else { 6 },
+        n,
+        if even { 1 } else { 0 },
+        if even { &xmin_txt } else { &zero },
+        if even { &dx_txt } else { &zero },
+        zero
+    );
+    let (code, label, unit) = match (coherence, frf.quantity) {
+        (true, _) => (0, "Coherence", "NONE"),
+        (false, Quantity::Receptance) => (8, "Displacement", "m"),
+        (false, Quantity::Mobility) => (11, "Velocity", "m/s"),
+        (false, Quantity::Accelerance) => (12, "Acceleration", "m/s^2"),
+    };
+    let axis = |s: &mut String, code: i64, le: i64, fe: i64, label: &str, unit: &str| {
+        let _ = writeln!(s, "{code:>10}{le:>5}{fe:>5}{:>5} {label:<20} {unit:<20}", 0);
+    };
+    axis(s, 18, 0, 0, "Frequency", "Hz");
+    if coherence {
+        axis(s, 0, 0, 0, label, unit);
+        axis(s, 0, 0, 0, "NONE", "NONE");
+    } else {
+        axis(s, code, 1, 0, label, unit);
+        axis(s, 13, 0, 1, "Force", "N");
+    }
+    axis(s, 0, 0, 0, "NONE", "NONE");
+    // values per point: (x if uneven), re, (im if complex); 4 per line even, one point per line uneven
+    let coh = frf.coherence.as_deref().unwrap_or(&[]);
+    let mut k = 0;
+    for (i, &fi) in f.iter().enumerate() {
+        let mut row: Vec<f64> = Vec::with_capacity(3);
+        if !even {
+            row.push(fi);
+        }
+        if coherence {
+            row.push(coh.get(i).copied().unwrap_or(0.0));
+        } else {
+            row.push(frf.values[i].re);
+            row.push(frf.values[i].im);
+        }
+        for x in row {
+            s.push_str(&fmt_e(x, 20, 11));
+            k += 1;
+            if even && k % 4 == 0 {
+                s.push('\n');
+            }
+        }
+        if !even {
+            s.push('\n');
+        }
+    }
+    if even && k % 4 != 0 {
+        s.push('\n');
+    }
+    let _ = writeln!(s, "{:>6}", -1);
 }
 
 /// Write FRFs as UFF58 ASCII ([`to_uff58_string`]) atomically.
