@@ -1,0 +1,308 @@
+//! Plate identification (SPEC §4.1): round trip simulate → fit, the
+//! procedure estimate's known biases, skipped steps, the foundation step.
+
+use num_complex::Complex64;
+use tyrefit::frf::{Frf, Quantity};
+use tyrefit::identify::plate::{bx_by_from_bxy, foundation_step, nnls_tensions};
+use tyrefit::identify::FitOptions;
+use tyrefit::model::mass_spring::MassSpringMass;
+use tyrefit::model::plate::PlateModel;
+use tyrefit::model::{MobilityModel, ModelOptions, Parameters};
+use tyrefit::tyre::TyreDescription;
+
+fn truth() -> Parameters {
+    [
+        ("lx_m", 2.0 * std::f64::consts::PI * 0.28),
+        ("ly_m", 0.165),
+        ("mass_per_area_kg_m2", 11.0),
+        ("bx_n_m", 10.1),
+        ("by_n_m", 5.1),
+        ("t0x_n_m", 5e4),
+        ("t0y_n_m", 8.5e4),
+        ("s_n_m3", 3e4),
+        ("eta_b", 0.3),
+        ("eta_t", 0.09),
+        ("eta_s", 0.01),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect()
+}
+
+fn simulate(p: &Parameters) -> Frf {
+    let model = PlateModel::from_parameters(p, &ModelOptions::default()).unwrap();
+    let f: Vec<f64> = (0..=1960).map(|i| 50.0 + 1.25 * i as f64).collect();
+    let y = model.mobility(&f);
+    Frf::new(f, y, Quantity::Mobility).unwrap()
+}
+
+fn known(keys: &[&str]) -> Parameters {
+    let t = truth();
+    keys.iter().map(|k| (k.to_string(), t[*k])).collect()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+const IDENTIFIED: [&str; 6] = ["bx_n_m", "by_n_m", "eta_b", "t0x_n_m", "t0y_n_m", "eta_t"];
+
+fn step<'a>(out: &'a tyrefit::identify::FitOutcome, name: &str) -> &'a serde_json::Value {
+    out.steps
+        .iter()
+        .find(|s| s["step"] == name)
+        .unwrap_or_else(|| panic!("no step {name}"))
+}
+
+#[test]
+fn round_trip_recovers_every_determined_parameter() {
+    // Bxy left at its default √(Bx By), the assumption of the procedure.
+    let t = truth();
+    let data = simulate(&t);
+    // s and η_s are known (no rim mass: the anti-resonance step cannot run).
+    let plate = known(&["lx_m", "ly_m", "mass_per_area_kg_m2", "s_n_m3", "eta_s"]);
+    let tyre = TyreDescription::from_sections(&[("plate", &plate)]);
+    let out = tyrefit::identify::plate::fit(Some(&data), &tyre, &FitOptions::default()).unwrap();
+    let mut free = out.free.clone();
+    free.sort();
+    let mut want: Vec<String> = IDENTIFIED.iter().map(|s| s.to_string()).collect();
+    want.sort();
+    assert_eq!(free, want);
+    assert!(out.convergence.converged, "{:?}", out.convergence);
+    assert!(out.undetermined.is_empty(), "{:?}", out.undetermined);
+    for k in IDENTIFIED {
+        let e = rel(out.parameters[k], t[k]);
+        assert!(e < 1e-5, "{k}: {} vs {} ({e:e})", out.parameters[k], t[k]);
+        assert!(out.std_error[k].is_finite());
+    }
+    // Given values untouched.
+    assert_eq!(out.parameters["s_n_m3"], 3e4);
+    assert_eq!(out.parameters["eta_s"], 0.01);
+    // The Appendix A steps alone are off by several per cent: the mean of Re Y
+    // over the top octave lies below Y∞ (Bxy too high), and the merged first
+    // peak leaves T0x to an assumption.
+    let est = out.estimate.as_ref().unwrap();
+    assert_eq!(est.name, "procedure_estimate");
+    let bxy_true = (10.1f64 * 5.1).sqrt();
+    let bxy_est = (est.parameters["bx_n_m"] * est.parameters["by_n_m"]).sqrt();
+    assert!(bxy_est > 1.05 * bxy_true, "{bxy_est}");
+    assert!(rel(est.parameters["t0x_n_m"], t["t0x_n_m"]) > 0.05);
+    // Residuals are filled and tiny; resonances carry lateral order 1.
+    let r = out.residuals.as_ref().unwrap();
+    assert!(r.rms_db < 1e-4 && r.points > 1000, "{r:?}");
+    assert!(!out.resonances.is_empty());
+    assert!(out.resonances.iter().all(|m| m.lateral_order == Some(1)));
+    // The steps say what they used.
+    let b = step(&out, "bending");
+    assert_eq!(b["high_band_hz"][0], 1250.0);
+    assert_eq!(b["high_band_hz"][1], 2500.0);
+    assert!(!step(&out, "tensions")["resonances_hz"]
+        .as_array()
+        .unwrap()
+        .is_empty());
+}
+
+#[test]
+fn round_trip_with_one_percent_noise() {
+    let t = truth();
+    let mut data = simulate(&t);
+    // Deterministic 1 % complex noise.
+    let mut state: u64 = 0x2545F4914F6CDD1D;
+    let mut uniform = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for v in data.values.iter_mut() {
+        let n = Complex64::new(uniform(), uniform()) * (0.01 * 2.0 * v.norm());
+        *v += n;
+    }
+    let plate = known(&["lx_m", "ly_m", "mass_per_area_kg_m2", "s_n_m3", "eta_s"]);
+    let tyre = TyreDescription::from_sections(&[("plate", &plate)]);
+    let out = tyrefit::identify::plate::fit(Some(&data), &tyre, &FitOptions::default()).unwrap();
+    for k in IDENTIFIED {
+        let e = rel(out.parameters[k], t[k]);
+        assert!(e < 0.02, "{k}: {} vs {} ({e:e})", out.parameters[k], t[k]);
+    }
+}
+
+#[test]
+fn missing_rim_mass_skips_the_foundation_step_only() {
+    let data = simulate(&truth());
+    let plate = known(&["lx_m", "ly_m", "mass_per_area_kg_m2"]);
+    let tyre = TyreDescription::from_sections(&[("plate", &plate)]);
+    let opts = FitOptions {
+        refine: false,
+        ..FitOptions::default()
+    };
+    let out = tyrefit::identify::plate::fit(Some(&data), &tyre, &opts).unwrap();
+    assert_eq!(step(&out, "foundation")["done"], false);
+    assert!(
+        out.notes.iter().any(|n| n.contains("rim_mass_kg")),
+        "{:?}",
+        out.notes
+    );
+    for s in ["bending", "tensions", "eta_t"] {
+        assert_eq!(step(&out, s)["done"], true, "{s}");
+    }
+    assert!(!out.free.contains(&"s_n_m3".to_string()));
+    assert_eq!(step(&out, "refinement")["done"], false);
+    // Without refinement the result is the procedure estimate.
+    assert_eq!(out.parameters, out.estimate.as_ref().unwrap().parameters);
+}
+
+#[test]
+fn rim_mass_without_antiresonance_in_the_data_says_so() {
+    let data = simulate(&truth());
+    let plate = known(&["lx_m", "ly_m", "mass_per_area_kg_m2"]);
+    let mut rig = Parameters::new();
+    rig.insert("rim_mass_kg".into(), 8.0);
+    let tyre = TyreDescription::from_sections(&[("plate", &plate), ("rig", &rig)]);
+    let opts = FitOptions {
+        refine: false,
+        ..FitOptions::default()
+    };
+    let out = tyrefit::identify::plate::fit(Some(&data), &tyre, &opts).unwrap();
+    let f = step(&out, "foundation");
+    assert_eq!(f["done"], false);
+    assert!(f["search_band_hz"].is_array());
+    assert!(out.notes.iter().any(|n| n.contains("no anti-resonance")));
+    assert_eq!(step(&out, "tensions")["done"], true);
+}
+
+#[test]
+fn foundation_step_recovers_s_and_eta_s_from_the_rim_antiresonance() {
+    let (lx, ly) = (2.0 * std::f64::consts::PI * 0.28, 0.165);
+    let (s, eta_s, m_rim, m_tyre) = (3e4, 0.02, 8.0, 7.0);
+    let msm = MassSpringMass::from_foundation(m_rim, m_tyre, s, lx, ly, eta_s).unwrap();
+    let f: Vec<f64> = (0..=5900).map(|i| 1.0 + 0.01 * i as f64).collect();
+    let y = msm.mobility(&f);
+    let frf = Frf::new(f, y, Quantity::Mobility).unwrap();
+    let fe = foundation_step(&frf, m_rim, lx, ly, (1.0, msm.resonance_hz()), 1.0)
+        .unwrap()
+        .expect("anti-resonance");
+    assert!(rel(fe.antiresonance_hz, msm.antiresonance_hz()) < 1e-3);
+    assert!(rel(fe.s_n_m3, s) < 2e-3, "{}", fe.s_n_m3);
+    let e = fe.eta_s.expect("half-power width");
+    assert!(rel(e, eta_s) < 0.05, "{e}");
+    // Accelerance input is converted.
+    let acc = frf.to_quantity(Quantity::Accelerance).unwrap();
+    let fe2 = foundation_step(&acc, m_rim, lx, ly, (1.0, msm.resonance_hz()), 1.0)
+        .unwrap()
+        .unwrap();
+    assert!(rel(fe2.s_n_m3, fe.s_n_m3) < 1e-9);
+}
+
+#[test]
+fn given_parameters_stay_fixed_unless_named_free() {
+    let t = truth();
+    let data = simulate(&t);
+    // Bending given (slightly wrong) and held; only the tensions are named free.
+    let mut plate = known(&[
+        "lx_m",
+        "ly_m",
+        "mass_per_area_kg_m2",
+        "s_n_m3",
+        "eta_s",
+        "eta_t",
+        "eta_b",
+    ]);
+    plate.insert("bx_n_m".into(), 10.1);
+    plate.insert("by_n_m".into(), 5.1);
+    let tyre = TyreDescription::from_sections(&[("plate", &plate)]);
+    let opts = FitOptions {
+        free: Some(vec!["t0x_n_m".into(), "t0y_n_m".into()]),
+        ..FitOptions::default()
+    };
+    let out = tyrefit::identify::plate::fit(Some(&data), &tyre, &opts).unwrap();
+    assert_eq!(out.free, vec!["t0x_n_m".to_string(), "t0y_n_m".to_string()]);
+    assert_eq!(out.parameters["bx_n_m"], 10.1);
+    assert_eq!(out.parameters["eta_b"], 0.3);
+    for k in ["t0x_n_m", "t0y_n_m"] {
+        assert!(rel(out.parameters[k], t[k]) < 1e-5, "{k}");
+    }
+    // The default free set leaves out everything the file gives.
+    let out = tyrefit::identify::plate::fit(Some(&data), &tyre, &FitOptions::default()).unwrap();
+    let mut free = out.free.clone();
+    free.sort();
+    assert_eq!(free, vec!["t0x_n_m".to_string(), "t0y_n_m".to_string()]);
+    // An unknown --free name is an error naming it.
+    let bad = FitOptions {
+        free: Some(vec!["kr_n_m2".into()]),
+        ..FitOptions::default()
+    };
+    let e = tyrefit::identify::plate::fit(Some(&data), &tyre, &bad).unwrap_err();
+    assert!(e.to_string().contains("kr_n_m2"));
+}
+
+#[test]
+fn tensions_from_a_resonance_list_are_exact_for_undamped_modes() {
+    let mut t = truth();
+    for k in ["eta_b", "eta_t", "eta_s"] {
+        t.insert(k.into(), 0.0);
+    }
+    let model = PlateModel::from_parameters(&t, &ModelOptions::default()).unwrap();
+    let list: Vec<(f64, Option<i64>)> = (0..4)
+        .map(|m| (model.eigenfrequency(m, 1).0, Some(m as i64)))
+        .collect();
+    let mut plate = known(&[
+        "lx_m",
+        "ly_m",
+        "mass_per_area_kg_m2",
+        "s_n_m3",
+        "bx_n_m",
+        "by_n_m",
+    ]);
+    for k in ["eta_b", "eta_t", "eta_s"] {
+        plate.insert(k.into(), 0.0);
+    }
+    let tyre = TyreDescription::from_sections(&[("plate", &plate)]);
+    let opts = FitOptions {
+        resonances_hz: Some(list),
+        ..FitOptions::default()
+    };
+    let out = tyrefit::identify::plate::fit(None, &tyre, &opts).unwrap();
+    for k in ["t0x_n_m", "t0y_n_m"] {
+        assert!(
+            rel(out.parameters[k], t[k]) < 1e-9,
+            "{k}: {}",
+            out.parameters[k]
+        );
+    }
+    assert_eq!(out.resonances.len(), 4);
+    for m in &out.resonances {
+        assert!(rel(m.model_hz, m.measured_hz) < 1e-9);
+    }
+    assert!(out.residuals.is_none());
+    // Without a mobility file and without bending in the tyre file: a clear error.
+    let plate = known(&["lx_m", "ly_m", "mass_per_area_kg_m2"]);
+    let tyre = TyreDescription::from_sections(&[("plate", &plate)]);
+    let e = tyrefit::identify::plate::fit(None, &tyre, &opts).unwrap_err();
+    assert!(e.to_string().contains("bx_n_m"), "{e}");
+}
+
+#[test]
+fn procedure_helpers() {
+    // Table 3: Bxy = 7.1 → Bx = 10.0, By = 5.0; 1.6 → 2.26, 1.13 (ratio 2).
+    let (bx, by) = bx_by_from_bxy(7.1, 2.0);
+    assert!((bx - 10.04).abs() < 0.01 && (by - 5.02).abs() < 0.01);
+    let (bx, by) = bx_by_from_bxy(1.6, 2.0);
+    assert!((bx - 2.26).abs() < 0.01 && (by - 1.13).abs() < 0.01);
+    assert!(((bx * by).sqrt() - 1.6).abs() < 1e-12);
+    // NNLS: exact solution, and the clamp when the unconstrained one is negative.
+    let rows = [(1.0, 2.0, 5.0), (3.0, 1.0, 5.0), (2.0, 2.0, 6.0)];
+    let (x, y, rank) = nnls_tensions(&rows, 0.0);
+    assert_eq!(rank, 2);
+    assert!((x - 1.0).abs() < 1e-12 && (y - 2.0).abs() < 1e-12);
+    let rows = [(1.0, 1.0, 1.0), (1.0, 2.0, 3.0)]; // unconstrained x = −1, y = 2
+    let (x, y, _) = nnls_tensions(&rows, 0.0);
+    assert_eq!(x, 0.0);
+    assert!(y > 0.0);
+    // Rank 1: T0x held at the fallback.
+    let rows = [(1.0, 1.0, 3.0), (2.0, 2.0, 6.0)];
+    let (x, y, rank) = nnls_tensions(&rows, 1.0);
+    assert_eq!(rank, 1);
+    assert_eq!(x, 1.0);
+    assert!((y - 2.0).abs() < 1e-12);
+}
