@@ -14,10 +14,9 @@ use tyrefit::model::{MobilityModel, ModelOptions, Parameters};
 fn reference() -> serde_json::Value {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../shared/reference/plate.json"
+        "/tests/reference/plate.json"
     ))
-    .or_else(|_| std::fs::read_to_string("/work/shared/reference/plate.json"))
-    .expect("reference/plate.json");
+    .expect("tests/reference/plate.json (a copy of shared/reference/plate.json)");
     serde_json::from_str(&text).expect("valid JSON")
 }
 
