@@ -306,3 +306,81 @@ fn procedure_helpers() {
     assert_eq!(x, 1.0);
     assert!((y - 2.0).abs() < 1e-12);
 }
+
+#[test]
+fn fit_on_foreign_data_reports_instead_of_panicking() {
+    // A single-degree-of-freedom mobility (shipped synthetic file): the plate
+    // steps run on what they find and the outcome says how well it matches.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/measurements/sdof_mobility_canonical.csv"
+    );
+    let frf = tyrefit::io::load(
+        std::path::Path::new(path),
+        None,
+        &tyrefit::io::LoadOptions::default(),
+    )
+    .unwrap();
+    let plate = known(&["lx_m", "ly_m", "mass_per_area_kg_m2"]);
+    let mut rig = Parameters::new();
+    rig.insert("rim_mass_kg".into(), 8.0);
+    let tyre = TyreDescription::from_sections(&[("plate", &plate), ("rig", &rig)]);
+    match tyrefit::identify::plate::fit(Some(&frf), &tyre, &FitOptions::default()) {
+        Ok(out) => {
+            assert!(out.residuals.is_some());
+            assert!(out.parameters.values().all(|v| v.is_finite()));
+        }
+        Err(e) => assert!(!e.to_string().is_empty()),
+    }
+}
+
+#[test]
+fn full_fit_uses_the_rim_antiresonance_for_s() {
+    // Composite data: the rim–tyre mass–spring–mass mobility (Eq. 22) below
+    // 40 Hz, where a freely suspended tyre on its rim behaves so, and the
+    // plate above 50 Hz (the plate model itself has no rim).
+    let t = truth();
+    let (m_rim, m_tyre) = (8.0, 7.0);
+    let msm = MassSpringMass::from_foundation(
+        m_rim,
+        m_tyre,
+        t["s_n_m3"],
+        t["lx_m"],
+        t["ly_m"],
+        t["eta_s"],
+    )
+    .unwrap();
+    let low: Vec<f64> = (0..=3900).map(|i| 1.0 + 0.01 * i as f64).collect();
+    let plate = simulate(&t);
+    let mut f = low.clone();
+    let mut v = msm.mobility(&low);
+    f.extend(&plate.frequency_hz);
+    v.extend(&plate.values);
+    let data = Frf::new(f, v, Quantity::Mobility).unwrap();
+    let section = known(&["lx_m", "ly_m", "mass_per_area_kg_m2"]);
+    let mut rig = Parameters::new();
+    rig.insert("rim_mass_kg".into(), m_rim);
+    let tyre = TyreDescription::from_sections(&[("plate", &section), ("rig", &rig)]);
+    let out = tyrefit::identify::plate::fit(Some(&data), &tyre, &FitOptions::default()).unwrap();
+    let fs = step(&out, "foundation");
+    assert_eq!(fs["done"], true, "{:?}", out.notes);
+    assert!(
+        rel(
+            fs["antiresonance_hz"].as_f64().unwrap(),
+            msm.antiresonance_hz()
+        ) < 1e-3
+    );
+    let est = &out.estimate.as_ref().unwrap().parameters;
+    assert!(rel(est["s_n_m3"], t["s_n_m3"]) < 5e-3, "{}", est["s_n_m3"]);
+    assert!(rel(est["eta_s"], t["eta_s"]) < 0.1, "{}", est["eta_s"]);
+    assert!(out.free.contains(&"s_n_m3".to_string()));
+    // The fit band starts above the mass–spring–mass region.
+    assert!(out.residuals.as_ref().unwrap().band_hz.0 >= 50.0);
+    for k in IDENTIFIED {
+        assert!(
+            rel(out.parameters[k], t[k]) < 1e-3,
+            "{k}: {}",
+            out.parameters[k]
+        );
+    }
+}
