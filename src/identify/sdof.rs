@@ -1,14 +1,333 @@
-//! PLACEHOLDER: replaced by the sdof identification.
+//! SDOF identification (SPEC §1): the first resonance f0 of |Y|, its
+//! half-power loss factor `η = Δf/f0` (for a mobility exactly `2ξ`), the
+//! mass M from the mass line above f0 or given (`sdof.mass_kg` in the tyre
+//! file), then `K = M (2π f0)²`, `C = η M 2π f0 = 2ξ√(KM)`; optionally
+//! refined against the whole curve over the model's validity band.
+//!
+//! Mass line: `1/Y = C + i(ωM − K/ω)` exactly for an SDOF, so with
+//! `K = M ω0²`, `Im(1/Y) = M (ω − ω0²/ω)`; M is the least-squares slope of
+//! `Im(1/Y)` against `ω − ω0²/ω` over `[2 f0, 10 f0]` (which tends to the
+//! mass line `|Y| → 1/(ωM)` well above f0 and corrects it nearer f0).
+//!
+//! The SDOF model is valid only near the first resonance; the outcome says so.
+
+use std::f64::consts::PI;
+
+use serde_json::json;
 
 use crate::error::{Error, Result};
 use crate::frf::Frf;
-use crate::identify::{FitOptions, FitOutcome};
+use crate::identify::curve;
+use crate::identify::lsq::LsqSettings;
+use crate::identify::residuals;
+use crate::identify::resonances::{find_peaks, PeakSettings};
+use crate::identify::{Convergence, FitOptions, FitOutcome, MatchedResonance, NamedEstimate};
+use crate::model::sdof::SdofModel;
+use crate::model::{MobilityModel, ModelKind, Parameters};
 use crate::tyre::TyreDescription;
 
-/// Fit the sdof model (placeholder).
+/// Mass (kg) from the mass line: least-squares slope of `Im(1/Y)` against
+/// `ω − ω0²/ω` over the lines with `lo_hz ≤ f ≤ hi_hz`. None without usable lines.
+pub fn mass_from_mass_line(
+    mobility: &Frf,
+    f0_hz: f64,
+    lo_hz: f64,
+    hi_hz: f64,
+) -> Option<(f64, usize)> {
+    let w0 = 2.0 * PI * f0_hz;
+    let mut sxy = 0.0;
+    let mut sxx = 0.0;
+    let mut count = 0usize;
+    for (f, y) in mobility.frequency_hz.iter().zip(&mobility.values) {
+        if *f < lo_hz || *f > hi_hz || *f <= 0.0 || y.norm() == 0.0 {
+            continue;
+        }
+        let w = 2.0 * PI * f;
+        let x = w - w0 * w0 / w;
+        let inv = y.inv();
+        sxy += x * inv.im;
+        sxx += x * x;
+        count += 1;
+    }
+    if count == 0 || sxx <= 0.0 {
+        return None;
+    }
+    let m = sxy / sxx;
+    (m.is_finite() && m > 0.0).then_some((m, count))
+}
+
+/// Fit the SDOF model to a mobility (or to a given first natural frequency
+/// with a given mass).
 pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
-    let _ = (frf, tyre, options);
-    Err(Error::Usage(
-        "fitting the sdof model is not built yet".into(),
-    ))
+    let given_mass = tyre.number("sdof", "mass_kg")?;
+    if let Some(m) = given_mass {
+        if !(m.is_finite() && m > 0.0) {
+            return Err(Error::parameter(
+                "mass_kg",
+                format!("[sdof] mass_kg must be > 0 (got {m})"),
+            ));
+        }
+    }
+    let mut steps = Vec::new();
+    let mut notes = Vec::new();
+
+    let Some(frf) = frf else {
+        return fit_from_frequency(given_mass, options);
+    };
+
+    let mobility = frf.mobility()?;
+    let band = options.band_hz.unwrap_or((
+        mobility.frequency_hz[0],
+        mobility.frequency_hz[mobility.len() - 1],
+    ));
+    let data = mobility.band(band.0, band.1)?;
+
+    // 1. First resonance and its half-power loss factor.
+    let peaks = find_peaks(
+        &data,
+        &PeakSettings {
+            band_hz: None,
+            prominence_db: options.prominence_db,
+        },
+    )?;
+    let first = peaks.first().ok_or_else(|| {
+        Error::Fit(format!(
+            "no resonance with prominence ≥ {} dB between {} and {} Hz",
+            options.prominence_db, band.0, band.1
+        ))
+    })?;
+    let f0 = first.frequency_hz;
+    let eta = match first.loss_factor {
+        Some(eta) => eta,
+        None => {
+            notes.push(format!(
+                "the half-power bandwidth of the {f0:.2} Hz peak is not in the data: damping set to 0 before refinement"
+            ));
+            0.0
+        }
+    };
+    steps.push(json!({
+        "step": "first_resonance",
+        "frequency_hz": f0,
+        "level_db": first.level_db,
+        "prominence_db": first.prominence_db,
+        "half_power_loss_factor": first.loss_factor,
+        "peaks_found": peaks.len(),
+    }));
+
+    // 2. Mass: given, or from the mass line above f0.
+    let mass = match given_mass {
+        Some(m) => {
+            steps.push(json!({"step": "mass", "source": "given ([sdof] mass_kg)", "mass_kg": m}));
+            m
+        }
+        None => {
+            let (lo, hi) = (2.0 * f0, (10.0 * f0).min(band.1));
+            let (m, used) = mass_from_mass_line(&data, f0, lo, hi).ok_or_else(|| {
+                Error::Fit(format!(
+                    "no data on the mass line above the first resonance ({lo:.1}–{hi:.1} Hz): give [sdof] mass_kg in the tyre file or widen the band"
+                ))
+            })?;
+            steps.push(json!({
+                "step": "mass",
+                "source": "mass line: least squares of Im(1/Y) = M (ω − ω0²/ω)",
+                "band_hz": [lo, hi],
+                "points": used,
+                "mass_kg": m,
+            }));
+            m
+        }
+    };
+
+    // 3. Closed forms.
+    let w0 = 2.0 * PI * f0;
+    let k = mass * w0 * w0;
+    let c = eta * mass * w0;
+    steps.push(json!({
+        "step": "closed_form",
+        "stiffness_n_m": k,
+        "damping_n_s_m": c,
+        "equations": "K = M (2π f0)², C = η M 2π f0 = 2ξ √(K M)",
+    }));
+    let mut estimate = Parameters::new();
+    estimate.insert("mass_kg".into(), mass);
+    estimate.insert("stiffness_n_m".into(), k);
+    estimate.insert("damping_n_s_m".into(), c);
+    let start = SdofModel::from_parameters(&estimate, &options.model_options)?;
+
+    // 4. Optional whole-curve refinement over the validity band ∩ data band.
+    let (vlo, vhi) = start.validity_band_hz();
+    let fit_band = (vlo.max(band.0), vhi.min(band.1));
+    let default_free: Vec<String> = if given_mass.is_some() {
+        vec!["stiffness_n_m".into(), "damping_n_s_m".into()]
+    } else {
+        vec![
+            "mass_kg".into(),
+            "stiffness_n_m".into(),
+            "damping_n_s_m".into(),
+        ]
+    };
+    let free = options.free.clone().unwrap_or(default_free);
+    for name in &free {
+        if !crate::model::sdof::KEYS.contains(&name.as_str()) {
+            return Err(Error::parameter(
+                name.clone(),
+                format!(
+                    "not a sdof parameter (known: {})",
+                    crate::model::sdof::KEYS.join(", ")
+                ),
+            ));
+        }
+    }
+    let mut model: Box<dyn MobilityModel> = Box::new(start.clone());
+    let mut std_error = Parameters::new();
+    let mut condition_number = None;
+    let mut undetermined = Vec::new();
+    let mut convergence = Convergence {
+        converged: true,
+        iterations: 0,
+        reason: "closed-form resonance estimate (no optimisation)".into(),
+        cost: f64::NAN,
+    };
+    let refine_free: Vec<String> = free
+        .iter()
+        .filter(|n| start.parameters()[n.as_str()] > 0.0)
+        .cloned()
+        .collect();
+    if options.refine && !refine_free.is_empty() {
+        match curve::refine(
+            &start,
+            &data,
+            fit_band,
+            &refine_free,
+            &LsqSettings::default(),
+        ) {
+            Ok((refined, result)) => {
+                for (i, name) in refine_free.iter().enumerate() {
+                    std_error.insert(name.clone(), result.std_error[i]);
+                }
+                undetermined = result
+                    .undetermined
+                    .iter()
+                    .map(|&i| refine_free[i].clone())
+                    .collect();
+                condition_number = Some(result.condition_number);
+                convergence = result.convergence.clone();
+                steps.push(json!({
+                    "step": "curve_refinement",
+                    "band_hz": [fit_band.0, fit_band.1],
+                    "free": refine_free,
+                    "iterations": result.convergence.iterations,
+                    "converged": result.convergence.converged,
+                }));
+                model = refined;
+            }
+            Err(e) => notes.push(format!(
+                "whole-curve refinement failed ({e}); the resonance estimate is reported"
+            )),
+        }
+    }
+
+    let fitted = model.parameters();
+    let f0_model = model.modes(0)[0].frequency_hz;
+    let (blo, bhi) = model.validity_band_hz();
+    notes.push(format!(
+        "the SDOF model is valid only near the first resonance (f0 = {f0_model:.2} Hz; validity band {blo:.1}–{bhi:.1} Hz); it does not describe the tyre's higher modes"
+    ));
+
+    // 5. Residuals over the fit band.
+    let fit_data = data.band(fit_band.0, fit_band.1)?;
+    let res = residuals::compute(
+        &fit_data.frequency_hz,
+        &fit_data.values,
+        &model.mobility(&fit_data.frequency_hz),
+        fit_band,
+    );
+
+    Ok(FitOutcome {
+        model: ModelKind::Sdof,
+        parameters: fitted,
+        free,
+        std_error,
+        condition_number,
+        undetermined,
+        resonances: vec![MatchedResonance {
+            measured_hz: f0,
+            model_hz: f0_model,
+            order: 0,
+            lateral_order: None,
+            branch: "sdof".into(),
+            loss_factor: first.loss_factor,
+        }],
+        estimate: Some(NamedEstimate {
+            name: "resonance_estimate".into(),
+            parameters: estimate,
+        }),
+        residuals: Some(res),
+        convergence,
+        steps,
+        notes,
+    })
+}
+
+/// `--resonances` without a mobility: f0 is the first given frequency; the
+/// mass must be given; damping is not determined (0).
+fn fit_from_frequency(given_mass: Option<f64>, options: &FitOptions) -> Result<FitOutcome> {
+    let list = options
+        .resonances_hz
+        .as_ref()
+        .ok_or_else(|| Error::Usage("give a mobility file or --resonances".into()))?;
+    let f0 = list.iter().map(|(f, _)| *f).fold(f64::INFINITY, f64::min);
+    let mass = given_mass.ok_or_else(|| {
+        Error::parameter(
+            "mass_kg",
+            "fitting the SDOF model to natural frequencies alone needs [sdof] mass_kg in the tyre file",
+        )
+    })?;
+    let w0 = 2.0 * PI * f0;
+    let mut p = Parameters::new();
+    p.insert("mass_kg".into(), mass);
+    p.insert("stiffness_n_m".into(), mass * w0 * w0);
+    p.insert("damping_n_s_m".into(), 0.0);
+    let model = SdofModel::from_parameters(&p, &options.model_options)?;
+    let (blo, bhi) = model.validity_band_hz();
+    Ok(FitOutcome {
+        model: ModelKind::Sdof,
+        parameters: p.clone(),
+        free: vec!["stiffness_n_m".into()],
+        std_error: Parameters::new(),
+        condition_number: None,
+        undetermined: vec!["damping_n_s_m".into()],
+        resonances: vec![MatchedResonance {
+            measured_hz: f0,
+            model_hz: model.natural_frequency_hz(),
+            order: 0,
+            lateral_order: None,
+            branch: "sdof".into(),
+            loss_factor: None,
+        }],
+        estimate: Some(NamedEstimate {
+            name: "resonance_estimate".into(),
+            parameters: p,
+        }),
+        residuals: None,
+        convergence: Convergence {
+            converged: true,
+            iterations: 0,
+            reason: "closed form K = M (2π f0)²".into(),
+            cost: f64::NAN,
+        },
+        steps: vec![json!({
+            "step": "closed_form",
+            "frequency_hz": f0,
+            "mass_kg": mass,
+            "source": "given natural frequency (lowest of --resonances) and [sdof] mass_kg",
+        })],
+        notes: vec![
+            "damping is not determined by natural frequencies alone (set to 0)".into(),
+            format!(
+                "the SDOF model is valid only near the first resonance (f0 = {f0:.2} Hz; validity band {blo:.1}–{bhi:.1} Hz)"
+            ),
+        ],
+    })
 }

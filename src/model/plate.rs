@@ -706,7 +706,10 @@ mod tests {
                 direct += e * (m as f64 * a).cos() / (a_ * m2 * m2 + b_ * m2 + c_);
             }
             let closed = circumferential_sum(a_, b_, c_, a);
-            assert!((closed - direct).norm() < 1e-12 * direct.norm(), "a={a} {closed} {direct}");
+            assert!(
+                (closed - direct).norm() < 1e-12 * direct.norm(),
+                "a={a} {closed} {direct}"
+            );
         }
     }
 
