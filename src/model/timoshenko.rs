@@ -1054,19 +1054,52 @@ impl TimoshenkoModel {
         let k = self.real_matrix_sym(n1, n2, 0.0);
         let gcoef = 2.0 * self.mass_per_length_kg_m * self.rotation_rad_s;
         let roots = polynomial_roots_det(&k, gcoef, mass);
-        let mut out: Vec<(f64, Vector3<f64>)> = roots
-            .into_iter()
-            .filter(|w| *w > 0.0)
-            .map(|w| {
-                let mut d = k;
-                d[(0, 1)] += w * gcoef;
-                d[(1, 0)] += w * gcoef;
+        // Polish each root by Newton on the eigenvalue of D(ω) = K + ωG − ω²M
+        // nearest zero (dλ/dω = vᵀ(G − 2ωM)v): the polynomial's roots alone are
+        // only accurate to ~1e-4 because its coefficients span many decades.
+        let d_of = |w: f64| {
+            let mut d = k;
+            d[(0, 1)] += w * gcoef;
+            d[(1, 0)] += w * gcoef;
+            for i in 0..3 {
+                d[(i, i)] -= w * w * mass[i];
+            }
+            d
+        };
+        let mut out: Vec<(f64, Vector3<f64>)> = Vec::new();
+        for w0 in roots.into_iter().filter(|w| *w > 0.0) {
+            let mut w = w0;
+            let mut v = Vector3::new(1.0, 0.0, 0.0);
+            for _ in 0..30 {
+                let eig = d_of(w).symmetric_eigen();
+                let j = (0..3)
+                    .min_by(|&a, &b| {
+                        eig.eigenvalues[a]
+                            .abs()
+                            .total_cmp(&eig.eigenvalues[b].abs())
+                    })
+                    .unwrap_or(0);
+                v = eig.eigenvectors.column(j).into_owned();
+                let mut dd = Matrix3::<f64>::zeros();
+                dd[(0, 1)] = gcoef;
+                dd[(1, 0)] = gcoef;
                 for i in 0..3 {
-                    d[(i, i)] -= w * w * mass[i];
+                    dd[(i, i)] = -2.0 * w * mass[i];
                 }
-                (w, null_vector(&d))
-            })
-            .collect();
+                let slope = (v.transpose() * dd * v)[0];
+                if slope == 0.0 || !slope.is_finite() {
+                    break;
+                }
+                let step = eig.eigenvalues[j] / slope;
+                w -= step;
+                if step.abs() <= 1e-14 * w.abs() {
+                    break;
+                }
+            }
+            if w > 0.0 && w.is_finite() && !out.iter().any(|(x, _)| (x - w).abs() <= 1e-9 * w) {
+                out.push((w, v));
+            }
+        }
         out.sort_by(|a, b| a.0.total_cmp(&b.0));
         out
     }
@@ -1193,32 +1226,6 @@ fn polynomial_roots_det(k: &Matrix3<f64>, g: f64, mass: [f64; 3]) -> Vec<f64> {
         .filter(|z| z.im.abs() <= 1e-7 * z.re.abs().max(1.0))
         .map(|z| z.re)
         .collect()
-}
-
-/// A unit null vector of a (numerically) singular real 3×3 matrix: the largest
-/// cross product of two of its rows.
-fn null_vector(d: &Matrix3<f64>) -> Vector3<f64> {
-    let rows = [
-        d.row(0).transpose(),
-        d.row(1).transpose(),
-        d.row(2).transpose(),
-    ];
-    let cands = [
-        rows[0].cross(&rows[1]),
-        rows[0].cross(&rows[2]),
-        rows[1].cross(&rows[2]),
-    ];
-    let best = cands
-        .iter()
-        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
-        .copied()
-        .unwrap_or_else(Vector3::zeros);
-    let nrm = best.norm();
-    if nrm > 0.0 {
-        best / nrm
-    } else {
-        Vector3::new(1.0, 0.0, 0.0)
-    }
 }
 
 impl MobilityModel for TimoshenkoModel {
