@@ -486,3 +486,86 @@ fn parameters_round_trip_and_bad_input_is_named() {
         .to_string();
     assert!(e.contains("nodes"), "{e}");
 }
+
+fn identification_case() -> (Parameters, TyreDescription) {
+    let (mut truth, _, _) = reference();
+    for k in ["eta_r", "eta_theta", "eta_belt"] {
+        truth.insert(k.into(), 0.03);
+    }
+    let mut given = truth.clone();
+    given.remove("kr_n_m2");
+    given.remove("ktheta_n_m2");
+    for k in ["eta_r", "eta_theta", "eta_belt"] {
+        given.remove(k);
+    }
+    (
+        truth,
+        TyreDescription::from_sections(&[("timoshenko", &given)]),
+    )
+}
+
+#[test]
+fn identification_round_trip_from_natural_frequencies() {
+    use tyrefit::identify::{self, FitOptions};
+    let (truth, tyre) = identification_case();
+    let m = beam(&truth, &ModelOptions::default());
+    // The visible (radial share ≥ 0.3) natural frequencies below 300 Hz.
+    let list: Vec<(f64, Option<i64>)> = m
+        .modes(8)
+        .iter()
+        .filter(|x| x.frequency_hz < 300.0 && x.radial_share.unwrap_or(1.0) >= 0.3)
+        .map(|x| (x.frequency_hz, None))
+        .collect();
+    assert!(list.len() >= 4, "{list:?}");
+    let opts = FitOptions {
+        resonances_hz: Some(list),
+        ..FitOptions::default()
+    };
+    let fit = identify::fit(ModelKind::Timoshenko, None, &tyre, &opts).unwrap();
+    for k in ["kr_n_m2", "ktheta_n_m2"] {
+        assert!(
+            (fit.parameters[k] / truth[k] - 1.0).abs() < 1e-6,
+            "{k}: {}",
+            fit.parameters[k]
+        );
+    }
+    assert!(fit
+        .resonances
+        .iter()
+        .all(|r| (r.model_hz / r.measured_hz - 1.0).abs() < 1e-6));
+    assert_eq!(fit.model, ModelKind::Timoshenko);
+}
+
+#[test]
+fn identification_round_trip_from_a_mobility() {
+    use tyrefit::frf::{Frf, Quantity};
+    use tyrefit::identify::{self, FitOptions};
+    let (truth, tyre) = identification_case();
+    let f: Vec<f64> = (0..=760).map(|i| 20.0 + 0.5 * i as f64).collect();
+    let y = beam(&truth, &ModelOptions::default()).mobility(&f);
+    let frf = Frf::new(f, y, Quantity::Mobility).unwrap();
+    let fit = identify::fit(
+        ModelKind::Timoshenko,
+        Some(&frf),
+        &tyre,
+        &FitOptions::default(),
+    )
+    .unwrap();
+    // Resonance estimate (peaks of a damped curve): within a few per cent.
+    let est = &fit.estimate.as_ref().unwrap().parameters;
+    for k in ["kr_n_m2", "ktheta_n_m2"] {
+        assert!((est[k] / truth[k] - 1.0).abs() < 0.05, "{k}: {}", est[k]);
+    }
+    // After whole-curve refinement: the true values, loss factors included.
+    for k in ["kr_n_m2", "ktheta_n_m2", "eta_r", "eta_theta", "eta_belt"] {
+        assert!(
+            (fit.parameters[k] / truth[k] - 1.0).abs() < 1e-4,
+            "{k}: {}",
+            fit.parameters[k]
+        );
+    }
+    let r = fit.residuals.as_ref().unwrap();
+    assert!(r.rms_db < 1e-3, "{r:?}");
+    assert!(fit.resonances.len() >= 3);
+    assert!(fit.std_error.contains_key("kr_n_m2"));
+}

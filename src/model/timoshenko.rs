@@ -450,74 +450,84 @@ impl TimoshenkoModel {
         Ok(m)
     }
 
-    /// Build from a tyre description. Values come, by priority, from the
-    /// `timoshenko` section, then the `ring` section (ring keys only), then
-    /// are derived from `geometry`, `material` and `rig`:
-    /// `h` = tread thickness, `R = rim radius + sidewall height − h/2`,
-    /// `A = b h`, `I = b h³/12`, `ρA`, `EA`, `EI` from E and ρ, `p` from the rig,
-    /// `K_s = κ_s G A` with `κ_s = 5/6`, `G = E/(2(1+ν))`, and `ρI = ρ b h³/12`.
-    pub fn from_tyre(tyre: &TyreDescription, options: &ModelOptions) -> Result<Self> {
+    /// Every beam value a tyre description gives or implies, with notes on
+    /// what was derived (kr, kθ may be absent: they are what a fit identifies).
+    /// Priority: the `timoshenko` section, then the ring values of
+    /// [`RingModel::from_tyre`](crate::model::ring::RingModel::from_tyre) (the
+    /// `ring` section, else `geometry`/`material`/`rig`), then for the two beam
+    /// keys `K_s = κ_s G A` (`κ_s = 5/6`, `G = E/(2(1+ν))`, `A = b h`) and
+    /// `ρI = ρ b h³/12` (or `ρA h²/12` when ρ is not given), h = tread thickness.
+    pub fn given_from_tyre(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
         let own = tyre.section_numbers("timoshenko")?;
-        let ring = tyre.section_numbers("ring")?;
+        check_known_keys(&own, &KEYS, ModelKind::Timoshenko)?;
+        // The ring values: [timoshenko] entries override [ring] ones.
+        let mut ring_view = tyre.clone();
+        for (k, v) in &own {
+            if crate::model::ring::RING_KEYS.contains(&k.as_str()) {
+                ring_view.set_number("ring", k, *v);
+            }
+        }
+        let (mut p, mut notes) = crate::model::ring::RingModel::from_tyre(&ring_view)?;
         let geometry = tyre.section_numbers("geometry")?;
         let material = tyre.section_numbers("material")?;
-        let rig = tyre.section_numbers("rig")?;
-        let mut p = Parameters::new();
-        for (k, v) in &ring {
-            if KEYS.contains(&k.as_str()) && k != "shear_stiffness_n" && k != "rotary_inertia_kg_m"
-            {
-                p.insert(k.clone(), *v);
+        let h = geometry.get("tread_thickness_m").copied();
+        let b = geometry
+            .get("section_width_m")
+            .copied()
+            .or(p.get("width_m").copied());
+        if let Some(v) = own.get("shear_stiffness_n") {
+            p.insert("shear_stiffness_n".into(), *v);
+        } else if let (Some(b), Some(h), Some(e), Some(nu)) = (
+            b,
+            h,
+            material.get("young_pa").copied(),
+            material.get("poisson").copied(),
+        ) {
+            let g = e / (2.0 * (1.0 + nu));
+            let ks = SHEAR_CORRECTION * g * b * h;
+            p.insert("shear_stiffness_n".into(), ks);
+            notes.push(format!(
+                "shear_stiffness_n = {ks:.6e} N = κ_s G b h, κ_s = 5/6, G = E/(2(1+ν)) = {g:.6e} Pa"
+            ));
+        }
+        if let Some(v) = own.get("rotary_inertia_kg_m") {
+            p.insert("rotary_inertia_kg_m".into(), *v);
+        } else if let Some(h) = h {
+            let (rho_i, how) = match (material.get("density_kg_m3"), b) {
+                (Some(rho), Some(b)) => (rho * b * h.powi(3) / 12.0, "density · b h³/12"),
+                _ => match p.get("mass_per_length_kg_m") {
+                    Some(rho_a) => (rho_a * h * h / 12.0, "ρA h²/12"),
+                    None => (f64::NAN, ""),
+                },
+            };
+            if rho_i.is_finite() {
+                p.insert("rotary_inertia_kg_m".into(), rho_i);
+                notes.push(format!("rotary_inertia_kg_m = {rho_i:.6e} kg m = {how}"));
             }
-        }
-        // Derived values fill what neither section gives.
-        let g = |k: &str| geometry.get(k).copied();
-        let mat = |k: &str| material.get(k).copied();
-        let b = p.get("width_m").copied().or(g("section_width_m"));
-        let h = g("tread_thickness_m");
-        let mut derived = Parameters::new();
-        if let Some(b) = b {
-            derived.insert("width_m".into(), b);
-        }
-        if let (Some(rim), Some(side), Some(h)) = (g("rim_radius_m"), g("sidewall_height_m"), h) {
-            derived.insert("radius_m".into(), rim + side - 0.5 * h);
-        }
-        if let (Some(b), Some(h)) = (b, h) {
-            let area = b * h;
-            let inertia = b * h * h * h / 12.0;
-            if let Some(rho) = mat("density_kg_m3") {
-                derived.insert("mass_per_length_kg_m".into(), rho * area);
-                derived.insert("rotary_inertia_kg_m".into(), rho * inertia);
-            }
-            if let Some(e) = mat("young_pa") {
-                derived.insert("ea_n".into(), e * area);
-                derived.insert("ei_n_m2".into(), e * inertia);
-                if let Some(nu) = mat("poisson") {
-                    let shear_modulus = e / (2.0 * (1.0 + nu));
-                    derived.insert(
-                        "shear_stiffness_n".into(),
-                        SHEAR_CORRECTION * shear_modulus * area,
-                    );
-                }
-            }
-        }
-        if let Some(pr) = rig.get("pressure_pa") {
-            derived.insert("pressure_pa".into(), *pr);
-        }
-        for (k, v) in derived {
-            p.entry(k).or_insert(v);
         }
         for (k, v) in own {
             p.insert(k, v);
         }
-        Self::from_parameters(&p, options).map_err(|e| match (&tyre.path, e) {
-            (Some(path), Error::Parameter { name, message }) => Error::Parameter {
+        Ok((p, notes))
+    }
+
+    /// Build from a tyre description (values as in [`TimoshenkoModel::given_from_tyre`];
+    /// kr and kθ must be given there).
+    pub fn from_tyre(tyre: &TyreDescription, options: &ModelOptions) -> Result<Self> {
+        let (p, _) = Self::given_from_tyre(tyre)?;
+        let where_ = tyre
+            .path
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| "tyre description".into());
+        Self::from_parameters(&p, options).map_err(|e| match e {
+            Error::Parameter { name, message } => Error::Parameter {
                 name,
                 message: format!(
-                    "{message} (tyre file {}: give it in [timoshenko] or [ring], or the geometry/material it is derived from)",
-                    path.display()
+                    "{message} ({where_}: give it in [timoshenko], or the geometry/material it is derived from)"
                 ),
             },
-            (_, e) => e,
+            e => e,
         })
     }
 
