@@ -223,7 +223,7 @@ impl Plot {
         for sh in &self.shades {
             let lo = sh.lo.max(xr.0);
             let hi = sh.hi.min(xr.1);
-            if !(lo < hi) {
+            if lo >= hi || lo.is_nan() || hi.is_nan() {
                 continue;
             }
             let (x0, x1) = (tx(lo), tx(hi));
@@ -532,10 +532,7 @@ mod tests {
         let svg = p.to_svg(true);
         assert!(svg.contains("data-points=\"3\""));
         assert!(svg.contains("d=\"M78.00,"));
-        assert_eq!(
-            svg.matches(" M").count() + svg.matches("\"M").count() >= 2,
-            true
-        );
+        assert!(svg.matches(" M").count() + svg.matches("\"M").count() >= 2);
         assert!(!svg.contains("<script>") && !svg.contains("<b>"));
         assert_eq!(svg.matches("<svg").count(), svg.matches("</svg>").count());
     }
