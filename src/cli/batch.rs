@@ -1,12 +1,103 @@
-//! PLACEHOLDER: the `batch` subcommand, to be built.
+//! `tyrefit batch`: fit one model to a series of files (e.g. one tyre across
+//! inflation pressures) in parallel; see [`crate::batch`] for the outputs.
 
+use std::path::PathBuf;
+
+use crate::batch::{run as run_batch, BatchSettings};
 use crate::error::{Error, Result};
+use crate::frf::parse_band;
+use crate::identify::FitOptions;
+use crate::io::LoadOptions;
+use crate::model::ModelKind;
 
-/// Arguments of `tyrefit batch` (placeholder).
+/// Arguments of `tyrefit batch`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Model to fit: ring, plate, timoshenko or sdof.
+    #[arg(long)]
+    pub model: ModelKind,
+    /// Tyre description (TOML or JSON); each file's pressure overrides its pressure_pa.
+    #[arg(long)]
+    pub tyre: PathBuf,
+    /// Manifest CSV with columns `file,pressure_bar[,label]` (paths relative to the manifest).
+    #[arg(long)]
+    pub manifest: Option<PathBuf>,
+    /// Output directory: one sub-directory per file, summary.csv/json, trend.svg, index.html.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Fit band LO:HI in Hz (default: the model's).
+    #[arg(long)]
+    pub band: Option<String>,
+    /// Comma-separated parameters to identify (default: the model's free set).
+    #[arg(long)]
+    pub free: Option<String>,
+    /// Skip the whole-curve refinement (resonance/procedure estimate only).
+    #[arg(long)]
+    pub no_refine: bool,
+    /// Quantity to assume when a file does not say (mobility, accelerance, receptance).
+    #[arg(long)]
+    pub quantity: Option<crate::frf::Quantity>,
+    /// Unit to assume when a file does not say, e.g. g/N.
+    #[arg(long)]
+    pub unit: Option<String>,
+    /// Files whose names carry the pressure, e.g. tyre_2.0bar.csv (instead of --manifest).
+    pub files: Vec<PathBuf>,
+}
 
-/// Run `tyrefit batch` (placeholder).
-pub fn run(_args: &Args) -> Result<()> {
-    Err(Error::Usage("`tyrefit batch` is not built yet".into()))
+/// Run `tyrefit batch`: all outputs are written; the status is an error
+/// (exit 2) when any file failed.
+pub fn run(args: &Args) -> Result<()> {
+    let mut fit = FitOptions::default();
+    if let Some(b) = &args.band {
+        fit.band_hz = Some(parse_band(b)?);
+    }
+    if let Some(f) = &args.free {
+        fit.free = Some(
+            f.split(',')
+                .map(|s| s.trim().to_string())
+                .filter(|s| !s.is_empty())
+                .collect(),
+        );
+    }
+    fit.refine = !args.no_refine;
+    let settings = BatchSettings {
+        model: args.model,
+        tyre: args.tyre.clone(),
+        manifest: args.manifest.clone(),
+        files: args.files.clone(),
+        out: args.out.clone(),
+        fit,
+        load: LoadOptions {
+            quantity: args.quantity,
+            unit: args.unit.clone(),
+        },
+        progress: true,
+    };
+    let summary = run_batch(&settings)?;
+    let n = summary.rows.len();
+    for t in &summary.trends {
+        println!(
+            "{}: slope {:.6e} per bar over {} files (R² {:.4})",
+            t.parameter, t.slope_per_bar, t.points, t.r_squared
+        );
+    }
+    println!(
+        "{} of {n} files fitted; wrote {}",
+        n - summary.failed,
+        args.out.join("index.html").display()
+    );
+    if summary.failed > 0 {
+        let first = summary
+            .rows
+            .iter()
+            .find(|r| r.status != "ok")
+            .map(|r| format!("{}: {}", r.file, r.error.as_deref().unwrap_or("")))
+            .unwrap_or_default();
+        return Err(Error::Fit(format!(
+            "{} of {n} files failed (first: {first}); see {}",
+            summary.failed,
+            args.out.join("summary.csv").display()
+        )));
+    }
+    Ok(())
 }

@@ -233,6 +233,7 @@ pub fn summary_schema() -> Value {
                 "error": {"type": ["string", "null"]},
                 "parameters": {"$ref": "#/$defs/parameters"},
                 "std_error": {"$ref": "#/$defs/parameters"},
+                "free": {"type": "array", "items": {"type": "string"}},
                 "rms_db": num_or_null(),
                 "max_abs_db": num_or_null(),
                 "frac": num_or_null(),
