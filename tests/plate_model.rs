@@ -413,3 +413,18 @@ fn automatic_sum_matches_richardson_extrapolated_truncation() {
         }
     }
 }
+
+#[test]
+fn modes_list_lateral_orders_in_frequency_order() {
+    let model = PlateModel::from_parameters(&table3(), &ModelOptions::default()).unwrap();
+    let modes = model.modes(5);
+    assert_eq!(modes.len(), 6 * 3);
+    assert!(modes
+        .windows(2)
+        .all(|w| w[0].frequency_hz <= w[1].frequency_hz));
+    assert!(modes
+        .iter()
+        .all(|m| matches!(m.lateral_order, Some(1..=3)) && m.loss_factor.is_some()));
+    // Lowest: n = 1, m = 0 (the reference's 269.687 Hz).
+    assert_eq!((modes[0].order, modes[0].lateral_order), (0, Some(1)));
+}

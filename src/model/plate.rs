@@ -30,10 +30,11 @@
 //! to where `|By| ky⁴ ≥ 200 m″ ω_max²` — are summed exactly at every frequency,
 //! and the remaining orders `n > N_head` (far from resonance at every
 //! requested frequency, hence an analytic, almost linear function of ω²) are
-//! summed once at 7 Chebyshev nodes in ω² over `[0, ω_max²]` up to
-//! `N_tail = max(8 N_head, 10 tol^{−1/3}, 200)` plus the analytic remainder
-//! `Σ_{n>N_tail} ½ f(n) ≈ f(N_tail + ½)(N_tail + ½)/4` of the non-oscillating
-//! part (`f ∝ n⁻³`), then interpolated. This converges to the stated tolerance
+//! summed once at 7 Chebyshev nodes in ω² over `[0, ω_max²]` up to `N_tail`
+//! (see `tail_order`), plus an analytic remainder beyond `N_tail`
+//! (Euler–Maclaurin for the non-oscillating lateral component, summation by
+//! parts for the oscillating ones), then interpolated. This converges to the
+//! stated tolerance
 //! (`ModelOptions::tolerance`) at a cost of a few tens of terms per frequency.
 
 use std::f64::consts::PI;
