@@ -14,7 +14,7 @@ const MEAS: &str = concat!(
 );
 const TRUTH: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/measurements/params/ring_2.0bar_truth.json"
+    "/tests/reference/ring_2.0bar_truth.json"
 );
 
 #[test]

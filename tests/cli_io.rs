@@ -29,7 +29,11 @@ fn inspect_every_measurement() {
     let mut n = 0;
     for e in std::fs::read_dir(root("measurements")).unwrap() {
         let p = e.unwrap().path();
-        if p.file_name().unwrap() == "README.md" {
+        // tyre descriptions (*.toml) and directories are not measurements
+        if p.file_name().unwrap() == "README.md"
+            || p.is_dir()
+            || p.extension().is_some_and(|e| e == "toml")
+        {
             continue;
         }
         n += 1;
