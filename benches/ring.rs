@@ -35,19 +35,28 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("ring");
     g.sample_size(10);
     g.measurement_time(std::time::Duration::from_secs(3));
-    g.bench_function("mobility_2000_freqs_tol1e-8", |b| {
+    // at rest: the closed form over all harmonics
+    g.bench_function("mobility_2000_freqs_static_closed_form", |b| {
         b.iter(|| black_box(model.mobility(black_box(&f))))
     });
-    let fast = RingModel::from_parameters(
+    // rotating: the automatically truncated harmonic sum (tolerance 1e-8)
+    let mut rp = params();
+    rp.insert("rotation_rad_s".into(), 60.0);
+    let rotating = RingModel::from_parameters(&rp, &ModelOptions::default()).unwrap();
+    g.bench_function("mobility_2000_freqs_rotating_sum_tol1e-8", |b| {
+        b.iter(|| black_box(rotating.mobility(black_box(&f))))
+    });
+    // fixed N = 400 harmonics (the reference's truncation)
+    let fixed = RingModel::from_parameters(
         &params(),
         &ModelOptions {
-            tolerance: 1e-6,
+            max_harmonic: Some(400),
             ..ModelOptions::default()
         },
     )
     .unwrap();
-    g.bench_function("mobility_2000_freqs_tol1e-6", |b| {
-        b.iter(|| black_box(fast.mobility(black_box(&f))))
+    g.bench_function("mobility_2000_freqs_sum_n400", |b| {
+        b.iter(|| black_box(fixed.mobility(black_box(&f))))
     });
     // a 3 200-line measurement: 0.25 Hz lines from 10 Hz, 1 % complex noise
     let root = env!("CARGO_MANIFEST_DIR");

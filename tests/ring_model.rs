@@ -385,3 +385,30 @@ fn closed_form_equals_long_sum() {
     assert!(m.receptance_closed_form(&f).is_none());
     assert!(!m.uses_closed_form());
 }
+
+/// Ring properties derived from the shipped tyre file's geometry and material (SPEC §2:
+/// R = rim radius + sidewall height − h/2, A = b h, I = b h³/12) reproduce its ring section.
+#[test]
+fn ring_from_tyre_geometry_and_material() {
+    use tyrefit::tyre::TyreDescription;
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/measurements/165-70R13.toml");
+    let tyre = TyreDescription::load(std::path::Path::new(path)).unwrap();
+    let (direct, _) = RingModel::from_tyre(&tyre).unwrap();
+    assert_eq!(direct["kr_n_m2"], 1.244e6);
+    let mut derived_only = tyre.clone();
+    derived_only.document.remove("ring");
+    let (p, notes) = RingModel::from_tyre(&derived_only).unwrap();
+    assert!(rel(p["radius_m"], 0.1651 + 0.1155 - 0.005) < 1e-12);
+    assert!(rel(p["ea_n"], direct["ea_n"]) < 1e-12, "{p:?}");
+    assert!(rel(p["ei_n_m2"], direct["ei_n_m2"]) < 1e-12);
+    assert!(rel(p["mass_per_length_kg_m"], direct["mass_per_length_kg_m"]) < 1e-12);
+    assert_eq!(p["width_m"], 0.165);
+    assert_eq!(p["pressure_pa"], 2e5);
+    assert!(!p.contains_key("kr_n_m2"));
+    assert!(notes.iter().any(|n| n.contains("radius_m")));
+    // a missing derivation input is named
+    let mut broken = derived_only.clone();
+    broken.document.remove("material");
+    let e = RingModel::from_tyre(&broken).unwrap_err().to_string();
+    assert!(e.contains("density_kg_m3") || e.contains("young_pa"), "{e}");
+}
