@@ -253,7 +253,17 @@ fn failures_are_reported() {
         ..FitOptions::default()
     };
     let e = fit(None, &tyre(), &opts).unwrap_err().to_string();
-    assert!(e.contains("identification"), "{e}");
+    assert!(e.contains("no physical ring fits"), "{e}");
+    // five resonances within 4 Hz: no ring has them; the divergence is reported
+    let opts = FitOptions {
+        resonances_hz: Some((0..5).map(|i| (123.0 + i as f64, None)).collect()),
+        ..FitOptions::default()
+    };
+    let e = fit(None, &tyre(), &opts).unwrap_err().to_string();
+    assert!(
+        e.contains("no physical ring fits") && e.contains("diverged"),
+        "{e}"
+    );
     // unknown free parameter
     let opts = FitOptions {
         resonances_hz: Some(vec![(123.0, None), (139.0, None)]),

@@ -271,6 +271,16 @@ pub fn fit_with_rematching(
             )));
         }
         let (fitted, lsq) = fit_frequencies(model.as_ref(), free, &matches, settings)?;
+        let fp = fitted.parameters();
+        if let Some(k) = free
+            .iter()
+            .find(|k| fp.get(*k).is_none_or(|v| !(v.is_finite() && *v > 0.0)))
+        {
+            return Err(Error::Fit(format!(
+                "diverged ({k} → {:e})",
+                fp.get(k).copied().unwrap_or(f64::NAN)
+            )));
+        }
         let stable = last.as_ref() == Some(&keys);
         model = fitted;
         if stable || rounds >= max_rounds {

@@ -339,6 +339,16 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
             10,
         ) {
             Ok(o) => {
+                // a free parameter driven to 0 or ∞ is not a solution
+                let fitted = o.model.parameters();
+                let start_p = start.parameters();
+                if let Some(k) = free.iter().find(|k| {
+                    let (a, b) = (fitted[k.as_str()], start_p[k.as_str()]);
+                    !(a.is_finite() && a > 1e-6 * b && a < 1e6 * b)
+                }) {
+                    failures.push(format!("{what}: diverged ({k} → {:e})", fitted[k.as_str()]));
+                    continue;
+                }
                 let matched = o.assignment.iter().filter(|a| a.is_some()).count();
                 let cost = o.lsq.convergence.cost;
                 let better = match &best {
@@ -357,7 +367,15 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     }
     let Some((matched, _, start_name, outcome)) = best else {
         return Err(Error::Fit(format!(
-            "no start led to a solution: {}",
+            "no physical ring fits the resonances {} (impossible assignment or inconsistent given parameters); tried: {}",
+            targets
+                .iter()
+                .map(|t| match t.order {
+                    Some(o) => format!("{:.2} Hz (n = {o})", t.frequency_hz),
+                    None => format!("{:.2} Hz", t.frequency_hz),
+                })
+                .collect::<Vec<_>>()
+                .join(", "),
             failures.join("; ")
         )));
     };
@@ -378,6 +396,17 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         notes.push(format!(
             "frequency least squares did not converge: {}",
             outcome.lsq.convergence.reason
+        ));
+    }
+    let worst = outcome
+        .lsq
+        .residuals
+        .iter()
+        .fold(0.0f64, |m, r| m.max(r.abs()));
+    if worst > 0.05 {
+        notes.push(format!(
+            "poor resonance fit: a model natural frequency is {:.1} % from its measured resonance; check the assignment (--orders) and the given ring parameters",
+            100.0 * worst.exp_m1()
         ));
     }
     let estimate_params = outcome.model.parameters();
