@@ -316,7 +316,7 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     }
     if starts.is_empty() {
         return Err(Error::Fit(format!(
-            "no physical start: the two-resonance closed form on {:.2} and {:.2} Hz has no root with kr, kθ > 0 for orders {:?}, and the tyre gives no kr, kθ",
+            "no physical ring fits the resonances (no physical start): the two-resonance closed form on {:.2} and {:.2} Hz has no root with kr, kθ > 0 for orders {:?}, and the tyre gives no kr, kθ",
             t1.frequency_hz, t2.frequency_hz, hypotheses
         )));
     }
