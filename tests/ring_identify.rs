@@ -339,3 +339,45 @@ fn band_above_first_order_and_merged_peaks() {
     assert!(rel(out.parameters["kr_n_m2"], 1.244e6) < 0.02);
     assert!(rel(out.parameters["ktheta_n_m2"], 9.455e5) < 0.02);
 }
+
+/// An optimiser stopped by its iteration limit says so (convergence false, reason given).
+#[test]
+fn non_convergence_is_reported() {
+    use tyrefit::identify::lsq::LsqSettings;
+    let m = truth(0.0);
+    let targets: Vec<Target> = (1..=6)
+        .map(|n| Target {
+            frequency_hz: m.modes_of_order(n)[0].frequency_hz,
+            order: Some(n),
+        })
+        .collect();
+    let mut p = m.parameters();
+    p.insert("kr_n_m2".into(), 3.0e6);
+    p.insert("ktheta_n_m2".into(), 3.0e5);
+    let start = RingModel::from_parameters(&p, &ModelOptions::default()).unwrap();
+    let free = vec!["kr_n_m2".to_string(), "ktheta_n_m2".to_string()];
+    let settings = LsqSettings {
+        max_iterations: 1,
+        ..LsqSettings::default()
+    };
+    let o = assign::fit_with_rematching(&start, &free, &targets, 400.0, 0.3, &settings, 1).unwrap();
+    assert!(!o.lsq.convergence.converged, "{:?}", o.lsq.convergence);
+    assert!(
+        o.lsq.convergence.reason.contains("iteration"),
+        "{}",
+        o.lsq.convergence.reason
+    );
+    // with the default settings the same start converges to the truth
+    let o = assign::fit_with_rematching(
+        &start,
+        &free,
+        &targets,
+        400.0,
+        0.3,
+        &LsqSettings::default(),
+        10,
+    )
+    .unwrap();
+    assert!(o.lsq.convergence.converged && o.stable);
+    assert!(rel(o.model.parameters()["kr_n_m2"], 1.244e6) < 1e-7);
+}
