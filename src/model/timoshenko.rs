@@ -209,6 +209,52 @@ impl Coef {
             self.g11(x, x2) + self.g11(-x, x2)
         }
     }
+
+    /// Without Coriolis (`cor = 0`) `[A⁻¹]₁₁` is a rational function of
+    /// `u = n²`: `cof11 = p0 + p1 u + p2 u²`, `det = q0 + q1 u + q2 u² + q3 u³`
+    /// (expanding the cofactors with `A12² = c12² u`, `A13² = c13² u`,
+    /// `A12 A13 = c12 c13 u`). Precomputed once per frequency.
+    fn rational(&self) -> Option<Rational> {
+        if self.cor != Complex64::new(0.0, 0.0) {
+            return None;
+        }
+        let (a0, a1) = (self.c11_0, self.c11_2);
+        let (b0, b1) = (self.c22_0, self.c22_2);
+        let (d0, d1) = (self.c33_0, self.c33_2);
+        let (c12, c13, c23) = (self.c12_1, self.c13_1, self.c23);
+        let p = [b0 * d0 - c23 * c23, b0 * d1 + b1 * d0, b1 * d1];
+        let c12s = c12 * c12;
+        let c13s = c13 * c13;
+        let q = [
+            a0 * p[0],
+            a0 * p[1] + a1 * p[0] - c12s * d0 + c12 * c13 * c23 * 2.0 - c13s * b0,
+            a0 * p[2] + a1 * p[1] - c12s * d1 - c13s * b1,
+            a1 * p[2],
+        ];
+        Some(Rational { p, q })
+    }
+}
+
+/// `[A⁻¹]₁₁` as `P(u)/Q(u)`, `u = n²` (no Coriolis term).
+#[derive(Debug, Clone, Copy)]
+struct Rational {
+    p: [Complex64; 3],
+    q: [Complex64; 4],
+}
+
+impl Rational {
+    #[inline(always)]
+    fn at(&self, u: f64) -> Complex64 {
+        let num = self.p[0] + (self.p[1] + self.p[2] * u) * u;
+        let den = self.q[0] + (self.q[1] + (self.q[2] + self.q[3] * u) * u) * u;
+        num / den
+    }
+
+    /// `g(x) = 2 [A⁻¹]₁₁(n = x)`.
+    #[inline(always)]
+    fn pair(&self, x: f64) -> Complex64 {
+        self.at(x * x) * 2.0
+    }
 }
 
 /// Gauss–Legendre nodes and weights on [0, 1] (16 points).
@@ -718,8 +764,17 @@ impl TimoshenkoModel {
                 .map(|&w| {
                     let c = self.coef(w, true);
                     let mut s = c.g11(0.0, 0.0);
-                    for n in 1..=nmax {
-                        s += c.pair(n as f64);
+                    match c.rational() {
+                        Some(r) => {
+                            for n in 1..=nmax {
+                                s += r.pair(n as f64);
+                            }
+                        }
+                        None => {
+                            for n in 1..=nmax {
+                                s += c.pair(n as f64);
+                            }
+                        }
                     }
                     s * scale
                 })
@@ -732,23 +787,37 @@ impl TimoshenkoModel {
                     .zip(orders)
                     .map(|(&w, nmax)| {
                         let c = self.coef(w, true);
-                        let mut s = c.g11(0.0, 0.0);
-                        for n in 1..=nmax {
-                            s += c.pair(n as f64);
-                        }
-                        // Tail Σ_{n>N} g(n) = ∫_{N+½}^∞ g dx + g'(N+½)/24 + O(g''').
-                        let b = nmax as f64 + 0.5;
-                        let mut integral = Complex64::new(0.0, 0.0);
-                        for &(t, wt) in gl.iter() {
-                            integral += c.pair(b / t) * (wt * b / (t * t));
-                        }
-                        let deriv = c.pair(nmax as f64 + 1.0) - c.pair(nmax as f64);
-                        s += integral + deriv / 24.0;
+                        let s = match c.rational() {
+                            Some(r) => Self::sum_with_tail(|x| r.pair(x), r.at(0.0), nmax, gl),
+                            None => Self::sum_with_tail(|x| c.pair(x), c.g11(0.0, 0.0), nmax, gl),
+                        };
                         s * scale
                     })
                     .collect()
             }
         }
+    }
+
+    /// `g0 + Σ_{n=1}^{N} g(n)` plus the tail `Σ_{n>N} g(n) = ∫_{N+½}^∞ g dx + g′(N+½)/24 + O(g‴)`,
+    /// the integral by Gauss–Legendre in `t = (N+½)/x`, `g′(N+½) ≈ g(N+1) − g(N)`.
+    #[inline(always)]
+    fn sum_with_tail(
+        g: impl Fn(f64) -> Complex64,
+        g0: Complex64,
+        nmax: usize,
+        gl: &[(f64, f64); 16],
+    ) -> Complex64 {
+        let mut s = g0;
+        for n in 1..=nmax {
+            s += g(n as f64);
+        }
+        let b = nmax as f64 + 0.5;
+        let mut integral = Complex64::new(0.0, 0.0);
+        for &(t, wt) in gl.iter() {
+            integral += g(b / t) * (wt * b / (t * t));
+        }
+        let deriv = g(nmax as f64 + 1.0) - g(nmax as f64);
+        s + integral + deriv / 24.0
     }
 
     /// The explicit harmonic orders the automatic truncation uses at each frequency.
@@ -1436,6 +1505,20 @@ mod tests {
             let c = m.coef(2.0 * PI * f, true);
             let g = c.g11(n, n * n);
             assert!((g - x[0]).norm() <= 1e-12 * x[0].norm(), "n={n} f={f}");
+        }
+    }
+
+    #[test]
+    fn rational_form_equals_the_cofactor_form() {
+        let m = TimoshenkoModel::from_parameters(&reference_params(), &ModelOptions::default())
+            .unwrap();
+        for f in [10.0, 123.0, 700.0, 1900.0] {
+            let c = m.coef(2.0 * PI * f, true);
+            let r = c.rational().unwrap();
+            for n in [0.0, 1.0, 2.0, 7.0, 40.0, 300.0, 5000.0] {
+                let a = c.g11(n, n * n);
+                assert!((r.at(n * n) - a).norm() <= 1e-12 * a.norm(), "f={f} n={n}");
+            }
         }
     }
 
