@@ -162,3 +162,33 @@ fn identification_with_a_given_mass_and_from_natural_frequencies() {
         .to_string();
     assert!(e.contains("mass_kg"), "{e}");
 }
+
+#[test]
+fn identifies_the_shipped_sdof_measurements() {
+    // measurements/sdof_mobility_{ascii,58b}.uff: written by pyuff from m = 10 kg,
+    // k = 1e6 N/m, c = 50 N s/m (20–2000 Hz, 1 Hz).
+    for name in ["sdof_mobility_ascii.uff", "sdof_mobility_58b.uff"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("measurements")
+            .join(name);
+        let frf = tyrefit::io::load(&path, None, &tyrefit::io::LoadOptions::default()).unwrap();
+        let fit = identify::fit(
+            ModelKind::Sdof,
+            Some(&frf),
+            &TyreDescription::default(),
+            &FitOptions::default(),
+        )
+        .unwrap();
+        for (k, v) in [
+            ("mass_kg", 10.0),
+            ("stiffness_n_m", 1e6),
+            ("damping_n_s_m", 50.0),
+        ] {
+            assert!(
+                (fit.parameters[k] / v - 1.0).abs() < 1e-5,
+                "{name} {k}: {}",
+                fit.parameters[k]
+            );
+        }
+    }
+}

@@ -569,3 +569,43 @@ fn identification_round_trip_from_a_mobility() {
     assert!(fit.resonances.len() >= 3);
     assert!(fit.std_error.contains_key("kr_n_m2"));
 }
+
+#[test]
+fn shear_rigid_limit_matches_every_ring_reference_case() {
+    // Loss factors, proportional damping and rotation (Coriolis and centrifugal terms).
+    let d = load("/work/shared/reference/ring.json");
+    for case in d["cases"].as_array().unwrap() {
+        let mut p = as_params(&case["parameters"]);
+        p.insert("shear_stiffness_n".into(), 1e9);
+        p.insert("rotary_inertia_kg_m".into(), 0.0);
+        let f = as_f64s(&case["frequency_hz"]);
+        let y_ring = as_complex(&case["mobility"]);
+        let y = beam(&p, &fixed(400)).mobility(&f);
+        for i in 0..f.len() {
+            assert!(rel(y[i], y_ring[i]) < 3e-5, "{}: {} Hz", case["name"], f[i]);
+        }
+    }
+    // Rotating natural frequencies (positive roots per order) of the ring reference.
+    let r = &d["natural_frequencies_rotating"];
+    let mut p = as_params(&r["parameters"]);
+    p.insert("shear_stiffness_n".into(), 1e11);
+    p.insert("rotary_inertia_kg_m".into(), 0.0);
+    let modes = beam(&p, &ModelOptions::default()).modes(5);
+    let mut checked = 0;
+    for entry in r["modes"].as_array().unwrap() {
+        let n = entry["order"].as_i64().unwrap();
+        for f in as_f64s(&entry["frequencies_hz"])
+            .into_iter()
+            .filter(|f| *f > 0.0)
+        {
+            let best = modes
+                .iter()
+                .filter(|m| m.order == n)
+                .map(|m| (m.frequency_hz / f - 1.0).abs())
+                .fold(f64::INFINITY, f64::min);
+            assert!(best < 1e-6, "order {n}, {f} Hz: {best}");
+            checked += 1;
+        }
+    }
+    assert!(checked >= 20);
+}
