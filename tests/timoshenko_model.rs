@@ -609,3 +609,78 @@ fn shear_rigid_limit_matches_every_ring_reference_case() {
     }
     assert!(checked >= 20);
 }
+
+#[test]
+fn cli_method_and_nodes_reach_the_beam() {
+    let dir = tempfile::tempdir().unwrap();
+    let (p, _, _) = reference();
+    let params = dir.path().join("beam.json");
+    std::fs::write(
+        &params,
+        serde_json::to_string(&serde_json::json!({"model": "timoshenko", "parameters": p}))
+            .unwrap(),
+    )
+    .unwrap();
+    let out = assert_cmd::Command::cargo_bin("tyrefit")
+        .unwrap()
+        .args([
+            "modes",
+            "--max-order",
+            "2",
+            "--method",
+            "fd",
+            "--nodes",
+            "120",
+            "--json",
+            "--params",
+        ])
+        .arg(&params)
+        .assert()
+        .success();
+    let doc: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(doc["fd_resolution"]["nyquist_harmonic"], 60);
+    let csv = dir.path().join("fd.csv");
+    assert_cmd::Command::cargo_bin("tyrefit")
+        .unwrap()
+        .args([
+            "simulate",
+            "--freq",
+            "50:150:50",
+            "--method",
+            "fd-direct",
+            "--nodes",
+            "60",
+            "--params",
+        ])
+        .arg(&params)
+        .arg("--out")
+        .arg(&csv)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let m = beam(&p, &ModelOptions::default());
+    let first: Vec<f64> = text
+        .lines()
+        .find(|l| l.starts_with("50"))
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let fd = iw(50.0) * m.receptance_fd_symbol(&[50.0], 60)[0];
+    assert!(rel(Complex64::new(first[1], first[2]), fd) < 1e-9);
+    // A finite-difference method for another model is a usage error.
+    let sdof = dir.path().join("sdof.json");
+    std::fs::write(
+        &sdof,
+        r#"{"model": "sdof", "parameters": {"mass_kg": 10, "stiffness_n_m": 1e6, "damping_n_s_m": 50}}"#,
+    )
+    .unwrap();
+    let out = assert_cmd::Command::cargo_bin("tyrefit")
+        .unwrap()
+        .args(["modes", "--method", "fd", "--params"])
+        .arg(&sdof)
+        .assert()
+        .failure();
+    let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+    assert!(err.contains("--method fd"), "{err}");
+}

@@ -4,7 +4,8 @@ use std::path::PathBuf;
 
 use crate::cli::simulate::{read_parameter_file, resolve_model};
 use crate::error::Result;
-use crate::model::{build_model, Mode, ModelOptions};
+use crate::model::timoshenko::TimoshenkoModel;
+use crate::model::{build_model, Mode, ModelKind, ModelOptions};
 
 /// Arguments of `tyrefit modes`.
 #[derive(Debug, clap::Args)]
@@ -18,6 +19,13 @@ pub struct Args {
     /// Highest circumferential order.
     #[arg(long, default_value_t = 10)]
     pub max_order: usize,
+    /// Timoshenko solution method (`harmonic`, `fd`, `fd-direct`): the FD methods list
+    /// the finite-difference beam's own modes and report the harmonics it resolves.
+    #[arg(long, default_value = "harmonic")]
+    pub method: String,
+    /// Number of finite-difference nodes for `--method fd` / `fd-direct`.
+    #[arg(long, default_value_t = 360)]
+    pub nodes: usize,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -51,13 +59,41 @@ pub fn table(modes: &[Mode]) -> String {
 pub fn run(args: &Args) -> Result<()> {
     let (file_model, params) = read_parameter_file(&args.params)?;
     let kind = resolve_model(args.model.as_deref(), file_model, &args.params)?;
-    let model = build_model(kind, &params, &ModelOptions::default())?;
+    let mut options = ModelOptions::default();
+    crate::cli::simulate::set_method(&mut options, kind, &args.method, args.nodes)?;
+    let model = build_model(kind, &params, &options)?;
     let modes = model.modes(args.max_order);
+    // The FD beam's resolved harmonic range and its odd–even (Nyquist) modes.
+    let resolution = if kind == ModelKind::Timoshenko && options.method != "harmonic" {
+        let beam = TimoshenkoModel::from_parameters(&params, &options)?;
+        Some(beam.fd_resolution(options.nodes, 0.01))
+    } else {
+        None
+    };
     if args.json {
-        let doc = serde_json::json!({"model": kind, "max_order": args.max_order, "modes": modes});
+        let mut doc =
+            serde_json::json!({"model": kind, "max_order": args.max_order, "modes": modes});
+        if let Some(r) = &resolution {
+            doc["fd_resolution"] = serde_json::json!(r);
+        }
         println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
     } else {
         print!("{}", table(&modes));
+        if let Some(r) = &resolution {
+            println!(
+                "finite differences on {} nodes: harmonics 0..={} resolved to {} % (every FD mode below {:.1} Hz); Nyquist harmonic {} (odd–even modes at {} Hz) is spurious",
+                r.nodes,
+                r.max_resolved_harmonic,
+                r.tolerance * 100.0,
+                r.resolved_below_hz,
+                r.nyquist_harmonic,
+                r.nyquist_frequencies_hz
+                    .iter()
+                    .map(|f| format!("{f:.0}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
     }
     Ok(())
 }

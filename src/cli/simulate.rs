@@ -33,6 +33,13 @@ pub struct Args {
     /// Relative tolerance of the automatic truncation.
     #[arg(long)]
     pub tolerance: Option<f64>,
+    /// Timoshenko solution method: `harmonic` (exact per-harmonic solve), `fd`
+    /// (finite-difference ring, modal superposition) or `fd-direct` (LU per frequency).
+    #[arg(long, default_value = "harmonic")]
+    pub method: String,
+    /// Number of finite-difference nodes for `--method fd` / `fd-direct`.
+    #[arg(long, default_value_t = 360)]
+    pub nodes: usize,
     /// Add complex noise of this relative standard deviation (e.g. 0.01 for 1 %),
     /// `Y (1 + ε)` with ε complex normal, to make synthetic measurements.
     #[arg(long)]
@@ -144,6 +151,25 @@ impl SplitMix {
     }
 }
 
+/// Put `--method`/`--nodes` into the model options; a method other than
+/// `harmonic` applies to the Timoshenko beam only.
+pub fn set_method(
+    options: &mut ModelOptions,
+    kind: ModelKind,
+    method: &str,
+    nodes: usize,
+) -> Result<()> {
+    let m = crate::model::timoshenko::Method::parse(method)?;
+    if kind != ModelKind::Timoshenko && m != crate::model::timoshenko::Method::Harmonic {
+        return Err(Error::Usage(format!(
+            "--method {method}: only the timoshenko model has finite-difference methods"
+        )));
+    }
+    options.method = method.to_string();
+    options.nodes = nodes;
+    Ok(())
+}
+
 /// Run `tyrefit simulate`.
 pub fn run(args: &Args) -> Result<()> {
     let (file_model, params) = read_parameter_file(&args.params)?;
@@ -154,6 +180,7 @@ pub fn run(args: &Args) -> Result<()> {
         max_harmonic: args.max_harmonic,
         ..ModelOptions::default()
     };
+    set_method(&mut options, kind, &args.method, args.nodes)?;
     if let Some(t) = args.tolerance {
         options.tolerance = t;
     }
