@@ -1186,7 +1186,9 @@ impl TimoshenkoModel {
     /// FD resolution: which harmonics the `nodes`-node FD beam reproduces to
     /// `tolerance` (relative natural frequency, every branch), and the odd–even
     /// (Nyquist) harmonic N/2 where `sin(nh)/h = 0` decouples u_r from (u_θ, ψ).
+    /// (`nodes` below 6 is taken as 6, the smallest FD beam built.)
     pub fn fd_resolution(&self, nodes: usize, tolerance: f64) -> FdResolution {
+        let nodes = nodes.max(6);
         let nyq = nodes / 2;
         let mut max_resolved = 0usize;
         let mut resolved = true;
