@@ -33,6 +33,8 @@
 //!   Euler–Maclaurin formula `Σ_{n>N} g(n) = ∫_{N+½}^∞ g dx + g′(N+½)/24 + …`
 //!   with the integral by 16-point Gauss–Legendre in `t = (N+½)/x`. A fixed
 //!   `max_harmonic` gives the plain truncated sum `n = −N..N` (as the reference file).
+//!   `ModelOptions::tolerance` is not used: the tail-corrected sum agrees with
+//!   the extrapolated infinite sum to ≈1e-9 as is.
 //! - `fd` / `fd-modal`, `fd-direct`: the finite-difference ring of the paper
 //!   (Eq. 12) on `nodes` equally spaced nodes (see [`TimoshenkoModel::fd_matrices`]),
 //!   FRF by modal superposition (faer self-adjoint eigen-decomposition of
