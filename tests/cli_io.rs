@@ -302,3 +302,44 @@ fn bad_input_exits_2_with_one_line() {
         .stderr(predicate::str::contains("unknown quantity `stiffness`"));
     assert!(!dir.path().join("o.csv").exists());
 }
+
+#[test]
+fn shipped_samples_hold_what_their_readme_says() {
+    // synthetic SDOF samples in every dialect agree with the closed form
+    for (name, tol) in [
+        ("sdof_mobility_ascii.uff", 1e-11),
+        ("sdof_mobility_58b.uff", 1e-14),
+        ("sdof_mobility_canonical.csv", 1e-11),
+        ("sdof_mobility_magphase.tsv", 1e-9),
+        ("sdof_mobility_db_semicolon.csv", 1e-7),
+    ] {
+        let f = load(&root(&format!("measurements/{name}")));
+        assert_eq!(f.quantity, Quantity::Mobility, "{name}");
+        assert_eq!(f.frequency_hz[0], 20.0);
+        assert_eq!(*f.frequency_hz.last().unwrap(), 2000.0);
+        for (fr, v) in f.frequency_hz.iter().zip(&f.values) {
+            let y = sdof(*fr);
+            assert!(
+                (v - y).norm() <= tol * y.norm(),
+                "{name} {fr} Hz: {v} vs {y}"
+            );
+        }
+    }
+    // the real beam FRF: CSV and numpy text hold the same numbers, and agree with the UFF (DC aside)
+    let csv = load(&root("measurements/beam_accelerance_reim.csv"));
+    let txt = load(&root("measurements/beam_accelerance_numpy_complex.txt"));
+    let uff = load(&root("measurements/pyuff_hist_measurement_uff58_frf.uff"));
+    assert_eq!(csv.values, txt.values);
+    assert_eq!(csv.frequency_hz, txt.frequency_hz);
+    assert_eq!(csv.quantity, Quantity::Accelerance);
+    assert_eq!(txt.quantity, Quantity::Accelerance);
+    for ((a, b), f) in csv
+        .values
+        .iter()
+        .zip(&uff.values)
+        .zip(&uff.frequency_hz)
+        .skip(1)
+    {
+        assert!((a - b).norm() <= 1e-11 * a.norm() + 1e-14, "{f} Hz");
+    }
+}

@@ -119,8 +119,8 @@ pub fn run(args: &Args) -> Result<()> {
             );
         }
     }
-    println!(
-        "wrote {}: {} dataset{} of {} ({}), {} points{}",
+    super::inspect::print_stdout(&format!(
+        "wrote {}: {} dataset{} of {} ({}), {} points{}\n",
         args.output.display(),
         out.len(),
         if out.len() == 1 { "" } else { "s" },
@@ -128,6 +128,5 @@ pub fn run(args: &Args) -> Result<()> {
         out[0].quantity.si_unit(),
         out[0].len(),
         if out.len() > 1 { " each" } else { "" }
-    );
-    Ok(())
+    ))
 }

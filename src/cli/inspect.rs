@@ -301,12 +301,22 @@ pub fn run(args: &Args) -> Result<()> {
         unit: args.unit.clone(),
     };
     let r = report(&args.file, &options)?;
-    if args.json {
+    let text = if args.json {
         let j = serde_json::to_string_pretty(&r)
             .map_err(|e| Error::Input(format!("cannot serialise the inspect report: {e}")))?;
-        println!("{j}");
+        j + "\n"
     } else {
-        print!("{}", to_text(&r));
+        to_text(&r)
+    };
+    print_stdout(&text)
+}
+
+/// Write to stdout; a closed pipe (`tyrefit inspect F | head`) is not an error.
+pub fn print_stdout(text: &str) -> Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Error::io("stdout", e)),
+        _ => Ok(()),
     }
-    Ok(())
 }
