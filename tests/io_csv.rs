@@ -450,3 +450,26 @@ fn unknown_units() {
         .to_string();
     assert!(e.contains("--unit") && e.contains("--quantity"), "{e}");
 }
+
+#[test]
+fn units_in_a_row_under_the_names() {
+    let t = format!(
+        "Channel: 3\nFrequency,Real,Imag\nHz,g/N,g/N\n{}",
+        rows(|f, y| {
+            let a = y * Complex64::new(0.0, 2.0 * PI * f) / 9.80665;
+            format!("{f:?},{:e},{:e}", a.re, a.im)
+        })
+    );
+    let f = parse(&t).unwrap();
+    check(&f, Quantity::Accelerance, 1e-14);
+    assert_eq!(f.metadata.labels["Channel"], "3");
+    assert!(f.metadata.labels["header"].starts_with("line 2:"));
+    let t = format!(
+        "f;mag;phase\n[Hz];[mm/N];[deg]\n{}",
+        rows(|f, y| {
+            let h = y / Complex64::new(0.0, 2.0 * PI * f) * 1e3;
+            format!("{f:?};{:.15e};{:.15e}", h.norm(), h.arg().to_degrees()).replace('.', ",")
+        })
+    );
+    check(&parse(&t).unwrap(), Quantity::Receptance, 1e-13);
+}

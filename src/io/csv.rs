@@ -415,6 +415,30 @@ impl Preamble {
     }
 }
 
+fn strip_brackets(cell: &str) -> &str {
+    let t = cell.trim().trim_matches('"').trim();
+    let t = t
+        .strip_prefix('[')
+        .and_then(|x| x.strip_suffix(']'))
+        .or_else(|| t.strip_prefix('(').and_then(|x| x.strip_suffix(')')))
+        .unwrap_or(t);
+    t.trim()
+}
+
+/// A cell of a units row: empty, `-`, a unit, a frequency unit, an angle unit or dB.
+fn is_unit_cell(cell: &str) -> bool {
+    let t = strip_brackets(cell);
+    let l = t.to_lowercase();
+    t.is_empty()
+        || matches!(
+            l.as_str(),
+            "-" | "deg" | "°" | "rad" | "degree" | "degrees" | "1"
+        )
+        || l.starts_with("db")
+        || units::parse_frequency_unit(t).is_ok()
+        || units::parse_dims(t).is_ok()
+}
+
 fn preamble_pair(line: &str) -> (String, String) {
     for sep in [':', '=', ';', '\t', ','] {
         if let Some((k, v)) = line.split_once(sep) {
@@ -547,15 +571,45 @@ pub fn parse_with_grid(
 
     // header = last text line if its column count matches
     let mut header: Option<(usize, Vec<HeaderField>)> = None;
-    if let Some(&(hl, hline)) = text_lines.last() {
-        let raw_fields: Vec<String> = match delim {
-            Delim::Whitespace => split_header_ws(hline),
+    let mut units_row = false;
+    let split_h = |line: &str| -> Vec<String> {
+        match delim {
+            Delim::Whitespace => split_header_ws(line),
             _ => {
                 let mut v = Vec::new();
-                split_fields(hline, delim, &mut v);
+                split_fields(line, delim, &mut v);
                 v.iter().map(|s| s.to_string()).collect()
             }
-        };
+        }
+    };
+    if let Some(&(last_l, last_line)) = text_lines.last() {
+        let mut hl = last_l;
+        let hline = last_line;
+        let mut raw_fields = split_h(hline);
+        // a row of units under the names (`Frequency,Real,Imag` then `Hz,m/(N s),m/(N s)`)
+        if raw_fields.len() == ncol
+            && text_lines.len() >= 2
+            && raw_fields.iter().all(|f| is_unit_cell(f))
+        {
+            let (pl, prev) = text_lines[text_lines.len() - 2];
+            let names = split_h(prev);
+            if names.len() == ncol {
+                raw_fields = names
+                    .iter()
+                    .zip(&raw_fields)
+                    .map(|(n, u)| {
+                        let u = strip_brackets(u);
+                        if u.is_empty() {
+                            n.clone()
+                        } else {
+                            format!("{n} [{u}]")
+                        }
+                    })
+                    .collect();
+                units_row = true;
+                hl = pl;
+            }
+        }
         if raw_fields.len() == ncol {
             let mut hf = Vec::new();
             for rf in raw_fields {
@@ -606,7 +660,7 @@ pub fn parse_with_grid(
             }
         }
     }
-    let n_pre = text_lines.len() - usize::from(header.is_some());
+    let n_pre = text_lines.len() - usize::from(header.is_some()) - usize::from(units_row);
     for &(ln, l) in &text_lines[..n_pre] {
         let (k, v) = preamble_pair(l);
         pre.add(&k, &v, ln);
