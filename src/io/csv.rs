@@ -84,7 +84,7 @@ fn split_fields<'a>(line: &'a str, d: Delim, out: &mut Vec<&'a str>) {
                 Delim::Semicolon => ';',
                 _ => '\t',
             };
-            out.extend(line.split(c).map(str::trim));
+            out.extend(line.split(c).map(str::trim_ascii));
             if out.len() > 1 && out.last() == Some(&"") {
                 out.pop();
             }
@@ -1004,7 +1004,8 @@ pub fn parse_with_grid(
     } else {
         Vec::new()
     };
-    let mut line_of: Vec<u32> = Vec::with_capacity(est);
+    let mut prev_line = 0usize;
+    let mut coh_out_of_range: Option<(usize, f64)> = None;
     let mut buf = String::new();
     let mut ln = first_data_line - 1;
     let num = |f: &str, ln: usize, col: usize, buf: &mut String| -> Result<f64> {
@@ -1027,7 +1028,7 @@ pub fn parse_with_grid(
     };
     for raw in data_text.split('\n') {
         ln += 1;
-        let line = raw.trim_end_matches('\r').trim();
+        let line = raw.trim_ascii();
         if line.is_empty() || is_comment(line) {
             continue;
         }
@@ -1099,7 +1100,11 @@ pub fn parse_with_grid(
             ));
         }
         if let Some(c) = coh_col {
-            coh.push(num(fields[c], ln, c, &mut buf)?);
+            let g = num(fields[c], ln, c, &mut buf)?;
+            if coh_out_of_range.is_none() && !(-1e-9..=1.0 + 1e-6).contains(&g) {
+                coh_out_of_range = Some((ln, g));
+            }
+            coh.push(g);
         }
         if freq_col.is_some() {
             if f < 0.0 {
@@ -1112,7 +1117,7 @@ pub fn parse_with_grid(
                         format!(
                             "frequency {f} Hz is {} the previous line's {prev} Hz (line {}): frequencies must be strictly increasing",
                             if f == prev { "equal to (duplicate of)" } else { "below" },
-                            line_of.last().copied().unwrap_or(0)
+                            prev_line
                         ),
                     ));
                 }
@@ -1120,7 +1125,7 @@ pub fn parse_with_grid(
         }
         freq.push(f);
         vals.push(v);
-        line_of.push(ln as u32);
+        prev_line = ln;
     }
     if freq_col.is_none() {
         let (f0, df) = match grid.or(match (pre.f0, pre.df) {
@@ -1148,13 +1153,8 @@ pub fn parse_with_grid(
             "no frequency column: frequencies set to {f0} + k·{df} Hz"
         ));
     }
-    if let Some(c) = &coh_col.map(|_| &coh) {
-        if let Some(i) = c.iter().position(|&g| !(-1e-9..=1.0 + 1e-6).contains(&g)) {
-            warnings.push(format!(
-                "line {}: coherence {} is outside [0, 1]",
-                line_of[i], c[i]
-            ));
-        }
+    if let Some((l, g)) = coh_out_of_range {
+        warnings.push(format!("line {l}: coherence {g} is outside [0, 1]"));
     }
 
     let mut labels = pre.labels;
