@@ -14,10 +14,9 @@ use tyrefit::model::{MobilityModel, ModelOptions, Parameters};
 fn reference() -> serde_json::Value {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../shared/reference/plate.json"
+        "/tests/reference/plate.json"
     ))
-    .or_else(|_| std::fs::read_to_string("/work/shared/reference/plate.json"))
-    .expect("reference/plate.json");
+    .expect("tests/reference/plate.json (a copy of shared/reference/plate.json)");
     serde_json::from_str(&text).expect("valid JSON")
 }
 
@@ -413,4 +412,19 @@ fn automatic_sum_matches_richardson_extrapolated_truncation() {
             assert!(e < 1e-8, "y0={y0:?} y={y:?} f={}: {e:e}", f[i]);
         }
     }
+}
+
+#[test]
+fn modes_list_lateral_orders_in_frequency_order() {
+    let model = PlateModel::from_parameters(&table3(), &ModelOptions::default()).unwrap();
+    let modes = model.modes(5);
+    assert_eq!(modes.len(), 6 * 3);
+    assert!(modes
+        .windows(2)
+        .all(|w| w[0].frequency_hz <= w[1].frequency_hz));
+    assert!(modes
+        .iter()
+        .all(|m| matches!(m.lateral_order, Some(1..=3)) && m.loss_factor.is_some()));
+    // Lowest: n = 1, m = 0 (the reference's 269.687 Hz).
+    assert_eq!((modes[0].order, modes[0].lateral_order), (0, Some(1)));
 }
