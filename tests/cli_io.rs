@@ -29,7 +29,11 @@ fn inspect_every_measurement() {
     let mut n = 0;
     for e in std::fs::read_dir(root("measurements")).unwrap() {
         let p = e.unwrap().path();
-        if p.file_name().unwrap() == "README.md" {
+        // measurement files only (the directory also holds tyre descriptions and parameter files)
+        let ext = p
+            .extension()
+            .map(|x| x.to_string_lossy().to_ascii_lowercase());
+        if !p.is_file() || !matches!(ext.as_deref(), Some("csv" | "tsv" | "txt" | "uff" | "unv")) {
             continue;
         }
         n += 1;
