@@ -473,3 +473,42 @@ fn units_in_a_row_under_the_names() {
     );
     check(&parse(&t).unwrap(), Quantity::Receptance, 1e-13);
 }
+
+#[test]
+fn coherence_out_of_range_is_flagged_and_format_comes_from_content() {
+    let f = parse("f,re,im,coherence\n1,2,3,0.5\n2,3,4,1.7\n").unwrap();
+    assert!(
+        f.metadata
+            .warnings
+            .iter()
+            .any(|w| w.contains("line 3: coherence 1.7 is outside [0, 1]")),
+        "{:?}",
+        f.metadata.warnings
+    );
+    // a CSV named .uff is read as CSV; a UFF named .csv is read as UFF
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("really_csv.uff");
+    std::fs::write(&p, "f,re,im\n1,2,3\n").unwrap();
+    assert_eq!(io::detect(&p, &std::fs::read(&p).unwrap()), io::Format::Csv);
+    assert_eq!(
+        io::load(&p, None, &LoadOptions::default())
+            .unwrap()
+            .metadata
+            .format,
+        "csv"
+    );
+    let q = dir.path().join("really_uff.csv");
+    let uff = std::fs::read(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/sdof_mobility_ascii.uff"),
+    )
+    .unwrap();
+    std::fs::write(&q, &uff).unwrap();
+    assert_eq!(io::detect(&q, &uff), io::Format::Uff);
+    assert_eq!(
+        io::load(&q, None, &LoadOptions::default())
+            .unwrap()
+            .metadata
+            .format,
+        "uff58"
+    );
+}
