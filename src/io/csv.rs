@@ -84,7 +84,7 @@ fn split_fields<'a>(line: &'a str, d: Delim, out: &mut Vec<&'a str>) {
                 Delim::Semicolon => ';',
                 _ => '\t',
             };
-            out.extend(line.split(c).map(str::trim));
+            out.extend(line.split(c).map(str::trim_ascii));
             if out.len() > 1 && out.last() == Some(&"") {
                 out.pop();
             }
@@ -415,6 +415,30 @@ impl Preamble {
     }
 }
 
+fn strip_brackets(cell: &str) -> &str {
+    let t = cell.trim().trim_matches('"').trim();
+    let t = t
+        .strip_prefix('[')
+        .and_then(|x| x.strip_suffix(']'))
+        .or_else(|| t.strip_prefix('(').and_then(|x| x.strip_suffix(')')))
+        .unwrap_or(t);
+    t.trim()
+}
+
+/// A cell of a units row: empty, `-`, a unit, a frequency unit, an angle unit or dB.
+fn is_unit_cell(cell: &str) -> bool {
+    let t = strip_brackets(cell);
+    let l = t.to_lowercase();
+    t.is_empty()
+        || matches!(
+            l.as_str(),
+            "-" | "deg" | "°" | "rad" | "degree" | "degrees" | "1"
+        )
+        || l.starts_with("db")
+        || units::parse_frequency_unit(t).is_ok()
+        || units::parse_dims(t).is_ok()
+}
+
 fn preamble_pair(line: &str) -> (String, String) {
     for sep in [':', '=', ';', '\t', ','] {
         if let Some((k, v)) = line.split_once(sep) {
@@ -547,15 +571,45 @@ pub fn parse_with_grid(
 
     // header = last text line if its column count matches
     let mut header: Option<(usize, Vec<HeaderField>)> = None;
-    if let Some(&(hl, hline)) = text_lines.last() {
-        let raw_fields: Vec<String> = match delim {
-            Delim::Whitespace => split_header_ws(hline),
+    let mut units_row = false;
+    let split_h = |line: &str| -> Vec<String> {
+        match delim {
+            Delim::Whitespace => split_header_ws(line),
             _ => {
                 let mut v = Vec::new();
-                split_fields(hline, delim, &mut v);
+                split_fields(line, delim, &mut v);
                 v.iter().map(|s| s.to_string()).collect()
             }
-        };
+        }
+    };
+    if let Some(&(last_l, last_line)) = text_lines.last() {
+        let mut hl = last_l;
+        let hline = last_line;
+        let mut raw_fields = split_h(hline);
+        // a row of units under the names (`Frequency,Real,Imag` then `Hz,m/(N s),m/(N s)`)
+        if raw_fields.len() == ncol
+            && text_lines.len() >= 2
+            && raw_fields.iter().all(|f| is_unit_cell(f))
+        {
+            let (pl, prev) = text_lines[text_lines.len() - 2];
+            let names = split_h(prev);
+            if names.len() == ncol {
+                raw_fields = names
+                    .iter()
+                    .zip(&raw_fields)
+                    .map(|(n, u)| {
+                        let u = strip_brackets(u);
+                        if u.is_empty() {
+                            n.clone()
+                        } else {
+                            format!("{n} [{u}]")
+                        }
+                    })
+                    .collect();
+                units_row = true;
+                hl = pl;
+            }
+        }
         if raw_fields.len() == ncol {
             let mut hf = Vec::new();
             for rf in raw_fields {
@@ -606,7 +660,7 @@ pub fn parse_with_grid(
             }
         }
     }
-    let n_pre = text_lines.len() - usize::from(header.is_some());
+    let n_pre = text_lines.len() - usize::from(header.is_some()) - usize::from(units_row);
     for &(ln, l) in &text_lines[..n_pre] {
         let (k, v) = preamble_pair(l);
         pre.add(&k, &v, ln);
@@ -950,7 +1004,8 @@ pub fn parse_with_grid(
     } else {
         Vec::new()
     };
-    let mut line_of: Vec<u32> = Vec::with_capacity(est);
+    let mut prev_line = 0usize;
+    let mut coh_out_of_range: Option<(usize, f64)> = None;
     let mut buf = String::new();
     let mut ln = first_data_line - 1;
     let num = |f: &str, ln: usize, col: usize, buf: &mut String| -> Result<f64> {
@@ -973,7 +1028,7 @@ pub fn parse_with_grid(
     };
     for raw in data_text.split('\n') {
         ln += 1;
-        let line = raw.trim_end_matches('\r').trim();
+        let line = raw.trim_ascii();
         if line.is_empty() || is_comment(line) {
             continue;
         }
@@ -1045,7 +1100,11 @@ pub fn parse_with_grid(
             ));
         }
         if let Some(c) = coh_col {
-            coh.push(num(fields[c], ln, c, &mut buf)?);
+            let g = num(fields[c], ln, c, &mut buf)?;
+            if coh_out_of_range.is_none() && !(-1e-9..=1.0 + 1e-6).contains(&g) {
+                coh_out_of_range = Some((ln, g));
+            }
+            coh.push(g);
         }
         if freq_col.is_some() {
             if f < 0.0 {
@@ -1058,7 +1117,7 @@ pub fn parse_with_grid(
                         format!(
                             "frequency {f} Hz is {} the previous line's {prev} Hz (line {}): frequencies must be strictly increasing",
                             if f == prev { "equal to (duplicate of)" } else { "below" },
-                            line_of.last().copied().unwrap_or(0)
+                            prev_line
                         ),
                     ));
                 }
@@ -1066,7 +1125,7 @@ pub fn parse_with_grid(
         }
         freq.push(f);
         vals.push(v);
-        line_of.push(ln as u32);
+        prev_line = ln;
     }
     if freq_col.is_none() {
         let (f0, df) = match grid.or(match (pre.f0, pre.df) {
@@ -1094,13 +1153,8 @@ pub fn parse_with_grid(
             "no frequency column: frequencies set to {f0} + k·{df} Hz"
         ));
     }
-    if let Some(c) = &coh_col.map(|_| &coh) {
-        if let Some(i) = c.iter().position(|&g| !(-1e-9..=1.0 + 1e-6).contains(&g)) {
-            warnings.push(format!(
-                "line {}: coherence {} is outside [0, 1]",
-                line_of[i], c[i]
-            ));
-        }
+    if let Some((l, g)) = coh_out_of_range {
+        warnings.push(format!("line {l}: coherence {g} is outside [0, 1]"));
     }
 
     let mut labels = pre.labels;
