@@ -654,6 +654,7 @@ pub fn trend_plots(s: &BatchSummary) -> Vec<Plot> {
                 colour: model_colour(s.model.name()).into(),
                 dashed: false,
                 dots: true,
+                width: 0.0,
             });
             if t.slope_per_bar.is_finite() {
                 p.lines

@@ -340,8 +340,8 @@ fn single_fit_report_contents() {
     assert_eq!(
         paths,
         vec![
-            ("measured".to_string(), meas.len(), meas.len()),
-            ("ring".to_string(), meas.len(), meas.len())
+            ("ring".to_string(), meas.len(), meas.len()),
+            ("measured".to_string(), meas.len(), meas.len())
         ]
     );
     // Validity band shaded, resonance markers for measured and model frequencies.
@@ -417,7 +417,8 @@ fn several_models_best_by_band_and_skipped() {
     let level = read(&dir.path().join("level.svg"));
     check_balanced(&level);
     let names: Vec<String> = series_paths(&level).into_iter().map(|p| p.0).collect();
-    assert_eq!(names, ["measured", "ring", "plate"]);
+    // Drawn last-first so that the measured curve is on top.
+    assert_eq!(names, ["plate", "ring", "measured"]);
     assert_eq!(level.matches("class=\"shade\"").count(), 2);
 }
 

@@ -95,6 +95,7 @@ impl<'a> ReportPage<'a> {
                     plot.markers.push(Marker {
                         x: r.measured_hz,
                         label: format!("measured n={} {:.1} Hz", r.order, r.measured_hz),
+                        text: String::new(),
                         colour: "#555555".into(),
                         dashed: false,
                     });
@@ -106,6 +107,7 @@ impl<'a> ReportPage<'a> {
                         r.order, r.branch, r.model_hz, r.measured_hz
                     ),
                     colour: model_colour(o.model.name()).into(),
+                    text: format!("{}", r.order),
                     dashed: true,
                 });
             }
@@ -130,6 +132,7 @@ impl<'a> ReportPage<'a> {
                 colour: MEASURED_COLOUR.into(),
                 dashed: false,
                 dots: false,
+                width: 1.0,
             });
         }
         for (name, y) in self.curves {
@@ -147,6 +150,7 @@ impl<'a> ReportPage<'a> {
                 colour: model_colour(kind).into(),
                 dashed: false,
                 dots: false,
+                width: 1.8,
             });
         }
         self.shades_and_markers(&mut p);
@@ -170,6 +174,7 @@ impl<'a> ReportPage<'a> {
                 colour: MEASURED_COLOUR.into(),
                 dashed: false,
                 dots: false,
+                width: 1.0,
             });
         }
         for ((name, y), m) in self.curves.iter().zip(self.models) {
@@ -180,6 +185,7 @@ impl<'a> ReportPage<'a> {
                 colour: model_colour(m.kind().name()).into(),
                 dashed: false,
                 dots: false,
+                width: 1.8,
             });
         }
         p
@@ -207,6 +213,7 @@ impl<'a> ReportPage<'a> {
                 colour: model_colour(model.kind().name()).into(),
                 dashed: false,
                 dots: false,
+                width: 1.8,
             });
         }
         self.shades_and_markers(&mut p);

@@ -40,6 +40,8 @@ pub struct Series {
     pub dashed: bool,
     /// Draw the points as dots instead of a line.
     pub dots: bool,
+    /// Line width in px (0: the default 1.2).
+    pub width: f64,
 }
 
 /// A shaded x range (e.g. a model's validity band).
@@ -60,8 +62,10 @@ pub struct Shade {
 pub struct Marker {
     /// Position on the x axis.
     pub x: f64,
-    /// Short label written next to the line (and as tooltip).
+    /// Tooltip text.
     pub label: String,
+    /// Short text written at the top of the line (may be empty).
+    pub text: String,
     /// CSS colour.
     pub colour: String,
     /// Dashed line.
@@ -276,24 +280,30 @@ impl Plot {
             "<rect x=\"{ml}\" y=\"{mt}\" width=\"{pw:.2}\" height=\"{ph:.2}\" fill=\"none\" stroke=\"#000000\"/>"
         );
         let _ = writeln!(s, "<g class=\"ticklabels\" fill=\"#000000\">");
-        for (v, major) in &xt {
+        let xlabels: Vec<String> = if log_x {
+            xt.iter().map(|(v, _)| fmt_tick(*v)).collect()
+        } else {
+            fmt_linear_ticks(&xt.iter().map(|(v, _)| *v).collect::<Vec<_>>())
+        };
+        for ((v, major), label) in xt.iter().zip(&xlabels) {
             if *major {
                 let _ = writeln!(
                     s,
                     "<text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"middle\">{}</text>",
                     tx(*v),
                     mt + ph + 16.0,
-                    fmt_tick(*v)
+                    label
                 );
             }
         }
-        for v in &yt {
+        let ylabels = fmt_linear_ticks(&yt);
+        for (v, label) in yt.iter().zip(&ylabels) {
             let _ = writeln!(
                 s,
                 "<text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"end\">{}</text>",
                 ml - 6.0,
                 ty(*v) + 4.0,
-                fmt_tick(*v)
+                label
             );
         }
         let _ = writeln!(
@@ -326,16 +336,16 @@ impl Plot {
                 if m.dashed { " stroke-dasharray=\"4 3\"" } else { "" },
                 html_escape(&m.label)
             );
-            let _ = writeln!(
-                s,
-                "<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"9\" fill=\"{}\" transform=\"rotate(-90 {:.2} {:.2})\" text-anchor=\"end\">{}</text>",
-                x - 2.0,
-                mt + 4.0,
-                html_escape(&m.colour),
-                x - 2.0,
-                mt + 4.0,
-                html_escape(&m.label)
-            );
+            if !m.text.is_empty() {
+                let _ = writeln!(
+                    s,
+                    "<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"9\" fill=\"{}\" text-anchor=\"middle\">{}</text>",
+                    x,
+                    mt + ph - 4.0,
+                    html_escape(&m.colour),
+                    html_escape(&m.text)
+                );
+            }
         }
         for (a, b, c) in &self.lines {
             // A straight line in data space; on a log axis sample it.
@@ -362,7 +372,7 @@ impl Plot {
                 html_escape(c)
             );
         }
-        for se in &self.series {
+        for se in self.series.iter().rev() {
             let colour = html_escape(&se.colour);
             let name = html_escape(&se.name);
             let mut d = String::new();
@@ -389,7 +399,8 @@ impl Plot {
                 )
             } else {
                 format!(
-                    "fill=\"none\" stroke=\"{colour}\" stroke-width=\"1.2\" stroke-linejoin=\"round\"{}",
+                    "fill=\"none\" stroke=\"{colour}\" stroke-width=\"{}\" stroke-linejoin=\"round\"{}",
+                    if se.width > 0.0 { se.width } else { 1.2 },
                     if se.dashed {
                         " stroke-dasharray=\"5 3\""
                     } else {
@@ -410,7 +421,7 @@ impl Plot {
             .iter()
             .map(|se| (se.name.as_str(), se.colour.as_str(), se.dashed))
             .collect();
-        if !entries.is_empty() {
+        if entries.len() > 1 {
             let lw = 190.0;
             let lx = ml + pw - lw - 6.0;
             let ly = mt + 6.0;
@@ -483,6 +494,32 @@ pub fn linear_ticks(lo: f64, hi: f64) -> Vec<f64> {
     (first..=last).map(|i| i as f64 * step).collect()
 }
 
+/// Labels of evenly spaced linear ticks, with as many decimals as the step
+/// needs; exponent form (shared precision) when the values reach 10⁵ or are
+/// all below 10⁻³.
+pub fn fmt_linear_ticks(values: &[f64]) -> Vec<String> {
+    if values.len() < 2 {
+        return values.iter().map(|v| fmt_tick(*v)).collect();
+    }
+    let step = (values[1] - values[0]).abs();
+    let max = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if max >= 1e5 || max < 1e-3 {
+        let digits = (max.log10().floor() as i32 - step.log10().floor() as i32).clamp(0, 8) as usize;
+        return values
+            .iter()
+            .map(|v| {
+                if *v == 0.0 {
+                    "0".into()
+                } else {
+                    format!("{v:.digits$e}")
+                }
+            })
+            .collect();
+    }
+    let decimals = (-step.log10().floor()).clamp(0.0, 10.0) as usize;
+    values.iter().map(|v| format!("{v:.decimals$}")).collect()
+}
+
 /// Tick label: integers plainly, others with up to 3 significant decimals, very
 /// large or small numbers in exponent form.
 pub fn fmt_tick(v: f64) -> String {
@@ -516,6 +553,15 @@ mod tests {
         assert_eq!(fmt_tick(1000.0), "1000");
         assert_eq!(fmt_tick(0.25), "0.25");
         assert_eq!(fmt_tick(1.4e6), "1.40e6");
+        assert_eq!(
+            fmt_linear_ticks(&[0.049, 0.0495, 0.05]),
+            ["0.0490", "0.0495", "0.0500"]
+        );
+        assert_eq!(
+            fmt_linear_ticks(&[8e5, 1e6, 1.2e6]),
+            ["8.0e5", "1.0e6", "1.2e6"]
+        );
+        assert_eq!(fmt_linear_ticks(&[-60.0, -50.0]), ["-60", "-50"]);
     }
 
     #[test]
@@ -528,6 +574,7 @@ mod tests {
             colour: "#000".into(),
             dashed: false,
             dots: false,
+            width: 0.0,
         });
         let svg = p.to_svg(true);
         assert!(svg.contains("data-points=\"3\""));
