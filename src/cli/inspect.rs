@@ -254,7 +254,14 @@ pub fn to_text(r: &InspectReport) -> String {
             g(d.frequency_min_hz),
             g(d.frequency_max_hz),
             g(d.resolution_hz),
-            if d.evenly_spaced { "" } else { " (uneven)" }
+            match (
+                d.evenly_spaced,
+                d.labels.get("abscissa_spacing").map(String::as_str)
+            ) {
+                (false, _) => " (uneven)",
+                (true, Some("uneven")) => " (stored as uneven abscissa)",
+                _ => "",
+            }
         );
         let _ = writeln!(s, "  coherence: {}", if d.coherence { "yes" } else { "no" });
         for key in [
@@ -270,6 +277,13 @@ pub fn to_text(r: &InspectReport) -> String {
             if let Some(v) = d.labels.get(key) {
                 if !v.trim().is_empty() && v != "NONE" {
                     let _ = writeln!(s, "  {key}: {v}");
+                }
+            }
+        }
+        if r.format == "csv" {
+            for (k, v) in &d.labels {
+                if !["columns", "delimiter", "decimal", "header", "kind"].contains(&k.as_str()) {
+                    let _ = writeln!(s, "  preamble: {k} = {}", v.replace('\n', " / "));
                 }
             }
         }

@@ -450,74 +450,84 @@ impl TimoshenkoModel {
         Ok(m)
     }
 
-    /// Build from a tyre description. Values come, by priority, from the
-    /// `timoshenko` section, then the `ring` section (ring keys only), then
-    /// are derived from `geometry`, `material` and `rig`:
-    /// `h` = tread thickness, `R = rim radius + sidewall height − h/2`,
-    /// `A = b h`, `I = b h³/12`, `ρA`, `EA`, `EI` from E and ρ, `p` from the rig,
-    /// `K_s = κ_s G A` with `κ_s = 5/6`, `G = E/(2(1+ν))`, and `ρI = ρ b h³/12`.
-    pub fn from_tyre(tyre: &TyreDescription, options: &ModelOptions) -> Result<Self> {
+    /// Every beam value a tyre description gives or implies, with notes on
+    /// what was derived (kr, kθ may be absent: they are what a fit identifies).
+    /// Priority: the `timoshenko` section, then the ring values of
+    /// [`RingModel::from_tyre`](crate::model::ring::RingModel::from_tyre) (the
+    /// `ring` section, else `geometry`/`material`/`rig`), then for the two beam
+    /// keys `K_s = κ_s G A` (`κ_s = 5/6`, `G = E/(2(1+ν))`, `A = b h`) and
+    /// `ρI = ρ b h³/12` (or `ρA h²/12` when ρ is not given), h = tread thickness.
+    pub fn given_from_tyre(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
         let own = tyre.section_numbers("timoshenko")?;
-        let ring = tyre.section_numbers("ring")?;
+        check_known_keys(&own, &KEYS, ModelKind::Timoshenko)?;
+        // The ring values: [timoshenko] entries override [ring] ones.
+        let mut ring_view = tyre.clone();
+        for (k, v) in &own {
+            if crate::model::ring::RING_KEYS.contains(&k.as_str()) {
+                ring_view.set_number("ring", k, *v);
+            }
+        }
+        let (mut p, mut notes) = crate::model::ring::RingModel::from_tyre(&ring_view)?;
         let geometry = tyre.section_numbers("geometry")?;
         let material = tyre.section_numbers("material")?;
-        let rig = tyre.section_numbers("rig")?;
-        let mut p = Parameters::new();
-        for (k, v) in &ring {
-            if KEYS.contains(&k.as_str()) && k != "shear_stiffness_n" && k != "rotary_inertia_kg_m"
-            {
-                p.insert(k.clone(), *v);
+        let h = geometry.get("tread_thickness_m").copied();
+        let b = geometry
+            .get("section_width_m")
+            .copied()
+            .or(p.get("width_m").copied());
+        if let Some(v) = own.get("shear_stiffness_n") {
+            p.insert("shear_stiffness_n".into(), *v);
+        } else if let (Some(b), Some(h), Some(e), Some(nu)) = (
+            b,
+            h,
+            material.get("young_pa").copied(),
+            material.get("poisson").copied(),
+        ) {
+            let g = e / (2.0 * (1.0 + nu));
+            let ks = SHEAR_CORRECTION * g * b * h;
+            p.insert("shear_stiffness_n".into(), ks);
+            notes.push(format!(
+                "shear_stiffness_n = {ks:.6e} N = κ_s G b h, κ_s = 5/6, G = E/(2(1+ν)) = {g:.6e} Pa"
+            ));
+        }
+        if let Some(v) = own.get("rotary_inertia_kg_m") {
+            p.insert("rotary_inertia_kg_m".into(), *v);
+        } else if let Some(h) = h {
+            let (rho_i, how) = match (material.get("density_kg_m3"), b) {
+                (Some(rho), Some(b)) => (rho * b * h.powi(3) / 12.0, "density · b h³/12"),
+                _ => match p.get("mass_per_length_kg_m") {
+                    Some(rho_a) => (rho_a * h * h / 12.0, "ρA h²/12"),
+                    None => (f64::NAN, ""),
+                },
+            };
+            if rho_i.is_finite() {
+                p.insert("rotary_inertia_kg_m".into(), rho_i);
+                notes.push(format!("rotary_inertia_kg_m = {rho_i:.6e} kg m = {how}"));
             }
-        }
-        // Derived values fill what neither section gives.
-        let g = |k: &str| geometry.get(k).copied();
-        let mat = |k: &str| material.get(k).copied();
-        let b = p.get("width_m").copied().or(g("section_width_m"));
-        let h = g("tread_thickness_m");
-        let mut derived = Parameters::new();
-        if let Some(b) = b {
-            derived.insert("width_m".into(), b);
-        }
-        if let (Some(rim), Some(side), Some(h)) = (g("rim_radius_m"), g("sidewall_height_m"), h) {
-            derived.insert("radius_m".into(), rim + side - 0.5 * h);
-        }
-        if let (Some(b), Some(h)) = (b, h) {
-            let area = b * h;
-            let inertia = b * h * h * h / 12.0;
-            if let Some(rho) = mat("density_kg_m3") {
-                derived.insert("mass_per_length_kg_m".into(), rho * area);
-                derived.insert("rotary_inertia_kg_m".into(), rho * inertia);
-            }
-            if let Some(e) = mat("young_pa") {
-                derived.insert("ea_n".into(), e * area);
-                derived.insert("ei_n_m2".into(), e * inertia);
-                if let Some(nu) = mat("poisson") {
-                    let shear_modulus = e / (2.0 * (1.0 + nu));
-                    derived.insert(
-                        "shear_stiffness_n".into(),
-                        SHEAR_CORRECTION * shear_modulus * area,
-                    );
-                }
-            }
-        }
-        if let Some(pr) = rig.get("pressure_pa") {
-            derived.insert("pressure_pa".into(), *pr);
-        }
-        for (k, v) in derived {
-            p.entry(k).or_insert(v);
         }
         for (k, v) in own {
             p.insert(k, v);
         }
-        Self::from_parameters(&p, options).map_err(|e| match (&tyre.path, e) {
-            (Some(path), Error::Parameter { name, message }) => Error::Parameter {
+        Ok((p, notes))
+    }
+
+    /// Build from a tyre description (values as in [`TimoshenkoModel::given_from_tyre`];
+    /// kr and kθ must be given there).
+    pub fn from_tyre(tyre: &TyreDescription, options: &ModelOptions) -> Result<Self> {
+        let (p, _) = Self::given_from_tyre(tyre)?;
+        let where_ = tyre
+            .path
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| "tyre description".into());
+        Self::from_parameters(&p, options).map_err(|e| match e {
+            Error::Parameter { name, message } => Error::Parameter {
                 name,
                 message: format!(
-                    "{message} (tyre file {}: give it in [timoshenko] or [ring], or the geometry/material it is derived from)",
-                    path.display()
+                    "{message} ({where_}: give it in [timoshenko], or the geometry/material it is derived from)"
                 ),
             },
-            (_, e) => e,
+            e => e,
         })
     }
 
@@ -1054,19 +1064,52 @@ impl TimoshenkoModel {
         let k = self.real_matrix_sym(n1, n2, 0.0);
         let gcoef = 2.0 * self.mass_per_length_kg_m * self.rotation_rad_s;
         let roots = polynomial_roots_det(&k, gcoef, mass);
-        let mut out: Vec<(f64, Vector3<f64>)> = roots
-            .into_iter()
-            .filter(|w| *w > 0.0)
-            .map(|w| {
-                let mut d = k;
-                d[(0, 1)] += w * gcoef;
-                d[(1, 0)] += w * gcoef;
+        // Polish each root by Newton on the eigenvalue of D(ω) = K + ωG − ω²M
+        // nearest zero (dλ/dω = vᵀ(G − 2ωM)v): the polynomial's roots alone are
+        // only accurate to ~1e-4 because its coefficients span many decades.
+        let d_of = |w: f64| {
+            let mut d = k;
+            d[(0, 1)] += w * gcoef;
+            d[(1, 0)] += w * gcoef;
+            for i in 0..3 {
+                d[(i, i)] -= w * w * mass[i];
+            }
+            d
+        };
+        let mut out: Vec<(f64, Vector3<f64>)> = Vec::new();
+        for w0 in roots.into_iter().filter(|w| *w > 0.0) {
+            let mut w = w0;
+            let mut v = Vector3::new(1.0, 0.0, 0.0);
+            for _ in 0..30 {
+                let eig = d_of(w).symmetric_eigen();
+                let j = (0..3)
+                    .min_by(|&a, &b| {
+                        eig.eigenvalues[a]
+                            .abs()
+                            .total_cmp(&eig.eigenvalues[b].abs())
+                    })
+                    .unwrap_or(0);
+                v = eig.eigenvectors.column(j).into_owned();
+                let mut dd = Matrix3::<f64>::zeros();
+                dd[(0, 1)] = gcoef;
+                dd[(1, 0)] = gcoef;
                 for i in 0..3 {
-                    d[(i, i)] -= w * w * mass[i];
+                    dd[(i, i)] = -2.0 * w * mass[i];
                 }
-                (w, null_vector(&d))
-            })
-            .collect();
+                let slope = (v.transpose() * dd * v)[0];
+                if slope == 0.0 || !slope.is_finite() {
+                    break;
+                }
+                let step = eig.eigenvalues[j] / slope;
+                w -= step;
+                if step.abs() <= 1e-14 * w.abs() {
+                    break;
+                }
+            }
+            if w > 0.0 && w.is_finite() && !out.iter().any(|(x, _)| (x - w).abs() <= 1e-9 * w) {
+                out.push((w, v));
+            }
+        }
         out.sort_by(|a, b| a.0.total_cmp(&b.0));
         out
     }
@@ -1193,32 +1236,6 @@ fn polynomial_roots_det(k: &Matrix3<f64>, g: f64, mass: [f64; 3]) -> Vec<f64> {
         .filter(|z| z.im.abs() <= 1e-7 * z.re.abs().max(1.0))
         .map(|z| z.re)
         .collect()
-}
-
-/// A unit null vector of a (numerically) singular real 3×3 matrix: the largest
-/// cross product of two of its rows.
-fn null_vector(d: &Matrix3<f64>) -> Vector3<f64> {
-    let rows = [
-        d.row(0).transpose(),
-        d.row(1).transpose(),
-        d.row(2).transpose(),
-    ];
-    let cands = [
-        rows[0].cross(&rows[1]),
-        rows[0].cross(&rows[2]),
-        rows[1].cross(&rows[2]),
-    ];
-    let best = cands
-        .iter()
-        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
-        .copied()
-        .unwrap_or_else(Vector3::zeros);
-    let nrm = best.norm();
-    if nrm > 0.0 {
-        best / nrm
-    } else {
-        Vector3::new(1.0, 0.0, 0.0)
-    }
 }
 
 impl MobilityModel for TimoshenkoModel {
