@@ -30,7 +30,7 @@ pub const REPORT_FILES: [&str; 4] = ["fit.json", "curves.csv", "report.html", "l
 
 /// Most points drawn per curve in the SVG plots; longer curves are thinned by
 /// a fixed stride (the CSV always holds every line).
-pub const MAX_PLOT_POINTS: usize = 8000;
+pub const MAX_PLOT_POINTS: usize = 2000;
 
 /// The frequency grid of the curves: the measured lines, or (without a
 /// measurement) 400 log-spaced points over the union of the fits' residual

@@ -503,8 +503,9 @@ pub fn fmt_linear_ticks(values: &[f64]) -> Vec<String> {
     }
     let step = (values[1] - values[0]).abs();
     let max = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    if max >= 1e5 || max < 1e-3 {
-        let digits = (max.log10().floor() as i32 - step.log10().floor() as i32).clamp(0, 8) as usize;
+    if !(1e-3..1e5).contains(&max) {
+        let digits =
+            (max.log10().floor() as i32 - step.log10().floor() as i32).clamp(0, 8) as usize;
         return values
             .iter()
             .map(|v| {
