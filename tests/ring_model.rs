@@ -412,3 +412,38 @@ fn ring_from_tyre_geometry_and_material() {
     let e = RingModel::from_tyre(&broken).unwrap_err().to_string();
     assert!(e.contains("density_kg_m3") || e.contains("young_pa"), "{e}");
 }
+
+/// Rotating ring: the Kummer-accelerated sum (closed form without Coriolis + differences)
+/// equals a 60 000-harmonic sum, at the driving point and off it, with few harmonics.
+#[test]
+fn rotating_accelerated_sum_equals_long_sum() {
+    let mut p = params(&reference()["cases"][2]["parameters"]);
+    p.insert("alpha_per_s".into(), 3.0);
+    p.insert("beta_s".into(), 1e-5);
+    let f: Vec<f64> = (1..=60).map(|i| i as f64 * 10.0).collect();
+    for omega in [60.0, -25.0] {
+        p.insert("rotation_rad_s".into(), omega);
+        for theta in [0.0, 1.1] {
+            let long = RingModel::from_parameters(&p, &fixed(60_000))
+                .unwrap()
+                .with_receiver_angle(theta)
+                .receptance(&f);
+            let m = RingModel::from_parameters(&p, &ModelOptions::default())
+                .unwrap()
+                .with_receiver_angle(theta);
+            let (h, used) = m.receptance_rotating(&f);
+            let plain = m.receptance(&f);
+            for i in 0..f.len() {
+                let e = (h[i] - long[i]).norm() / long[i].norm();
+                assert!(
+                    e < 1e-8,
+                    "Ω={omega} θ={theta} {} Hz: err {e:e} N={}",
+                    f[i],
+                    used[i]
+                );
+                assert_eq!(plain[i], h[i]);
+            }
+            assert!(used.iter().all(|n| *n < 200), "{used:?}");
+        }
+    }
+}

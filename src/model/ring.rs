@@ -574,15 +574,22 @@ impl RingModel {
         (out, used)
     }
 
-    /// Receptance `H = u/F` (m/N) at each frequency. A ring at rest without a fixed
-    /// `max_harmonic` uses the exact closed form over all harmonics
-    /// ([`Self::receptance_closed_form`]); a rotating ring, `max_harmonic = Some(N)` or
-    /// `method = "sum"` use the harmonic sum ([`Self::receptance_with_harmonics`]).
+    /// Receptance `H = u/F` (m/N) at each frequency. Without a fixed `max_harmonic`:
+    /// at rest the exact closed form over all harmonics ([`Self::receptance_closed_form`]),
+    /// rotating the Kummer-accelerated sum ([`Self::receptance_rotating`]).
+    /// `max_harmonic = Some(N)` or `method = "sum"` use the plain harmonic sum
+    /// ([`Self::receptance_with_harmonics`]).
     pub fn receptance(&self, frequency_hz: &[f64]) -> Vec<Complex64> {
         if self.uses_closed_form() {
             if let Some(h) = self.receptance_closed_form(frequency_hz) {
                 return h;
             }
+        }
+        if self.options.max_harmonic.is_none()
+            && self.params.rotation_rad_s != 0.0
+            && self.options.method != "sum"
+        {
+            return self.receptance_rotating(frequency_hz).0;
         }
         self.receptance_with_harmonics(frequency_hz).0
     }
@@ -606,46 +613,116 @@ impl RingModel {
         if p.rotation_rad_s != 0.0 {
             return None;
         }
-        let rho_a = p.mass_per_length_kg_m;
-        let r = p.radius_m;
-        let ei = p.ei_n_m2 / r.powi(4) / rho_a;
-        let ea = p.ea_n / (r * r) / rho_a;
-        let pp = p.pressure_pa * p.width_m / r / rho_a;
-        let gb = Complex64::new(1.0, p.eta_belt);
-        let kt = Complex64::new(p.ktheta_n_m2, p.ktheta_n_m2 * p.eta_theta) / rho_a;
-        let kr = Complex64::new(p.kr_n_m2, p.kr_n_m2 * p.eta_r) / rho_a;
         let theta = self.receiver_angle_rad.rem_euclid(2.0 * PI);
-        let scale = 1.0 / (2.0 * PI * r * rho_a);
-        let mut out = Vec::with_capacity(frequency_hz.len());
-        for &f in frequency_hz {
-            let om = 2.0 * PI * f;
-            let g = Complex64::new(1.0, om * p.beta_s);
-            let w = Complex64::new(om * om, -om * p.alpha_per_s);
-            let e1 = g * gb * ei;
-            let h = g * gb * (ea + 2.0 * pp);
-            let a2 = g * gb * (ei + ea + pp);
-            let b2 = g * (gb * pp + kt) - w;
-            let e3 = g * gb * ei;
-            let f3 = g * gb * pp;
-            let g3 = g * (gb * (ea + pp) + kr) - w;
-            let q3 = e3 * a2 - e1 * e1;
-            let q2 = e3 * b2 + f3 * a2 - 2.0 * e1 * h;
-            let q1 = f3 * b2 + g3 * a2 - h * h;
-            let q0 = g3 * b2;
-            let roots = cubic_roots(q3, q2, q1, q0);
-            let mut sum = Complex64::new(0.0, 0.0);
-            for m in roots {
-                let dq = (3.0 * q3 * m + 2.0 * q2) * m + q1;
-                let res = (a2 * m + b2) / dq;
-                sum += res * lattice_sum(m, theta);
-            }
-            out.push(sum * scale);
-        }
+        let scale = 1.0 / (2.0 * PI * p.radius_m * p.mass_per_length_kg_m);
+        let out: Vec<Complex64> = frequency_hz
+            .iter()
+            .map(|&f| self.closed_form_sum(2.0 * PI * f, theta) * scale)
+            .collect();
         if out.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
             Some(out)
         } else {
             None
         }
+    }
+
+    /// `Σ_{n∈ℤ} e^{inθ} T⁰_n(ω)` in closed form, where T⁰ is the per-harmonic term
+    /// without the Coriolis coupling −2Ωω (centrifugal terms kept): the whole sum at
+    /// rest, the Kummer reference of the rotating sum.
+    fn closed_form_sum(&self, om: f64, theta: f64) -> Complex64 {
+        let p = &self.params;
+        let rho_a = p.mass_per_length_kg_m;
+        let r = p.radius_m;
+        let ei = p.ei_n_m2 / r.powi(4) / rho_a;
+        let ea = p.ea_n / (r * r) / rho_a;
+        let pp = p.pressure_pa * p.width_m / r / rho_a;
+        let o2 = p.rotation_rad_s * p.rotation_rad_s;
+        let gb = Complex64::new(1.0, p.eta_belt);
+        let kt = Complex64::new(p.ktheta_n_m2, p.ktheta_n_m2 * p.eta_theta) / rho_a;
+        let kr = Complex64::new(p.kr_n_m2, p.kr_n_m2 * p.eta_r) / rho_a;
+        let g = Complex64::new(1.0, om * p.beta_s);
+        let w = Complex64::new(om * om, -om * p.alpha_per_s);
+        // d1 = n (E1 m + H), d2 = A2 m + B2, d3 = E3 m² + F3 m + G3 (m = n², −ω² included)
+        let e1 = g * gb * ei;
+        let h = g * (gb * (ea + 2.0 * pp) + 2.0 * o2);
+        let a2 = g * (gb * (ei + ea + pp) + o2);
+        let b2 = g * (gb * pp + kt) - w;
+        let e3 = g * gb * ei;
+        let f3 = g * (gb * pp + o2);
+        let g3 = g * (gb * (ea + pp) + kr) - w;
+        let q3 = e3 * a2 - e1 * e1;
+        let q2 = e3 * b2 + f3 * a2 - 2.0 * e1 * h;
+        let q1 = f3 * b2 + g3 * a2 - h * h;
+        let q0 = g3 * b2;
+        let mut sum = Complex64::new(0.0, 0.0);
+        for m in cubic_roots(q3, q2, q1, q0) {
+            let dq = (3.0 * q3 * m + 2.0 * q2) * m + q1;
+            let res = (a2 * m + b2) / dq;
+            sum += res * lattice_sum(m, theta);
+        }
+        sum
+    }
+
+    /// Rotating ring: the sum accelerated by Kummer's transformation,
+    /// `H = Σ T⁰_n (closed form) + Σ_n (T_n − T⁰_n)`, with T⁰ the term without the
+    /// Coriolis coupling. The differences decay like n⁻⁸ (pairs ±n), so the second sum
+    /// stops past the last resonant order once `|ΔT_N| N/3 ≤ tolerance · |H|` (off the
+    /// driving point the odd part decays like n⁻⁷ only; the bound is conservative).
+    /// Returns H (m/N) and the N used per frequency.
+    pub fn receptance_rotating(&self, frequency_hz: &[f64]) -> (Vec<Complex64>, Vec<usize>) {
+        let p = &self.params;
+        let scale = 1.0 / (2.0 * PI * p.radius_m * p.mass_per_length_kg_m);
+        let theta = self.receiver_angle_rad;
+        let tol = self.options.tolerance;
+        let mut table = self.harmonic_table(64);
+        let mut out = Vec::with_capacity(frequency_hz.len());
+        let mut used = Vec::with_capacity(frequency_hz.len());
+        for &f in frequency_hz {
+            let om = 2.0 * PI * f;
+            let base = self.closed_form_sum(om, theta.rem_euclid(2.0 * PI));
+            let g = Complex64::new(1.0, om * p.beta_s);
+            let w = Complex64::new(om * om, -om * p.alpha_per_s);
+            let cor = 2.0 * p.rotation_rad_s * om;
+            let term = |d1: Complex64, d2: Complex64, d3: Complex64, k: f64| -> Complex64 {
+                let x2 = g * d2 - w;
+                let x3 = g * d3 - w;
+                let c = g * d1 - k;
+                x2 / (x3 * x2 - c * c)
+            };
+            let h0 = table[0];
+            let mut diff =
+                term(h0.d[0], h0.d[1], h0.d[2], cor) - term(h0.d[0], h0.d[1], h0.d[2], 0.0);
+            let mut n = 1usize;
+            loop {
+                if n >= table.len() {
+                    let next = table.len();
+                    table.extend((next..2 * next).map(|k| self.harmonic(k)));
+                }
+                let h = table[n];
+                let t0 = term(h.d[0], h.d[1], h.d[2], 0.0);
+                let tp = term(h.d[0], h.d[1], h.d[2], cor) - t0;
+                let tm = term(h.dm1, h.d[1], h.d[2], cor) - t0;
+                let e = Complex64::from_polar(1.0, n as f64 * theta);
+                let dt = e * tp + e.conj() * tm;
+                diff += dt;
+                let past = n >= 8 && h.lower_w2 > 4.0 * om * om;
+                // envelope of the pair (off the driving point e^{±inθ} can make dt vanish)
+                let size = if theta == 0.0 {
+                    dt.norm()
+                } else {
+                    tp.norm() + tm.norm()
+                };
+                if (past && size * n as f64 / 3.0 <= tol * (base + diff).norm())
+                    || n >= MAX_AUTO_HARMONIC
+                {
+                    break;
+                }
+                n += 1;
+            }
+            out.push((base + diff) * scale);
+            used.push(n);
+        }
+        (out, used)
     }
 
     fn harmonic(&self, n: usize) -> Harmonic {
