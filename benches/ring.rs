@@ -39,11 +39,11 @@ fn bench(c: &mut Criterion) {
     g.bench_function("mobility_2000_freqs_static_closed_form", |b| {
         b.iter(|| black_box(model.mobility(black_box(&f))))
     });
-    // rotating: the automatically truncated harmonic sum (tolerance 1e-8)
+    // rotating: the Kummer-accelerated sum (tolerance 1e-8)
     let mut rp = params();
     rp.insert("rotation_rad_s".into(), 60.0);
     let rotating = RingModel::from_parameters(&rp, &ModelOptions::default()).unwrap();
-    g.bench_function("mobility_2000_freqs_rotating_sum_tol1e-8", |b| {
+    g.bench_function("mobility_2000_freqs_rotating_kummer_tol1e-8", |b| {
         b.iter(|| black_box(rotating.mobility(black_box(&f))))
     });
     // fixed N = 400 harmonics (the reference's truncation)
