@@ -84,3 +84,38 @@ proptest! {
         all_parsers(u.as_bytes());
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: fuzz_cases() * 8, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// The CSV fast float path gives the same bits as `str::parse` whenever it answers.
+    #[test]
+    fn fast_float_path_is_bit_exact(
+        sign in "[-+]?",
+        int in "[0-9]{0,12}",
+        frac in proptest::option::of("[0-9]{0,12}"),
+        exp in proptest::option::of(-40i32..40),
+    ) {
+        let mut s = format!("{sign}{int}");
+        if let Some(f) = &frac {
+            s.push('.');
+            s.push_str(f);
+        }
+        if let Some(e) = exp {
+            s.push_str(&format!("e{e}"));
+        }
+        if let Some(v) = csv::fast_f64(s.as_bytes()) {
+            let std: f64 = s.parse().expect("fast path accepted what std rejects");
+            prop_assert_eq!(v.to_bits(), std.to_bits(), "{}", s);
+        }
+    }
+
+    #[test]
+    fn fast_float_path_on_printed_doubles(x in any::<f64>().prop_filter("finite", |x| x.is_finite()), prec in 0usize..18) {
+        for s in [format!("{x:e}"), format!("{x:.prec$e}"), format!("{x:?}"), format!("{:.prec$}", x / 1e300)] {
+            if let Some(v) = csv::fast_f64(s.as_bytes()) {
+                prop_assert_eq!(v.to_bits(), s.parse::<f64>().unwrap().to_bits(), "{}", s);
+            }
+        }
+    }
+}
