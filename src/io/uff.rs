@@ -251,13 +251,18 @@ fn scan_numbers(line: &[u8], out: &mut Vec<f64>, limit: usize) -> std::result::R
                 &line[mant_end..exp_end]
             };
             tmp[m + 1..m + 1 + src.len()].copy_from_slice(src);
-            std::str::from_utf8(&tmp[..m + 1 + src.len()])
-                .ok()
-                .and_then(|s| s.parse::<f64>().ok())
+            let t = &tmp[..m + 1 + src.len()];
+            super::csv::fast_f64(t).or_else(|| {
+                std::str::from_utf8(t)
+                    .ok()
+                    .and_then(|s| s.parse::<f64>().ok())
+            })
         } else {
-            std::str::from_utf8(tok)
-                .ok()
-                .and_then(|s| s.parse::<f64>().ok())
+            super::csv::fast_f64(tok).or_else(|| {
+                std::str::from_utf8(tok)
+                    .ok()
+                    .and_then(|s| s.parse::<f64>().ok())
+            })
         };
         match v {
             Some(v) => out.push(v),
