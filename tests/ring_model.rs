@@ -344,3 +344,71 @@ fn bad_parameters_are_named() {
     let e = RingModel::from_parameters(&p, &ModelOptions::default()).unwrap_err();
     assert!(e.to_string().contains("radius_m"), "{e}");
 }
+
+/// The closed form over all harmonics (ring at rest) equals a 60 000-harmonic sum, for
+/// loss factors and proportional damping together, at the driving point and off it.
+#[test]
+fn closed_form_equals_long_sum() {
+    let mut p = spec();
+    for (k, v) in [
+        ("eta_r", 0.05),
+        ("eta_theta", 0.03),
+        ("eta_belt", 0.02),
+        ("alpha_per_s", 5.0),
+        ("beta_s", 2e-5),
+    ] {
+        p.insert(k.into(), v);
+    }
+    let f: Vec<f64> = (1..=100).map(|i| i as f64 * 10.0).collect();
+    for theta in [0.0, 0.7, 3.0, -1.2] {
+        let long = RingModel::from_parameters(&p, &fixed(60_000))
+            .unwrap()
+            .with_receiver_angle(theta)
+            .receptance(&f);
+        let m = RingModel::from_parameters(&p, &ModelOptions::default())
+            .unwrap()
+            .with_receiver_angle(theta);
+        assert!(m.uses_closed_form());
+        let cf = m.receptance_closed_form(&f).unwrap();
+        for (i, (a, b)) in long.iter().zip(&cf).enumerate() {
+            // the long sum's own remainder is ~1e-13 at θ = 0
+            assert!(
+                (a - b).norm() <= 1e-9 * a.norm(),
+                "θ={theta} {} Hz: {a} vs {b}",
+                f[i]
+            );
+        }
+    }
+    // rotating: no closed form, the harmonic sum is used
+    p.insert("rotation_rad_s".into(), 30.0);
+    let m = RingModel::from_parameters(&p, &ModelOptions::default()).unwrap();
+    assert!(m.receptance_closed_form(&f).is_none());
+    assert!(!m.uses_closed_form());
+}
+
+/// Ring properties derived from the shipped tyre file's geometry and material (SPEC §2:
+/// R = rim radius + sidewall height − h/2, A = b h, I = b h³/12) reproduce its ring section.
+#[test]
+fn ring_from_tyre_geometry_and_material() {
+    use tyrefit::tyre::TyreDescription;
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/measurements/165-70R13.toml");
+    let tyre = TyreDescription::load(std::path::Path::new(path)).unwrap();
+    let (direct, _) = RingModel::from_tyre(&tyre).unwrap();
+    assert_eq!(direct["kr_n_m2"], 1.244e6);
+    let mut derived_only = tyre.clone();
+    derived_only.document.remove("ring");
+    let (p, notes) = RingModel::from_tyre(&derived_only).unwrap();
+    assert!(rel(p["radius_m"], 0.1651 + 0.1155 - 0.005) < 1e-12);
+    assert!(rel(p["ea_n"], direct["ea_n"]) < 1e-12, "{p:?}");
+    assert!(rel(p["ei_n_m2"], direct["ei_n_m2"]) < 1e-12);
+    assert!(rel(p["mass_per_length_kg_m"], direct["mass_per_length_kg_m"]) < 1e-12);
+    assert_eq!(p["width_m"], 0.165);
+    assert_eq!(p["pressure_pa"], 2e5);
+    assert!(!p.contains_key("kr_n_m2"));
+    assert!(notes.iter().any(|n| n.contains("radius_m")));
+    // a missing derivation input is named
+    let mut broken = derived_only.clone();
+    broken.document.remove("material");
+    let e = RingModel::from_tyre(&broken).unwrap_err().to_string();
+    assert!(e.contains("density_kg_m3") || e.contains("young_pa"), "{e}");
+}
