@@ -17,6 +17,7 @@ use crate::model::{ModelKind, ModelOptions, Parameters};
 use crate::tyre::TyreDescription;
 
 pub mod assign;
+pub mod circumferential;
 pub mod curve;
 pub mod lsq;
 pub mod plate;
