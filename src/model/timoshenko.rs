@@ -55,31 +55,26 @@ use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::model::ring::{RingModel, RingParameters, RING_KEYS};
 use crate::model::{
     check_known_keys, check_value, require, MobilityModel, Mode, ModelKind, ModelOptions,
     Parameters,
 };
 use crate::tyre::TyreDescription;
 
-/// JSON keys of the Timoshenko beam parameters (the ring's plus shear and rotary inertia).
-pub const KEYS: [&str; 16] = [
-    "radius_m",
-    "width_m",
-    "mass_per_length_kg_m",
-    "ea_n",
-    "ei_n_m2",
-    "pressure_pa",
-    "rotation_rad_s",
-    "kr_n_m2",
-    "ktheta_n_m2",
-    "eta_r",
-    "eta_theta",
-    "eta_belt",
-    "alpha_per_s",
-    "beta_s",
-    "shear_stiffness_n",
-    "rotary_inertia_kg_m",
-];
+/// JSON keys of the Timoshenko beam parameters: the ring's ([`RING_KEYS`]) plus shear
+/// stiffness and rotary inertia.
+pub const KEYS: [&str; 16] = {
+    let mut keys = [""; 16];
+    let mut i = 0;
+    while i < RING_KEYS.len() {
+        keys[i] = RING_KEYS[i];
+        i += 1;
+    }
+    keys[14] = "shear_stiffness_n";
+    keys[15] = "rotary_inertia_kg_m";
+    keys
+};
 
 /// Keys that default to 0 when absent.
 const OPTIONAL_ZERO: [&str; 6] = [
@@ -511,11 +506,11 @@ impl TimoshenkoModel {
         // The ring values: [timoshenko] entries override [ring] ones.
         let mut ring_view = tyre.clone();
         for (k, v) in &own {
-            if crate::model::ring::RING_KEYS.contains(&k.as_str()) {
+            if RING_KEYS.contains(&k.as_str()) {
                 ring_view.set_number("ring", k, *v);
             }
         }
-        let (mut p, mut notes) = crate::model::ring::RingModel::from_tyre(&ring_view)?;
+        let (mut p, mut notes) = RingModel::from_tyre(&ring_view)?;
         let geometry = tyre.section_numbers("geometry")?;
         let material = tyre.section_numbers("material")?;
         let h = geometry.get("tread_thickness_m").copied();
@@ -582,6 +577,17 @@ impl TimoshenkoModel {
     /// The solution method in use.
     pub fn method(&self) -> Method {
         self.method
+    }
+
+    /// Check one value for its key: the ring's rules ([`RingParameters::check`]: finite;
+    /// R, b, ρA, EA, EI positive; Ω any sign; the rest non-negative), except that the beam
+    /// accepts EI = 0 (EI ≥ 0) and adds K_s > 0, ρI ≥ 0.
+    pub fn check(key: &str, value: f64) -> Result<()> {
+        match key {
+            "shear_stiffness_n" => check_value(key, value, true, false),
+            "ei_n_m2" | "rotary_inertia_kg_m" => check_value(key, value, false, true),
+            _ => RingParameters::check(key, value),
+        }
     }
 
     fn check_method(&self) -> Result<()> {
@@ -1355,51 +1361,30 @@ impl MobilityModel for TimoshenkoModel {
     }
 
     fn set_parameter(&mut self, key: &str, value: f64) -> Result<()> {
+        if !KEYS.contains(&key) {
+            return Err(Error::parameter(
+                key,
+                format!("not a timoshenko parameter (known: {})", KEYS.join(", ")),
+            ));
+        }
+        Self::check(key, value)?;
         let slot = match key {
-            "radius_m" | "width_m" | "mass_per_length_kg_m" | "ea_n" | "shear_stiffness_n" => {
-                check_value(key, value, true, false)?;
-                match key {
-                    "radius_m" => &mut self.radius_m,
-                    "width_m" => &mut self.width_m,
-                    "mass_per_length_kg_m" => &mut self.mass_per_length_kg_m,
-                    "ea_n" => &mut self.ea_n,
-                    _ => &mut self.shear_stiffness_n,
-                }
-            }
-            "rotation_rad_s" => {
-                check_value(key, value, false, false)?;
-                &mut self.rotation_rad_s
-            }
-            "ei_n_m2"
-            | "pressure_pa"
-            | "kr_n_m2"
-            | "ktheta_n_m2"
-            | "eta_r"
-            | "eta_theta"
-            | "eta_belt"
-            | "alpha_per_s"
-            | "beta_s"
-            | "rotary_inertia_kg_m" => {
-                check_value(key, value, false, true)?;
-                match key {
-                    "ei_n_m2" => &mut self.ei_n_m2,
-                    "pressure_pa" => &mut self.pressure_pa,
-                    "kr_n_m2" => &mut self.kr_n_m2,
-                    "ktheta_n_m2" => &mut self.ktheta_n_m2,
-                    "eta_r" => &mut self.eta_r,
-                    "eta_theta" => &mut self.eta_theta,
-                    "eta_belt" => &mut self.eta_belt,
-                    "alpha_per_s" => &mut self.alpha_per_s,
-                    "beta_s" => &mut self.beta_s,
-                    _ => &mut self.rotary_inertia_kg_m,
-                }
-            }
-            other => {
-                return Err(Error::parameter(
-                    other,
-                    format!("not a timoshenko parameter (known: {})", KEYS.join(", ")),
-                ))
-            }
+            "radius_m" => &mut self.radius_m,
+            "width_m" => &mut self.width_m,
+            "mass_per_length_kg_m" => &mut self.mass_per_length_kg_m,
+            "ea_n" => &mut self.ea_n,
+            "ei_n_m2" => &mut self.ei_n_m2,
+            "pressure_pa" => &mut self.pressure_pa,
+            "rotation_rad_s" => &mut self.rotation_rad_s,
+            "kr_n_m2" => &mut self.kr_n_m2,
+            "ktheta_n_m2" => &mut self.ktheta_n_m2,
+            "eta_r" => &mut self.eta_r,
+            "eta_theta" => &mut self.eta_theta,
+            "eta_belt" => &mut self.eta_belt,
+            "alpha_per_s" => &mut self.alpha_per_s,
+            "beta_s" => &mut self.beta_s,
+            "shear_stiffness_n" => &mut self.shear_stiffness_n,
+            _ => &mut self.rotary_inertia_kg_m,
         };
         let old = *slot;
         *slot = value;
