@@ -1,12 +1,183 @@
-//! PLACEHOLDER: the `fe` subcommand, to be built.
+//! `tyrefit fe`: compute a tyre's radial driving-point mobility with the
+//! periodic, harmonic or full finite-element model and write it as a
+//! mobility CSV; `--modes` also writes the dispersion table (natural
+//! frequencies per circumferential order) as JSON and CSV.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use num_complex::Complex64;
 
 use crate::error::{Error, Result};
+use crate::fe::{self, FeConfig, Method};
+use crate::frf::parse_grid;
+use crate::io::write_atomic;
+use crate::tyre::TyreDescription;
 
-/// Arguments of `tyrefit fe` (placeholder).
+/// Arguments of `tyrefit fe`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Tyre description (TOML/JSON) with `[geometry]`, `[material]` and `[fe]` sections.
+    #[arg(long)]
+    pub tyre: PathBuf,
+    /// Solver.
+    #[arg(long, value_enum, default_value = "periodic")]
+    pub method: Method,
+    /// Number of sectors N (periodic, full); overrides `[fe] sectors`.
+    #[arg(long)]
+    pub sectors: Option<usize>,
+    /// Frequency grid LO:HI:STEP in Hz.
+    #[arg(long, default_value = "20:2000:4")]
+    pub freq: String,
+    /// Radius of the excitation/receiver patch, m (default 5 mm or `[fe] patch_radius_m`).
+    #[arg(long)]
+    pub patch_radius_m: Option<f64>,
+    /// Use the grooved tread (`[fe] groove_*`) instead of the smooth one.
+    #[arg(long)]
+    pub grooved: bool,
+    /// Output mobility CSV.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also write the dispersion table `<out stem>.modes.json` and `.modes.csv`.
+    #[arg(long)]
+    pub modes: bool,
+    /// Highest circumferential order in the dispersion table.
+    #[arg(long, default_value_t = 20)]
+    pub modes_max_order: usize,
+    /// Natural frequencies per order in the dispersion table.
+    #[arg(long, default_value_t = 8)]
+    pub modes_count: usize,
+}
 
-/// Run `tyrefit fe` (placeholder).
-pub fn run(_args: &Args) -> Result<()> {
-    Err(Error::Usage("`tyrefit fe` is not built yet".into()))
+/// Run `tyrefit fe`.
+pub fn run(args: &Args) -> Result<()> {
+    let tyre = TyreDescription::load(&args.tyre)?;
+    let mut config = FeConfig::from_tyre(&tyre)?;
+    if let Some(n) = args.sectors {
+        config.sectors = n;
+    }
+    if let Some(r) = args.patch_radius_m {
+        if !(r.is_finite() && r > 0.0) {
+            return Err(Error::Usage(format!("--patch-radius-m {r}: must be > 0")));
+        }
+        config.patch_radius_m = r;
+    }
+    let freqs = parse_grid(&args.freq)?;
+    let mesh = config.mesh(args.grooved)?;
+    let command = command_line();
+    let started = std::time::Instant::now();
+    let resp = fe::config::compute(&config, &mesh, args.method, &freqs)?;
+    let seconds = started.elapsed().as_secs_f64();
+    let (_, mass) = mesh.area_and_ring_mass();
+    let mut labels = vec![
+        (
+            "source",
+            "computed by tyrefit (finite-element model)".to_string(),
+        ),
+        ("command", command.clone()),
+        ("tyre", args.tyre.display().to_string()),
+        ("method", args.method.name().to_string()),
+        (
+            "tread",
+            if args.grooved { "grooved" } else { "smooth" }.to_string(),
+        ),
+        ("elements", mesh.elements.len().to_string()),
+        ("nodes_2d", mesh.node_count().to_string()),
+        ("tyre_mass_kg", format!("{mass:.4}")),
+        ("patch_radius_m", config.patch_radius_m.to_string()),
+        (
+            "damping",
+            format!(
+                "alpha {} 1/s, beta {} s, loss factor {}",
+                config.damping.alpha_per_s, config.damping.beta_s, config.damping.loss_factor
+            ),
+        ),
+        ("harmonics_summed", resp.harmonics.to_string()),
+        ("compute_seconds", format!("{seconds:.2}")),
+    ];
+    if args.method != Method::Harmonic {
+        labels.push(("sectors", config.sectors.to_string()));
+    }
+    let y = resp.mobility(0);
+    write_mobility_csv(
+        &args.out,
+        &freqs,
+        &y,
+        &labels,
+        "driving point (tread centre, θ = 0)",
+    )?;
+    if let Some(r) = config.receiver {
+        let p = sibling(&args.out, "receiver.csv");
+        let what = format!("receiver (θ = {} rad, z = {} m)", r.theta_rad, r.z_m);
+        write_mobility_csv(&p, &freqs, &resp.mobility(1), &labels, &what)?;
+    }
+    if args.modes {
+        let modes = fe::config::modes(
+            &config,
+            &mesh,
+            args.method,
+            args.modes_max_order,
+            args.modes_count,
+        )?;
+        let doc = serde_json::json!({
+            "source": "computed by tyrefit (finite-element model)",
+            "command": command,
+            "method": match args.method { Method::Harmonic => "harmonic", _ => "periodic" },
+            "sectors": if args.method == Method::Harmonic { None } else { Some(config.sectors) },
+            "modes": modes,
+        });
+        let json =
+            serde_json::to_string_pretty(&doc).map_err(|e| Error::Input(format!("JSON: {e}")))?;
+        write_atomic(&sibling(&args.out, "modes.json"), json.as_bytes())?;
+        let mut csv = String::from("order,index,frequency_hz,share_r,share_theta,share_z\n");
+        for m in &modes {
+            let _ = writeln!(
+                csv,
+                "{},{},{:.6},{:.4},{:.4},{:.4}",
+                m.order, m.index, m.frequency_hz, m.share_r, m.share_theta, m.share_z
+            );
+        }
+        write_atomic(&sibling(&args.out, "modes.csv"), csv.as_bytes())?;
+    }
+    Ok(())
+}
+
+fn command_line() -> String {
+    let mut a: Vec<String> = std::env::args().collect();
+    if let Some(first) = a.first_mut() {
+        *first = "tyrefit".into();
+    }
+    a.join(" ")
+}
+
+/// `dir/stem.suffix` beside `out`.
+fn sibling(out: &Path, suffix: &str) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "fe".into());
+    out.with_file_name(format!("{stem}.{suffix}"))
+}
+
+/// Mobility CSV: `# key: value` preamble, then `frequency_hz,real,imag`
+/// in m/(N s).
+pub fn write_mobility_csv(
+    path: &Path,
+    freqs: &[f64],
+    y: &[Complex64],
+    labels: &[(&str, String)],
+    what: &str,
+) -> Result<()> {
+    let mut s = String::new();
+    let _ = writeln!(s, "# quantity: mobility");
+    let _ = writeln!(s, "# unit: m/(N s)");
+    let _ = writeln!(s, "# response: {what}");
+    for (k, v) in labels {
+        let _ = writeln!(s, "# {k}: {v}");
+    }
+    s.push_str("frequency_hz,real,imag\n");
+    for (f, v) in freqs.iter().zip(y) {
+        let _ = writeln!(s, "{f},{:e},{:e}", v.re, v.im);
+    }
+    write_atomic(path, s.as_bytes())
 }

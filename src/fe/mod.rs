@@ -1,1 +1,75 @@
-//! PLACEHOLDER: periodic (wave/cyclic) 3D finite-element tyre model, to be built.
+//! Periodic (wave/cyclic) 3D finite-element tyre model, with the
+//! semi-analytical harmonic model and the full 3D model as its checks
+//! (SPEC §5; paper §2.5–2.6).
+//!
+//! * [`mesh`]: the (r, z) cross-section mesh; generator for the paper's tyre
+//!   (smooth and grooved) and simple shapes; `gmsh` imports a user's mesh.
+//! * [`element`]: quadratic cylindrical elements (9-node 2D, 27-node sector).
+//! * [`harmonic`]: exact `e^{inθ}` dependence (N → ∞ limit).
+//! * [`periodic`]: one sector, Bloch phase `u_R = e^{−iμ_k} u_L`, sum over
+//!   harmonics k = 0..N/2 with conjugate symmetry.
+//! * [`full`]: the N sectors assembled, solved directly (the check).
+//! * [`excitation`]: radial force over a circular patch (default radius
+//!   5 mm) and the patch-averaged radial response.
+//!
+//! Damping: `D(ω) = (1 + iη + iωβ)K + (iωα − ω²)M` (paper: α = 14.4 s⁻¹,
+//! β = 8e-5 s). Mobility `Y = iω H`.
+
+pub mod assembly;
+pub mod config;
+pub mod element;
+pub mod excitation;
+pub mod full;
+pub mod gmsh;
+pub mod harmonic;
+pub mod mesh;
+pub mod periodic;
+
+use num_complex::Complex64;
+use serde::Serialize;
+
+pub use assembly::Damping;
+pub use config::{FeConfig, Method};
+pub use element::Material;
+pub use excitation::Patch;
+pub use mesh::{Grooves, Mesh2d, TyreSection};
+
+/// One natural frequency of a circumferential order (harmonic n or Bloch
+/// harmonic k).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Mode {
+    /// Circumferential order n (harmonic) or wavenumber index k (periodic).
+    pub order: i64,
+    /// Index within the order, ascending frequency (0-based).
+    pub index: usize,
+    /// Natural frequency, Hz (undamped).
+    pub frequency_hz: f64,
+    /// Share of the kinetic energy in u_r (diagonal-mass estimate).
+    pub share_r: f64,
+    /// Share in u_θ.
+    pub share_theta: f64,
+    /// Share in u_z.
+    pub share_z: f64,
+}
+
+/// Receptances computed by one of the solvers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Response {
+    /// Frequencies, Hz.
+    pub frequency_hz: Vec<f64>,
+    /// Per receiver, receptance `H = u/F` (m/N) at each frequency.
+    pub receptance: Vec<Vec<Complex64>>,
+    /// Circumferential orders (harmonic) or Bloch harmonics (periodic) summed.
+    pub harmonics: usize,
+}
+
+impl Response {
+    /// Mobility `Y = iωH` (m/(N s)) of receiver `i`.
+    pub fn mobility(&self, i: usize) -> Vec<Complex64> {
+        self.receptance[i]
+            .iter()
+            .zip(&self.frequency_hz)
+            .map(|(h, f)| h * Complex64::new(0.0, 2.0 * std::f64::consts::PI * f))
+            .collect()
+    }
+}

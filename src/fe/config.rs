@@ -1,0 +1,357 @@
+//! FE settings from a tyre description's `[fe]` section (plus `[geometry]`
+//! and `[material]`), and the one-call driver used by the CLI.
+//!
+//! `[fe]` keys (all optional; SI units):
+//! `tread_thickness_m`, `sidewall_thickness_m`, `bead_half_width_m`,
+//! `sidewall_bulge_m`, `density_kg_m3`, `young_pa`, `poisson`,
+//! `element_order`, `tread_element_m`, `sidewall_elements`,
+//! `thickness_elements`, `groove_positions_m` (array), `groove_width_m`,
+//! `groove_depth_m`, `sectors`, `theta_order`, `alpha_per_s`, `beta_s`,
+//! `loss_factor`, `patch_radius_m`, `receiver_theta_rad`, `receiver_z_m`,
+//! `max_order`, `harmonic_tolerance`, `mesh` (path of a Gmsh `.msh`, relative
+//! to the tyre file). `[geometry]`: `rim_radius_m`, `section_width_m`
+//! (tread width), `sidewall_height_m`, `tread_thickness_m`. `[material]`:
+//! `young_pa`, `poisson`, `density_kg_m3`.
+
+use std::path::PathBuf;
+
+use serde_json::Value;
+
+use crate::error::{Error, Result};
+use crate::fe::assembly::Damping;
+use crate::fe::excitation::Patch;
+use crate::fe::full::FullModel;
+use crate::fe::harmonic::{HarmonicModel, HarmonicOptions};
+use crate::fe::mesh::{Grooves, Mesh2d, TyreSection};
+use crate::fe::periodic::PeriodicModel;
+use crate::fe::{Mode, Response};
+use crate::tyre::TyreDescription;
+
+/// Which FE solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Method {
+    /// One sector with the Bloch condition, summed over harmonics.
+    Periodic,
+    /// Semi-analytical: exact Fourier dependence on the cross-section.
+    Harmonic,
+    /// The N sectors assembled and solved directly.
+    Full,
+}
+
+impl Method {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Periodic => "periodic",
+            Method::Harmonic => "harmonic",
+            Method::Full => "full",
+        }
+    }
+}
+
+/// Everything the FE solvers need.
+#[derive(Debug, Clone)]
+pub struct FeConfig {
+    /// Parametric section (used when `mesh_file` is None).
+    pub section: TyreSection,
+    /// Grooves as given in the file (applied when `grooved`).
+    pub grooves: Option<Grooves>,
+    /// Gmsh cross-section file.
+    pub mesh_file: Option<PathBuf>,
+    /// Damping.
+    pub damping: Damping,
+    /// Drive patch radius, m.
+    pub patch_radius_m: f64,
+    /// Separate receiver (the paper's position 2), if any.
+    pub receiver: Option<Patch>,
+    /// Sectors N of the periodic and full models.
+    pub sectors: usize,
+    /// Lagrange order in θ.
+    pub theta_order: usize,
+    /// Truncation of the harmonic model.
+    pub harmonic: HarmonicOptions,
+}
+
+impl Default for FeConfig {
+    fn default() -> Self {
+        FeConfig {
+            section: TyreSection::default(),
+            grooves: Some(default_grooves()),
+            mesh_file: None,
+            damping: Damping::default(),
+            patch_radius_m: 0.005,
+            receiver: None,
+            sectors: 120,
+            theta_order: 2,
+            harmonic: HarmonicOptions::default(),
+        }
+    }
+}
+
+/// Four circumferential grooves, 10 mm wide, 6 mm deep at z = ±20, ±50 mm.
+pub fn default_grooves() -> Grooves {
+    Grooves {
+        centres_m: vec![-0.05, -0.02, 0.02, 0.05],
+        width_m: 0.01,
+        depth_m: 0.006,
+    }
+}
+
+const FE_KEYS: [&str; 25] = [
+    "tread_thickness_m",
+    "sidewall_thickness_m",
+    "bead_half_width_m",
+    "sidewall_bulge_m",
+    "density_kg_m3",
+    "young_pa",
+    "poisson",
+    "element_order",
+    "tread_element_m",
+    "sidewall_elements",
+    "thickness_elements",
+    "groove_positions_m",
+    "groove_width_m",
+    "groove_depth_m",
+    "sectors",
+    "theta_order",
+    "alpha_per_s",
+    "beta_s",
+    "loss_factor",
+    "patch_radius_m",
+    "receiver_theta_rad",
+    "receiver_z_m",
+    "max_order",
+    "harmonic_tolerance",
+    "mesh",
+];
+
+impl FeConfig {
+    /// Read the settings from a tyre description (defaults for what is absent).
+    pub fn from_tyre(tyre: &TyreDescription) -> Result<Self> {
+        let mut c = FeConfig::default();
+        let s = &mut c.section;
+        let g = |k: &str| tyre.number("geometry", k);
+        if let Some(v) = g("rim_radius_m")? {
+            s.rim_radius_m = v;
+        }
+        if let Some(v) = g("section_width_m")? {
+            s.tread_width_m = v;
+        }
+        if let Some(v) = g("sidewall_height_m")? {
+            s.sidewall_height_m = v;
+        }
+        if let Some(v) = g("tread_thickness_m")? {
+            s.tread_thickness_m = v;
+        }
+        let mt = |k: &str| tyre.number("material", k);
+        if let Some(v) = mt("young_pa")? {
+            s.material.young_pa = v;
+        }
+        if let Some(v) = mt("poisson")? {
+            s.material.poisson = v;
+        }
+        if let Some(v) = mt("density_kg_m3")? {
+            s.material.density_kg_m3 = v;
+        }
+        let where_ = tyre
+            .path
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| "tyre description".into());
+        let Some(fe) = tyre.raw_section("fe") else {
+            return Ok(c);
+        };
+        let Value::Object(map) = fe else {
+            return Err(Error::parse(
+                &where_,
+                None,
+                "`fe` must be a section (table)",
+            ));
+        };
+        let mut receiver = Patch {
+            theta_rad: 0.0,
+            z_m: 0.0,
+            radius_m: 0.0,
+        };
+        let mut has_receiver = false;
+        let mut grooves = default_grooves();
+        for (k, v) in map {
+            if !FE_KEYS.contains(&k.as_str()) {
+                return Err(Error::parse(
+                    &where_,
+                    None,
+                    format!("[fe] unknown key `{k}` (known: {})", FE_KEYS.join(", ")),
+                ));
+            }
+            let num = || -> Result<f64> {
+                v.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                    Error::parse(
+                        &where_,
+                        None,
+                        format!("[fe] {k}: expected a finite number, got {v}"),
+                    )
+                })
+            };
+            let count = || -> Result<usize> {
+                let x = num()?;
+                if x >= 1.0 && x.fract() == 0.0 && x < 1e7 {
+                    Ok(x as usize)
+                } else {
+                    Err(Error::parse(
+                        &where_,
+                        None,
+                        format!("[fe] {k}: expected a positive integer, got {v}"),
+                    ))
+                }
+            };
+            let s = &mut c.section;
+            match k.as_str() {
+                "tread_thickness_m" => s.tread_thickness_m = num()?,
+                "sidewall_thickness_m" => s.sidewall_thickness_m = num()?,
+                "bead_half_width_m" => s.bead_half_width_m = num()?,
+                "sidewall_bulge_m" => s.sidewall_bulge_m = num()?,
+                "density_kg_m3" => s.material.density_kg_m3 = num()?,
+                "young_pa" => s.material.young_pa = num()?,
+                "poisson" => s.material.poisson = num()?,
+                "element_order" => s.order = count()?,
+                "tread_element_m" => s.tread_element_m = num()?,
+                "sidewall_elements" => s.sidewall_elements = count()?,
+                "thickness_elements" => s.thickness_elements = count()?,
+                "groove_positions_m" => {
+                    let arr = v.as_array().ok_or_else(|| {
+                        Error::parse(
+                            &where_,
+                            None,
+                            "[fe] groove_positions_m: expected an array of numbers",
+                        )
+                    })?;
+                    grooves.centres_m = arr
+                        .iter()
+                        .map(|x| {
+                            x.as_f64().ok_or_else(|| {
+                                Error::parse(
+                                    &where_,
+                                    None,
+                                    format!("[fe] groove_positions_m: `{x}` is not a number"),
+                                )
+                            })
+                        })
+                        .collect::<Result<_>>()?;
+                }
+                "groove_width_m" => grooves.width_m = num()?,
+                "groove_depth_m" => grooves.depth_m = num()?,
+                "sectors" => c.sectors = count()?,
+                "theta_order" => c.theta_order = count()?,
+                "alpha_per_s" => c.damping.alpha_per_s = num()?,
+                "beta_s" => c.damping.beta_s = num()?,
+                "loss_factor" => c.damping.loss_factor = num()?,
+                "patch_radius_m" => c.patch_radius_m = num()?,
+                "receiver_theta_rad" => {
+                    receiver.theta_rad = num()?;
+                    has_receiver = true;
+                }
+                "receiver_z_m" => {
+                    receiver.z_m = num()?;
+                    has_receiver = true;
+                }
+                "max_order" => c.harmonic.max_order = count()?,
+                "harmonic_tolerance" => c.harmonic.tolerance = num()?,
+                "mesh" => {
+                    let p = v.as_str().ok_or_else(|| {
+                        Error::parse(&where_, None, "[fe] mesh: expected a file path (string)")
+                    })?;
+                    let base = tyre
+                        .path
+                        .as_ref()
+                        .and_then(|p| p.parent())
+                        .map(|d| d.to_path_buf())
+                        .unwrap_or_default();
+                    c.mesh_file = Some(base.join(p));
+                }
+                _ => unreachable!("key checked against FE_KEYS"),
+            }
+        }
+        c.grooves = Some(grooves);
+        if has_receiver {
+            c.receiver = Some(receiver);
+        }
+        Ok(c)
+    }
+
+    /// The cross-section mesh: the Gmsh file when given, otherwise the
+    /// parametric section (with the grooves when `grooved`).
+    pub fn mesh(&self, grooved: bool) -> Result<Mesh2d> {
+        if let Some(path) = &self.mesh_file {
+            return crate::fe::gmsh::read(path, self.section.material, self.section.order);
+        }
+        let mut s = self.section.clone();
+        s.grooves = if grooved { self.grooves.clone() } else { None };
+        s.mesh()
+    }
+
+    /// The drive patch and the receivers (drive first, then position 2).
+    pub fn patches(&self) -> (Patch, Vec<Patch>) {
+        let drive = Patch::drive(self.patch_radius_m);
+        let mut rec = vec![drive];
+        if let Some(r) = self.receiver {
+            rec.push(Patch {
+                radius_m: self.patch_radius_m,
+                ..r
+            });
+        }
+        (drive, rec)
+    }
+}
+
+/// Compute the receptance of `mesh` with a method.
+pub fn compute(
+    config: &FeConfig,
+    mesh: &Mesh2d,
+    method: Method,
+    frequency_hz: &[f64],
+) -> Result<Response> {
+    let (drive, receivers) = config.patches();
+    match method {
+        Method::Harmonic => HarmonicModel::new(mesh)?.receptance(
+            frequency_hz,
+            &drive,
+            &receivers,
+            &config.damping,
+            &config.harmonic,
+        ),
+        Method::Periodic => PeriodicModel::new(mesh, config.sectors, config.theta_order)?
+            .receptance(frequency_hz, &drive, &receivers, &config.damping),
+        Method::Full => FullModel::new(mesh, config.sectors, config.theta_order)?.receptance(
+            frequency_hz,
+            &drive,
+            &receivers,
+            &config.damping,
+        ),
+    }
+}
+
+/// Natural frequencies per order `0..=max_order`, `count` per order.
+pub fn modes(
+    config: &FeConfig,
+    mesh: &Mesh2d,
+    method: Method,
+    max_order: usize,
+    count: usize,
+) -> Result<Vec<Mode>> {
+    let mut out = Vec::new();
+    match method {
+        Method::Harmonic => {
+            let m = HarmonicModel::new(mesh)?;
+            for n in 0..=max_order {
+                out.extend(m.modes(n, count)?);
+            }
+        }
+        Method::Periodic | Method::Full => {
+            let m = PeriodicModel::new(mesh, config.sectors, config.theta_order)?;
+            for k in 0..=max_order.min(config.sectors / 2) {
+                out.extend(m.modes(k, count)?);
+            }
+        }
+    }
+    Ok(out)
+}
