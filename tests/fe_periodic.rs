@@ -5,7 +5,12 @@ use num_complex::Complex64;
 use tyrefit::fe::full::FullModel;
 use tyrefit::fe::harmonic::{HarmonicModel, HarmonicOptions};
 use tyrefit::fe::periodic::PeriodicModel;
-use tyrefit::fe::{Damping, Material, Mesh2d, Patch};
+use tyrefit::fe::{Damping, Material, Mesh2d, Patch, SolveOptions, Solver};
+
+const DIRECT: SolveOptions = SolveOptions {
+    solver: Solver::Direct,
+    cutoff_factor: 2.5,
+};
 
 fn rubber() -> Material {
     Material {
@@ -49,7 +54,9 @@ fn periodic_equals_full_on_the_same_mesh() {
     let p = PeriodicModel::new(&mesh, n, 2).unwrap();
     let full = FullModel::new(&mesh, n, 2).unwrap();
     assert_eq!(full.dof_count(), n * p.dof_count());
-    let rp = p.receptance(&f, &drive, &[drive, rec], &d).unwrap();
+    let rp = p
+        .receptance(&f, &drive, &[drive, rec], &d, &DIRECT)
+        .unwrap();
     let rf = full.receptance(&f, &drive, &[drive, rec], &d).unwrap();
     for r in 0..2 {
         for (i, fr) in f.iter().enumerate() {
@@ -63,7 +70,9 @@ fn periodic_equals_full_on_the_same_mesh() {
     // odd N exercises the unpaired-harmonic bookkeeping too
     let p7 = PeriodicModel::new(&mesh, 7, 2).unwrap();
     let f7 = FullModel::new(&mesh, 7, 2).unwrap();
-    let a = p7.receptance(&f, &drive, &[drive, rec], &d).unwrap();
+    let a = p7
+        .receptance(&f, &drive, &[drive, rec], &d, &DIRECT)
+        .unwrap();
     let b = f7.receptance(&f, &drive, &[drive, rec], &d).unwrap();
     for r in 0..2 {
         for i in 0..f.len() {
@@ -88,8 +97,14 @@ fn reciprocity_of_the_full_model() {
     };
     let d = Damping::default();
     let p = PeriodicModel::new(&mesh, 8, 2).unwrap();
-    let ab = p.receptance(&[300.0], &a, &[b], &d).unwrap().receptance[0][0];
-    let ba = p.receptance(&[300.0], &b, &[a], &d).unwrap().receptance[0][0];
+    let ab = p
+        .receptance(&[300.0], &a, &[b], &d, &DIRECT)
+        .unwrap()
+        .receptance[0][0];
+    let ba = p
+        .receptance(&[300.0], &b, &[a], &d, &DIRECT)
+        .unwrap()
+        .receptance[0][0];
     assert!(rel(ab, ba) < 1e-9, "{ab} vs {ba}");
 }
 
@@ -127,13 +142,20 @@ fn periodic_mobility_converges_to_harmonic() {
     let f = [150.0, 600.0];
     let h = HarmonicModel::new(&mesh)
         .unwrap()
-        .receptance(&f, &drive, &[drive], &d, &HarmonicOptions::default())
+        .receptance(
+            &f,
+            &drive,
+            &[drive],
+            &d,
+            &HarmonicOptions::default(),
+            &DIRECT,
+        )
         .unwrap();
     let mut prev = f64::INFINITY;
     for n in [48usize, 96, 192, 384] {
         let p = PeriodicModel::new(&mesh, n, 2)
             .unwrap()
-            .receptance(&f, &drive, &[drive], &d)
+            .receptance(&f, &drive, &[drive], &d, &DIRECT)
             .unwrap();
         let e = (0..f.len())
             .map(|i| rel(p.receptance[0][i], h.receptance[0][i]))
@@ -143,4 +165,53 @@ fn periodic_mobility_converges_to_harmonic() {
         prev = e;
     }
     assert!(prev < 5e-3, "N = 384: {prev}");
+}
+
+#[test]
+fn modal_superposition_matches_direct_solves() {
+    let mesh = band(1, 2);
+    let drive = Patch {
+        theta_rad: 0.0,
+        z_m: 0.0,
+        radius_m: 0.012,
+    };
+    let rec = Patch {
+        theta_rad: 0.9,
+        z_m: -0.01,
+        radius_m: 0.012,
+    };
+    let d = Damping::default();
+    let f: Vec<f64> = (0..12).map(|i| 50.0 + 330.0 * i as f64).collect();
+    let modal = SolveOptions {
+        solver: Solver::Modal,
+        cutoff_factor: 2.5,
+    };
+    let p = PeriodicModel::new(&mesh, 10, 2).unwrap();
+    let a = p.receptance(&f, &drive, &[drive, rec], &d, &modal).unwrap();
+    let b = p
+        .receptance(&f, &drive, &[drive, rec], &d, &DIRECT)
+        .unwrap();
+    let h = HarmonicModel::new(&mesh).unwrap();
+    let opts = HarmonicOptions {
+        max_order: 60,
+        tolerance: 0.0,
+    };
+    let c = h
+        .receptance(&f, &drive, &[drive, rec], &d, &opts, &modal)
+        .unwrap();
+    let e = h
+        .receptance(&f, &drive, &[drive, rec], &d, &opts, &DIRECT)
+        .unwrap();
+    for r in 0..2 {
+        for (i, fr) in f.iter().enumerate() {
+            assert!(
+                rel(a.receptance[r][i], b.receptance[r][i]) < 1e-6,
+                "periodic r{r} {fr} Hz"
+            );
+            assert!(
+                rel(c.receptance[r][i], e.receptance[r][i]) < 1e-6,
+                "harmonic r{r} {fr} Hz"
+            );
+        }
+    }
 }

@@ -35,6 +35,9 @@ pub struct Args {
     /// Use the grooved tread (`[fe] groove_*`) instead of the smooth one.
     #[arg(long)]
     pub grooved: bool,
+    /// Per-harmonic solver (periodic, harmonic): modal (default) or direct.
+    #[arg(long, value_enum)]
+    pub solver: Option<crate::fe::Solver>,
     /// Output mobility CSV.
     #[arg(long)]
     pub out: PathBuf,
@@ -51,6 +54,9 @@ pub struct Args {
 
 /// Run `tyrefit fe`.
 pub fn run(args: &Args) -> Result<()> {
+    // the FE solvers parallelise over harmonics/frequencies with rayon; keep
+    // faer's own kernels sequential inside them (nested parallelism thrashes)
+    faer::set_global_parallelism(faer::Par::Seq);
     let tyre = TyreDescription::load(&args.tyre)?;
     let mut config = FeConfig::from_tyre(&tyre)?;
     if let Some(n) = args.sectors {
@@ -61,6 +67,9 @@ pub fn run(args: &Args) -> Result<()> {
             return Err(Error::Usage(format!("--patch-radius-m {r}: must be > 0")));
         }
         config.patch_radius_m = r;
+    }
+    if let Some(s) = args.solver {
+        config.solve.solver = s;
     }
     let freqs = parse_grid(&args.freq)?;
     let mesh = config.mesh(args.grooved)?;
@@ -97,6 +106,18 @@ pub fn run(args: &Args) -> Result<()> {
     ];
     if args.method != Method::Harmonic {
         labels.push(("sectors", config.sectors.to_string()));
+    }
+    if args.method != Method::Full {
+        labels.push((
+            "solver",
+            match config.solve.solver {
+                crate::fe::Solver::Modal => format!(
+                    "modal (Lanczos, cut-off {} × f_max, second-order residual)",
+                    config.solve.cutoff_factor
+                ),
+                crate::fe::Solver::Direct => "direct sparse LU per frequency".into(),
+            },
+        ));
     }
     let y = resp.mobility(0);
     write_mobility_csv(

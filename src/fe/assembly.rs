@@ -6,7 +6,7 @@
 //! every frequency and every circumferential harmonic.
 
 use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::sparse::linalg::solvers::{Llt, Lu, SymbolicLlt, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::Mat;
 use num_complex::Complex64;
@@ -133,6 +133,26 @@ impl Pattern {
         d
     }
 
+    /// The symbolic Cholesky of this pattern (lower triangle, AMD ordering).
+    pub fn symbolic_llt(&self) -> Result<SymbolicLlt<usize>> {
+        SymbolicLlt::try_new(self.symbolic.as_ref(), faer::Side::Lower)
+            .map_err(|e| Error::Input(format!("sparse Cholesky (symbolic) failed: {e:?}")))
+    }
+
+    /// Cholesky `LLᴴ` of Hermitian positive definite `values` on this pattern.
+    pub fn factor_llt(
+        &self,
+        sym: &SymbolicLlt<usize>,
+        values: &[Complex64],
+    ) -> Result<Llt<usize, Complex64>> {
+        let a = SparseColMatRef::new(self.symbolic.as_ref(), values);
+        Llt::try_new_with_symbolic(sym.clone(), a, faer::Side::Lower).map_err(|e| {
+            Error::Input(format!(
+                "stiffness not positive definite (is the tyre clamped at the beads?): {e:?}"
+            ))
+        })
+    }
+
     /// Factorise `values` (on this pattern) with the given symbolic LU.
     pub fn factor(
         &self,
@@ -153,6 +173,16 @@ pub fn solve(lu: &Lu<usize, Complex64>, b: &mut [Complex64]) {
     let n = b.len();
     let mut m = Mat::<Complex64>::from_fn(n, 1, |i, _| b[i]);
     lu.solve_in_place(m.as_mut());
+    for (i, v) in b.iter_mut().enumerate() {
+        *v = m[(i, 0)];
+    }
+}
+
+/// Solve `A x = b` with a Cholesky factorisation (b overwritten by x).
+pub fn solve_llt(llt: &Llt<usize, Complex64>, b: &mut [Complex64]) {
+    let n = b.len();
+    let mut m = Mat::<Complex64>::from_fn(n, 1, |i, _| b[i]);
+    llt.solve_in_place(m.as_mut());
     for (i, v) in b.iter_mut().enumerate() {
         *v = m[(i, 0)];
     }

@@ -8,7 +8,8 @@
 //! `thickness_elements`, `groove_positions_m` (array), `groove_width_m`,
 //! `groove_depth_m`, `sectors`, `theta_order`, `alpha_per_s`, `beta_s`,
 //! `loss_factor`, `patch_radius_m`, `receiver_theta_rad`, `receiver_z_m`,
-//! `max_order`, `harmonic_tolerance`, `mesh` (path of a Gmsh `.msh`, relative
+//! `max_order`, `harmonic_tolerance`, `solver` (`"modal"` or `"direct"`),
+//! `modal_cutoff_factor`, `mesh` (path of a Gmsh `.msh`, relative
 //! to the tyre file). `[geometry]`: `rim_radius_m`, `section_width_m`
 //! (tread width), `sidewall_height_m`, `tread_thickness_m`. `[material]`:
 //! `young_pa`, `poisson`, `density_kg_m3`.
@@ -24,7 +25,7 @@ use crate::fe::full::FullModel;
 use crate::fe::harmonic::{HarmonicModel, HarmonicOptions};
 use crate::fe::mesh::{Grooves, Mesh2d, TyreSection};
 use crate::fe::periodic::PeriodicModel;
-use crate::fe::{Mode, Response};
+use crate::fe::{Mode, Response, SolveOptions, Solver};
 use crate::tyre::TyreDescription;
 
 /// Which FE solver.
@@ -70,6 +71,8 @@ pub struct FeConfig {
     pub theta_order: usize,
     /// Truncation of the harmonic model.
     pub harmonic: HarmonicOptions,
+    /// Direct or modal solution per harmonic.
+    pub solve: SolveOptions,
 }
 
 impl Default for FeConfig {
@@ -84,6 +87,7 @@ impl Default for FeConfig {
             sectors: 120,
             theta_order: 2,
             harmonic: HarmonicOptions::default(),
+            solve: SolveOptions::default(),
         }
     }
 }
@@ -97,7 +101,9 @@ pub fn default_grooves() -> Grooves {
     }
 }
 
-const FE_KEYS: [&str; 25] = [
+const FE_KEYS: [&str; 27] = [
+    "solver",
+    "modal_cutoff_factor",
     "tread_thickness_m",
     "sidewall_thickness_m",
     "bead_half_width_m",
@@ -255,6 +261,20 @@ impl FeConfig {
                     has_receiver = true;
                 }
                 "max_order" => c.harmonic.max_order = count()?,
+                "modal_cutoff_factor" => c.solve.cutoff_factor = num()?,
+                "solver" => {
+                    c.solve.solver = match v.as_str() {
+                        Some("modal") => Solver::Modal,
+                        Some("direct") => Solver::Direct,
+                        _ => {
+                            return Err(Error::parse(
+                                &where_,
+                                None,
+                                format!("[fe] solver: expected \"modal\" or \"direct\", got {v}"),
+                            ))
+                        }
+                    }
+                }
                 "harmonic_tolerance" => c.harmonic.tolerance = num()?,
                 "mesh" => {
                     let p = v.as_str().ok_or_else(|| {
@@ -285,7 +305,8 @@ impl FeConfig {
             return crate::fe::gmsh::read(path, self.section.material, self.section.order);
         }
         let mut s = self.section.clone();
-        s.grooves = if grooved { self.grooves.clone() } else { None };
+        s.grooves = self.grooves.clone();
+        s.grooved = grooved;
         s.mesh()
     }
 
@@ -318,9 +339,16 @@ pub fn compute(
             &receivers,
             &config.damping,
             &config.harmonic,
+            &config.solve,
         ),
         Method::Periodic => PeriodicModel::new(mesh, config.sectors, config.theta_order)?
-            .receptance(frequency_hz, &drive, &receivers, &config.damping),
+            .receptance(
+                frequency_hz,
+                &drive,
+                &receivers,
+                &config.damping,
+                &config.solve,
+            ),
         Method::Full => FullModel::new(mesh, config.sectors, config.theta_order)?.receptance(
             frequency_hz,
             &drive,

@@ -24,7 +24,8 @@ use crate::fe::assembly::{generalized_eigen_real, solve, Damping, DofMap, Patter
 use crate::fe::element::{harmonic_element_with, Integration};
 use crate::fe::excitation::{harmonic_patch_load, Patch};
 use crate::fe::mesh::Mesh2d;
-use crate::fe::{Mode, Response};
+use crate::fe::modal::modal_terms;
+use crate::fe::{Mode, Response, SolveOptions, Solver};
 
 /// Truncation of the harmonic sum.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -186,8 +187,11 @@ impl<'a> HarmonicModel<'a> {
         receivers: &[Patch],
         damping: &Damping,
         options: &HarmonicOptions,
+        solve_options: &SolveOptions,
     ) -> Result<Response> {
+        let lambda_cut = solve_options.lambda_cut(frequency_hz);
         let sym = self.pattern.symbolic_lu()?;
+        let sym_llt = self.pattern.symbolic_llt()?;
         let nf = frequency_hz.len();
         let mut h = vec![vec![Complex64::new(0.0, 0.0); nf]; receivers.len()];
         let mut quiet = 0;
@@ -199,31 +203,64 @@ impl<'a> HarmonicModel<'a> {
                 .iter()
                 .map(|r| self.load(r, n))
                 .collect::<Result<_>>()?;
-            let terms: Vec<Vec<Complex64>> = frequency_hz
-                .par_iter()
-                .map(|&f| -> Result<Vec<Complex64>> {
-                    let w = 2.0 * std::f64::consts::PI * f;
-                    let (ck, cm) = damping.coefficients(w);
-                    let vals: Vec<Complex64> =
-                        k.iter().zip(&m).map(|(k, m)| ck * k + cm * m).collect();
-                    let lu = self.pattern.factor(&sym, &vals)?;
-                    let mut x: Vec<Complex64> = g.iter().map(|v| Complex64::new(*v, 0.0)).collect();
-                    solve(&lu, &mut x);
-                    Ok(rs
+            let weight = |rp: &Patch| {
+                if n == 0 {
+                    1.0
+                } else {
+                    2.0 * (n as f64 * (rp.theta_rad - drive.theta_rad)).cos()
+                }
+            };
+            let terms: Vec<Vec<Complex64>> = match solve_options.solver {
+                Solver::Modal => {
+                    let c = |v: &[f64]| {
+                        v.iter()
+                            .map(|x| Complex64::new(*x, 0.0))
+                            .collect::<Vec<_>>()
+                    };
+                    let rc: Vec<Vec<Complex64>> = rs.iter().map(|r| c(r)).collect();
+                    let mt = modal_terms(
+                        &self.pattern,
+                        &sym_llt,
+                        &c(&k),
+                        &c(&m),
+                        &c(&g),
+                        &rc,
+                        lambda_cut,
+                    )?;
+                    frequency_hz
                         .iter()
-                        .zip(receivers)
-                        .map(|(r, rp)| {
-                            let dot: Complex64 = r.iter().zip(&x).map(|(a, b)| b * a).sum();
-                            let wgt = if n == 0 {
-                                1.0
-                            } else {
-                                2.0 * (n as f64 * (rp.theta_rad - drive.theta_rad)).cos()
-                            };
-                            dot * wgt
+                        .map(|&f| {
+                            let w = 2.0 * std::f64::consts::PI * f;
+                            receivers
+                                .iter()
+                                .enumerate()
+                                .map(|(ri, rp)| mt.evaluate(ri, w, damping, false) * weight(rp))
+                                .collect()
                         })
-                        .collect())
-                })
-                .collect::<Result<_>>()?;
+                        .collect()
+                }
+                Solver::Direct => frequency_hz
+                    .par_iter()
+                    .map(|&f| -> Result<Vec<Complex64>> {
+                        let w = 2.0 * std::f64::consts::PI * f;
+                        let (ck, cm) = damping.coefficients(w);
+                        let vals: Vec<Complex64> =
+                            k.iter().zip(&m).map(|(k, m)| ck * k + cm * m).collect();
+                        let lu = self.pattern.factor(&sym, &vals)?;
+                        let mut x: Vec<Complex64> =
+                            g.iter().map(|v| Complex64::new(*v, 0.0)).collect();
+                        solve(&lu, &mut x);
+                        Ok(rs
+                            .iter()
+                            .zip(receivers)
+                            .map(|(r, rp)| {
+                                let dot: Complex64 = r.iter().zip(&x).map(|(a, b)| b * a).sum();
+                                dot * weight(rp)
+                            })
+                            .collect())
+                    })
+                    .collect::<Result<_>>()?,
+            };
             let mut small = true;
             for (fi, t) in terms.iter().enumerate() {
                 for (ri, v) in t.iter().enumerate() {

@@ -23,6 +23,7 @@ pub mod full;
 pub mod gmsh;
 pub mod harmonic;
 pub mod mesh;
+pub mod modal;
 pub mod periodic;
 
 use num_complex::Complex64;
@@ -33,6 +34,42 @@ pub use config::{FeConfig, Method};
 pub use element::Material;
 pub use excitation::Patch;
 pub use mesh::{Grooves, Mesh2d, TyreSection};
+
+/// How each harmonic is solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Solver {
+    /// One sparse LU per harmonic and frequency (exact for the mesh).
+    Direct,
+    /// One sparse LU per harmonic, Lanczos modes up to the cut-off plus a
+    /// second-order static residual ([`modal`]).
+    Modal,
+}
+
+/// Solver choice and the modal cut-off.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveOptions {
+    /// Direct or modal.
+    pub solver: Solver,
+    /// Modal cut-off as a multiple of the highest frequency computed.
+    pub cutoff_factor: f64,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            solver: Solver::Modal,
+            cutoff_factor: 2.5,
+        }
+    }
+}
+
+impl SolveOptions {
+    /// `λ_cut = (2π · factor · f_max)²`.
+    pub fn lambda_cut(&self, frequency_hz: &[f64]) -> f64 {
+        let fmax = frequency_hz.iter().cloned().fold(1.0, f64::max);
+        (2.0 * std::f64::consts::PI * self.cutoff_factor * fmax).powi(2)
+    }
+}
 
 /// One natural frequency of a circumferential order (harmonic n or Bloch
 /// harmonic k).

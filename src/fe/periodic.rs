@@ -34,7 +34,8 @@ use crate::fe::element::sector_element;
 use crate::fe::excitation::{sector_patch_loads, Patch};
 use crate::fe::harmonic::component_of;
 use crate::fe::mesh::Mesh2d;
-use crate::fe::{Mode, Response};
+use crate::fe::modal::modal_terms;
+use crate::fe::{Mode, Response, SolveOptions, Solver};
 
 /// Element matrices of one sector (shared by the periodic and full models).
 #[derive(Debug, Clone)]
@@ -262,9 +263,12 @@ impl<'a> PeriodicModel<'a> {
         drive: &Patch,
         receivers: &[Patch],
         damping: &Damping,
+        solve_options: &SolveOptions,
     ) -> Result<Response> {
         let nsec = self.sector.sectors;
+        let lambda_cut = solve_options.lambda_cut(frequency_hz);
         let sym = self.pattern.symbolic_lu()?;
+        let sym_llt = self.pattern.symbolic_llt()?;
         let fl = self.sector.cell_loads(drive)?;
         let rl: Vec<_> = receivers
             .iter()
@@ -280,6 +284,20 @@ impl<'a> PeriodicModel<'a> {
                 let paired = k != 0 && 2 * k != nsec;
                 let mut out =
                     vec![vec![Complex64::new(0.0, 0.0); frequency_hz.len()]; receivers.len()];
+                if solve_options.solver == Solver::Modal {
+                    let one = Complex64::new(1.0, 0.0);
+                    let zero = Complex64::new(0.0, 0.0);
+                    let kv = self.values(k, one, zero);
+                    let mv = self.values(k, zero, one);
+                    let mt = modal_terms(&self.pattern, &sym_llt, &kv, &mv, &fh, &rh, lambda_cut)?;
+                    for (fi, &f) in frequency_hz.iter().enumerate() {
+                        let w = 2.0 * std::f64::consts::PI * f;
+                        for (ri, row) in out.iter_mut().enumerate() {
+                            row[fi] = mt.evaluate(ri, w, damping, paired) / nsec as f64;
+                        }
+                    }
+                    return Ok(out);
+                }
                 for (fi, &f) in frequency_hz.iter().enumerate() {
                     let w = 2.0 * std::f64::consts::PI * f;
                     let (ck, cm) = damping.coefficients(w);
