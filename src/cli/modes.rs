@@ -1,12 +1,99 @@
-//! PLACEHOLDER: the `modes` subcommand, to be built.
+//! `tyrefit modes`: a model's natural frequencies with order, branch and radial share.
 
-use crate::error::{Error, Result};
+use std::path::PathBuf;
 
-/// Arguments of `tyrefit modes` (placeholder).
+use crate::cli::simulate::{read_parameter_file, resolve_model};
+use crate::error::Result;
+use crate::model::timoshenko::TimoshenkoModel;
+use crate::model::{build_model, Mode, ModelKind, ModelOptions};
+
+/// Arguments of `tyrefit modes`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Model (ring, plate, timoshenko, sdof); default: the `model` of the parameter file.
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Parameter file: a fit JSON or `{"model": …, "parameters": {…}}`.
+    #[arg(long)]
+    pub params: PathBuf,
+    /// Highest circumferential order.
+    #[arg(long, default_value_t = 10)]
+    pub max_order: usize,
+    /// Timoshenko solution method (`harmonic`, `fd`, `fd-direct`): the FD methods list
+    /// the finite-difference beam's own modes and report the harmonics it resolves.
+    #[arg(long, default_value = "harmonic")]
+    pub method: String,
+    /// Number of finite-difference nodes for `--method fd` / `fd-direct`.
+    #[arg(long, default_value_t = 360)]
+    pub nodes: usize,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
 
-/// Run `tyrefit modes` (placeholder).
-pub fn run(_args: &Args) -> Result<()> {
-    Err(Error::Usage("`tyrefit modes` is not built yet".into()))
+/// The modes table as text.
+pub fn table(modes: &[Mode]) -> String {
+    let mut s =
+        String::from("order  lateral  branch      frequency_hz  radial_share  loss_factor\n");
+    for m in modes {
+        s.push_str(&format!(
+            "{:>5}  {:>7}  {:<10}  {:>12.4}  {:>12}  {:>11}\n",
+            m.order,
+            m.lateral_order
+                .map(|l| l.to_string())
+                .unwrap_or_else(|| "-".into()),
+            m.branch.as_deref().unwrap_or("-"),
+            m.frequency_hz,
+            m.radial_share
+                .map(|r| format!("{r:.4}"))
+                .unwrap_or_else(|| "-".into()),
+            m.loss_factor
+                .map(|r| format!("{r:.4}"))
+                .unwrap_or_else(|| "-".into()),
+        ));
+    }
+    s
+}
+
+/// Run `tyrefit modes`.
+pub fn run(args: &Args) -> Result<()> {
+    let (file_model, params) = read_parameter_file(&args.params)?;
+    let kind = resolve_model(args.model.as_deref(), file_model, &args.params)?;
+    let mut options = ModelOptions::default();
+    crate::cli::simulate::set_method(&mut options, kind, &args.method, args.nodes)?;
+    let model = build_model(kind, &params, &options)?;
+    let modes = model.modes(args.max_order);
+    // The FD beam's resolved harmonic range and its odd–even (Nyquist) modes.
+    let resolution = if kind == ModelKind::Timoshenko && options.method != "harmonic" {
+        let beam = TimoshenkoModel::from_parameters(&params, &options)?;
+        Some(beam.fd_resolution(options.nodes, 0.01))
+    } else {
+        None
+    };
+    if args.json {
+        let mut doc =
+            serde_json::json!({"model": kind, "max_order": args.max_order, "modes": modes});
+        if let Some(r) = &resolution {
+            doc["fd_resolution"] = serde_json::json!(r);
+        }
+        println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+    } else {
+        print!("{}", table(&modes));
+        if let Some(r) = &resolution {
+            println!(
+                "finite differences on {} nodes: harmonics 0..={} resolved to {} % (every FD mode below {:.1} Hz); Nyquist harmonic {} (odd–even modes at {} Hz) is spurious",
+                r.nodes,
+                r.max_resolved_harmonic,
+                r.tolerance * 100.0,
+                r.resolved_below_hz,
+                r.nyquist_harmonic,
+                r.nyquist_frequencies_hz
+                    .iter()
+                    .map(|f| format!("{f:.0}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+    }
+    Ok(())
 }
