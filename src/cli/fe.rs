@@ -180,8 +180,9 @@ fn sibling(out: &Path, suffix: &str) -> PathBuf {
     out.with_file_name(format!("{stem}.{suffix}"))
 }
 
-/// Mobility CSV: `# key: value` preamble, then `frequency_hz,real,imag`
-/// in m/(N s).
+/// Mobility CSV: `# key: value` provenance lines, then the canonical CSV
+/// (`crate::io::csv::to_canonical_string`: `# quantity=mobility unit=m/(N s)`,
+/// `frequency_hz,re,im`).
 pub fn write_mobility_csv(
     path: &Path,
     freqs: &[f64],
@@ -189,16 +190,12 @@ pub fn write_mobility_csv(
     labels: &[(&str, String)],
     what: &str,
 ) -> Result<()> {
+    let frf = crate::frf::Frf::new(freqs.to_vec(), y.to_vec(), crate::frf::Quantity::Mobility)?;
     let mut s = String::new();
-    let _ = writeln!(s, "# quantity: mobility");
-    let _ = writeln!(s, "# unit: m/(N s)");
     let _ = writeln!(s, "# response: {what}");
     for (k, v) in labels {
         let _ = writeln!(s, "# {k}: {v}");
     }
-    s.push_str("frequency_hz,real,imag\n");
-    for (f, v) in freqs.iter().zip(y) {
-        let _ = writeln!(s, "{f},{:e},{:e}", v.re, v.im);
-    }
+    s.push_str(&crate::io::csv::to_canonical_string(&frf));
     write_atomic(path, s.as_bytes())
 }

@@ -1,0 +1,69 @@
+//! FE speed: the smooth 165/70R13 (shipped `measurements/165-70R13.toml`)
+//! with the periodic model over 500 frequencies (20–2000 Hz), the periodic
+//! model's per-frequency direct cost, and the full model on the same
+//! cross-section at small N (its cost per frequency grows with N; the report
+//! extrapolates to the periodic model's N).
+
+use std::path::Path;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use tyrefit::fe::full::FullModel;
+use tyrefit::fe::periodic::PeriodicModel;
+use tyrefit::fe::{FeConfig, SolveOptions, Solver};
+use tyrefit::tyre::TyreDescription;
+
+fn config() -> FeConfig {
+    let tyre = TyreDescription::load(Path::new("measurements/165-70R13.toml")).expect("tyre file");
+    FeConfig::from_tyre(&tyre).expect("[fe] section")
+}
+
+fn bench(c: &mut Criterion) {
+    faer::set_global_parallelism(faer::Par::Seq);
+    let cfg = config();
+    let mesh = cfg.mesh(false).expect("mesh");
+    let (drive, rec) = cfg.patches();
+    let rec = &rec[..1];
+    let freqs: Vec<f64> = (0..500).map(|i| 20.0 + 1980.0 * i as f64 / 499.0).collect();
+    let mut g = c.benchmark_group("fe_smooth_165_70R13");
+    g.sample_size(10);
+    g.warm_up_time(Duration::from_millis(1));
+    g.measurement_time(Duration::from_secs(1));
+    let p = PeriodicModel::new(&mesh, cfg.sectors, 2).expect("periodic");
+    g.bench_function("periodic_modal_N120_500_frequencies", |b| {
+        b.iter(|| {
+            p.receptance(&freqs, &drive, rec, &cfg.damping, &cfg.solve)
+                .expect("solve")
+        })
+    });
+    let direct = SolveOptions {
+        solver: Solver::Direct,
+        ..cfg.solve
+    };
+    g.bench_function("periodic_direct_N120_1_frequency", |b| {
+        b.iter(|| {
+            p.receptance(&[1000.0], &drive, rec, &cfg.damping, &direct)
+                .expect("solve")
+        })
+    });
+    for n in [8usize, 16] {
+        let full = FullModel::new(&mesh, n, 2).expect("full");
+        g.bench_function(format!("full_N{n}_1_frequency"), |b| {
+            b.iter(|| {
+                full.receptance(&[1000.0], &drive, rec, &cfg.damping)
+                    .expect("solve")
+            })
+        });
+        let pn = PeriodicModel::new(&mesh, n, 2).expect("periodic");
+        g.bench_function(format!("periodic_direct_N{n}_1_frequency"), |b| {
+            b.iter(|| {
+                pn.receptance(&[1000.0], &drive, rec, &cfg.damping, &direct)
+                    .expect("solve")
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
