@@ -30,7 +30,8 @@ fn bench(c: &mut Criterion) {
     g.warm_up_time(Duration::from_millis(1));
     g.measurement_time(Duration::from_secs(1));
     let p = PeriodicModel::new(&mesh, cfg.sectors, 2).expect("periodic");
-    g.bench_function("periodic_modal_N120_500_frequencies", |b| {
+    let nsec = cfg.sectors;
+    g.bench_function(format!("periodic_modal_N{nsec}_500_frequencies"), |b| {
         b.iter(|| {
             p.receptance(&freqs, &drive, rec, &cfg.damping, &cfg.solve)
                 .expect("solve")
@@ -40,7 +41,7 @@ fn bench(c: &mut Criterion) {
         solver: Solver::Direct,
         ..cfg.solve
     };
-    g.bench_function("periodic_direct_N120_1_frequency", |b| {
+    g.bench_function(format!("periodic_direct_N{nsec}_1_frequency"), |b| {
         b.iter(|| {
             p.receptance(&[1000.0], &drive, rec, &cfg.damping, &direct)
                 .expect("solve")
