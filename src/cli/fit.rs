@@ -7,14 +7,16 @@ use crate::error::{Error, Result};
 use crate::frf::{parse_band, Frf};
 use crate::identify::{self, parse_resonance_list, FitOptions, FitOutcome};
 use crate::io::LoadOptions;
-use crate::model::ModelKind;
-use crate::report::{FitDocument, SourceInfo};
+use crate::model::{build_model, MobilityModel, ModelKind};
+use crate::report::compare::{best_by_band, FitCollection};
+use crate::report::{write_fit_report, FitDocument, SourceInfo};
 use crate::tyre::TyreDescription;
 
 /// Arguments of `tyrefit fit`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Model to fit: ring, plate, timoshenko or sdof.
+    /// Model to fit: ring, plate, timoshenko, sdof, or `all` (every model the
+    /// tyre file can parametrise; the others are listed as skipped, with the reason).
     #[arg(long, default_value = "ring")]
     pub model: String,
     /// Tyre description (TOML or JSON): given parameters, geometry, material, rig.
@@ -60,16 +62,22 @@ pub struct Args {
     pub out: Option<PathBuf>,
 }
 
-/// Everything a fit produced: the data (None for `--resonances`), the outcomes and
-/// their documents (one per model fitted).
-#[derive(Debug, Clone)]
+/// Everything a fit produced: the data (None for `--resonances`), the outcomes,
+/// the fitted models and their documents (one per model fitted), and the models
+/// `--model all` skipped with the reason.
 pub struct FitRun {
     /// The loaded FRF.
     pub frf: Option<Frf>,
+    /// Provenance of the data.
+    pub source: SourceInfo,
     /// One outcome per fitted model.
     pub outcomes: Vec<FitOutcome>,
+    /// The fitted models, same order (regenerated from the fitted parameters).
+    pub models: Vec<Box<dyn MobilityModel>>,
     /// The `tyrefit.fit/1` documents, same order.
     pub documents: Vec<FitDocument>,
+    /// Models that were not fitted (`--model all`), with the reason.
+    pub skipped: Vec<(ModelKind, String)>,
 }
 
 /// Build the fit options from the command line.
@@ -118,7 +126,12 @@ pub fn fit_options(args: &Args) -> Result<FitOptions> {
 
 /// Load the data, fit, and build the documents (no output written).
 pub fn run_fit(args: &Args) -> Result<FitRun> {
-    let kind: ModelKind = args.model.parse()?;
+    let all = args.model.trim().eq_ignore_ascii_case("all");
+    let kinds: Vec<ModelKind> = if all {
+        ModelKind::ALL.to_vec()
+    } else {
+        vec![args.model.parse()?]
+    };
     let options = fit_options(args)?;
     let tyre = match &args.tyre {
         Some(p) => TyreDescription::load(p)?,
@@ -144,7 +157,6 @@ pub fn run_fit(args: &Args) -> Result<FitRun> {
             ))
         }
     };
-    let outcome = identify::fit(kind, frf.as_ref(), &tyre, &options)?;
     let source = match &frf {
         Some(f) => SourceInfo::from_frf(f)?,
         None => SourceInfo {
@@ -154,12 +166,63 @@ pub fn run_fit(args: &Args) -> Result<FitRun> {
             dataset: None,
         },
     };
-    let document = FitDocument::new(&outcome, source);
+    let (mut outcomes, mut models, mut documents, mut skipped) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for kind in kinds {
+        let fitted = identify::fit(kind, frf.as_ref(), &tyre, &options)
+            .and_then(|o| build_model(kind, &o.parameters, &options.model_options).map(|m| (o, m)));
+        match fitted {
+            Ok((outcome, model)) => {
+                documents.push(FitDocument::new(&outcome, source.clone()));
+                outcomes.push(outcome);
+                models.push(model);
+            }
+            // A single model's failure is the command's failure; with `all` it is reported.
+            Err(e) if !all => return Err(e),
+            Err(e) => skipped.push((kind, e.to_string())),
+        }
+    }
+    if outcomes.is_empty() {
+        let why: Vec<String> = skipped.iter().map(|(k, r)| format!("{k}: {r}")).collect();
+        return Err(Error::Fit(format!(
+            "no model could be fitted ({})",
+            why.join("; ")
+        )));
+    }
     Ok(FitRun {
         frf,
-        outcomes: vec![outcome],
-        documents: vec![document],
+        source,
+        outcomes,
+        models,
+        documents,
+        skipped,
     })
+}
+
+/// The fit JSON text: one `tyrefit.fit/1` document, or with several models (or
+/// skipped ones) the collection with `fits`, `skipped` and `best_by_band`.
+pub fn fit_json(run: &FitRun) -> String {
+    if run.documents.len() == 1 && run.skipped.is_empty() {
+        return run.documents[0].to_json();
+    }
+    let best = match &run.frf {
+        Some(frf) if run.models.len() > 1 => match frf.mobility() {
+            Ok(y) => {
+                let models: Vec<&dyn MobilityModel> =
+                    run.models.iter().map(|m| m.as_ref()).collect();
+                best_by_band(&y, &models)
+            }
+            Err(_) => Vec::new(),
+        },
+        _ => Vec::new(),
+    };
+    FitCollection::new(
+        run.documents.clone(),
+        run.source.clone(),
+        &run.skipped,
+        best,
+    )
+    .to_json()
 }
 
 /// Unit of a parameter key, for tables.
@@ -167,6 +230,8 @@ pub fn unit_of(key: &str) -> &'static str {
     match key {
         "ei_n_m2" | "bx_n_m" | "by_n_m" | "bxy_n_m" => "N m²",
         "kr_n_m2" | "ktheta_n_m2" => "N/m²",
+        "damping_n_s_m" => "N s/m",
+        "stiffness_n_m" => "N/m",
         "mass_per_length_kg_m" => "kg/m",
         _ => {
             let suffixes: [(&str, &str); 12] = [
@@ -283,28 +348,46 @@ pub fn summary(outcome: &FitOutcome) -> String {
 
 /// Run `tyrefit fit`.
 pub fn run(args: &Args) -> Result<()> {
-    if args.out.is_some() {
-        return Err(Error::Usage(
-            "--out (HTML report) is not available in this build yet; use --json".into(),
-        ));
-    }
     let run = run_fit(args)?;
     let to_stdout = args.json.as_deref() == Some("-");
-    for (outcome, doc) in run.outcomes.iter().zip(&run.documents) {
-        match args.json.as_deref() {
-            Some("-") => println!("{}", doc.to_json()),
-            Some(path) => {
-                let mut text = doc.to_json();
-                text.push('\n');
-                crate::io::write_atomic(std::path::Path::new(path), text.as_bytes())?;
-            }
-            None => {}
+    match args.json.as_deref() {
+        Some("-") => println!("{}", fit_json(&run)),
+        Some(path) => {
+            let mut text = fit_json(&run);
+            text.push('\n');
+            crate::io::write_atomic(std::path::Path::new(path), text.as_bytes())?;
         }
-        if to_stdout {
-            eprint!("{}", summary(outcome));
-        } else {
-            print!("{}", summary(outcome));
+        None => {}
+    }
+    if let Some(dir) = &args.out {
+        let fits: Vec<(FitOutcome, Box<dyn MobilityModel>)> = run
+            .outcomes
+            .iter()
+            .cloned()
+            .zip(run.models.iter().map(|m| m.clone_box()))
+            .collect();
+        write_fit_report(dir, run.frf.as_ref(), &fits, &run.source, &run.skipped)?;
+    }
+    let mut text = String::new();
+    for (i, outcome) in run.outcomes.iter().enumerate() {
+        if i > 0 {
+            text.push('\n');
         }
+        text.push_str(&summary(outcome));
+    }
+    for (kind, why) in &run.skipped {
+        text.push_str(&format!("\nskipped {kind}: {why}\n"));
+    }
+    if let Some(dir) = &args.out {
+        text.push_str(&format!(
+            "\nreport written to {} (fit.json, curves.csv, report.html, level.svg)\n",
+            dir.display()
+        ));
+    }
+    if to_stdout {
+        eprint!("{text}");
+    } else {
+        print!("{text}");
     }
     Ok(())
 }
