@@ -56,6 +56,9 @@ pub fn mass_from_mass_line(
     (m.is_finite() && m > 0.0).then_some((m, count))
 }
 
+/// Half-width factor of the default SDOF refinement band around the first peak.
+const LOCAL_BAND_FACTOR: f64 = 1.25;
+
 /// Fit the SDOF model to a mobility (or to a given first natural frequency
 /// with a given mass).
 pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
@@ -155,9 +158,18 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     estimate.insert("damping_n_s_m".into(), c);
     let start = SdofModel::from_parameters(&estimate, &options.model_options)?;
 
-    // 4. Optional whole-curve refinement over the validity band ∩ data band.
+    // 4. Optional whole-curve refinement. The SDOF describes only the first
+    // resonance, so by default it is refined on a local band around the
+    // measured peak, f0/1.25 … 1.25 f0 (∩ validity band ∩ data); a given
+    // `--band` is used as is.
     let (vlo, vhi) = start.validity_band_hz();
-    let fit_band = (vlo.max(band.0), vhi.min(band.1));
+    let fit_band = match options.band_hz {
+        Some(b) => b,
+        None => (
+            (f0 / LOCAL_BAND_FACTOR).max(vlo).max(band.0),
+            (f0 * LOCAL_BAND_FACTOR).min(vhi).min(band.1),
+        ),
+    };
     let default_free: Vec<String> = if given_mass.is_some() {
         vec!["stiffness_n_m".into(), "damping_n_s_m".into()]
     } else {
