@@ -29,11 +29,16 @@ fn inspect_every_measurement() {
     let mut n = 0;
     for e in std::fs::read_dir(root("measurements")).unwrap() {
         let p = e.unwrap().path();
-        // measurement files only (the directory also holds tyre descriptions and parameter files)
+        // measurement files only (the directory also holds tyre descriptions, parameter
+        // files and FE dispersion tables `*.modes.csv`)
         let ext = p
             .extension()
             .map(|x| x.to_string_lossy().to_ascii_lowercase());
-        if !p.is_file() || !matches!(ext.as_deref(), Some("csv" | "tsv" | "txt" | "uff" | "unv")) {
+        let is_modes_table = p.to_string_lossy().contains(".modes.");
+        if !p.is_file()
+            || is_modes_table
+            || !matches!(ext.as_deref(), Some("csv" | "tsv" | "txt" | "uff" | "unv"))
+        {
             continue;
         }
         n += 1;
