@@ -276,16 +276,22 @@ impl Frf {
                 self.frequency_hz[self.len() - 1]
             )));
         }
-        Ok(Frf {
-            frequency_hz: idx.iter().map(|&i| self.frequency_hz[i]).collect(),
-            values: idx.iter().map(|&i| self.values[i]).collect(),
+        Ok(self.select(&idx))
+    }
+
+    /// The lines at `indices` (in the order given; they must be valid and keep the
+    /// frequencies increasing), with coherence and metadata carried over.
+    pub fn select(&self, indices: &[usize]) -> Frf {
+        Frf {
+            frequency_hz: indices.iter().map(|&i| self.frequency_hz[i]).collect(),
+            values: indices.iter().map(|&i| self.values[i]).collect(),
             quantity: self.quantity,
             coherence: self
                 .coherence
                 .as_ref()
-                .map(|c| idx.iter().map(|&i| c[i]).collect()),
+                .map(|c| indices.iter().map(|&i| c[i]).collect()),
             metadata: self.metadata.clone(),
-        })
+        }
     }
 
     /// Mean line spacing in Hz (0 for a single line).

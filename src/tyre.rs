@@ -112,7 +112,8 @@ impl TyreDescription {
         }
     }
 
-    fn where_(&self) -> String {
+    /// The file's path for messages, or `tyre description` for an in-memory one.
+    pub fn label(&self) -> String {
         self.path
             .as_ref()
             .map(|p| p.display().to_string())
@@ -138,7 +139,7 @@ impl TyreDescription {
                         }
                         _ => {
                             return Err(Error::parse(
-                                self.where_(),
+                                self.label(),
                                 None,
                                 format!("[{section}] {k}: expected a finite number, got {v}"),
                             ))
@@ -148,7 +149,7 @@ impl TyreDescription {
             }
             Some(other) => {
                 return Err(Error::parse(
-                    self.where_(),
+                    self.label(),
                     None,
                     format!("`{section}` must be a section (table), got {other}"),
                 ))

@@ -420,16 +420,7 @@ pub fn fit(
         let yb = y.band(band.0, band.1)?;
         let step = yb.len().div_ceil(refine_lines).max(1);
         let keep: Vec<usize> = (0..yb.len()).step_by(step).collect();
-        let thin = Frf {
-            frequency_hz: keep.iter().map(|&i| yb.frequency_hz[i]).collect(),
-            values: keep.iter().map(|&i| yb.values[i]).collect(),
-            quantity: yb.quantity,
-            coherence: yb
-                .coherence
-                .as_ref()
-                .map(|c| keep.iter().map(|&i| c[i]).collect()),
-            metadata: yb.metadata.clone(),
-        };
+        let thin = yb.select(&keep);
         match curve::refine(final_model.as_ref(), &thin, band, &rfree, &settings) {
             Ok((m, res)) => {
                 std_error = std_errors(&rfree, &res);

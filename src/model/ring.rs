@@ -464,11 +464,7 @@ impl RingModel {
         let mat = tyre.section_numbers("material")?;
         let rig = tyre.section_numbers("rig")?;
         let mut notes = Vec::new();
-        let where_ = tyre
-            .path
-            .as_ref()
-            .map(|p| p.display().to_string())
-            .unwrap_or_else(|| "tyre description".into());
+        let where_ = tyre.label();
         let need = |sec: &Parameters, s: &str, k: &str, what: &str| -> Result<f64> {
             sec.get(k).copied().ok_or_else(|| {
                 Error::parameter(

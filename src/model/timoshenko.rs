@@ -558,11 +558,7 @@ impl TimoshenkoModel {
     /// kr and kθ must be given there).
     pub fn from_tyre(tyre: &TyreDescription, options: &ModelOptions) -> Result<Self> {
         let (p, _) = Self::given_from_tyre(tyre)?;
-        let where_ = tyre
-            .path
-            .as_ref()
-            .map(|p| p.display().to_string())
-            .unwrap_or_else(|| "tyre description".into());
+        let where_ = tyre.label();
         Self::from_parameters(&p, options).map_err(|e| match e {
             Error::Parameter { name, message } => Error::Parameter {
                 name,
