@@ -313,8 +313,10 @@ pub struct BatchRow {
     /// The error of a failed file.
     pub error: Option<String>,
     /// Every parameter of the fitted model, SI (empty when failed).
+    #[serde(with = "crate::report::document::nan_map")]
     pub parameters: Parameters,
-    /// Standard errors of the identified parameters.
+    /// Standard errors of the identified parameters (`null` when not computable).
+    #[serde(with = "crate::report::document::nan_map")]
     pub std_error: Parameters,
     /// Identified parameter names.
     #[serde(default)]

@@ -505,3 +505,47 @@ fn schema_command_prints_each_schema() {
         .unwrap();
     assert!(!out.status.success());
 }
+
+/// `fit --model all` on the shipped 2-bar synthetic ring data with the shipped
+/// tyre file: every model the file can parametrise is fitted or skipped with a
+/// reason, the report validates, and the ring (the model that made the data)
+/// wins the bands below 400 Hz.
+#[test]
+fn fit_all_on_shipped_data() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let frf = tyrefit::io::load(
+        &root.join("measurements/ring_2.0bar_synthetic.csv"),
+        None,
+        &Default::default(),
+    )
+    .unwrap()
+    .band(10.0, 600.0)
+    .unwrap();
+    let tyre =
+        tyrefit::tyre::TyreDescription::load(&root.join("measurements/165-70R13.toml")).unwrap();
+    let (fits, skipped) = tyrefit::report::compare::fit_all(Some(&frf), &tyre, &Default::default());
+    assert_eq!(fits.len() + skipped.len(), 4);
+    assert!(
+        fits.iter().any(|(o, _)| o.model == ModelKind::Ring),
+        "{skipped:?}"
+    );
+    for (_, why) in &skipped {
+        assert!(!why.is_empty() && !why.contains('\n'));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let src = SourceInfo::from_frf(&frf).unwrap();
+    write_fit_report(dir.path(), Some(&frf), &fits, &src, &skipped).unwrap();
+    let v: Value = serde_json::from_str(&read(&dir.path().join("fit.json"))).unwrap();
+    let errs = validate(&fit_schema(), &v);
+    assert!(errs.is_empty(), "{errs:?}");
+    if fits.len() > 1 {
+        let coll: FitCollection = serde_json::from_value(v).unwrap();
+        for w in coll
+            .best_by_band
+            .iter()
+            .filter(|w| w.hi_hz < 400.0 && w.lo_hz > 100.0)
+        {
+            assert_eq!(w.best, Some(ModelKind::Ring), "{w:?}");
+        }
+    }
+}

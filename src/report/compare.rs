@@ -174,3 +174,39 @@ pub fn winner_runs(table: &[BandWinner]) -> Vec<(ModelKind, f64, f64)> {
     }
     out
 }
+
+/// A fit outcome with its model, as [`crate::report::write_fit_report`] takes them.
+pub type FittedModel = (crate::identify::FitOutcome, Box<dyn MobilityModel>);
+
+/// Fit every model of `ModelKind::ALL` that the tyre description can
+/// parametrise (`fit --model all`): the fits in that order with their
+/// models, and the skipped models with the reason (the fitter's or the model
+/// builder's one-line error).
+pub fn fit_all(
+    frf: Option<&Frf>,
+    tyre: &crate::tyre::TyreDescription,
+    options: &crate::identify::FitOptions,
+) -> (Vec<FittedModel>, Vec<(ModelKind, String)>) {
+    let results: Vec<_> = {
+        use rayon::prelude::*;
+        ModelKind::ALL
+            .par_iter()
+            .map(|&kind| {
+                let r = crate::identify::fit(kind, frf, tyre, options).and_then(|o| {
+                    let m = crate::model::build_model(kind, &o.parameters, &options.model_options)?;
+                    Ok((o, m))
+                });
+                (kind, r)
+            })
+            .collect()
+    };
+    let mut fits = Vec::new();
+    let mut skipped = Vec::new();
+    for (kind, r) in results {
+        match r {
+            Ok(f) => fits.push(f),
+            Err(e) => skipped.push((kind, e.to_string())),
+        }
+    }
+    (fits, skipped)
+}

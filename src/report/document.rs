@@ -75,8 +75,10 @@ pub struct FitDocument {
     /// Model name.
     pub model: ModelKind,
     /// Every parameter of the fitted model, SI, by key.
+    #[serde(with = "nan_map")]
     pub parameters: Parameters,
-    /// Standard errors of the identified parameters.
+    /// Standard errors of the identified parameters (`null` when not computable).
+    #[serde(with = "nan_map")]
     pub std_error: Parameters,
     /// Identified parameter names.
     pub free: Vec<String>,
@@ -87,10 +89,10 @@ pub struct FitDocument {
     /// Measured vs model resonances.
     pub resonances: Vec<MatchedResonance>,
     /// Ring/beam: the resonance-only (Eq. 10) solution before refinement.
-    #[serde(skip_serializing_if = "Option::is_none", default)]
+    #[serde(skip_serializing_if = "Option::is_none", default, with = "nan_map_opt")]
     pub resonance_estimate: Option<Parameters>,
     /// Plate: the Appendix A step-by-step estimate before refinement.
-    #[serde(skip_serializing_if = "Option::is_none", default)]
+    #[serde(skip_serializing_if = "Option::is_none", default, with = "nan_map_opt")]
     pub procedure_estimate: Option<Parameters>,
     /// Residuals over the fit band.
     pub residuals: Option<Residuals>,
@@ -140,5 +142,56 @@ impl FitDocument {
     /// Pretty JSON text.
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("fit document serialises")
+    }
+}
+
+/// Serde for [`Parameters`] maps that may hold NaN/∞ (an undetermined
+/// standard error): written as JSON `null`, read back as NaN, so documents
+/// round-trip.
+pub mod nan_map {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use crate::model::Parameters;
+
+    /// NaN/∞ → `null`.
+    pub fn serialize<S: Serializer>(m: &Parameters, s: S) -> Result<S::Ok, S::Error> {
+        let out: std::collections::BTreeMap<&String, Option<f64>> = m
+            .iter()
+            .map(|(k, v)| (k, v.is_finite().then_some(*v)))
+            .collect();
+        out.serialize(s)
+    }
+
+    /// `null` → NaN.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Parameters, D::Error> {
+        let m = std::collections::BTreeMap::<String, Option<f64>>::deserialize(d)?;
+        Ok(m.into_iter()
+            .map(|(k, v)| (k, v.unwrap_or(f64::NAN)))
+            .collect())
+    }
+}
+
+/// [`nan_map`] for an optional map.
+pub mod nan_map_opt {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    use crate::model::Parameters;
+
+    /// None → `null`; values as [`super::nan_map`].
+    pub fn serialize<S: Serializer>(m: &Option<Parameters>, s: S) -> Result<S::Ok, S::Error> {
+        match m {
+            Some(m) => super::nan_map::serialize(m, s),
+            None => s.serialize_none(),
+        }
+    }
+
+    /// `null` → None.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Parameters>, D::Error> {
+        let m = Option::<std::collections::BTreeMap<String, Option<f64>>>::deserialize(d)?;
+        Ok(m.map(|m| {
+            m.into_iter()
+                .map(|(k, v)| (k, v.unwrap_or(f64::NAN)))
+                .collect()
+        }))
     }
 }
