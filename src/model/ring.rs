@@ -22,6 +22,9 @@
 //! p·b by (1+iη_belt)) and/or proportional damping (d → (1+iωβ)d,
 //! −ω² → −ω² + iωα; the Coriolis term −2Ωω and the centrifugal terms ρAΩ²
 //! are not damped by the loss factors).
+//!
+//! At rest the sum over all n has a closed form ([`RingModel::receptance_closed_form`]);
+//! rotating, it is truncated automatically ([`RingModel::receptance_with_harmonics`]).
 
 use std::f64::consts::PI;
 
@@ -254,6 +257,66 @@ fn tail_two_terms(n: usize, t_n: Complex64, t_prev: Complex64) -> Complex64 {
     let c4 = a - c6 / (nf * nf);
     let x = nf + 0.5;
     c4 / (3.0 * x.powi(3)) + c6 / (5.0 * x.powi(5))
+}
+
+/// `Σ_{n∈ℤ} e^{inθ}/(n² − z) = −π cos((π − θ)s)/(s sin(πs))`, s = √z taken with Im s ≥ 0
+/// (the sum is even in s) and written with decaying exponentials only:
+/// `−(π/s) · i (e^{i(2π−θ)s} + e^{iθs}) / (e^{2iπs} − 1)`, 0 ≤ θ < 2π.
+fn lattice_sum(z: Complex64, theta: f64) -> Complex64 {
+    let mut s = z.sqrt();
+    if s.im < 0.0 {
+        s = -s;
+    }
+    let i = Complex64::new(0.0, 1.0);
+    let num = (i * (2.0 * PI - theta) * s).exp() + (i * theta * s).exp();
+    let den = (i * 2.0 * PI * s).exp() - 1.0;
+    -(PI / s) * i * num / den
+}
+
+/// The three roots of `c3 m³ + c2 m² + c1 m + c0` (complex coefficients): Cardano on the
+/// depressed cubic, then Newton polishing.
+fn cubic_roots(c3: Complex64, c2: Complex64, c1: Complex64, c0: Complex64) -> [Complex64; 3] {
+    let a = c2 / c3;
+    let b = c1 / c3;
+    let c = c0 / c3;
+    let p = b - a * a / 3.0;
+    let q = 2.0 * a * a * a / 27.0 - a * b / 3.0 + c;
+    let d = (q * q / 4.0 + p * p * p / 27.0).sqrt();
+    let u1 = -q / 2.0 + d;
+    let u2 = -q / 2.0 - d;
+    let u3 = if u1.norm() >= u2.norm() { u1 } else { u2 };
+    let u = if u3.norm() == 0.0 {
+        Complex64::new(0.0, 0.0)
+    } else {
+        Complex64::from_polar(u3.norm().cbrt(), u3.arg() / 3.0)
+    };
+    let rot = Complex64::from_polar(1.0, 2.0 * PI / 3.0);
+    let mut roots = [Complex64::new(0.0, 0.0); 3];
+    let mut uk = u;
+    for r in roots.iter_mut() {
+        let t = if uk.norm() == 0.0 {
+            Complex64::new(0.0, 0.0)
+        } else {
+            uk - p / (3.0 * uk)
+        };
+        *r = t - a / 3.0;
+        uk *= rot;
+    }
+    for r in roots.iter_mut() {
+        for _ in 0..3 {
+            let f = ((*r + a) * *r + b) * *r + c;
+            let df = (3.0 * *r + 2.0 * a) * *r + b;
+            if df.norm() == 0.0 {
+                break;
+            }
+            let step = f / df;
+            *r -= step;
+            if step.norm() <= 1e-16 * r.norm() {
+                break;
+            }
+        }
+    }
+    roots
 }
 
 /// Real roots of the monic quartic `x⁴ + c2 x² + c1 x + c0`: the critical points
@@ -511,9 +574,155 @@ impl RingModel {
         (out, used)
     }
 
-    /// Receptance `H = u/F` (m/N) at each frequency (see [`Self::receptance_with_harmonics`]).
+    /// Receptance `H = u/F` (m/N) at each frequency. Without a fixed `max_harmonic`:
+    /// at rest the exact closed form over all harmonics ([`Self::receptance_closed_form`]),
+    /// rotating the Kummer-accelerated sum ([`Self::receptance_rotating`]).
+    /// `max_harmonic = Some(N)` or `method = "sum"` use the plain harmonic sum
+    /// ([`Self::receptance_with_harmonics`]).
     pub fn receptance(&self, frequency_hz: &[f64]) -> Vec<Complex64> {
+        if self.uses_closed_form() {
+            if let Some(h) = self.receptance_closed_form(frequency_hz) {
+                return h;
+            }
+        }
+        if self.options.max_harmonic.is_none()
+            && self.params.rotation_rad_s != 0.0
+            && self.options.method != "sum"
+        {
+            return self.receptance_rotating(frequency_hz).0;
+        }
         self.receptance_with_harmonics(frequency_hz).0
+    }
+
+    /// True when [`Self::receptance`] uses the closed form.
+    pub fn uses_closed_form(&self) -> bool {
+        self.options.max_harmonic.is_none()
+            && self.params.rotation_rad_s == 0.0
+            && self.options.method != "sum"
+    }
+
+    /// The sum over every integer n in closed form, for a ring at rest (Ω = 0); None
+    /// when rotating. With m = n², every coefficient is a polynomial in m
+    /// (d1² = m (E m + H)², d2 = A m + B, d3 = E m² + F m + G, damping included), so
+    /// each term is a rational function `T(m) = (d2 − ω²)/Q(m)` with Q cubic. Its partial
+    /// fractions `Σ_k r_k/(m − m_k)` (roots m_k of Q, residues `r_k = P(m_k)/Q′(m_k)`) and
+    /// `Σ_{n∈ℤ} e^{inθ}/(n² − z) = −π cos((π − θ)√z) / (√z sin(π√z))` (0 ≤ θ < 2π) give
+    /// `H = 1/(2πRρA) Σ_k r_k S(m_k, θ)` with no truncation at all.
+    pub fn receptance_closed_form(&self, frequency_hz: &[f64]) -> Option<Vec<Complex64>> {
+        let p = &self.params;
+        if p.rotation_rad_s != 0.0 {
+            return None;
+        }
+        let theta = self.receiver_angle_rad.rem_euclid(2.0 * PI);
+        let scale = 1.0 / (2.0 * PI * p.radius_m * p.mass_per_length_kg_m);
+        let out: Vec<Complex64> = frequency_hz
+            .iter()
+            .map(|&f| self.closed_form_sum(2.0 * PI * f, theta) * scale)
+            .collect();
+        if out.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
+            Some(out)
+        } else {
+            None
+        }
+    }
+
+    /// `Σ_{n∈ℤ} e^{inθ} T⁰_n(ω)` in closed form, where T⁰ is the per-harmonic term
+    /// without the Coriolis coupling −2Ωω (centrifugal terms kept): the whole sum at
+    /// rest, the Kummer reference of the rotating sum.
+    fn closed_form_sum(&self, om: f64, theta: f64) -> Complex64 {
+        let p = &self.params;
+        let rho_a = p.mass_per_length_kg_m;
+        let r = p.radius_m;
+        let ei = p.ei_n_m2 / r.powi(4) / rho_a;
+        let ea = p.ea_n / (r * r) / rho_a;
+        let pp = p.pressure_pa * p.width_m / r / rho_a;
+        let o2 = p.rotation_rad_s * p.rotation_rad_s;
+        let gb = Complex64::new(1.0, p.eta_belt);
+        let kt = Complex64::new(p.ktheta_n_m2, p.ktheta_n_m2 * p.eta_theta) / rho_a;
+        let kr = Complex64::new(p.kr_n_m2, p.kr_n_m2 * p.eta_r) / rho_a;
+        let g = Complex64::new(1.0, om * p.beta_s);
+        let w = Complex64::new(om * om, -om * p.alpha_per_s);
+        // d1 = n (E1 m + H), d2 = A2 m + B2, d3 = E3 m² + F3 m + G3 (m = n², −ω² included)
+        let e1 = g * gb * ei;
+        let h = g * (gb * (ea + 2.0 * pp) + 2.0 * o2);
+        let a2 = g * (gb * (ei + ea + pp) + o2);
+        let b2 = g * (gb * pp + kt) - w;
+        let e3 = g * gb * ei;
+        let f3 = g * (gb * pp + o2);
+        let g3 = g * (gb * (ea + pp) + kr) - w;
+        let q3 = e3 * a2 - e1 * e1;
+        let q2 = e3 * b2 + f3 * a2 - 2.0 * e1 * h;
+        let q1 = f3 * b2 + g3 * a2 - h * h;
+        let q0 = g3 * b2;
+        let mut sum = Complex64::new(0.0, 0.0);
+        for m in cubic_roots(q3, q2, q1, q0) {
+            let dq = (3.0 * q3 * m + 2.0 * q2) * m + q1;
+            let res = (a2 * m + b2) / dq;
+            sum += res * lattice_sum(m, theta);
+        }
+        sum
+    }
+
+    /// Rotating ring: the sum accelerated by Kummer's transformation,
+    /// `H = Σ T⁰_n (closed form) + Σ_n (T_n − T⁰_n)`, with T⁰ the term without the
+    /// Coriolis coupling. The differences decay like n⁻⁸ (pairs ±n), so the second sum
+    /// stops past the last resonant order once `|ΔT_N| N/3 ≤ tolerance · |H|` (off the
+    /// driving point the odd part decays like n⁻⁷ only; the bound is conservative).
+    /// Returns H (m/N) and the N used per frequency.
+    pub fn receptance_rotating(&self, frequency_hz: &[f64]) -> (Vec<Complex64>, Vec<usize>) {
+        let p = &self.params;
+        let scale = 1.0 / (2.0 * PI * p.radius_m * p.mass_per_length_kg_m);
+        let theta = self.receiver_angle_rad;
+        let tol = self.options.tolerance;
+        let mut table = self.harmonic_table(64);
+        let mut out = Vec::with_capacity(frequency_hz.len());
+        let mut used = Vec::with_capacity(frequency_hz.len());
+        for &f in frequency_hz {
+            let om = 2.0 * PI * f;
+            let base = self.closed_form_sum(om, theta.rem_euclid(2.0 * PI));
+            let g = Complex64::new(1.0, om * p.beta_s);
+            let w = Complex64::new(om * om, -om * p.alpha_per_s);
+            let cor = 2.0 * p.rotation_rad_s * om;
+            let term = |d1: Complex64, d2: Complex64, d3: Complex64, k: f64| -> Complex64 {
+                let x2 = g * d2 - w;
+                let x3 = g * d3 - w;
+                let c = g * d1 - k;
+                x2 / (x3 * x2 - c * c)
+            };
+            let h0 = table[0];
+            let mut diff =
+                term(h0.d[0], h0.d[1], h0.d[2], cor) - term(h0.d[0], h0.d[1], h0.d[2], 0.0);
+            let mut n = 1usize;
+            loop {
+                if n >= table.len() {
+                    let next = table.len();
+                    table.extend((next..2 * next).map(|k| self.harmonic(k)));
+                }
+                let h = table[n];
+                let t0 = term(h.d[0], h.d[1], h.d[2], 0.0);
+                let tp = term(h.d[0], h.d[1], h.d[2], cor) - t0;
+                let tm = term(h.dm1, h.d[1], h.d[2], cor) - t0;
+                let e = Complex64::from_polar(1.0, n as f64 * theta);
+                let dt = e * tp + e.conj() * tm;
+                diff += dt;
+                let past = n >= 8 && h.lower_w2 > 4.0 * om * om;
+                // envelope of the pair (off the driving point e^{±inθ} can make dt vanish)
+                let size = if theta == 0.0 {
+                    dt.norm()
+                } else {
+                    tp.norm() + tm.norm()
+                };
+                if (past && size * n as f64 / 3.0 <= tol * (base + diff).norm())
+                    || n >= MAX_AUTO_HARMONIC
+                {
+                    break;
+                }
+                n += 1;
+            }
+            out.push((base + diff) * scale);
+            used.push(n);
+        }
+        (out, used)
     }
 
     fn harmonic(&self, n: usize) -> Harmonic {
