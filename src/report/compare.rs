@@ -100,6 +100,20 @@ impl FitCollection {
 /// quantity converted by the caller) among `models`, over all lines with
 /// f > 0. Returns an empty table when there is nothing to compare.
 pub fn best_by_band(measured: &Frf, models: &[&dyn MobilityModel]) -> Vec<BandWinner> {
+    let curves: Vec<Vec<num_complex::Complex64>> = models
+        .iter()
+        .map(|m| m.mobility(&measured.frequency_hz))
+        .collect();
+    best_by_band_curves(measured, models, &curves)
+}
+
+/// [`best_by_band`] with each model's mobility already evaluated on the
+/// measured grid (`curves[i]` for `models[i]`, one value per measured line).
+pub fn best_by_band_curves(
+    measured: &Frf,
+    models: &[&dyn MobilityModel],
+    curves: &[Vec<num_complex::Complex64>],
+) -> Vec<BandWinner> {
     let idx: Vec<usize> = (0..measured.len())
         .filter(|&i| measured.frequency_hz[i] > 0.0)
         .collect();
@@ -111,8 +125,9 @@ pub fn best_by_band(measured: &Frf, models: &[&dyn MobilityModel]) -> Vec<BandWi
     let band = (f[0], f[f.len() - 1]);
     let tables: Vec<(ModelKind, (f64, f64), residuals::Residuals)> = models
         .iter()
-        .map(|m| {
-            let ya = m.mobility(&f);
+        .zip(curves)
+        .map(|(m, y)| {
+            let ya: Vec<_> = idx.iter().map(|&i| y[i]).collect();
             (
                 m.kind(),
                 m.validity_band_hz(),

@@ -192,7 +192,11 @@ pub fn write_fit_report(
         .collect();
     let models: Vec<&dyn MobilityModel> = fits.iter().map(|(_, m)| m.as_ref()).collect();
     let best = match &measured {
-        Some(m) if fits.len() > 1 => compare::best_by_band(m, &models),
+        Some(m) if fits.len() > 1 => {
+            let curves: Vec<Vec<num_complex::Complex64>> =
+                model_curves.iter().map(|(_, y)| y.clone()).collect();
+            compare::best_by_band_curves(m, &models, &curves)
+        }
         _ => Vec::new(),
     };
     let docs: Vec<FitDocument> = outcomes
