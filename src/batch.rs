@@ -524,14 +524,27 @@ pub fn run_batch(
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let rows: Vec<BatchRow> = entries
-        .par_iter()
-        .map(|e| {
-            let r = process(e, kind, out, fitter);
-            bar.inc(1);
-            r
-        })
-        .collect();
+    // Twice as many workers as cores: each file ends with four fsync'ed
+    // writes (≈ 2 ms each, I/O wait), which the extra workers overlap with
+    // other files' fitting.
+    let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let work = || -> Vec<BatchRow> {
+        entries
+            .par_iter()
+            .map(|e| {
+                let r = process(e, kind, out, fitter);
+                bar.inc(1);
+                r
+            })
+            .collect()
+    };
+    let rows = match rayon::ThreadPoolBuilder::new()
+        .num_threads(2 * cores)
+        .build()
+    {
+        Ok(pool) => pool.install(work),
+        Err(_) => work(),
+    };
     bar.finish_and_clear();
     let trends = trends(&rows);
     let failed = rows.iter().filter(|r| r.status != "ok").count();
