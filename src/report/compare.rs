@@ -100,6 +100,20 @@ impl FitCollection {
 /// quantity converted by the caller) among `models`, over all lines with
 /// f > 0. Returns an empty table when there is nothing to compare.
 pub fn best_by_band(measured: &Frf, models: &[&dyn MobilityModel]) -> Vec<BandWinner> {
+    let curves: Vec<Vec<num_complex::Complex64>> = models
+        .iter()
+        .map(|m| m.mobility(&measured.frequency_hz))
+        .collect();
+    best_by_band_curves(measured, models, &curves)
+}
+
+/// [`best_by_band`] with each model's mobility already evaluated on the
+/// measured grid (`curves[i]` for `models[i]`, one value per measured line).
+pub fn best_by_band_curves(
+    measured: &Frf,
+    models: &[&dyn MobilityModel],
+    curves: &[Vec<num_complex::Complex64>],
+) -> Vec<BandWinner> {
     let idx: Vec<usize> = (0..measured.len())
         .filter(|&i| measured.frequency_hz[i] > 0.0)
         .collect();
@@ -111,8 +125,9 @@ pub fn best_by_band(measured: &Frf, models: &[&dyn MobilityModel]) -> Vec<BandWi
     let band = (f[0], f[f.len() - 1]);
     let tables: Vec<(ModelKind, (f64, f64), residuals::Residuals)> = models
         .iter()
-        .map(|m| {
-            let ya = m.mobility(&f);
+        .zip(curves)
+        .map(|(m, y)| {
+            let ya: Vec<_> = idx.iter().map(|&i| y[i]).collect();
             (
                 m.kind(),
                 m.validity_band_hz(),
@@ -173,4 +188,40 @@ pub fn winner_runs(table: &[BandWinner]) -> Vec<(ModelKind, f64, f64)> {
         }
     }
     out
+}
+
+/// A fit outcome with its model, as [`crate::report::write_fit_report`] takes them.
+pub type FittedModel = (crate::identify::FitOutcome, Box<dyn MobilityModel>);
+
+/// Fit every model of `ModelKind::ALL` that the tyre description can
+/// parametrise (`fit --model all`): the fits in that order with their
+/// models, and the skipped models with the reason (the fitter's or the model
+/// builder's one-line error).
+pub fn fit_all(
+    frf: Option<&Frf>,
+    tyre: &crate::tyre::TyreDescription,
+    options: &crate::identify::FitOptions,
+) -> (Vec<FittedModel>, Vec<(ModelKind, String)>) {
+    let results: Vec<_> = {
+        use rayon::prelude::*;
+        ModelKind::ALL
+            .par_iter()
+            .map(|&kind| {
+                let r = crate::identify::fit(kind, frf, tyre, options).and_then(|o| {
+                    let m = crate::model::build_model(kind, &o.parameters, &options.model_options)?;
+                    Ok((o, m))
+                });
+                (kind, r)
+            })
+            .collect()
+    };
+    let mut fits = Vec::new();
+    let mut skipped = Vec::new();
+    for (kind, r) in results {
+        match r {
+            Ok(f) => fits.push(f),
+            Err(e) => skipped.push((kind, e.to_string())),
+        }
+    }
+    (fits, skipped)
 }
