@@ -225,43 +225,6 @@ pub fn fit_json(run: &FitRun) -> String {
     .to_json()
 }
 
-/// Unit of a parameter key, for tables.
-pub fn unit_of(key: &str) -> &'static str {
-    match key {
-        "ei_n_m2" | "bx_n_m" | "by_n_m" | "bxy_n_m" => "N m²",
-        "kr_n_m2" | "ktheta_n_m2" => "N/m²",
-        "damping_n_s_m" => "N s/m",
-        "stiffness_n_m" => "N/m",
-        "mass_per_length_kg_m" => "kg/m",
-        _ => {
-            let suffixes: [(&str, &str); 12] = [
-                ("_n_m3", "N/m³"),
-                ("_n_m2", "N/m²"),
-                ("_n_m", "N/m"),
-                ("_kg_m2", "kg/m²"),
-                ("_kg_m", "kg/m"),
-                ("_kg", "kg"),
-                ("_rad_s", "rad/s"),
-                ("_per_s", "1/s"),
-                ("_pa", "Pa"),
-                ("_hz", "Hz"),
-                ("_m", "m"),
-                ("_n", "N"),
-            ];
-            for (s, u) in suffixes {
-                if key.ends_with(s) {
-                    return u;
-                }
-            }
-            if key.ends_with("_s") {
-                "s"
-            } else {
-                ""
-            }
-        }
-    }
-}
-
 /// Human summary: parameters with units and standard errors, matched resonances,
 /// residuals and notes.
 pub fn summary(outcome: &FitOutcome) -> String {
@@ -281,7 +244,7 @@ pub fn summary(outcome: &FitOutcome) -> String {
             .std_error
             .get(k)
             .map(|e| format!("{e:.4e}"))
-            .unwrap_or_else(|| if fitted { "?".into() } else { "given".into() });
+            .unwrap_or_else(|| if fitted { "?".into() } else { "fixed".into() });
         let e = est
             .and_then(|e| e.parameters.get(k))
             .filter(|_| fitted)
@@ -293,7 +256,7 @@ pub fn summary(outcome: &FitOutcome) -> String {
             k,
             v,
             se,
-            unit_of(k),
+            crate::model::parameter_unit(k),
             e
         ));
     }

@@ -294,7 +294,10 @@ pub fn fit(
                     let (a, b) = (fitted[k.as_str()], start_p[k.as_str()]);
                     !(a.is_finite() && a > 1e-6 * b && a < 1e6 * b)
                 }) {
-                    failures.push(format!("{what}: diverged ({k} → {:e})", fitted[k.as_str()]));
+                    failures.push(format!(
+                        "{what}: diverged ({k} → {:.3e})",
+                        fitted[k.as_str()]
+                    ));
                     continue;
                 }
                 let matched = o.assignment.iter().filter(|a| a.is_some()).count();
@@ -310,6 +313,7 @@ pub fn fit(
                     best = Some((matched, cost, what.clone(), o));
                 }
             }
+            Err(Error::Fit(msg)) => failures.push(format!("{what}: {msg}")),
             Err(e) => failures.push(format!("{what}: {e}")),
         }
     }
@@ -397,14 +401,24 @@ pub fn fit(
             ));
             DEFAULT_LOSS_FACTOR
         });
+        let mut set = Vec::new();
+        let mut held = Vec::new();
         for k in LOSS_KEYS {
             if tyre_gives(&given, k) && !free.iter().any(|f| f == k) {
+                held.push(k);
                 continue;
             }
             final_model.set_parameter(k, eta)?;
+            set.push(k);
         }
-        steps
-            .push(json!({"step": "loss_factors", "half_power": etas, "median": eta0, "used": eta}));
+        steps.push(json!({
+            "step": "loss_factors",
+            "half_power": etas,
+            "median": eta0,
+            "used": if set.is_empty() { None } else { Some(eta) },
+            "set": set,
+            "held_as_given": held,
+        }));
     }
 
     // -- whole-curve refinement

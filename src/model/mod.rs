@@ -210,3 +210,29 @@ pub fn check_value(key: &str, value: f64, positive: bool, non_negative: bool) ->
     }
     Ok(())
 }
+
+/// SI unit of a model parameter key, as shown in tables (`""` for loss factors
+/// and unknown keys). Keys name their unit (`_n_m2` = N/m², ...) but a few read
+/// ambiguously (`bx_n_m` is a bending stiffness in N m, `eta_s` a loss factor),
+/// so the table is explicit.
+pub fn parameter_unit(key: &str) -> &'static str {
+    match key {
+        "kr_n_m2" | "ktheta_n_m2" => "N/m²",
+        "ei_n_m2" => "N m²",
+        "bx_n_m" | "by_n_m" | "bxy_n_m" => "N m",
+        "t0x_n_m" | "t0y_n_m" | "stiffness_n_m" => "N/m",
+        "s_n_m3" => "N/m³",
+        "ea_n" | "shear_stiffness_n" => "N",
+        "damping_n_s_m" => "N s/m",
+        "mass_kg" => "kg",
+        "mass_per_length_kg_m" => "kg/m",
+        "rotary_inertia_kg_m" => "kg m",
+        "mass_per_area_kg_m2" => "kg/m²",
+        "pressure_pa" => "Pa",
+        "rotation_rad_s" => "rad/s",
+        "alpha_per_s" => "1/s",
+        "beta_s" => "s",
+        "radius_m" | "width_m" | "lx_m" | "ly_m" | "x0_m" | "y0_m" | "x_m" | "y_m" => "m",
+        _ => "",
+    }
+}

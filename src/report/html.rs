@@ -359,7 +359,7 @@ impl<'a> ReportPage<'a> {
                     .map(|c| format!(" Condition number of the scaled Jacobian {}.", fmt_num(c)))
                     .unwrap_or_default()
             );
-            h.push_str("<table>\n<tr><th class=\"l\">parameter</th><th>value (SI)</th><th>std error</th><th>rel. %</th><th class=\"l\">status</th>");
+            h.push_str("<table>\n<tr><th class=\"l\">parameter</th><th>value</th><th class=\"l\">unit</th><th>std error</th><th>rel. %</th><th class=\"l\">status</th>");
             if o.estimate.is_some() {
                 h.push_str("<th>estimate before refinement</th>");
             }
@@ -371,13 +371,14 @@ impl<'a> ReportPage<'a> {
                 } else if o.free.contains(k) {
                     "fitted"
                 } else {
-                    "given"
+                    "fixed"
                 };
                 let _ = write!(
                     h,
-                    "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td>",
+                    "<tr><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td>",
                     esc(k),
                     fmt_num(*v),
+                    crate::model::parameter_unit(k),
                     se.map(fmt_num).unwrap_or_else(|| "–".into()),
                     se.filter(|_| *v != 0.0)
                         .map(|s| format!("{:.2}", 100.0 * s / v.abs()))
