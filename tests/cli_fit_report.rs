@@ -125,3 +125,67 @@ fn single_model_out_writes_one_document() {
     assert!(doc["resonance_estimate"].is_object());
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// `simulate` regenerates a fitted model from a `--model all` collection and from
+/// a batch summary row; the ring chosen from the collection is the same model as
+/// the one fitted alone, so both curves agree to the last bit.
+#[test]
+fn simulate_reads_collections_and_summary_rows() {
+    let out = tmpdir("simulate");
+    let data = root("measurements/ring_2.0bar_synthetic.csv");
+    let tyre = root("measurements/165-70R13.toml");
+    let bin = || Command::cargo_bin("tyrefit").unwrap();
+    bin()
+        .args(["fit", "--model", "all", "--tyre"])
+        .arg(&tyre)
+        .arg(&data)
+        .arg("--json")
+        .arg(out.join("all.json"))
+        .assert()
+        .success();
+    bin()
+        .args(["fit", "--model", "ring", "--tyre"])
+        .arg(&tyre)
+        .arg(&data)
+        .arg("--json")
+        .arg(out.join("ring.json"))
+        .assert()
+        .success();
+    let sim = |params: &PathBuf, extra: &[&str], csv: &str| {
+        bin()
+            .arg("simulate")
+            .arg("--params")
+            .arg(params)
+            .args(extra)
+            .args(["--freq", "20:400:5", "--out"])
+            .arg(out.join(csv))
+            .assert()
+            .success();
+        std::fs::read_to_string(out.join(csv)).unwrap()
+    };
+    let from_collection = sim(&out.join("all.json"), &["--model", "ring"], "a.csv");
+    let alone = sim(&out.join("ring.json"), &[], "b.csv");
+    assert_eq!(from_collection, alone);
+    assert_eq!(
+        from_collection
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .count(),
+        1 + 77
+    );
+    // A collection without --model is ambiguous: a clear usage error.
+    bin()
+        .arg("simulate")
+        .arg("--params")
+        .arg(out.join("all.json"))
+        .args(["--freq", "20:400:5", "--out"])
+        .arg(out.join("c.csv"))
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("choose one with --model"));
+    // A batch summary row by label.
+    let summary = root("reports/pressure-series/summary.json");
+    let row = sim(&summary, &["--label", "smooth_2.0bar"], "d.csv");
+    assert!(row.starts_with("# quantity=mobility"));
+    std::fs::remove_dir_all(&out).unwrap();
+}

@@ -8,7 +8,7 @@ use crate::frf::{parse_band, Frf};
 use crate::identify::{self, parse_resonance_list, FitOptions, FitOutcome};
 use crate::io::LoadOptions;
 use crate::model::{build_model, MobilityModel, ModelKind};
-use crate::report::compare::{best_by_band, FitCollection};
+use crate::report::compare::{best_by_band, fit_all, FitCollection};
 use crate::report::{write_fit_report, FitDocument, SourceInfo};
 use crate::tyre::TyreDescription;
 
@@ -166,22 +166,19 @@ pub fn run_fit(args: &Args) -> Result<FitRun> {
             dataset: None,
         },
     };
-    let (mut outcomes, mut models, mut documents, mut skipped) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for kind in kinds {
-        let fitted = identify::fit(kind, frf.as_ref(), &tyre, &options)
-            .and_then(|o| build_model(kind, &o.parameters, &options.model_options).map(|m| (o, m)));
-        match fitted {
-            Ok((outcome, model)) => {
-                documents.push(FitDocument::new(&outcome, source.clone()));
-                outcomes.push(outcome);
-                models.push(model);
-            }
-            // A single model's failure is the command's failure; with `all` it is reported.
-            Err(e) if !all => return Err(e),
-            Err(e) => skipped.push((kind, e.to_string())),
-        }
-    }
+    let (fits, skipped) = if all {
+        fit_all(frf.as_ref(), &tyre, &options)
+    } else {
+        let outcome = identify::fit(kinds[0], frf.as_ref(), &tyre, &options)?;
+        let model = build_model(kinds[0], &outcome.parameters, &options.model_options)?;
+        (vec![(outcome, model)], Vec::new())
+    };
+    let (outcomes, models): (Vec<FitOutcome>, Vec<Box<dyn MobilityModel>>) =
+        fits.into_iter().unzip();
+    let documents: Vec<FitDocument> = outcomes
+        .iter()
+        .map(|o| FitDocument::new(o, source.clone()))
+        .collect();
     if outcomes.is_empty() {
         let why: Vec<String> = skipped.iter().map(|(k, r)| format!("{k}: {r}")).collect();
         return Err(Error::Fit(format!(

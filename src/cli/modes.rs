@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::cli::simulate::{read_parameter_file, resolve_model};
+use crate::cli::simulate::read_model_parameters;
 use crate::error::Result;
 use crate::model::timoshenko::TimoshenkoModel;
 use crate::model::{build_model, Mode, ModelKind, ModelOptions};
@@ -13,9 +13,13 @@ pub struct Args {
     /// Model (ring, plate, timoshenko, sdof); default: the `model` of the parameter file.
     #[arg(long)]
     pub model: Option<String>,
-    /// Parameter file: a fit JSON or `{"model": …, "parameters": {…}}`.
+    /// Parameter file: a fit JSON (single or collection), a batch `summary.json`
+    /// (with `--label`) or row, or `{"model": …, "parameters": {…}}`.
     #[arg(long)]
     pub params: PathBuf,
+    /// Row of a batch `summary.json` (its label or file).
+    #[arg(long)]
+    pub label: Option<String>,
     /// Highest circumferential order.
     #[arg(long, default_value_t = 10)]
     pub max_order: usize,
@@ -57,8 +61,8 @@ pub fn table(modes: &[Mode]) -> String {
 
 /// Run `tyrefit modes`.
 pub fn run(args: &Args) -> Result<()> {
-    let (file_model, params) = read_parameter_file(&args.params)?;
-    let kind = resolve_model(args.model.as_deref(), file_model, &args.params)?;
+    let (kind, params) =
+        read_model_parameters(&args.params, args.model.as_deref(), args.label.as_deref())?;
     let mut options = ModelOptions::default();
     crate::cli::simulate::set_method(&mut options, kind, &args.method, args.nodes)?;
     let model = build_model(kind, &params, &options)?;

@@ -8,6 +8,7 @@ use serde_json::Value;
 use crate::error::{Error, Result};
 use crate::frf::{parse_grid, Frf, Quantity};
 use crate::model::{build_model, ModelKind, ModelOptions, Parameters};
+use crate::report::params::model_parameters;
 
 /// Arguments of `tyrefit simulate`.
 #[derive(Debug, clap::Args)]
@@ -15,9 +16,13 @@ pub struct Args {
     /// Model (ring, plate, timoshenko, sdof); default: the `model` of the parameter file.
     #[arg(long)]
     pub model: Option<String>,
-    /// Parameter file: a fit JSON (`tyrefit.fit/1`) or `{"model": …, "parameters": {…}}`.
+    /// Parameter file: a fit JSON (single or `--model all` collection), a batch
+    /// `summary.json` (with `--label`) or row, or `{"model": …, "parameters": {…}}`.
     #[arg(long)]
     pub params: PathBuf,
+    /// Row of a batch `summary.json` to regenerate (its label or file).
+    #[arg(long)]
+    pub label: Option<String>,
     /// Frequency grid LO:HI:STEP in Hz, e.g. 20:400:0.5.
     #[arg(long)]
     pub freq: String,
@@ -49,82 +54,52 @@ pub struct Args {
     pub seed: u64,
 }
 
-/// Read a parameter file: a fit document or `{"model": …, "parameters": {…}}`.
-/// Returns the model named in the file (if any) and the parameters.
-pub fn read_parameter_file(path: &Path) -> Result<(Option<ModelKind>, Parameters)> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let v: Value = serde_json::from_str(&text)
-        .map_err(|e| Error::parse(path, Some(e.line()), format!("invalid JSON: {e}")))?;
-    let obj = v
-        .as_object()
-        .ok_or_else(|| Error::parse(path, None, "expected a JSON object"))?;
-    let model = match obj.get("model") {
-        None => None,
-        Some(Value::String(s)) => Some(
-            s.parse::<ModelKind>()
-                .map_err(|e| Error::parse(path, None, e.to_string()))?,
-        ),
-        Some(other) => {
-            return Err(Error::parse(
-                path,
-                None,
-                format!("`model` must be a string, got {other}"),
-            ))
-        }
-    };
-    let params = obj.get("parameters").ok_or_else(|| {
-        Error::parse(
-            path,
-            None,
-            "no `parameters` object (expected a fit JSON or {\"model\": …, \"parameters\": {…}})",
-        )
-    })?;
-    let params = params
-        .as_object()
-        .ok_or_else(|| Error::parse(path, None, "`parameters` must be an object"))?;
-    let mut out = Parameters::new();
-    for (k, x) in params {
-        match x.as_f64() {
-            Some(f) if f.is_finite() => {
-                out.insert(k.clone(), f);
-            }
-            _ => {
-                return Err(Error::parse(
-                    path,
-                    None,
-                    format!("parameters.{k}: expected a finite number, got {x}"),
-                ))
-            }
-        }
-    }
-    Ok((model, out))
-}
-
-/// Resolve `--model` against the file's `model`.
-pub fn resolve_model(
-    flag: Option<&str>,
-    from_file: Option<ModelKind>,
+/// Read a model and its parameters from any of tyrefit's JSON documents: a fit
+/// (`tyrefit.fit/1`), a multi-model fit collection (choose with `--model`), a
+/// batch `summary.json` (choose the row with `--label`) or one of its rows, or a
+/// bare `{"model": …, "parameters": {…}}` (the model may come from `--model`).
+/// A `--model` that contradicts the file is an error.
+pub fn read_model_parameters(
     path: &Path,
-) -> Result<ModelKind> {
-    match (flag, from_file) {
-        (Some(f), file) => {
-            let k: ModelKind = f.parse()?;
-            if let Some(file) = file {
-                if file != k {
-                    return Err(Error::Usage(format!(
-                        "--model {k} but {} holds {file} parameters",
-                        path.display()
-                    )));
-                }
+    model_flag: Option<&str>,
+    label: Option<&str>,
+) -> Result<(ModelKind, Parameters)> {
+    let flag: Option<ModelKind> = model_flag.map(str::parse).transpose()?;
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let mut doc: Value = serde_json::from_str(&text)
+        .map_err(|e| Error::parse(path, Some(e.line()), format!("invalid JSON: {e}")))?;
+    let bare = doc.get("model").is_none() && doc.get("fits").is_none() && doc.get("rows").is_none();
+    if bare {
+        match (flag, doc.as_object_mut()) {
+            (Some(k), Some(obj)) => {
+                obj.insert("model".into(), Value::from(k.name()));
             }
-            Ok(k)
+            (None, Some(_)) => {
+                return Err(Error::Usage(format!(
+                    "{} names no model: give --model",
+                    path.display()
+                )))
+            }
+            (_, None) => return Err(Error::parse(path, None, "expected a JSON object")),
         }
-        (None, Some(k)) => Ok(k),
-        (None, None) => Err(Error::Usage(format!(
-            "{} names no model: give --model",
-            path.display()
-        ))),
     }
+    let mp = model_parameters(&doc, flag, label, &path.display().to_string())?;
+    if let Some(k) = flag {
+        if k != mp.model {
+            return Err(Error::Usage(format!(
+                "--model {k} but {} holds {} parameters",
+                path.display(),
+                mp.model
+            )));
+        }
+    }
+    if let Some((k, v)) = mp.parameters.iter().find(|(_, v)| !v.is_finite()) {
+        return Err(Error::parameter(
+            k.clone(),
+            format!("{}: value {v} is not finite", path.display()),
+        ));
+    }
+    Ok((mp.model, mp.parameters))
 }
 
 /// SplitMix64 generator with Box–Muller normals (reproducible synthetic noise).
@@ -172,8 +147,8 @@ pub fn set_method(
 
 /// Run `tyrefit simulate`.
 pub fn run(args: &Args) -> Result<()> {
-    let (file_model, params) = read_parameter_file(&args.params)?;
-    let kind = resolve_model(args.model.as_deref(), file_model, &args.params)?;
+    let (kind, params) =
+        read_model_parameters(&args.params, args.model.as_deref(), args.label.as_deref())?;
     let grid = parse_grid(&args.freq)?;
     let quantity: Quantity = args.quantity.parse()?;
     let mut options = ModelOptions {
