@@ -6,7 +6,6 @@ use std::path::PathBuf;
 use crate::error::{Error, Result};
 use crate::frf::{parse_band, Frf};
 use crate::identify::{self, parse_resonance_list, FitOptions, FitOutcome};
-use crate::io::LoadOptions;
 use crate::model::{build_model, MobilityModel, ModelKind};
 use crate::report::compare::{best_by_band, fit_all, FitCollection};
 use crate::report::{write_fit_report, FitDocument, SourceInfo};
@@ -45,15 +44,9 @@ pub struct Args {
     /// Radial share above which a mode is taken as visible in a radial mobility.
     #[arg(long, default_value_t = 0.3)]
     pub radial_share_threshold: f64,
-    /// Dataset index in the file (0-based).
-    #[arg(long)]
-    pub dataset: Option<usize>,
-    /// Quantity when the file does not say (mobility, accelerance, receptance).
-    #[arg(long)]
-    pub quantity: Option<String>,
-    /// Unit when the file does not say (e.g. g/N).
-    #[arg(long)]
-    pub unit: Option<String>,
+    /// Which dataset, and how to read a file that does not say.
+    #[command(flatten)]
+    pub input: crate::cli::InputArgs,
     /// Write the fit JSON to PATH (`-`: standard output, the summary then goes to stderr).
     #[arg(long)]
     pub json: Option<String>,
@@ -138,13 +131,7 @@ pub fn run_fit(args: &Args) -> Result<FitRun> {
         None => TyreDescription::default(),
     };
     let frf = match (&args.file, &options.resonances_hz) {
-        (Some(path), None) => {
-            let lo = LoadOptions {
-                quantity: args.quantity.as_deref().map(str::parse).transpose()?,
-                unit: args.unit.clone(),
-            };
-            Some(crate::io::load(path, args.dataset, &lo)?)
-        }
+        (Some(path), None) => Some(args.input.load(path)?),
         (Some(_), Some(_)) => {
             return Err(Error::Usage(
                 "give either a mobility FILE or --resonances, not both".into(),

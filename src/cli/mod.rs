@@ -47,6 +47,31 @@ pub enum Command {
     Fe(fe::Args),
 }
 
+/// Options shared by the commands that read one measurement.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct InputArgs {
+    /// Dataset index in the file (0-based; default: the first FRF dataset).
+    #[arg(long)]
+    pub dataset: Option<usize>,
+    /// Quantity when the file does not say (mobility, accelerance, receptance).
+    #[arg(long)]
+    pub quantity: Option<String>,
+    /// Unit when the file does not say (e.g. g/N).
+    #[arg(long)]
+    pub unit: Option<String>,
+}
+
+impl InputArgs {
+    /// Load the chosen dataset of `path` with these options.
+    pub fn load(&self, path: &std::path::Path) -> Result<crate::frf::Frf> {
+        let options = crate::io::LoadOptions {
+            quantity: self.quantity.as_deref().map(str::parse).transpose()?,
+            unit: self.unit.clone(),
+        };
+        crate::io::load(path, self.dataset, &options)
+    }
+}
+
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {

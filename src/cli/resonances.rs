@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use crate::error::Result;
 use crate::frf::parse_band;
 use crate::identify::resonances::{find_peaks, PeakSettings, Resonance};
-use crate::io::LoadOptions;
 
 /// Arguments of `tyrefit resonances`.
 #[derive(Debug, clap::Args)]
@@ -18,15 +17,9 @@ pub struct Args {
     /// Minimum peak prominence, dB.
     #[arg(long, default_value_t = 1.0)]
     pub prominence_db: f64,
-    /// Dataset index in the file (0-based).
-    #[arg(long)]
-    pub dataset: Option<usize>,
-    /// Quantity when the file does not say (mobility, accelerance, receptance).
-    #[arg(long)]
-    pub quantity: Option<String>,
-    /// Unit when the file does not say (e.g. g/N).
-    #[arg(long)]
-    pub unit: Option<String>,
+    /// Which dataset, and how to read a file that does not say.
+    #[command(flatten)]
+    pub input: crate::cli::InputArgs,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -51,11 +44,7 @@ pub fn table(peaks: &[Resonance]) -> String {
 
 /// Run `tyrefit resonances`.
 pub fn run(args: &Args) -> Result<()> {
-    let options = LoadOptions {
-        quantity: args.quantity.as_deref().map(str::parse).transpose()?,
-        unit: args.unit.clone(),
-    };
-    let frf = crate::io::load(&args.file, args.dataset, &options)?;
+    let frf = args.input.load(&args.file)?;
     let band = args.band.as_deref().map(parse_band).transpose()?;
     let peaks = find_peaks(
         &frf,
