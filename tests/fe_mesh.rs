@@ -1,6 +1,7 @@
 //! Cross-section meshes: Gmsh import, mesh-refinement convergence of the
 //! patch mobility.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -82,7 +83,9 @@ fn to_msh(mesh: &Mesh2d) -> String {
 fn gmsh_import_reproduces_the_generated_mesh() {
     let mesh = band(2, 3);
     let text = to_msh(&mesh);
-    let imported = gmsh::parse(&text, Path::new("band.msh"), rubber(), 2).unwrap();
+    let imported = gmsh::parse(&text, Path::new("band.msh"), rubber(), &BTreeMap::new(), 2)
+        .unwrap()
+        .mesh;
     assert_eq!(imported.elements.len(), mesh.elements.len());
     assert_eq!(imported.clamped.iter().filter(|c| **c).count(), 7);
     assert_eq!(imported.load_edges.len(), 3);
@@ -116,18 +119,24 @@ fn gmsh_import_reproduces_the_generated_mesh() {
 #[test]
 fn gmsh_errors_name_the_problem() {
     let bad = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
-    let e = gmsh::parse(bad, Path::new("old.msh"), rubber(), 2)
+    let e = gmsh::parse(bad, Path::new("old.msh"), rubber(), &BTreeMap::new(), 2)
         .unwrap_err()
         .to_string();
     assert!(e.contains("old.msh") && e.contains("4.x"), "{e}");
     let mesh = band(1, 1);
     let text = to_msh(&mesh).replace("\"bead\"", "\"side\"");
-    let e = gmsh::parse(&text, Path::new("nobead.msh"), rubber(), 2)
-        .unwrap_err()
-        .to_string();
+    let e = gmsh::parse(
+        &text,
+        Path::new("nobead.msh"),
+        rubber(),
+        &BTreeMap::new(),
+        2,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("bead"), "{e}");
     let text = to_msh(&mesh).replace("2 1 10 1\n1 ", "2 1 10 1\n1 x");
-    assert!(gmsh::parse(&text, Path::new("x.msh"), rubber(), 2).is_err());
+    assert!(gmsh::parse(&text, Path::new("x.msh"), rubber(), &BTreeMap::new(), 2).is_err());
 }
 
 #[test]

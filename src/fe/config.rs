@@ -10,16 +10,21 @@
 //! `loss_factor`, `patch_radius_m`, `receiver_theta_rad`, `receiver_z_m`,
 //! `max_order`, `harmonic_tolerance`, `solver` (`"modal"` or `"direct"`),
 //! `modal_cutoff_factor`, `mesh` (path of a Gmsh `.msh`, relative
-//! to the tyre file). `[geometry]`: `rim_radius_m`, `section_width_m`
+//! to the tyre file), `materials` (tables `[fe.materials.<group>]`, one per
+//! physical surface group of the Gmsh mesh, keys `young_pa`, `poisson`,
+//! `density_kg_m3`; a key left out takes the default material's value).
+//! `[geometry]`: `rim_radius_m`, `section_width_m`
 //! (tread width), `sidewall_height_m`, `tread_thickness_m`. `[material]`:
 //! `young_pa`, `poisson`, `density_kg_m3`.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use serde_json::Value;
 
 use crate::error::{Error, Result};
 use crate::fe::assembly::Damping;
+use crate::fe::element::Material;
 use crate::fe::excitation::Patch;
 use crate::fe::full::FullModel;
 use crate::fe::harmonic::{HarmonicModel, HarmonicOptions};
@@ -59,6 +64,10 @@ pub struct FeConfig {
     pub grooves: Option<Grooves>,
     /// Gmsh cross-section file.
     pub mesh_file: Option<PathBuf>,
+    /// Materials of the Gmsh mesh's physical surface groups (lower-case
+    /// group name → material), from `[fe.materials.<group>]`; regions not
+    /// named get `section.material`.
+    pub materials: BTreeMap<String, Material>,
     /// Damping.
     pub damping: Damping,
     /// Drive patch radius, m.
@@ -81,6 +90,7 @@ impl Default for FeConfig {
             section: TyreSection::default(),
             grooves: Some(default_grooves()),
             mesh_file: None,
+            materials: BTreeMap::new(),
             damping: Damping::default(),
             patch_radius_m: 0.005,
             receiver: None,
@@ -101,7 +111,10 @@ pub fn default_grooves() -> Grooves {
     }
 }
 
-const FE_KEYS: [&str; 27] = [
+const MATERIAL_KEYS: [&str; 3] = ["young_pa", "poisson", "density_kg_m3"];
+
+const FE_KEYS: [&str; 28] = [
+    "materials",
     "solver",
     "modal_cutoff_factor",
     "tread_thickness_m",
@@ -181,6 +194,7 @@ impl FeConfig {
         };
         let mut has_receiver = false;
         let mut grooves = default_grooves();
+        let mut region_tables: Vec<(String, [Option<f64>; 3])> = Vec::new();
         for (k, v) in map {
             if !FE_KEYS.contains(&k.as_str()) {
                 return Err(Error::parse(
@@ -276,6 +290,49 @@ impl FeConfig {
                     }
                 }
                 "harmonic_tolerance" => c.harmonic.tolerance = num()?,
+                "materials" => {
+                    let Value::Object(groups) = v else {
+                        return Err(Error::parse(
+                            &where_,
+                            None,
+                            "[fe] materials: expected tables [fe.materials.<group>]",
+                        ));
+                    };
+                    for (group, table) in groups {
+                        let Value::Object(t) = table else {
+                            return Err(Error::parse(
+                                &where_,
+                                None,
+                                format!("[fe.materials.{group}]: expected a table, got {table}"),
+                            ));
+                        };
+                        let mut vals = [None; 3];
+                        for (key, x) in t {
+                            let Some(i) = MATERIAL_KEYS.iter().position(|m| m == key) else {
+                                return Err(Error::parse(
+                                    &where_,
+                                    None,
+                                    format!(
+                                        "[fe.materials.{group}] unknown key `{key}` (known: {})",
+                                        MATERIAL_KEYS.join(", ")
+                                    ),
+                                ));
+                            };
+                            vals[i] = Some(x.as_f64().filter(|x| x.is_finite()).ok_or_else(
+                                || {
+                                    Error::parse(
+                                        &where_,
+                                        None,
+                                        format!(
+                                            "[fe.materials.{group}] {key}: expected a finite number, got {x}"
+                                        ),
+                                    )
+                                },
+                            )?);
+                        }
+                        region_tables.push((group.clone(), vals));
+                    }
+                }
                 "mesh" => {
                     let p = v.as_str().ok_or_else(|| {
                         Error::parse(&where_, None, "[fe] mesh: expected a file path (string)")
@@ -291,6 +348,40 @@ impl FeConfig {
                 _ => unreachable!("key checked against FE_KEYS"),
             }
         }
+        let d = c.section.material;
+        for (group, [e, nu, rho]) in region_tables {
+            let m = Material {
+                young_pa: e.unwrap_or(d.young_pa),
+                poisson: nu.unwrap_or(d.poisson),
+                density_kg_m3: rho.unwrap_or(d.density_kg_m3),
+            };
+            let bad = if m.young_pa <= 0.0 {
+                Some("young_pa must be > 0")
+            } else if !(m.poisson > -1.0 && m.poisson < 0.5) {
+                Some("poisson must be in (-1, 0.5)")
+            } else if m.density_kg_m3 <= 0.0 {
+                Some("density_kg_m3 must be > 0")
+            } else {
+                None
+            };
+            if let Some(msg) = bad {
+                return Err(Error::parse(
+                    &where_,
+                    None,
+                    format!("[fe.materials.{group}] {msg}"),
+                ));
+            }
+            let key = group.to_ascii_lowercase();
+            if c.materials.insert(key, m).is_some() {
+                return Err(Error::parse(
+                    &where_,
+                    None,
+                    format!(
+                        "[fe.materials.{group}]: group given twice (names are case-insensitive)"
+                    ),
+                ));
+            }
+        }
         c.grooves = Some(grooves);
         if has_receiver {
             c.receiver = Some(receiver);
@@ -299,15 +390,37 @@ impl FeConfig {
     }
 
     /// The cross-section mesh: the Gmsh file when given, otherwise the
-    /// parametric section (with the grooves when `grooved`).
+    /// parametric section (with the grooves when `grooved`). The notes of a
+    /// Gmsh import (regions left at the default material) go to stderr as
+    /// warnings; [`FeConfig::mesh_with_notes`] returns them instead.
     pub fn mesh(&self, grooved: bool) -> Result<Mesh2d> {
+        let (mesh, notes) = self.mesh_with_notes(grooved)?;
+        for n in notes {
+            eprintln!("warning: {n}");
+        }
+        Ok(mesh)
+    }
+
+    /// [`FeConfig::mesh`] and the import notes.
+    pub fn mesh_with_notes(&self, grooved: bool) -> Result<(Mesh2d, Vec<String>)> {
         if let Some(path) = &self.mesh_file {
-            return crate::fe::gmsh::read(path, self.section.material, self.section.order);
+            let g = crate::fe::gmsh::read(
+                path,
+                self.section.material,
+                &self.materials,
+                self.section.order,
+            )?;
+            return Ok((g.mesh, g.notes));
+        }
+        if let Some(group) = self.materials.keys().next() {
+            return Err(Error::Usage(format!(
+                "[fe.materials.{group}] needs a Gmsh mesh (`[fe] mesh = \"section.msh\"`): the parametric section has no physical groups"
+            )));
         }
         let mut s = self.section.clone();
         s.grooves = self.grooves.clone();
         s.grooved = grooved;
-        s.mesh()
+        Ok((s.mesh()?, Vec::new()))
     }
 
     /// The drive patch and the receivers (drive first, then position 2).

@@ -5,10 +5,16 @@
 //! quadrilaterals. Physical groups of dimension 1 name boundaries: a name
 //! containing `clamp` or `bead` fixes its nodes (the bead seat); a name
 //! containing `load` or `tread` marks the surface where the excitation patch
-//! may sit. Physical groups of dimension 2 name material regions; every
-//! region gets the `[fe]`/`[material]` material (one homogeneous material).
+//! may sit. Physical groups of dimension 2 name material regions: a region
+//! whose (lower-case) name is a key of the `materials` map gets that
+//! material (the tyre file's `[fe.materials.<group>]` tables), every other
+//! region and any surface element in no group gets the default
+//! (`[fe]`/`[material]`) material; the regions left at the default are
+//! listed in [`GmshSection::notes`]. A map key naming no dimension-2 group
+//! of the file is an error naming it and the groups present, and so is a
+//! surface entity in two groups that both have a material.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::path::Path;
 
 use crate::error::{Error, Result};
@@ -49,15 +55,38 @@ impl<'a> Lines<'a> {
     }
 }
 
+/// An imported cross-section and what the import noted.
+#[derive(Debug, Clone)]
+pub struct GmshSection {
+    /// The mesh, `materials[0]` the default material, then one entry per
+    /// physical surface group given its own material (in name order).
+    pub mesh: Mesh2d,
+    /// Notes for the user (surface groups left at the default material).
+    pub notes: Vec<String>,
+}
+
 /// Read a Gmsh 4.1 ASCII cross-section mesh (see the module docs).
+/// `default` is the material of every region not named in `materials`
+/// (keys: lower-case dimension-2 physical group names).
 /// `order` is only used to check the element type (1: 4-node, 2: 9-node).
-pub fn read(path: &Path, material: Material, order: usize) -> Result<Mesh2d> {
+pub fn read(
+    path: &Path,
+    default: Material,
+    materials: &BTreeMap<String, Material>,
+    order: usize,
+) -> Result<GmshSection> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    parse(&text, path, material, order)
+    parse(&text, path, default, materials, order)
 }
 
 /// Parse the text of a `.msh` file (see [`read`]).
-pub fn parse(text: &str, path: &Path, material: Material, order: usize) -> Result<Mesh2d> {
+pub fn parse(
+    text: &str,
+    path: &Path,
+    default: Material,
+    materials: &BTreeMap<String, Material>,
+    order: usize,
+) -> Result<GmshSection> {
     let mut l = Lines {
         it: text.lines().enumerate(),
         path,
@@ -67,7 +96,7 @@ pub fn parse(text: &str, path: &Path, material: Material, order: usize) -> Resul
     let mut entity_phys: HashMap<(i64, i64), Vec<i64>> = HashMap::new();
     let mut node_index: HashMap<u64, usize> = HashMap::new();
     let mut nodes: Vec<[f64; 2]> = Vec::new();
-    let mut quads: Vec<(Vec<u64>, usize)> = Vec::new();
+    let mut quads: Vec<(Vec<u64>, i64)> = Vec::new();
     let mut lines: Vec<(Vec<u64>, i64)> = Vec::new();
     let mut seen_format = false;
     while let Some((i, raw)) = l.it.next() {
@@ -172,11 +201,11 @@ pub fn parse(text: &str, path: &Path, material: Material, order: usize) -> Resul
                         match (dim, etype) {
                             (2, 3) if order == 1 && conn.len() == 4 => {
                                 let t = [0, 1, 3, 2];
-                                quads.push((t.iter().map(|&i| conn[i]).collect(), 0));
+                                quads.push((t.iter().map(|&i| conn[i]).collect(), tag));
                             }
                             (2, 10) if order == 2 && conn.len() == 9 => {
                                 let t = [0, 4, 1, 7, 8, 5, 3, 6, 2];
-                                quads.push((t.iter().map(|&i| conn[i]).collect(), 0));
+                                quads.push((t.iter().map(|&i| conn[i]).collect(), tag));
                             }
                             (1, 1) if order == 1 && conn.len() == 2 => lines.push((conn, tag)),
                             (1, 8) if order == 2 && conn.len() == 3 => {
@@ -211,13 +240,81 @@ pub fn parse(text: &str, path: &Path, material: Material, order: usize) -> Resul
         nodes,
         elements: Vec::new(),
         element_material: Vec::new(),
-        materials: vec![material],
+        materials: vec![default],
         load_edges: Vec::new(),
     };
-    for (conn, m) in &quads {
+    // material regions: dimension-2 physical groups
+    let surface_groups: BTreeSet<String> = names
+        .iter()
+        .filter(|((d, _), _)| *d == 2)
+        .map(|(_, n)| n.clone())
+        .collect();
+    for name in materials.keys() {
+        if !surface_groups.contains(&name.to_ascii_lowercase()) {
+            let present: Vec<&str> = surface_groups.iter().map(|s| s.as_str()).collect();
+            return Err(Error::parse(
+                path,
+                None,
+                format!(
+                    "[fe.materials.{name}] names no physical surface group of the mesh (groups present: {})",
+                    if present.is_empty() { "none".to_string() } else { present.join(", ") }
+                ),
+            ));
+        }
+    }
+    let mut index_of: HashMap<String, usize> = HashMap::new();
+    for (name, m) in materials {
+        index_of.insert(name.to_ascii_lowercase(), mesh.materials.len());
+        mesh.materials.push(*m);
+    }
+    let mut entity_material: HashMap<i64, usize> = HashMap::new();
+    let mut material_of = |tag: i64| -> Result<usize> {
+        if let Some(m) = entity_material.get(&tag) {
+            return Ok(*m);
+        }
+        let mut found: Option<(&str, usize)> = None;
+        for g in entity_phys
+            .get(&(2, tag))
+            .map(|v| v.as_slice())
+            .unwrap_or(&[])
+        {
+            let Some(name) = names.get(&(2, *g)) else {
+                continue;
+            };
+            if let Some(&i) = index_of.get(name) {
+                if let Some((other, _)) = found {
+                    return Err(Error::parse(
+                        path,
+                        None,
+                        format!(
+                            "surface entity {tag} is in groups `{other}` and `{name}`, both given a material"
+                        ),
+                    ));
+                }
+                found = Some((name, i));
+            }
+        }
+        let m = found.map(|(_, i)| i).unwrap_or(0);
+        entity_material.insert(tag, m);
+        Ok(m)
+    };
+    for (conn, tag) in &quads {
         let c: Vec<usize> = conn.iter().map(map).collect::<Result<_>>()?;
         mesh.elements.push(c);
-        mesh.element_material.push(*m);
+        mesh.element_material.push(material_of(*tag)?);
+    }
+    let defaulted: Vec<&str> = surface_groups
+        .iter()
+        .filter(|n| !index_of.contains_key(*n))
+        .map(|s| s.as_str())
+        .collect();
+    let mut notes = Vec::new();
+    if !defaulted.is_empty() {
+        notes.push(format!(
+            "{}: surface group(s) {} have no [fe.materials.<group>] table and get the default [material]",
+            path.display(),
+            defaulted.join(", ")
+        ));
     }
     for (conn, tag) in &lines {
         let c: Vec<usize> = conn.iter().map(map).collect::<Result<_>>()?;
@@ -262,5 +359,5 @@ pub fn parse(text: &str, path: &Path, material: Material, order: usize) -> Resul
             "no load surface: add a physical line group named `tread` (or `load`)",
         ));
     }
-    Ok(mesh)
+    Ok(GmshSection { mesh, notes })
 }
