@@ -7,8 +7,8 @@ use crate::error::{Error, Result};
 use crate::frf::{parse_band, Frf};
 use crate::identify::{self, parse_resonance_list, FitOptions, FitOutcome};
 use crate::model::{build_model, MobilityModel, ModelKind};
-use crate::report::compare::{best_by_band, fit_all, FitCollection};
-use crate::report::{write_fit_report, FitDocument, SourceInfo};
+use crate::report::compare::{best_by_band, fit_all};
+use crate::report::{fit_json_text, write_fit_report, FitDocument, SourceInfo};
 use crate::tyre::TyreDescription;
 
 /// Arguments of `tyrefit fit`.
@@ -186,9 +186,6 @@ pub fn run_fit(args: &Args) -> Result<FitRun> {
 /// The fit JSON text: one `tyrefit.fit/1` document, or with several models (or
 /// skipped ones) the collection with `fits`, `skipped` and `best_by_band`.
 pub fn fit_json(run: &FitRun) -> String {
-    if run.documents.len() == 1 && run.skipped.is_empty() {
-        return run.documents[0].to_json();
-    }
     let best = match &run.frf {
         Some(frf) if run.models.len() > 1 => match frf.mobility() {
             Ok(y) => {
@@ -200,13 +197,7 @@ pub fn fit_json(run: &FitRun) -> String {
         },
         _ => Vec::new(),
     };
-    FitCollection::new(
-        run.documents.clone(),
-        run.source.clone(),
-        &run.skipped,
-        best,
-    )
-    .to_json()
+    fit_json_text(run.documents.clone(), &run.source, &run.skipped, best)
 }
 
 /// Human summary: parameters with units and standard errors, matched resonances,

@@ -122,6 +122,22 @@ pub fn curve_names(fits: &[(FitOutcome, Box<dyn MobilityModel>)]) -> Vec<String>
     names
 }
 
+/// The text of `fit.json`: the single [`FitDocument`] when exactly one model
+/// was fitted and none skipped, else a [`FitCollection`] with `fits`,
+/// `skipped` and `best_by_band`.
+pub fn fit_json_text(
+    docs: Vec<FitDocument>,
+    source: &SourceInfo,
+    skipped: &[(ModelKind, String)],
+    best_by_band: Vec<compare::BandWinner>,
+) -> String {
+    if docs.len() == 1 && skipped.is_empty() {
+        docs[0].to_json()
+    } else {
+        FitCollection::new(docs, source.clone(), skipped, best_by_band).to_json()
+    }
+}
+
 /// Write the report of one fit (or of several models fitted to the same
 /// data) into `dir` (created when missing), every file atomically:
 ///
@@ -203,11 +219,7 @@ pub fn write_fit_report(
         .iter()
         .map(|o| FitDocument::new(o, source.clone()))
         .collect();
-    let json = if docs.len() == 1 && skipped.is_empty() {
-        docs[0].to_json()
-    } else {
-        FitCollection::new(docs, source.clone(), skipped, best.clone()).to_json()
-    };
+    let json = fit_json_text(docs, source, skipped, best.clone());
     let csv = curves_csv(
         &grid,
         measured.as_ref().map(|m| m.values.as_slice()),
