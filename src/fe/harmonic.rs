@@ -164,15 +164,7 @@ impl<'a> HarmonicModel<'a> {
                 for d in 0..nd {
                     sh[comp[d]] += vecs[i * nd + d].powi(2) * md[d * nd + d];
                 }
-                let t = sh.iter().sum::<f64>().max(f64::MIN_POSITIVE);
-                Mode {
-                    order: n as i64,
-                    index: i,
-                    frequency_hz: lam.max(0.0).sqrt() / (2.0 * std::f64::consts::PI),
-                    share_r: sh[0] / t,
-                    share_theta: sh[1] / t,
-                    share_z: sh[2] / t,
-                }
+                Mode::from_eigenvalue(n as i64, i, lam, sh)
             })
             .collect())
     }

@@ -89,6 +89,23 @@ pub struct Mode {
     pub share_z: f64,
 }
 
+impl Mode {
+    /// A mode from its eigenvalue `λ = ω²` (negative round-off clamped to 0)
+    /// and the kinetic-energy sums per component `[u_r, u_θ, u_z]`, normalised
+    /// to shares.
+    pub fn from_eigenvalue(order: i64, index: usize, lambda: f64, energy: [f64; 3]) -> Self {
+        let t = energy.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+        Mode {
+            order,
+            index,
+            frequency_hz: lambda.max(0.0).sqrt() / (2.0 * std::f64::consts::PI),
+            share_r: energy[0] / t,
+            share_theta: energy[1] / t,
+            share_z: energy[2] / t,
+        }
+    }
+}
+
 /// Receptances computed by one of the solvers.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Response {

@@ -229,15 +229,7 @@ impl<'a> PeriodicModel<'a> {
                 for d in 0..n {
                     sh[comp2[d % nf]] += vecs[i * n + d].norm_sqr() * md[d * n + d].re;
                 }
-                let t = sh.iter().sum::<f64>().max(f64::MIN_POSITIVE);
-                Mode {
-                    order: k as i64,
-                    index: i,
-                    frequency_hz: lam.max(0.0).sqrt() / (2.0 * std::f64::consts::PI),
-                    share_r: sh[0] / t,
-                    share_theta: sh[1] / t,
-                    share_z: sh[2] / t,
-                }
+                Mode::from_eigenvalue(k as i64, i, lam, sh)
             })
             .collect())
     }
