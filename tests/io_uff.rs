@@ -769,3 +769,168 @@ fn even_abscissa_with_non_positive_increment_is_rejected() {
         );
     }
 }
+
+// ---- dataset 164 (units) -------------------------------------------------------
+
+/// A dataset 164 as pyuff writes it: `I10,20A1,I10` then `3D25.17` and `D25.17`.
+fn ds164(code: i64, description: &str, length: f64, force: f64) -> String {
+    format!(
+        "    -1\n   164\n{code:>10}{description:<20}{:>10}\n{:>25}{:>25}{:>25}\n{:>25}\n    -1\n",
+        2,
+        format!("{length:.16e}"),
+        format!("{force:.16e}"),
+        "1.0000000000000000e+00",
+        "2.7315000000000000e+02"
+    )
+}
+
+/// Relative agreement to the 11 significant digits the synthetic text carries.
+fn close(a: f64, b: f64) -> bool {
+    (a / b - 1.0).abs() < 1e-10
+}
+
+fn mobility_ratio(f: &Frf) -> f64 {
+    // values / exact SDOF, the same complex factor at every line
+    let r = f.values[0] / sdof(f.frequency_hz[0]);
+    for (v, x) in f.values.iter().zip(&f.frequency_hz) {
+        let q = v / sdof(*x);
+        assert!((q - r).norm() < 1e-10 * r.norm(), "{q} vs {r}");
+    }
+    assert!(r.im.abs() < 1e-12 * r.re.abs());
+    r.re
+}
+
+#[test]
+fn dataset_164_si_is_read_not_skipped() {
+    let d = sdof_ds(6, true);
+    let text = ds164(1, "SI: Meter (newton)", 1.0, 1.0) + &ascii(&d, |v| format!("{v:>20.11e}"), 4);
+    let f = &parse(text.as_bytes()).unwrap()[0];
+    check_sdof(f, &d, 1e-10);
+    assert!(f.metadata.labels["unit_system"].contains("units code 1"));
+    assert!(
+        f.metadata.warnings.is_empty(),
+        "an SI 164 with matching labels needs no warning: {:?}",
+        f.metadata.warnings
+    );
+}
+
+#[test]
+fn dataset_164_factors_convert_label_less_values_to_si() {
+    // mobility by axis codes 11/13, no unit labels: the 164 gives the unit system
+    let mut d = sdof_ds(6, true);
+    d.units = ("Hz", "NONE", "NONE");
+    let body = ascii(&d, |v| format!("{v:>20.11e}"), 4);
+    // mm and N: 1 mm/(N s) = 1e-3 m/(N s)
+    let f = &parse((ds164(9, "mm (newton)", 1000.0, 1.0) + &body).as_bytes()).unwrap()[0];
+    assert_eq!(f.quantity, Quantity::Mobility);
+    assert!(close(mobility_ratio(f), 1e-3));
+    assert!(
+        f.metadata
+            .warnings
+            .iter()
+            .any(|w| w.contains("dataset 164")),
+        "{:?}",
+        f.metadata.warnings
+    );
+    // inch and pound-force: 1 in/(lbf s) = 0.0254 / 4.4482216152605 m/(N s)
+    let lf = 1.0 / 0.0254;
+    let ff = 1.0 / 4.4482216152605;
+    let f = &parse((ds164(7, "IN: Inch (pound f)", lf, ff) + &body).as_bytes()).unwrap()[0];
+    let expected = 0.0254 / 4.4482216152605;
+    assert!(close(mobility_ratio(f), expected));
+    // mm and mN (code 5): length and force factors cancel for a mobility
+    let f =
+        &parse((ds164(5, "MM: mm (milli newton)", 1000.0, 1000.0) + &body).as_bytes()).unwrap()[0];
+    assert!(close(mobility_ratio(f), 1.0));
+    // without a 164 the values are taken as SI, and the warning says it was assumed
+    let f = &parse(body.as_bytes()).unwrap()[0];
+    assert!(close(mobility_ratio(f), 1.0));
+    assert!(f.metadata.warnings.iter().any(|w| w.contains("assumed")));
+}
+
+#[test]
+fn dataset_164_applies_to_the_datasets_after_it() {
+    let mut d = sdof_ds(6, true);
+    d.units = ("Hz", "NONE", "NONE");
+    let body = ascii(&d, |v| format!("{v:>20.11e}"), 4);
+    let text = body.clone()
+        + &ds164(9, "mm (newton)", 1000.0, 1.0)
+        + &body
+        + &ds164(1, "SI", 1.0, 1.0)
+        + &body;
+    let all = parse(text.as_bytes()).unwrap();
+    assert_eq!(all.len(), 3);
+    assert!(close(mobility_ratio(&all[0]), 1.0));
+    assert!(close(mobility_ratio(&all[1]), 1e-3));
+    assert!(close(mobility_ratio(&all[2]), 1.0));
+}
+
+#[test]
+fn understood_labels_win_over_a_disagreeing_164_with_a_warning() {
+    let d = sdof_ds(6, true); // labels m/s over N
+    let text = ds164(9, "mm (newton)", 1000.0, 1.0) + &ascii(&d, |v| format!("{v:>20.11e}"), 4);
+    let f = &parse(text.as_bytes()).unwrap()[0];
+    assert!(close(mobility_ratio(f), 1.0));
+    assert!(
+        f.metadata.warnings.iter().any(|w| w.contains("disagree")),
+        "{:?}",
+        f.metadata.warnings
+    );
+}
+
+#[test]
+fn dataset_164_converts_a_motion_that_is_not_an_frf() {
+    // a velocity spectrum (function type 12), code 11, no labels, in mm/s
+    let mut d = sdof_ds(6, true);
+    d.function_type = 12;
+    d.codes = (18, 11, 0);
+    d.units = ("Hz", "NONE", "NONE");
+    let text = ds164(9, "mm (newton)", 1000.0, 1.0) + &ascii(&d, |v| format!("{v:>20.11e}"), 4);
+    let f = &parse(text.as_bytes()).unwrap()[0];
+    assert!(!io::is_frf(f));
+    assert!(close(mobility_ratio(f), 1e-3));
+}
+
+#[test]
+fn malformed_164_is_an_error_naming_the_line() {
+    let d = sdof_ds(6, true);
+    let body = ascii(&d, |v| format!("{v:>20.11e}"), 4);
+    // record 2 missing
+    let e = parse(
+        format!("    -1\n   164\n         1SI                           2\n    -1\n{body}")
+            .as_bytes(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("164") && e.contains("record 2") && e.starts_with("synthetic.uff:3:"),
+        "{e}"
+    );
+    // a zero length factor
+    let e = parse((ds164(1, "SI", 0.0, 1.0) + &body).as_bytes())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("length factor") && e.starts_with("synthetic.uff:4:"),
+        "{e}"
+    );
+    assert!(!e.contains('\n'));
+}
+
+#[test]
+fn written_uff_declares_si_units_and_reads_back_without_warnings() {
+    let f = io::load(&data("sdof_mobility_ascii.uff"), None, &opts()).unwrap();
+    let text = uff::to_uff58_string(std::slice::from_ref(&f));
+    assert!(
+        text.starts_with("    -1\n   164\n         1SI: Meter (newton)"),
+        "{}",
+        &text[..120]
+    );
+    let back = &parse(text.as_bytes()).unwrap()[0];
+    assert!(back.metadata.labels["unit_system"].contains("units code 1"));
+    assert!(
+        back.metadata.warnings.is_empty(),
+        "{:?}",
+        back.metadata.warnings
+    );
+}

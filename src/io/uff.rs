@@ -24,6 +24,12 @@
 //! exponents, numbers that run together in fixed-width columns, short last
 //! data lines; labels decoded as UTF-8 when valid, else Latin-1.
 //!
+//! Dataset 164 (units) sets the unit system of the datasets that follow it:
+//! its length and force factors (file value ÷ factor = SI) convert an
+//! ordinate whose unit labels are empty or not understood, where tyrefit
+//! would otherwise have to assume SI. Unit labels that are understood win
+//! over a 164 that disagrees with them, with a warning.
+//!
 //! Non-FRF datasets (time response, spectra, PSD, coherence, ...) are read
 //! too, with `labels["kind"]` naming what they are (see [`super::is_frf`]).
 //! Their abscissa (time in s for a time response) is stored in
@@ -312,6 +318,103 @@ fn none_if_empty(s: &str) -> Option<&str> {
     }
 }
 
+/// The unit system of a UFF dataset 164: `file value / factor = SI value`
+/// for lengths and forces (time is always in seconds).
+#[derive(Clone, Debug)]
+struct UnitSystem {
+    code: i64,
+    description: String,
+    length_factor: f64,
+    force_factor: f64,
+    line: usize,
+}
+
+impl UnitSystem {
+    /// Read records 1 and 2 of a dataset 164: `I10,20A1,I10` (units code,
+    /// description, temperature mode) then `3D25.17` (length, force,
+    /// temperature factors).
+    fn parse(lines: &[(usize, &[u8])], start_line: usize, path: &Path) -> Result<Self> {
+        let perr = |line: usize, msg: String| Error::parse(path, Some(line), msg);
+        let Some(&(l1, r1)) = lines.first() else {
+            return Err(perr(
+                start_line,
+                "dataset 164 (units) has no records".into(),
+            ));
+        };
+        let r1 = decode_line(r1);
+        let chars: Vec<char> = r1.chars().collect();
+        let code = parse_int(&fixed(&chars, 0, 10))
+            .or_else(|| r1.split_whitespace().next().and_then(parse_int))
+            .ok_or_else(|| {
+                perr(
+                    l1,
+                    format!("dataset 164 record 1: no units code in `{}`", r1.trim()),
+                )
+            })?;
+        let description = fixed(&chars, 10, 30);
+        let Some(&(l2, r2)) = lines.get(1) else {
+            return Err(perr(
+                l1,
+                "dataset 164 (units) ends before record 2 (the length, force and temperature factors)"
+                    .into(),
+            ));
+        };
+        let mut f = Vec::new();
+        let _ = scan_numbers(r2, &mut f, 3);
+        if f.len() < 2 {
+            return Err(perr(
+                l2,
+                format!(
+                    "dataset 164 record 2: expected the length and force factors, found `{}`",
+                    decode_line(r2).trim()
+                ),
+            ));
+        }
+        for (name, v) in [("length", f[0]), ("force", f[1])] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(perr(
+                    l2,
+                    format!("dataset 164 record 2: {name} factor {v} must be positive and finite"),
+                ));
+            }
+        }
+        Ok(Self {
+            code,
+            description,
+            length_factor: f[0],
+            force_factor: f[1],
+            line: start_line,
+        })
+    }
+
+    fn is_si(&self) -> bool {
+        (self.length_factor - 1.0).abs() <= 1e-12 && (self.force_factor - 1.0).abs() <= 1e-12
+    }
+
+    /// Factor from file units to SI for a motion over a force (receptance,
+    /// mobility, accelerance): `(1/lf) / (1/ff) = ff/lf`.
+    fn frf_to_si(&self) -> f64 {
+        self.force_factor / self.length_factor
+    }
+
+    /// Factor from file units to SI for a motion (displacement, velocity, acceleration).
+    fn motion_to_si(&self) -> f64 {
+        1.0 / self.length_factor
+    }
+
+    fn describe(&self) -> String {
+        let name = if self.description.is_empty() {
+            String::new()
+        } else {
+            format!(" `{}`", self.description)
+        };
+        format!(
+            "dataset 164 at line {} (units code {}{name}, length factor {}, force factor {})",
+            self.line, self.code, self.length_factor, self.force_factor
+        )
+    }
+}
+
 /// Everything read from one dataset before the conversion to an FRF.
 struct Raw {
     index: usize,
@@ -329,6 +432,8 @@ struct Raw {
     x: Vec<f64>,
     y: Vec<Complex64>,
     warnings: Vec<String>,
+    /// The unit system of the last dataset 164 before this dataset.
+    units: Option<UnitSystem>,
 }
 
 /// Read all datasets of a UFF file; see [`parse`].
@@ -364,6 +469,7 @@ pub fn parse(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Vec<Frf
     };
     let mut raws: Vec<Raw> = Vec::new();
     let mut skipped: Vec<String> = Vec::new();
+    let mut units: Option<UnitSystem> = None;
     let mut saw_any = false;
     loop {
         // find a `-1` start marker
@@ -422,13 +528,16 @@ pub fn parse(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Vec<Frf
             "58" => None,
             "58b" | "58B" => Some(toks.filter_map(parse_int).collect()),
             other => {
-                // skip to the end marker
-                skipped.push(format!("dataset type {other} at line {tl}"));
+                // skip to the end marker (keeping the lines of a 164)
+                let mut body: Vec<(usize, &[u8])> = Vec::new();
                 let mut closed = false;
-                while let Some((_, l)) = c.next_line() {
+                while let Some((ln, l)) = c.next_line() {
                     if is_minus_one(l) {
                         closed = true;
                         break;
+                    }
+                    if other == "164" && !l.trim_ascii().is_empty() {
+                        body.push((ln, l));
                     }
                 }
                 if !closed {
@@ -436,6 +545,11 @@ pub fn parse(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Vec<Frf
                         start_line,
                         format!("truncated: dataset {other} (line {tl}) has no closing `-1`"),
                     ));
+                }
+                if other == "164" {
+                    units = Some(UnitSystem::parse(&body, start_line, path)?);
+                } else {
+                    skipped.push(format!("dataset type {other} at line {tl}"));
                 }
                 continue;
             }
@@ -787,6 +901,7 @@ pub fn parse(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Vec<Frf
             x,
             y,
             warnings,
+            units: units.clone(),
         });
     }
     if !saw_any {
@@ -876,6 +991,23 @@ fn to_frf(raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) -> R
         _ => None,
     };
     let codes_q = codes_quantity(raw.function_type, num.code, den.code);
+    // Where the labels do not give the unit, the last dataset 164 does; without one, SI.
+    let units164 = raw.units.clone();
+    let assumed_frf_scale = units164.as_ref().map_or(1.0, UnitSystem::frf_to_si);
+    let assumed_from = |q: Quantity| match &units164 {
+        Some(u) if u.is_si() => format!("SI {} from {}", q.si_unit(), u.describe()),
+        Some(u) => format!(
+            "{} × {} (file units of {})",
+            q.si_unit(),
+            u.frf_to_si(),
+            u.describe()
+        ),
+        None => format!("SI {} assumed (no dataset 164)", q.si_unit()),
+    };
+    let assumed_unit = |q: Quantity| match &units164 {
+        Some(u) if !u.is_si() => format!("{} ×{}", q.si_unit(), 1.0 / u.frf_to_si()),
+        _ => q.si_unit().to_string(),
+    };
     let is_frf = raw.function_type == 4
         || (raw.function_type == 0 && (codes_q.is_some() || label_frf.is_some()));
 
@@ -909,6 +1041,9 @@ fn to_frf(raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) -> R
         labels.insert(format!("{name}_unit"), a.unit.clone());
         labels.insert(format!("{name}_data_type"), data_type_name(a.code).into());
     }
+    if let Some(u) = &units164 {
+        labels.insert("unit_system".into(), u.describe());
+    }
     labels.insert("response_entity".into(), raw.resp.0.clone());
     labels.insert("reference_entity".into(), raw.refr.0.clone());
     labels.insert("record_line".into(), raw.start_line.to_string());
@@ -930,30 +1065,31 @@ fn to_frf(raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) -> R
             (Some(q), Some((lq, s))) if lq == q => Some((q, s, shown_unit.clone().unwrap_or_default())),
             (Some(q), Some((lq, _))) => {
                 warnings.push(format!(
-                    "axis codes {}/{} say {q} but the unit labels `{}` say {lq}: axis codes used, SI assumed",
+                    "axis codes {}/{} say {q} but the unit labels `{}` say {lq}: axis codes used, {}",
                     num.code,
                     den.code,
-                    shown_unit.as_deref().unwrap_or("")
+                    shown_unit.as_deref().unwrap_or(""),
+                    assumed_from(q)
                 ));
-                Some((q, 1.0, q.si_unit().to_string()))
+                Some((q, assumed_frf_scale, assumed_unit(q)))
             }
             (Some(q), None) => {
                 match &label_text {
                     None => warnings.push(format!(
-                        "unit labels empty: SI {} assumed from axis codes {}/{}",
-                        q.si_unit(),
+                        "unit labels empty: {} from axis codes {}/{}",
+                        assumed_from(q),
                         num.code,
                         den.code
                     )),
                     Some(_) => warnings.push(format!(
-                        "unit labels `{}` not understood: SI {} assumed from axis codes {}/{}",
+                        "unit labels `{}` not understood: {} from axis codes {}/{}",
                         shown_unit.as_deref().unwrap_or(""),
-                        q.si_unit(),
+                        assumed_from(q),
                         num.code,
                         den.code
                     )),
                 }
-                Some((q, 1.0, q.si_unit().to_string()))
+                Some((q, assumed_frf_scale, assumed_unit(q)))
             }
             (None, Some((q, s))) => Some((q, s, shown_unit.clone().unwrap_or_default())),
             (None, None) => match (&label_dims, &label_text) {
@@ -974,6 +1110,16 @@ fn to_frf(raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) -> R
                 _ => None,
             },
         };
+        if let (Some(u), Some((_, s, fu)), Some(_)) = (&units164, &file, label_frf.or(label_motion))
+        {
+            if ((s / u.frf_to_si()) - 1.0).abs() > 1e-9 {
+                warnings.push(format!(
+                    "unit labels `{fu}` used; they disagree with {} (factor {} to SI, the labels give {s})",
+                    u.describe(),
+                    u.frf_to_si()
+                ));
+            }
+        }
         let opt = match &options.unit {
             Some(u) => Some(units::parse_frf_unit(u)?),
             None => None,
@@ -1002,32 +1148,35 @@ fn to_frf(raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) -> R
                 } else {
                     warnings.push(format!(
                         "--quantity {q} overrides the file's {fq}; values read in {}",
-                        q.si_unit()
+                        assumed_unit(q)
                     ));
-                    (q, 1.0, q.si_unit().to_string())
+                    (q, assumed_frf_scale, assumed_unit(q))
                 }
             }
-            (None, Some(q), None) => (q, 1.0, q.si_unit().to_string()),
+            (None, Some(q), None) => (q, assumed_frf_scale, assumed_unit(q)),
             (None, None, Some(f)) => f,
             (None, None, None) => {
                 warnings.push(format!(
-                    "neither axis codes ({}/{}) nor unit labels give the quantity: read as mobility in m/(N s) (use --quantity/--unit)",
-                    num.code, den.code
+                    "neither axis codes ({}/{}) nor unit labels give the quantity: read as mobility, {} (use --quantity/--unit)",
+                    num.code,
+                    den.code,
+                    assumed_from(Quantity::Mobility)
                 ));
                 (
                     Quantity::Mobility,
-                    1.0,
-                    Quantity::Mobility.si_unit().to_string(),
+                    assumed_frf_scale,
+                    assumed_unit(Quantity::Mobility),
                 )
             }
         };
     } else {
         let kind = function_type_name(raw.function_type);
         labels.insert("kind".into(), kind.into());
+        let motion_scale = units164.as_ref().map_or(1.0, UnitSystem::motion_to_si);
         let motion = match num.code {
-            8 => Some((Quantity::Receptance, 1.0)),
-            11 => Some((Quantity::Mobility, 1.0)),
-            12 => Some((Quantity::Accelerance, 1.0)),
+            8 => Some((Quantity::Receptance, motion_scale)),
+            11 => Some((Quantity::Mobility, motion_scale)),
+            12 => Some((Quantity::Accelerance, motion_scale)),
             _ => None,
         };
         let label_m = num_unit
@@ -1231,6 +1380,7 @@ fn entity(s: &str) -> String {
 /// (real double, same DOFs), which the reader attaches back.
 pub fn to_uff58_string(frfs: &[Frf]) -> String {
     let mut s = String::new();
+    write_si_units(&mut s);
     for frf in frfs {
         write_dataset(&mut s, frf, false);
         if frf.coherence.is_some() {
@@ -1238,6 +1388,34 @@ pub fn to_uff58_string(frfs: &[Frf]) -> String {
         }
     }
     s
+}
+
+/// A dataset 164 declaring SI units (factors 1), so that a reader that honours
+/// 164 does not apply its own default unit system to the values.
+fn write_si_units(s: &mut String) {
+    let _ = writeln!(s, "{:>6}", -1);
+    let _ = writeln!(s, "{:>6}", 164);
+    let _ = writeln!(s, "{:>10}{:<20}{:>10}", 1, "SI: Meter (newton)", 2);
+    let _ = writeln!(
+        s,
+        "{}{}{}",
+        fortran_d25(1.0),
+        fortran_d25(1.0),
+        fortran_d25(1.0)
+    );
+    let _ = writeln!(s, "{}", fortran_d25(273.15));
+    let _ = writeln!(s, "{:>6}", -1);
+}
+
+/// `D25.17`-style field: 25 characters, 17 significant digits after the point.
+fn fortran_d25(v: f64) -> String {
+    let t = format!("{v:.16e}");
+    let (m, e) = t.split_once('e').unwrap_or((&t, "0"));
+    let e: i32 = e.parse().unwrap_or(0);
+    format!(
+        "{:>25}",
+        format!("{m}D{}{:02}", if e < 0 { '-' } else { '+' }, e.abs())
+    )
 }
 
 /// One dataset: the FRF (function type 4, complex double) or, with
