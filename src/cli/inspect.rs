@@ -273,6 +273,7 @@ pub fn to_text(r: &InspectReport) -> String {
             "ordinate_type",
             "binary",
             "axis_codes",
+            "unit_system",
         ] {
             if let Some(v) = d.labels.get(key) {
                 if !v.trim().is_empty() && v != "NONE" {
