@@ -254,3 +254,31 @@ fn tyre_file_errors_name_the_group_and_key() {
         .to_string();
     assert!(e.contains("fe.materials.hard") && e.contains("Gmsh"), "{e}");
 }
+
+/// The CLI reports a region left at the default material on stderr and in the
+/// output's provenance header (the library returns the note, it does not print).
+#[test]
+fn cli_reports_regions_at_the_default_material() {
+    let (d, c) = config("cli", "[fe.materials.hard]\ndensity_kg_m3 = 1200\n");
+    c.unwrap();
+    let out = d.0.join("fe.csv");
+    let assert = assert_cmd::Command::cargo_bin("tyrefit")
+        .unwrap()
+        .args(["fe", "--tyre"])
+        .arg(d.0.join("tyre.toml"))
+        .args(["--method", "harmonic", "--freq", "100:300:100", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+    assert!(
+        stderr.contains("warning:") && stderr.contains("soft"),
+        "{stderr}"
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    let note = text
+        .lines()
+        .find(|l| l.starts_with("# mesh_notes:"))
+        .unwrap_or_else(|| panic!("no mesh_notes line in\n{text}"));
+    assert!(note.contains("soft"), "{note}");
+}

@@ -72,7 +72,10 @@ pub fn run(args: &Args) -> Result<()> {
         config.solve.solver = s;
     }
     let freqs = parse_grid(&args.freq)?;
-    let mesh = config.mesh(args.grooved)?;
+    let (mesh, mesh_notes) = config.mesh_with_notes(args.grooved)?;
+    for n in &mesh_notes {
+        eprintln!("warning: {n}");
+    }
     let command = command_line();
     let started = std::time::Instant::now();
     let resp = fe::config::compute(&config, &mesh, args.method, &freqs)?;
@@ -104,6 +107,12 @@ pub fn run(args: &Args) -> Result<()> {
         ("harmonics_summed", resp.harmonics.to_string()),
         ("compute_seconds", format!("{seconds:.2}")),
     ];
+    if !mesh_notes.is_empty() {
+        labels.push((
+            "mesh_notes",
+            mesh_notes.join("; ").replace(['\n', '\r'], " "),
+        ));
+    }
     if args.method != Method::Harmonic {
         labels.push(("sectors", config.sectors.to_string()));
     }

@@ -391,14 +391,10 @@ impl FeConfig {
 
     /// The cross-section mesh: the Gmsh file when given, otherwise the
     /// parametric section (with the grooves when `grooved`). The notes of a
-    /// Gmsh import (regions left at the default material) go to stderr as
-    /// warnings; [`FeConfig::mesh_with_notes`] returns them instead.
+    /// Gmsh import (regions left at the default material) are dropped here;
+    /// [`FeConfig::mesh_with_notes`] returns them for the caller to report.
     pub fn mesh(&self, grooved: bool) -> Result<Mesh2d> {
-        let (mesh, notes) = self.mesh_with_notes(grooved)?;
-        for n in notes {
-            eprintln!("warning: {n}");
-        }
-        Ok(mesh)
+        Ok(self.mesh_with_notes(grooved)?.0)
     }
 
     /// [`FeConfig::mesh`] and the import notes.
