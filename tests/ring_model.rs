@@ -184,6 +184,23 @@ fn free_ring_rigid_body_modes() {
     assert!(dev(0.01) < 1e-4, "{}", dev(0.01));
     let order = (dev(0.1) / dev(0.01)).log10();
     assert!((order - 2.0).abs() < 0.02, "deviation grows like f^{order}");
+    // and the mode listing (what `tyrefit modes` prints) shows each rigid-body mode once,
+    // at 0 Hz, with its branch: the rotation at n = 0 and the translation as n = 1's lower
+    let listed = m.modes(3);
+    let at = |n: i64, branch: &str| -> Vec<f64> {
+        listed
+            .iter()
+            .filter(|x| x.order == n && x.branch.as_deref() == Some(branch))
+            .map(|x| x.frequency_hz)
+            .collect()
+    };
+    assert_eq!(at(0, "rotation"), vec![0.0], "{listed:?}");
+    assert_eq!(at(1, "lower"), vec![0.0], "{listed:?}");
+    assert_eq!(at(1, "upper").len(), 1, "{listed:?}");
+    assert_eq!(at(0, "breathing").len(), 1, "{listed:?}");
+    assert_eq!(listed.iter().filter(|x| x.frequency_hz == 0.0).count(), 2);
+    // a flexible order has no zero root
+    assert!(at(2, "lower")[0] > 0.0);
     // With the paper's printed d2 (EA/R² instead of n² EA/R²) the rotation would not be
     // a zero-frequency mode: check our d2 at n = 0 has no membrane term while d3 has.
     assert!(m.params.coefficients(0).2 > 0.0);

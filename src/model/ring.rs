@@ -208,7 +208,11 @@ impl RingParameters {
         if om == 0.0 {
             // ω² = [(d2 + d3) ∓ √((d2 − d3)² + 4 d1²)] / 2
             let s = ((d2 - d3).powi(2) + 4.0 * d1 * d1).sqrt();
+            // A rigid-body root (ω² = 0 exactly, e.g. n = 0, 1 with kr = kθ = p = 0)
+            // comes out of the subtraction as ±(rounding of d2 + d3): snap it to 0.
+            let zero = 8.0 * f64::EPSILON * (d2.abs() + d3.abs());
             for w2 in [0.5 * (d2 + d3 - s), 0.5 * (d2 + d3 + s)] {
+                let w2 = if w2.abs() <= zero { 0.0 } else { w2 };
                 if w2 >= 0.0 {
                     let w = w2.sqrt();
                     roots.push(w);
@@ -881,16 +885,20 @@ impl RingModel {
             .collect())
     }
 
-    /// Natural frequencies with branch and radial share for order n (positive roots
-    /// of Eq. 10, ascending). Branch: `lower`/`upper` for n ≠ 0; at n = 0
-    /// `breathing` (radial share > ½) or `rotation`.
+    /// Natural frequencies with branch and radial share for order n (the
+    /// non-negative roots of Eq. 10, ascending; a rigid-body root ω = 0, a
+    /// double root ±0, is listed once). Branch: `lower`/`upper` for n ≠ 0; at
+    /// n = 0 `breathing` (radial share > ½) or `rotation`.
     pub fn modes_of_order(&self, n: i64) -> Vec<Mode> {
-        let roots: Vec<f64> = self
+        let mut roots: Vec<f64> = self
             .params
             .natural_frequencies_rad_s(n)
             .into_iter()
-            .filter(|w| *w > 0.0)
+            .filter(|w| *w >= 0.0)
+            .map(f64::abs)
             .collect();
+        roots.sort_by(f64::total_cmp);
+        roots.dedup_by(|a, b| *a == 0.0 && *b == 0.0);
         let count = roots.len();
         roots
             .iter()
