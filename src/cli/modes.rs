@@ -20,7 +20,8 @@ pub struct Args {
     /// Row of a batch `summary.json` (its label or file).
     #[arg(long)]
     pub label: Option<String>,
-    /// Highest circumferential order.
+    /// Highest circumferential order (at most 10000: order 10000 of a 0.3 m ring has a
+    /// 0.2 mm wavelength, far beyond any of these models' validity).
     #[arg(long, default_value_t = 10)]
     pub max_order: usize,
     /// Timoshenko solution method (`harmonic`, `fd`, `fd-direct`): the FD methods list
@@ -34,6 +35,9 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
 }
+
+/// Highest `--max-order` accepted.
+pub const MAX_ORDER: usize = 10_000;
 
 /// The modes table as text.
 pub fn table(modes: &[Mode]) -> String {
@@ -61,6 +65,12 @@ pub fn table(modes: &[Mode]) -> String {
 
 /// Run `tyrefit modes`.
 pub fn run(args: &Args) -> Result<()> {
+    if args.max_order > MAX_ORDER {
+        return Err(crate::error::Error::Usage(format!(
+            "--max-order {}: at most {MAX_ORDER}",
+            args.max_order
+        )));
+    }
     let (kind, params) =
         read_model_parameters(&args.params, args.model.as_deref(), args.label.as_deref())?;
     let mut options = ModelOptions::default();
