@@ -24,10 +24,10 @@ pub struct Args {
     /// Mobility, accelerance or receptance file (CSV or UFF58).
     pub file: Option<PathBuf>,
     /// Fit band LO:HI in Hz (default: the model's, 20:400 for the ring).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub band: Option<String>,
     /// Circumferential orders of the resonances, in frequency order, e.g. 1,2,3.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub orders: Option<String>,
     /// Parameters to identify, e.g. kr_n_m2,ktheta_n_m2,ei_n_m2.
     #[arg(long)]
@@ -36,10 +36,10 @@ pub struct Args {
     #[arg(long)]
     pub no_refine: bool,
     /// Natural frequencies (Hz, optional `:order`) to fit instead of a file, e.g. 114,137:2.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub resonances: Option<String>,
     /// Peak prominence threshold, dB.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub prominence_db: f64,
     /// Radial share above which a mode is taken as visible in a radial mobility.
     #[arg(long, default_value_t = 0.3)]
@@ -73,6 +73,9 @@ pub struct FitRun {
     pub skipped: Vec<(ModelKind, String)>,
 }
 
+/// Highest circumferential order `--orders` accepts.
+pub const MAX_ORDER: u64 = crate::cli::modes::MAX_ORDER as u64;
+
 /// Build the fit options from the command line.
 pub fn fit_options(args: &Args) -> Result<FitOptions> {
     let mut o = FitOptions {
@@ -92,6 +95,11 @@ pub fn fit_options(args: &Args) -> Result<FitOptions> {
         if v.is_empty() {
             return Err(Error::Usage("--orders: no orders given".into()));
         }
+        if let Some(n) = v.iter().find(|n| n.unsigned_abs() > MAX_ORDER) {
+            return Err(Error::Usage(format!(
+                "--orders: order {n} is out of range (|n| ≤ {MAX_ORDER})"
+            )));
+        }
         o.orders = Some(v);
     }
     if let Some(text) = &args.free {
@@ -107,6 +115,12 @@ pub fn fit_options(args: &Args) -> Result<FitOptions> {
     }
     if let Some(text) = &args.resonances {
         o.resonances_hz = Some(parse_resonance_list(text)?);
+    }
+    if !(o.prominence_db.is_finite() && o.prominence_db >= 0.0) {
+        return Err(Error::Usage(format!(
+            "--prominence-db {}: must be a finite number of dB ≥ 0",
+            o.prominence_db
+        )));
     }
     if !(o.radial_share_threshold >= 0.0 && o.radial_share_threshold <= 1.0) {
         return Err(Error::Usage(format!(
@@ -160,8 +174,18 @@ pub fn run_fit(args: &Args) -> Result<FitRun> {
         let model = build_model(kinds[0], &outcome.parameters, &options.model_options)?;
         (vec![(outcome, model)], Vec::new())
     };
-    let (outcomes, models): (Vec<FitOutcome>, Vec<Box<dyn MobilityModel>>) =
+    // What the loader had to warn about (an overriding --unit, a dropped 0 Hz line, an
+    // assumed unit) belongs with the result, in every fit's notes.
+    let input_notes: Vec<String> = frf
+        .iter()
+        .flat_map(|f| f.metadata.warnings.iter())
+        .map(|w| format!("input: {w}"))
+        .collect();
+    let (mut outcomes, models): (Vec<FitOutcome>, Vec<Box<dyn MobilityModel>>) =
         fits.into_iter().unzip();
+    for o in &mut outcomes {
+        o.notes.splice(0..0, input_notes.iter().cloned());
+    }
     let documents: Vec<FitDocument> = outcomes
         .iter()
         .map(|o| FitDocument::new(o, source.clone()))

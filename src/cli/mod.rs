@@ -53,10 +53,12 @@ pub struct InputArgs {
     /// Dataset index in the file (0-based; default: the first FRF dataset).
     #[arg(long)]
     pub dataset: Option<usize>,
-    /// Quantity when the file does not say (mobility, accelerance, receptance).
+    /// Quantity of the values (mobility, accelerance, receptance): needed when the file
+    /// does not say; when it does, this overrides it, with a warning.
     #[arg(long)]
     pub quantity: Option<String>,
-    /// Unit when the file does not say (e.g. g/N).
+    /// Unit of the values (e.g. g/N): needed when the file does not say; when it does,
+    /// this overrides it, with a warning.
     #[arg(long)]
     pub unit: Option<String>,
 }

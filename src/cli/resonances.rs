@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::frf::parse_band;
 use crate::identify::resonances::{find_peaks, PeakSettings, Resonance};
 
@@ -12,10 +12,10 @@ pub struct Args {
     /// Mobility, accelerance or receptance file (CSV or UFF58).
     pub file: PathBuf,
     /// Band LO:HI in Hz (default: all data).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub band: Option<String>,
     /// Minimum peak prominence, dB.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub prominence_db: f64,
     /// Which dataset, and how to read a file that does not say.
     #[command(flatten)]
@@ -27,7 +27,9 @@ pub struct Args {
 
 /// The peaks as a text table.
 pub fn table(peaks: &[Resonance]) -> String {
-    let mut s = String::from("frequency_hz  level_db  loss_factor  prominence_db\n");
+    let mut s = String::from(
+        "frequency_hz  level_db  loss_factor  prominence_db   (level in dB re 1 m/(N s))\n",
+    );
     for p in peaks {
         s.push_str(&format!(
             "{:>12.3}  {:>8.2}  {:>11}  {:>13.2}\n",
@@ -45,6 +47,9 @@ pub fn table(peaks: &[Resonance]) -> String {
 /// Run `tyrefit resonances`.
 pub fn run(args: &Args) -> Result<()> {
     let frf = args.input.load(&args.file)?;
+    for w in &frf.metadata.warnings {
+        eprintln!("warning: {}: {w}", args.file.display());
+    }
     let band = args.band.as_deref().map(parse_band).transpose()?;
     let peaks = find_peaks(
         &frf,
@@ -53,6 +58,17 @@ pub fn run(args: &Args) -> Result<()> {
             prominence_db: args.prominence_db,
         },
     )?;
+    if peaks.is_empty() {
+        let (lo, hi) = band.unwrap_or((
+            frf.frequency_hz.first().copied().unwrap_or(0.0),
+            frf.frequency_hz.last().copied().unwrap_or(0.0),
+        ));
+        return Err(Error::Fit(format!(
+            "{}: no resonance found in {lo}–{hi} Hz with a prominence of at least {} dB",
+            args.file.display(),
+            args.prominence_db
+        )));
+    }
     if args.json {
         let doc = serde_json::json!({
             "file": args.file.display().to_string(),

@@ -77,6 +77,15 @@ pub fn find_antiresonances(frf: &Frf, settings: &PeakSettings) -> Result<Vec<Res
 type Prepared = (Vec<f64>, Vec<f64>, Option<Vec<f64>>);
 
 fn prepare(frf: &Frf, settings: &PeakSettings) -> Result<Prepared> {
+    if !(settings.prominence_db.is_finite() && settings.prominence_db >= 0.0) {
+        return Err(Error::parameter(
+            "prominence_db",
+            format!(
+                "must be a finite number of dB ≥ 0 (got {})",
+                settings.prominence_db
+            ),
+        ));
+    }
     let y = frf.mobility()?;
     let y = match settings.band_hz {
         Some((lo, hi)) => y.band(lo, hi)?,
