@@ -350,17 +350,6 @@ pub fn fit(
             outcome.lsq.convergence.reason
         ));
     }
-    let worst = outcome
-        .lsq
-        .residuals
-        .iter()
-        .fold(0.0f64, |m, r| m.max(r.abs()));
-    if worst > 0.05 {
-        notes.push(format!(
-            "poor resonance fit: a model natural frequency is {:.1} % from its measured resonance; check the assignment (--orders) and the given {noun} parameters",
-            100.0 * worst.exp_m1()
-        ));
-    }
     let estimate_params = outcome.model.parameters();
     steps.push(json!({
         "step": "resonance_fit",
@@ -503,6 +492,30 @@ pub fn fit(
         }
     }
     resonances.sort_by(|a, b| a.measured_hz.total_cmp(&b.measured_hz));
+    // Judge the assignment on the final model, the one whose table is reported.
+    if let Some(w) = resonances.iter().max_by(|a, b| {
+        (a.model_hz / a.measured_hz)
+            .ln()
+            .abs()
+            .total_cmp(&(b.model_hz / b.measured_hz).ln().abs())
+    }) {
+        let dev = w.model_hz / w.measured_hz - 1.0;
+        if dev.abs() > 0.05 {
+            notes.push(format!(
+                "poor resonance match: the resonance at {:.2} Hz is assigned to n = {} ({}), which the fitted {noun} has at {:.2} Hz ({:+.1} %); check {} and the given {noun} parameters",
+                w.measured_hz,
+                w.order,
+                w.branch,
+                w.model_hz,
+                100.0 * dev,
+                if options.orders.is_some() {
+                    "the orders given with --orders"
+                } else {
+                    "the assignment (--orders)"
+                }
+            ));
+        }
+    }
 
     let residuals = mobility.as_ref().and_then(|y| {
         let yb = y.band(band.0, band.1).ok()?;
