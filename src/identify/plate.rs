@@ -226,6 +226,17 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     // Keys the tyre file fixed (its own plate section, and derived dimensions).
     let plate_section = tyre.section_numbers("plate")?;
     let rim_mass = tyre.number("rig", "rim_mass_kg")?;
+    if let Some(m) = rim_mass {
+        if !(m.is_finite() && m > 0.0) {
+            return Err(Error::parameter(
+                "rim_mass_kg",
+                format!(
+                    "{}: [rig] rim_mass_kg must be > 0 kg (got {m})",
+                    tyre.label()
+                ),
+            ));
+        }
+    }
     // A parameter given in the plate section and not named free keeps its value.
     let is_fixed = |k: &str| {
         plate_section.contains_key(k)
@@ -489,6 +500,19 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         }
     } else {
         assignment = "none";
+    }
+    if used.is_empty() && y.is_some() && !(is_fixed("t0x_n_m") && is_fixed("t0y_n_m")) {
+        return Err(Error::Fit(format!(
+            "{}no resonance found in {:.1}–{:.1} Hz with a prominence of at least {} dB: the plate's \
+             tension step needs at least one (is this a tyre mobility? give t0x_n_m and t0y_n_m in \
+             the [plate] section to fit without)",
+            frf.and_then(|f| f.metadata.source_path.as_deref())
+                .map(|p| format!("{p}: "))
+                .unwrap_or_default(),
+            band.0,
+            band.1,
+            options.prominence_db
+        )));
     }
     if used.is_empty() {
         notes.push("tension step skipped: no resonance found in the fit band".into());
