@@ -174,4 +174,20 @@ fn fe_rejects_bad_settings_with_a_clear_message() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("patch"));
+    // a bead wider than the tread, and a modal cut-off below the highest frequency
+    for (extra, want) in [
+        ("bead_half_width_m = 0.5\n", "bead_half_width_m"),
+        (
+            "modal_cutoff_factor = 0\n",
+            "modal_cutoff_factor: must be ≥ 1",
+        ),
+    ] {
+        std::fs::write(&tyre, COARSE.replace("[fe]\n", &format!("[fe]\n{extra}"))).unwrap();
+        Command::cargo_bin("tyrefit")
+            .unwrap()
+            .args(["fe", "--tyre", tyre.to_str().unwrap(), "--out", "x.csv"])
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(want));
+    }
 }

@@ -275,7 +275,19 @@ impl FeConfig {
                     has_receiver = true;
                 }
                 "max_order" => c.harmonic.max_order = count()?,
-                "modal_cutoff_factor" => c.solve.cutoff_factor = num()?,
+                "modal_cutoff_factor" => {
+                    let f = num()?;
+                    if !(f.is_finite() && f >= 1.0) {
+                        return Err(Error::parse(
+                            &where_,
+                            None,
+                            format!(
+                                "[fe] modal_cutoff_factor: must be ≥ 1 (modes up to at least the highest frequency), got {f}"
+                            ),
+                        ));
+                    }
+                    c.solve.cutoff_factor = f;
+                }
                 "solver" => {
                     c.solve.solver = match v.as_str() {
                         Some("modal") => Solver::Modal,

@@ -327,6 +327,16 @@ impl TyreSection {
                 "element counts must be ≥ 1",
             ));
         }
+        if self.bead_half_width_m >= self.tread_width_m / 2.0 {
+            return Err(Error::parameter(
+                "bead_half_width_m",
+                format!(
+                    "must be below half the tread width ({} m), got {}",
+                    self.tread_width_m / 2.0,
+                    self.bead_half_width_m
+                ),
+            ));
+        }
         if self.tread_thickness_m >= self.sidewall_height_m
             || 2.0 * self.sidewall_thickness_m >= self.tread_width_m
         {
