@@ -1,0 +1,246 @@
+//! Command-line behaviour found wanting by the adversarial review of session 2
+//! (`/work/notes/review-s2.md`): each test reproduces a finding and checks the fix.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+
+fn tyrefit() -> Command {
+    Command::cargo_bin("tyrefit").unwrap()
+}
+
+const TYRE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/measurements/165-70R13.toml");
+const MEAS: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/measurements/ring_2.0bar_synthetic.csv"
+);
+const SDOF: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/measurements/sdof_mobility_canonical.csv"
+);
+const TRUTH: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/reference/ring_2.0bar_truth.json"
+);
+
+/// A flat mobility, 20–800 Hz: no resonance anywhere.
+fn flat_file(dir: &std::path::Path) -> std::path::PathBuf {
+    let mut s = String::from("# quantity=mobility unit=m/(N s)\nfrequency_hz,re,im\n");
+    for f in 20..=800 {
+        s.push_str(&format!("{f}.0,1e-4,0.0\n"));
+    }
+    let p = dir.join("flat.csv");
+    std::fs::write(&p, s).unwrap();
+    p
+}
+
+fn stderr_of(a: &assert_cmd::assert::Assert) -> String {
+    String::from_utf8_lossy(&a.get_output().stderr).into_owned()
+}
+
+#[test]
+fn modes_max_order_is_bounded() {
+    tyrefit()
+        .args(["modes", "--params", TRUTH, "--max-order", "100000000"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "--max-order 100000000: at most 10000",
+        ));
+}
+
+#[test]
+fn modes_lists_the_free_ring_rigid_body_modes() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("rigid.json");
+    std::fs::write(
+        &p,
+        r#"{"model":"ring","parameters":{"radius_m":0.275,"width_m":0.165,"mass_per_length_kg_m":1.815,"ea_n":1.32e5,"ei_n_m2":1.1,"pressure_pa":0,"rotation_rad_s":0,"kr_n_m2":0,"ktheta_n_m2":0}}"#,
+    )
+    .unwrap();
+    let out = tyrefit()
+        .args(["modes", "--json", "--max-order", "3", "--params"])
+        .arg(&p)
+        .assert()
+        .success();
+    let doc: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let modes = doc["modes"].as_array().unwrap();
+    let zero: Vec<(i64, &str)> = modes
+        .iter()
+        .filter(|m| m["frequency_hz"].as_f64() == Some(0.0))
+        .map(|m| (m["order"].as_i64().unwrap(), m["branch"].as_str().unwrap()))
+        .collect();
+    assert_eq!(zero, vec![(0, "rotation"), (1, "lower")], "{modes:?}");
+    assert!(modes
+        .iter()
+        .any(|m| m["order"] == 1 && m["branch"] == "upper"));
+}
+
+#[test]
+fn an_overriding_unit_is_reported_by_fit_and_resonances() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("fit.json");
+    tyrefit()
+        .args(["fit", "--model", "sdof", SDOF, "--unit", "g/N", "--json"])
+        .arg(&json)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("overrides"));
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let notes: Vec<&str> = doc["notes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|n| n.as_str())
+        .collect();
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.starts_with("input:") && n.contains("g/N")),
+        "{notes:?}"
+    );
+    tyrefit()
+        .args(["resonances", SDOF, "--unit", "g/N"])
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("warning:").and(predicate::str::contains("g/N")));
+}
+
+#[test]
+fn no_resonance_is_an_error_for_plate_and_resonances() {
+    let dir = tempfile::tempdir().unwrap();
+    let flat = flat_file(dir.path());
+    let a = tyrefit()
+        .args(["fit", "--model", "plate", "--tyre", TYRE])
+        .arg(&flat)
+        .assert()
+        .code(2);
+    let e = stderr_of(&a);
+    assert!(
+        e.contains("no resonance found") && e.contains("flat.csv"),
+        "{e}"
+    );
+    assert!(!e.contains("panicked"));
+    // `all` fits nothing and says why for each model
+    tyrefit()
+        .args(["fit", "--model", "all", "--tyre", TYRE])
+        .arg(&flat)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("plate:").and(predicate::str::contains("no resonance")));
+    tyrefit()
+        .arg("resonances")
+        .arg(&flat)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("no resonance found in 20–800 Hz"));
+}
+
+#[test]
+fn fit_option_values_are_checked() {
+    for (args, want) in [
+        (
+            vec!["--prominence-db", "nan"],
+            "--prominence-db NaN: must be a finite number of dB ≥ 0",
+        ),
+        (
+            vec!["--prominence-db", "-5"],
+            "--prominence-db -5: must be a finite number of dB ≥ 0",
+        ),
+        (
+            vec!["--orders", "1000000,2000000"],
+            "--orders: order 1000000 is out of range",
+        ),
+        // a negative number reaches tyrefit's own check, not clap's `-- -5` tip
+        (vec!["--band", "-5:100"], "-5"),
+    ] {
+        let a = tyrefit()
+            .args(["fit", "--tyre", TYRE, MEAS])
+            .args(&args)
+            .assert()
+            .code(2);
+        let e = stderr_of(&a);
+        assert!(e.contains(want), "{args:?}: {e}");
+        assert!(!e.contains("tip:"), "{args:?}: {e}");
+    }
+    tyrefit()
+        .args(["resonances", MEAS, "--prominence-db", "nan"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("prominence_db"));
+}
+
+#[test]
+fn wrong_orders_are_reported_against_the_final_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("fit.json");
+    tyrefit()
+        .args(["fit", "--tyre", TYRE, MEAS, "--orders", "2,1", "--json"])
+        .arg(&json)
+        .assert()
+        .success();
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    // the worst row of the reported table ...
+    let worst = doc["resonances"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            let m = r["measured_hz"].as_f64().unwrap();
+            let x = r["model_hz"].as_f64().unwrap();
+            (100.0 * (x / m - 1.0), m)
+        })
+        .max_by(|a, b| a.0.abs().total_cmp(&b.0.abs()))
+        .unwrap();
+    assert!(worst.0.abs() > 5.0, "{worst:?}");
+    // ... is the one the note names, with its percentage
+    let note = doc["notes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|n| n.as_str())
+        .find(|n| n.starts_with("poor resonance match"))
+        .expect("a poor-match note")
+        .to_string();
+    assert!(note.contains(&format!("{:.2} Hz", worst.1)), "{note}");
+    assert!(note.contains(&format!("{:+.1} %", worst.0)), "{note}");
+    assert!(note.contains("--orders"), "{note}");
+}
+
+#[test]
+fn negative_rim_mass_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(TYRE).unwrap();
+    let bad = regex_free_replace(&text, "rim_mass_kg", "-8.0");
+    let t = dir.path().join("t.toml");
+    std::fs::write(&t, bad).unwrap();
+    tyrefit()
+        .args(["fit", "--model", "plate", "--tyre"])
+        .arg(&t)
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/measurements/fe_165-70R13_smooth.csv"
+        ))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("rim_mass_kg must be > 0"));
+}
+
+/// Replace the value of `key = …` on its line.
+fn regex_free_replace(text: &str, key: &str, value: &str) -> String {
+    let mut found = false;
+    let out: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if l.trim_start().starts_with(key) && l.contains('=') {
+                found = true;
+                format!("{key} = {value}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert!(found, "{key} not in the tyre file");
+    out.join("\n") + "\n"
+}
