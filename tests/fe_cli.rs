@@ -191,3 +191,31 @@ fn fe_rejects_bad_settings_with_a_clear_message() {
             .stderr(predicate::str::contains(want));
     }
 }
+
+#[test]
+fn fe_refuses_an_empty_dispersion_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let tyre = dir.path().join("t.toml");
+    std::fs::write(&tyre, COARSE).unwrap();
+    let out = dir.path().join("fe.csv");
+    Command::cargo_bin("tyrefit")
+        .unwrap()
+        .args([
+            "fe",
+            "--tyre",
+            tyre.to_str().unwrap(),
+            "--method",
+            "harmonic",
+        ])
+        .args([
+            "--modes",
+            "--modes-count",
+            "0",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--modes-count 0"));
+    assert!(!out.exists());
+}

@@ -20,7 +20,10 @@ pub struct Args {
     /// Tyre description (TOML/JSON) with `[geometry]`, `[material]` and `[fe]` sections.
     #[arg(long)]
     pub tyre: PathBuf,
-    /// Solver.
+    /// Solver. Cost on 2 cores for the shipped 165/70R13 section, 500 frequencies:
+    /// `harmonic` about 12 s, `periodic` with N = 240 about 20–30 s, `full`
+    /// minutes to hours (it solves all N sectors at once; use it with small N as the
+    /// check of `periodic`).
     #[arg(long, value_enum, default_value = "periodic")]
     pub method: Method,
     /// Number of sectors N (periodic, full); overrides `[fe] sectors`.
@@ -54,6 +57,11 @@ pub struct Args {
 
 /// Run `tyrefit fe`.
 pub fn run(args: &Args) -> Result<()> {
+    if args.modes && args.modes_count == 0 {
+        return Err(Error::Usage(
+            "--modes-count 0: the dispersion table needs at least one frequency per order".into(),
+        ));
+    }
     // the FE solvers parallelise over harmonics/frequencies with rayon; keep
     // faer's own kernels sequential inside them (nested parallelism thrashes)
     faer::set_global_parallelism(faer::Par::Seq);
