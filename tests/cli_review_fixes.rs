@@ -1,5 +1,5 @@
-//! Command-line behaviour found wanting by the adversarial review of session 2
-//! (`/work/notes/review-s2.md`): each test reproduces a finding and checks the fix.
+//! Command-line behaviour found wanting by an adversarial review of the CLI (session 2):
+//! each test reproduces a finding and checks the fix.
 
 use assert_cmd::Command;
 use predicates::prelude::*;

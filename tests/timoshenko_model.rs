@@ -38,7 +38,10 @@ fn as_f64s(v: &serde_json::Value) -> Vec<f64> {
 }
 
 fn reference() -> (Parameters, Vec<f64>, Vec<Complex64>) {
-    let d = load("/work/shared/reference/timoshenko.json");
+    let d = load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/reference/timoshenko.json"
+    ));
     (
         as_params(&d["parameters"]),
         as_f64s(&d["frequency_hz"]),
@@ -131,7 +134,10 @@ fn ring_receptance(p: &Parameters, f: f64, nmax: i64) -> Complex64 {
 
 #[test]
 fn shear_rigid_limit_is_the_ring() {
-    let d = load("/work/shared/reference/ring.json");
+    let d = load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/reference/ring.json"
+    ));
     let case = &d["cases"][0];
     assert_eq!(case["name"], "loss_factors");
     let ring = as_params(&case["parameters"]);
@@ -573,7 +579,10 @@ fn identification_round_trip_from_a_mobility() {
 #[test]
 fn shear_rigid_limit_matches_every_ring_reference_case() {
     // Loss factors, proportional damping and rotation (Coriolis and centrifugal terms).
-    let d = load("/work/shared/reference/ring.json");
+    let d = load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/reference/ring.json"
+    ));
     for case in d["cases"].as_array().unwrap() {
         let mut p = as_params(&case["parameters"]);
         p.insert("shear_stiffness_n".into(), 1e9);
