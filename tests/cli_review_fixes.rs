@@ -244,3 +244,96 @@ fn regex_free_replace(text: &str, key: &str, value: &str) -> String {
     assert!(found, "{key} not in the tyre file");
     out.join("\n") + "\n"
 }
+
+const FE_SMOOTH: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/measurements/fe_165-70R13_smooth.csv"
+);
+
+/// Issue 4's plate options reach the Appendix A steps: `--bx-by-ratio` splits Bxy and
+/// `--high-band` is the band the bending step averages over.
+#[test]
+fn plate_high_band_and_bx_by_ratio_options() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("p.json");
+    tyrefit()
+        .args([
+            "fit",
+            "--model",
+            "plate",
+            "--tyre",
+            TYRE,
+            FE_SMOOTH,
+            "--no-refine",
+        ])
+        .args(["--high-band", "1000:2000", "--bx-by-ratio", "3", "--json"])
+        .arg(&json)
+        .assert()
+        .success();
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let p = &doc["parameters"];
+    let (bx, by) = (p["bx_n_m"].as_f64().unwrap(), p["by_n_m"].as_f64().unwrap());
+    assert!((bx / by - 3.0).abs() < 1e-12, "Bx/By = {}", bx / by);
+    let bending = doc["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["step"] == "bending")
+        .unwrap();
+    assert_eq!(bending["high_band_hz"], serde_json::json!([1000.0, 2000.0]));
+    assert_eq!(bending["bx_by_ratio"], 3.0);
+    // √(Bx By) is what the mean of Re Y determines: the same for any ratio
+    let json2 = dir.path().join("p2.json");
+    tyrefit()
+        .args([
+            "fit",
+            "--model",
+            "plate",
+            "--tyre",
+            TYRE,
+            FE_SMOOTH,
+            "--no-refine",
+        ])
+        .args(["--high-band", "1000:2000", "--json"])
+        .arg(&json2)
+        .assert()
+        .success();
+    let d2: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json2).unwrap()).unwrap();
+    let (bx2, by2) = (
+        d2["parameters"]["bx_n_m"].as_f64().unwrap(),
+        d2["parameters"]["by_n_m"].as_f64().unwrap(),
+    );
+    assert!(((bx * by).sqrt() / (bx2 * by2).sqrt() - 1.0).abs() < 1e-12);
+    assert!((bx2 / by2 - 2.0).abs() < 1e-12, "default ratio 2");
+    // a high band outside the data is refused, naming the band
+    tyrefit()
+        .args(["fit", "--model", "plate", "--tyre", TYRE, FE_SMOOTH])
+        .args(["--high-band", "5000:6000"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "--high-band 5000–6000 Hz: no data",
+        ));
+}
+
+#[test]
+fn fit_all_prints_the_best_model_per_band() {
+    let out = tyrefit()
+        .args(["fit", "--model", "all", "--tyre", TYRE, MEAS])
+        .assert()
+        .success();
+    let text = String::from_utf8_lossy(&out.get_output().stdout).into_owned();
+    let start = text
+        .find("best model per one-third-octave band")
+        .unwrap_or_else(|| panic!("no best-by-band table in\n{text}"));
+    let rows: Vec<&str> = text[start..].lines().skip(2).collect();
+    // 20 Hz … 800 Hz bands of the 10–810 Hz file, each naming its best model
+    let row_100 = rows
+        .iter()
+        .find(|r| r.split_whitespace().next() == Some("100"))
+        .unwrap();
+    assert_eq!(row_100.split_whitespace().last(), Some("ring"), "{row_100}");
+    assert!(rows.len() >= 10, "{rows:?}");
+}

@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 use crate::frf::{parse_band, Frf};
 use crate::identify::{self, parse_resonance_list, FitOptions, FitOutcome};
 use crate::model::{build_model, MobilityModel, ModelKind};
-use crate::report::compare::{best_by_band, fit_all};
+use crate::report::compare::{best_by_band, fit_all, BandWinner};
 use crate::report::{fit_json_text, write_fit_report, FitDocument, SourceInfo};
 use crate::tyre::TyreDescription;
 
@@ -38,6 +38,13 @@ pub struct Args {
     /// Natural frequencies (Hz, optional `:order`) to fit instead of a file, e.g. 114,137:2.
     #[arg(long, allow_hyphen_values = true)]
     pub resonances: Option<String>,
+    /// Plate: band LO:HI in Hz whose mean of Re Y gives Bxy (default: the top octave of
+    /// the data).
+    #[arg(long, allow_hyphen_values = true)]
+    pub high_band: Option<String>,
+    /// Plate: the ratio Bx/By that splits Bxy = √(Bx By) into Bx and By.
+    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
+    pub bx_by_ratio: f64,
     /// Peak prominence threshold, dB.
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub prominence_db: f64,
@@ -83,6 +90,8 @@ pub fn fit_options(args: &Args) -> Result<FitOptions> {
         refine: !args.no_refine,
         prominence_db: args.prominence_db,
         radial_share_threshold: args.radial_share_threshold,
+        high_band_hz: args.high_band.as_deref().map(parse_band).transpose()?,
+        bx_by_ratio: args.bx_by_ratio,
         ..FitOptions::default()
     };
     if let Some(text) = &args.orders {
@@ -210,7 +219,18 @@ pub fn run_fit(args: &Args) -> Result<FitRun> {
 /// The fit JSON text: one `tyrefit.fit/1` document, or with several models (or
 /// skipped ones) the collection with `fits`, `skipped` and `best_by_band`.
 pub fn fit_json(run: &FitRun) -> String {
-    let best = match &run.frf {
+    fit_json_text(
+        run.documents.clone(),
+        &run.source,
+        &run.skipped,
+        best_by_band_of(run),
+    )
+}
+
+/// Best model per one-third-octave band (empty unless several models were fitted to a
+/// mobility).
+pub fn best_by_band_of(run: &FitRun) -> Vec<BandWinner> {
+    match &run.frf {
         Some(frf) if run.models.len() > 1 => match frf.mobility() {
             Ok(y) => {
                 let models: Vec<&dyn MobilityModel> =
@@ -220,8 +240,52 @@ pub fn fit_json(run: &FitRun) -> String {
             Err(_) => Vec::new(),
         },
         _ => Vec::new(),
-    };
-    fit_json_text(run.documents.clone(), &run.source, &run.skipped, best)
+    }
+}
+
+/// The best-by-band table as text: RMS level difference of each model per band, dB.
+pub fn best_by_band_table(bands: &[BandWinner]) -> String {
+    let mut names: Vec<String> = Vec::new();
+    for b in bands {
+        for k in b.rms_db.keys() {
+            if !names.contains(k) {
+                names.push(k.clone());
+            }
+        }
+    }
+    let mut s = String::from(
+        "\nbest model per one-third-octave band (RMS level difference, dB; * within the model's validity band)\n  band_hz",
+    );
+    for n in &names {
+        s.push_str(&format!(" {n:>11}"));
+    }
+    s.push_str("  best\n");
+    for b in bands {
+        s.push_str(&format!("  {:>7}", format_nominal(b.nominal_hz)));
+        for n in &names {
+            let cell = match b.rms_db.get(n) {
+                Some(v) => {
+                    let valid = b.within_validity.iter().any(|k| k.to_string() == *n);
+                    format!("{v:.2}{}", if valid { "*" } else { " " })
+                }
+                None => "-".into(),
+            };
+            s.push_str(&format!(" {cell:>11}"));
+        }
+        s.push_str(&format!(
+            "  {}\n",
+            b.best.map(|k| k.to_string()).unwrap_or_else(|| "-".into())
+        ));
+    }
+    s
+}
+
+fn format_nominal(f: f64) -> String {
+    if f >= 1000.0 {
+        format!("{}k", f / 1000.0)
+    } else {
+        format!("{f}")
+    }
 }
 
 /// Human summary: parameters with units and standard errors, matched resonances,
@@ -339,6 +403,10 @@ pub fn run(args: &Args) -> Result<()> {
     }
     for (kind, why) in &run.skipped {
         text.push_str(&format!("\nskipped {kind}: {why}\n"));
+    }
+    let bands = best_by_band_of(&run);
+    if !bands.is_empty() {
+        text.push_str(&best_by_band_table(&bands));
     }
     if let Some(dir) = &args.out {
         text.push_str(&format!(

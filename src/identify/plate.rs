@@ -414,6 +414,12 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                     steps.push(json!({"step": "bending", "done": false, "high_band_hz": [hb.0, hb.1], "reason": "mean Re Y not positive"}));
                 }
             }
+            Err(e) if options.high_band_hz.is_some() => {
+                return Err(Error::Usage(format!(
+                    "--high-band {}–{} Hz: {e}",
+                    hb.0, hb.1
+                )));
+            }
             Err(e) => {
                 notes.push(format!("bending step skipped: {e}"));
                 steps.push(json!({"step": "bending", "done": false, "reason": e.to_string()}));
@@ -426,7 +432,12 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         if !est.contains_key(k) {
             return Err(Error::parameter(
                 k,
-                "not determined (no mobility data) and not given in the [plate] section",
+                if y.is_some() {
+                    "not determined: the bending step failed (see the mean of Re Y in the high band) \
+                     and it is not given in the [plate] section"
+                } else {
+                    "not determined (no mobility data) and not given in the [plate] section"
+                },
             ));
         }
     }
