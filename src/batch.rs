@@ -49,8 +49,13 @@ pub struct BatchEntry {
     pub path: PathBuf,
     /// The file as the user wrote it (manifest cell or argument).
     pub file: String,
-    /// Inflation pressure, bar (gauge, as the paper).
+    /// Inflation pressure, bar (gauge, as the paper); NaN when unknown
+    /// (then `error` says why).
     pub pressure_bar: f64,
+    /// A problem found before fitting (no pressure in the file name, a
+    /// pressure out of range): the file becomes a failed row with this error
+    /// and is not read.
+    pub error: Option<String>,
 }
 
 /// Pressure in bar from a file name such as `smooth_2.0bar.csv`,
@@ -167,9 +172,12 @@ pub fn read_manifest(path: &Path) -> Result<Vec<BatchEntry>> {
         }
         let file = rec.get(fc).unwrap_or("").to_string();
         if file.is_empty() {
-            return Err(Error::parse(path, line, "empty `file`"));
+            return Err(Error::parse(path, line, "missing file"));
         }
         let ptext = rec.get(pc).unwrap_or("");
+        if ptext.is_empty() {
+            return Err(Error::parse(path, line, "missing pressure_bar"));
+        }
         let p: f64 = ptext.parse().map_err(|_| {
             Error::parse(
                 path,
@@ -198,6 +206,7 @@ pub fn read_manifest(path: &Path) -> Result<Vec<BatchEntry>> {
             path: resolved,
             file,
             pressure_bar: p,
+            error: None,
         });
     }
     if out.is_empty() {
@@ -207,7 +216,10 @@ pub fn read_manifest(path: &Path) -> Result<Vec<BatchEntry>> {
     Ok(out)
 }
 
-/// Entries from file names carrying the pressure (`*_2.0bar.*`); labelled by file stem.
+/// Entries from file names carrying the pressure (`*_2.0bar.*`); labelled by
+/// file stem. A name without a pressure, or with one out of range, gives an
+/// entry with `error` set (a failed row: the other files are still fitted).
+/// Errors: no file given.
 pub fn entries_from_names(files: &[PathBuf]) -> Result<Vec<BatchEntry>> {
     if files.is_empty() {
         return Err(Error::Usage(
@@ -220,13 +232,19 @@ pub fn entries_from_names(files: &[PathBuf]) -> Result<Vec<BatchEntry>> {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let p = pressure_from_name(&name).ok_or_else(|| {
-            Error::Usage(format!(
-                "{}: no pressure in the file name (expected e.g. tyre_2.0bar.csv); use --manifest",
-                f.display()
-            ))
-        })?;
-        let p = check_pressure(p, &f.display().to_string())?;
+        let (pressure_bar, error) = match pressure_from_name(&name) {
+            None => (
+                f64::NAN,
+                Some(format!(
+                    "{}: no pressure in the file name (expected e.g. tyre_2.0bar.csv); use --manifest",
+                    f.display()
+                )),
+            ),
+            Some(p) => match check_pressure(p, &f.display().to_string()) {
+                Ok(p) => (p, None),
+                Err(e) => (p, Some(e.to_string())),
+            },
+        };
         let stem = f
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -235,7 +253,8 @@ pub fn entries_from_names(files: &[PathBuf]) -> Result<Vec<BatchEntry>> {
             label: safe_label(&stem),
             path: f.clone(),
             file: f.display().to_string(),
-            pressure_bar: p,
+            pressure_bar,
+            error,
         });
     }
     uniquify(&mut out);
@@ -302,9 +321,11 @@ pub struct BatchRow {
     pub label: String,
     /// The file as given.
     pub file: String,
-    /// Pressure, bar.
+    /// Pressure, bar (`null` when unknown: a failed file without a pressure in its name).
+    #[serde(with = "crate::identify::residuals::nan_as_null")]
     pub pressure_bar: f64,
-    /// Pressure, Pa.
+    /// Pressure, Pa (`null` when unknown).
+    #[serde(with = "crate::identify::residuals::nan_as_null")]
     pub pressure_pa: f64,
     /// Model name.
     pub model: ModelKind,
@@ -468,6 +489,10 @@ fn process(
         frac: f64::NAN,
         output_dir: None,
     };
+    if let Some(e) = &entry.error {
+        row.error = Some(e.clone());
+        return row;
+    }
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| -> Result<FileFit> {
         let fit = fitter(entry)?;
         let fits = [(fit.outcome.clone(), fit.model.clone())];
@@ -615,7 +640,7 @@ pub fn summary_csv(s: &BatchSummary) -> Result<String> {
         let mut rec = vec![
             r.label.clone(),
             r.file.clone(),
-            r.pressure_bar.to_string(),
+            num(Some(r.pressure_bar)),
             r.status.clone(),
             num(Some(r.rms_db)),
             num(Some(r.max_abs_db)),
@@ -637,6 +662,15 @@ pub fn summary_csv(s: &BatchSummary) -> Result<String> {
     Ok(String::from_utf8_lossy(&bytes).into_owned())
 }
 
+/// `value` followed by the unit of parameter `key` (nothing for a
+/// dimensionless one such as a loss factor).
+pub fn with_unit(value: String, key: &str) -> String {
+    match crate::model::parameter_unit(key) {
+        "" => value,
+        u => format!("{value} {u}"),
+    }
+}
+
 /// One panel per fitted parameter: values of the successful files against
 /// pressure (dots) and the least-squares line (dashed).
 pub fn trend_plots(s: &BatchSummary) -> Vec<Plot> {
@@ -655,7 +689,7 @@ pub fn trend_plots(s: &BatchSummary) -> Vec<Plot> {
                 &format!(
                     "{} against pressure — slope {} per bar",
                     t.parameter,
-                    fmt_num(t.slope_per_bar)
+                    with_unit(fmt_num(t.slope_per_bar), &t.parameter)
                 ),
                 "Pressure (bar)",
                 &t.parameter,
@@ -776,8 +810,8 @@ pub fn index_html(s: &BatchSummary) -> String {
             "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             esc(&t.parameter),
             t.points,
-            fmt_num(t.slope_per_bar),
-            fmt_num(t.intercept),
+            esc(&with_unit(fmt_num(t.slope_per_bar), &t.parameter)),
+            esc(&with_unit(fmt_num(t.intercept), &t.parameter)),
             fmt_num(t.r_squared)
         );
     }
@@ -865,12 +899,14 @@ mod tests {
                 path: "a".into(),
                 file: "a".into(),
                 pressure_bar: 1.0,
+                error: None,
             },
             BatchEntry {
                 label: "x".into(),
                 path: "b".into(),
                 file: "b".into(),
                 pressure_bar: 2.0,
+                error: None,
             },
         ];
         uniquify(&mut e);

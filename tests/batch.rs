@@ -295,6 +295,186 @@ fn usage_errors_are_one_line() {
     assert!(e.contains("no pressure in the file name"), "{e}");
 }
 
+/// Review 3.9 / 3.10 / units: with file arguments, a name without a pressure
+/// is a failed row (pressure `null`) instead of aborting the batch; every
+/// failed file is named on stderr, one per line; the stdout slopes carry units.
+#[test]
+fn file_without_pressure_fails_alone_and_every_failure_is_listed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = grid(20.0, 450.0, 1.0);
+    let good = write_series(tmp.path(), &[1.5, 2.5], 0.0, &f);
+    // Valid data: only its name lacks a pressure.
+    let nameless = tmp.path().join("nopressure.csv");
+    std::fs::copy(&good[0], &nameless).unwrap();
+    let broken = tmp.path().join("broken_2.0bar.csv");
+    std::fs::write(&broken, "frequency_hz,re,im\n10,1,0\n9,oops,0\n").unwrap();
+    let gone = tmp.path().join("gone_3.0bar.csv");
+    let files = [
+        good[0].clone(),
+        nameless.clone(),
+        broken.clone(),
+        good[1].clone(),
+        gone.clone(),
+    ];
+    let out = tmp.path().join("out");
+    let run = tyrefit()
+        .args(["batch", "--model", "ring", "--tyre"])
+        .arg(tmp.path().join("tyre.toml"))
+        .arg("--out")
+        .arg(&out)
+        .args(&files)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    // One line per failed file, then the one-line error.
+    let failed: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("tyrefit: failed: "))
+        .collect();
+    assert_eq!(failed.len(), 3, "{stderr}");
+    assert!(
+        failed[0].contains("nopressure.csv") && failed[0].contains("no pressure in the file name")
+    );
+    assert!(failed[1].contains("broken_2.0bar.csv"), "{stderr}");
+    assert!(failed[2].contains("gone_3.0bar.csv"), "{stderr}");
+    let last = stderr.lines().last().unwrap();
+    assert!(
+        last.starts_with("tyrefit: error: ") && last.contains("3 of 5 files failed"),
+        "{stderr}"
+    );
+    assert!(
+        last.contains("summary.csv") && !last.contains("first:"),
+        "{last}"
+    );
+    // The good files were fitted; the slopes on stdout carry the parameter's unit.
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let kr = stdout
+        .lines()
+        .find(|l| l.starts_with("kr_n_m2: slope "))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    assert!(kr.contains(" N/m² per bar over 2 files"), "{kr}");
+    let eta = stdout
+        .lines()
+        .find(|l| l.starts_with("eta_r: slope "))
+        .unwrap();
+    let slope = eta["eta_r: slope ".len()..].split(' ').collect::<Vec<_>>();
+    assert!(
+        slope[0].parse::<f64>().is_ok() && slope[1] == "per",
+        "{eta}"
+    );
+    assert!(stdout.contains("2 of 5 files fitted"), "{stdout}");
+    // The summary: every file a row, in input order; the nameless one failed with no pressure.
+    let (v, s) = read_summary(&out);
+    assert_eq!(s.rows.len(), 5);
+    assert_eq!(s.failed, 3);
+    let row = &s.rows[1];
+    assert_eq!(row.label, "nopressure");
+    assert_eq!(row.status, "failed");
+    assert!(row.pressure_bar.is_nan() && row.pressure_pa.is_nan());
+    assert!(v["rows"][1]["pressure_bar"].is_null() && v["rows"][1]["pressure_pa"].is_null());
+    let err = row.error.as_deref().unwrap();
+    assert!(
+        err.contains("nopressure.csv") && err.contains("no pressure in the file name"),
+        "{err}"
+    );
+    assert!(row.output_dir.is_none() && !out.join("nopressure").exists());
+    for i in [0, 3] {
+        assert_eq!(s.rows[i].status, "ok", "{:?}", s.rows[i].error);
+        assert!(out.join(&s.rows[i].label).join("fit.json").is_file());
+    }
+    assert!(s.trends.iter().all(|t| t.points == 2));
+    // summary.csv: empty pressure cell and the error; index.html: the failed row and its error.
+    let mut rd = csv::Reader::from_path(out.join("summary.csv")).unwrap();
+    let h: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+    let recs: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    assert_eq!(&recs[1][col("label")], "nopressure");
+    assert_eq!(&recs[1][col("pressure_bar")], "");
+    assert_eq!(&recs[1][col("status")], "failed");
+    assert!(recs[1][col("error")].contains("no pressure in the file name"));
+    assert_eq!(&recs[0][col("pressure_bar")], "1.5");
+    let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(index.contains("3 failed"));
+    assert_eq!(index.matches("<tr class=\"failed\">").count(), 3);
+    assert!(index.contains("no pressure in the file name"));
+    // The trend table carries the unit too.
+    assert!(index.contains(" N/m²</td>"), "trend table without unit");
+}
+
+/// Review 3.10: at most 20 failed files are listed, then how many more.
+#[test]
+fn failure_list_is_capped() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("tyre.toml"), ring_section()).unwrap();
+    let files: Vec<PathBuf> = (0..23)
+        .map(|i| tmp.path().join(format!("gone{i:02}_1.0bar.csv")))
+        .collect();
+    let out = tmp.path().join("out");
+    let run = tyrefit()
+        .args(["batch", "--model", "ring", "--tyre"])
+        .arg(tmp.path().join("tyre.toml"))
+        .arg("--out")
+        .arg(&out)
+        .args(&files)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    let lines: Vec<&str> = stderr.lines().collect();
+    let failed: Vec<&&str> = lines
+        .iter()
+        .filter(|l| l.starts_with("tyrefit: failed: "))
+        .collect();
+    assert_eq!(failed.len(), 20, "{stderr}");
+    assert!(failed[0].contains("gone00_1.0bar.csv") && failed[19].contains("gone19_1.0bar.csv"));
+    assert!(!stderr.contains("gone20_1.0bar.csv"), "{stderr}");
+    let more = lines
+        .iter()
+        .find(|l| l.contains("… and 3 more; see "))
+        .unwrap_or_else(|| panic!("{stderr}"));
+    assert!(more.contains("summary.csv"));
+    assert!(stderr.contains("23 of 23 files failed"));
+    let (_, s) = read_summary(&out);
+    assert_eq!(s.rows.len(), 23);
+}
+
+/// Review polish: a manifest row with a missing field names the field, the
+/// manifest and its line.
+#[test]
+fn manifest_missing_fields_are_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("tyre.toml"), ring_section()).unwrap();
+    let cases = [
+        (
+            "file,pressure_bar\na.csv,1.0\nb.csv,\n",
+            "m.csv:3: missing pressure_bar",
+        ),
+        (
+            "file,pressure_bar,label\na.csv\n",
+            "m.csv:2: missing pressure_bar",
+        ),
+        ("file,pressure_bar\n,2.0\n", "m.csv:2: missing file"),
+    ];
+    for (text, want) in cases {
+        std::fs::write(tmp.path().join("m.csv"), text).unwrap();
+        let run = tyrefit()
+            .args(["batch", "--model", "ring", "--tyre"])
+            .arg(tmp.path().join("tyre.toml"))
+            .arg("--manifest")
+            .arg(tmp.path().join("m.csv"))
+            .arg("--out")
+            .arg(tmp.path().join("out"))
+            .output()
+            .unwrap();
+        assert_eq!(run.status.code(), Some(2));
+        let e = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(e.contains(want), "{text:?}: {e}");
+        assert!(!e.contains("is not a number"), "{e}");
+    }
+}
+
 /// Writes the shipped synthetic series `measurements/pressure-series/`
 /// (1.0 to 3.0 bar in 0.5 bar steps, 10–800 Hz at 0.5 Hz, 1 % complex noise).
 /// Run with `cargo test --release --test batch -- --ignored generate_pressure_series`.

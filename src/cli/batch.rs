@@ -1,9 +1,9 @@
 //! `tyrefit batch`: fit one model to a series of files (e.g. one tyre across
 //! inflation pressures) in parallel; see [`crate::batch`] for the outputs.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use crate::batch::{run as run_batch, BatchSettings};
+use crate::batch::{run as run_batch, BatchSettings, BatchSummary};
 use crate::error::{Error, Result};
 use crate::frf::parse_band;
 use crate::identify::FitOptions;
@@ -77,8 +77,11 @@ pub fn run(args: &Args) -> Result<()> {
     let n = summary.rows.len();
     for t in &summary.trends {
         println!(
-            "{}: slope {:.6e} per bar over {} files (R² {:.4})",
-            t.parameter, t.slope_per_bar, t.points, t.r_squared
+            "{}: slope {} per bar over {} files (R² {:.4})",
+            t.parameter,
+            crate::batch::with_unit(format!("{:.6e}", t.slope_per_bar), &t.parameter),
+            t.points,
+            t.r_squared
         );
     }
     println!(
@@ -87,17 +90,44 @@ pub fn run(args: &Args) -> Result<()> {
         args.out.join("index.html").display()
     );
     if summary.failed > 0 {
-        let first = summary
-            .rows
-            .iter()
-            .find(|r| r.status != "ok")
-            .map(|r| format!("{}: {}", r.file, r.error.as_deref().unwrap_or("")))
-            .unwrap_or_default();
+        let summary_csv = args.out.join("summary.csv");
+        for line in failure_lines(&summary, MAX_FAILURE_LINES, &summary_csv) {
+            eprintln!("tyrefit: {line}");
+        }
         return Err(Error::Fit(format!(
-            "{} of {n} files failed (first: {first}); see {}",
+            "{} of {n} files failed; see {}",
             summary.failed,
-            args.out.join("summary.csv").display()
+            summary_csv.display()
         )));
     }
     Ok(())
+}
+
+/// Most failed files listed one per line on stderr.
+pub const MAX_FAILURE_LINES: usize = 20;
+
+/// One line per failed row, `failed: FILE: ERROR` (the error alone when it
+/// already names the file), at most `max`, then `… and K more; see SUMMARY`.
+pub fn failure_lines(summary: &BatchSummary, max: usize, summary_csv: &Path) -> Vec<String> {
+    let failed: Vec<_> = summary.rows.iter().filter(|r| r.status != "ok").collect();
+    let mut lines: Vec<String> = failed
+        .iter()
+        .take(max)
+        .map(|r| {
+            let e = r.error.as_deref().unwrap_or("no error recorded");
+            if e.contains(&r.file) {
+                format!("failed: {e}")
+            } else {
+                format!("failed: {}: {e}", r.file)
+            }
+        })
+        .collect();
+    if failed.len() > max {
+        lines.push(format!(
+            "… and {} more; see {}",
+            failed.len() - max,
+            summary_csv.display()
+        ));
+    }
+    lines
 }

@@ -226,8 +226,8 @@ pub fn summary_schema() -> Value {
             "properties": {
                 "label": {"type": "string"},
                 "file": {"type": "string"},
-                "pressure_bar": {"type": "number"},
-                "pressure_pa": {"type": "number"},
+                "pressure_bar": {"type": ["number", "null"]},
+                "pressure_pa": {"type": ["number", "null"]},
                 "model": {"$ref": "#/$defs/model"},
                 "status": {"enum": ["ok", "failed"]},
                 "error": {"type": ["string", "null"]},
