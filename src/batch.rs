@@ -34,7 +34,7 @@ use crate::report::escape::html_escape as esc;
 use crate::report::html::fmt_num;
 use crate::report::schema::SUMMARY_SCHEMA;
 use crate::report::svg::{model_colour, Plot, Series};
-use crate::report::{write_fit_report, SourceInfo, ToolInfo};
+use crate::report::{check_out_dir, write_fit_report, SourceInfo, ToolInfo};
 use crate::tyre::TyreDescription;
 
 /// Pascals per bar.
@@ -537,6 +537,7 @@ pub fn run_batch(
     fitter: &(dyn Fn(&BatchEntry) -> Result<FileFit> + Sync),
     progress: bool,
 ) -> Result<BatchSummary> {
+    check_out_dir(out)?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let bar = if progress && std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(entries.len() as u64);

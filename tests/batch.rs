@@ -475,6 +475,48 @@ fn manifest_missing_fields_are_named() {
     }
 }
 
+/// Review 3.11: `--out` naming an existing file (or a path under one) is
+/// refused before anything is fitted, and the file is left alone.
+#[test]
+fn out_that_is_a_file_is_refused_up_front() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = grid(20.0, 450.0, 5.0);
+    let files = write_series(tmp.path(), &[1.5], 0.0, &f);
+    let target = tmp.path().join("a.json");
+    std::fs::write(&target, "keep me").unwrap();
+    for (out, want) in [
+        (
+            target.clone(),
+            format!(
+                "{}: --out must be a directory (it is a file)",
+                target.display()
+            ),
+        ),
+        (
+            target.join("sub"),
+            format!(
+                "{}: --out must be a directory ({} is a file)",
+                target.join("sub").display(),
+                target.display()
+            ),
+        ),
+    ] {
+        let run = tyrefit()
+            .args(["batch", "--model", "ring", "--tyre"])
+            .arg(tmp.path().join("tyre.toml"))
+            .arg("--out")
+            .arg(&out)
+            .args(&files)
+            .output()
+            .unwrap();
+        assert_eq!(run.status.code(), Some(2));
+        let e = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(e.trim_end(), format!("tyrefit: error: {want}"));
+        assert!(run.stdout.is_empty(), "fitted before checking --out");
+    }
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep me");
+}
+
 /// Writes the shipped synthetic series `measurements/pressure-series/`
 /// (1.0 to 3.0 bar in 0.5 bar steps, 10–800 Hz at 0.5 Hz, 1 % complex noise).
 /// Run with `cargo test --release --test batch -- --ignored generate_pressure_series`.

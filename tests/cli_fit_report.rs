@@ -126,6 +126,54 @@ fn single_model_out_writes_one_document() {
     std::fs::remove_dir_all(&out).unwrap();
 }
 
+/// Review 3.11: `fit --out` naming an existing file (or a path under one) is
+/// refused up front with one line naming it: nothing is fitted or written
+/// (not even `--json`), and the file is left alone.
+#[test]
+fn fit_out_that_is_a_file_is_refused_up_front() {
+    let dir = tmpdir("out-is-file");
+    let target = dir.join("a.json");
+    std::fs::write(&target, "keep me").unwrap();
+    let json = dir.join("fit.json");
+    for (out, want) in [
+        (
+            target.clone(),
+            format!(
+                "{}: --out must be a directory (it is a file)",
+                target.display()
+            ),
+        ),
+        (
+            target.join("sub"),
+            format!(
+                "{}: --out must be a directory ({} is a file)",
+                target.join("sub").display(),
+                target.display()
+            ),
+        ),
+    ] {
+        let run = Command::cargo_bin("tyrefit")
+            .unwrap()
+            .args(["fit", "--model", "ring", "--tyre"])
+            .arg(root("measurements/165-70R13.toml"))
+            .arg(root("measurements/ring_2.0bar_synthetic.csv"))
+            .arg("--json")
+            .arg(&json)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(run.status.code(), Some(2));
+        let e = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(e.trim_end(), format!("tyrefit: error: {want}"));
+        assert!(!e.contains("os error"), "{e}");
+        assert!(run.stdout.is_empty());
+        assert!(!json.exists(), "--json written before --out was checked");
+    }
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep me");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// `simulate` regenerates a fitted model from a `--model all` collection and from
 /// a batch summary row; the ring chosen from the collection is the same model as
 /// the one fitted alone, so both curves agree to the last bit.

@@ -286,6 +286,9 @@ pub fn summary(outcome: &FitOutcome) -> String {
 
 /// Run `tyrefit fit`.
 pub fn run(args: &Args) -> Result<()> {
+    if let Some(dir) = &args.out {
+        crate::report::check_out_dir(dir)?;
+    }
     let run = run_fit(args)?;
     let to_stdout = args.json.as_deref() == Some("-");
     match args.json.as_deref() {

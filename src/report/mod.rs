@@ -32,6 +32,39 @@ pub const REPORT_FILES: [&str; 4] = ["fit.json", "curves.csv", "report.html", "l
 /// a fixed stride (the CSV always holds every line).
 pub const MAX_PLOT_POINTS: usize = 2000;
 
+/// Check an output directory (`--out DIR` of `fit` and `batch`) before any
+/// work: a path that exists and is not a directory, or that lies under a
+/// file, is an error naming it (`at/a.json: --out must be a directory (it is
+/// a file)`). A missing directory is fine (it is created when written).
+pub fn check_out_dir(dir: &Path) -> Result<()> {
+    for a in dir.ancestors() {
+        if a.as_os_str().is_empty() {
+            break;
+        }
+        match std::fs::metadata(a) {
+            Ok(m) if m.is_dir() => return Ok(()),
+            Ok(m) => {
+                let kind = if m.is_file() {
+                    "a file"
+                } else {
+                    "a special file"
+                };
+                let what = if a == dir {
+                    format!("it is {kind}")
+                } else {
+                    format!("{} is {kind}", a.display())
+                };
+                return Err(Error::Usage(format!(
+                    "{}: --out must be a directory ({what})",
+                    dir.display()
+                )));
+            }
+            Err(_) => continue,
+        }
+    }
+    Ok(())
+}
+
 /// The frequency grid of the curves: the measured lines, or (without a
 /// measurement) 400 log-spaced points over the union of the fits' residual
 /// bands, else their validity bands clipped to 10 Hz – 5 kHz.
