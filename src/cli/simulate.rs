@@ -1,10 +1,13 @@
-//! `tyrefit simulate`: a model's mobility on a frequency grid, written as canonical CSV.
+//! `tyrefit simulate`: a model's mobility on a frequency grid, written by the
+//! output's extension as canonical CSV (`.csv`, `.txt`) or UFF58 ASCII (`.uff`,
+//! `.unv`, `.uf`), like `convert`.
 
 use std::path::{Path, PathBuf};
 
 use num_complex::Complex64;
 use serde_json::Value;
 
+use super::convert::OutputFormat;
 use crate::error::{Error, Result};
 use crate::frf::{parse_grid, Frf, Quantity};
 use crate::model::{build_model, ModelKind, ModelOptions, Parameters};
@@ -26,7 +29,7 @@ pub struct Args {
     /// Frequency grid LO:HI:STEP in Hz, e.g. 20:400:0.5.
     #[arg(long)]
     pub freq: String,
-    /// Output canonical CSV.
+    /// Output file: `.csv`/`.txt` (canonical CSV) or `.uff`/`.unv` (UFF58 ASCII).
     #[arg(long)]
     pub out: PathBuf,
     /// Quantity to write (mobility, accelerance, receptance).
@@ -147,6 +150,7 @@ pub fn set_method(
 
 /// Run `tyrefit simulate`.
 pub fn run(args: &Args) -> Result<()> {
+    let format = super::convert::output_format(&args.out)?;
     let (kind, params) =
         read_model_parameters(&args.params, args.model.as_deref(), args.label.as_deref())?;
     let grid = parse_grid(&args.freq)?;
@@ -176,7 +180,10 @@ pub fn run(args: &Args) -> Result<()> {
     if quantity != Quantity::Mobility {
         frf = frf.to_quantity(quantity)?;
     }
-    crate::io::csv::write_canonical(&args.out, &frf)?;
+    match format {
+        OutputFormat::Csv => crate::io::csv::write_canonical(&args.out, &frf)?,
+        OutputFormat::Uff58 => crate::io::uff::write_uff58(&args.out, std::slice::from_ref(&frf))?,
+    }
     println!(
         "wrote {} ({} lines, {} of the {kind} model)",
         args.out.display(),
