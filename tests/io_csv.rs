@@ -512,3 +512,115 @@ fn coherence_out_of_range_is_flagged_and_format_comes_from_content() {
         "uff58"
     );
 }
+
+// ---- review s2: quantity names, final newline, grammar ------------------------
+
+#[test]
+fn unknown_quantity_is_an_error_naming_the_line() {
+    let rows = "frequency_hz,re,im\n1,2,3\n2,2,3\n";
+    // with a unit, as an unknown unit is
+    let e = err(&format!("# quantity=banana unit=m/(N s)\n{rows}"));
+    assert!(e.starts_with("t.csv:1: unknown quantity `banana`"), "{e}");
+    assert!(e.contains("mobility") && e.contains("accelerance"), "{e}");
+    // without a unit: the error, not the warning "no quantity or unit in the header"
+    let e = err(&format!("# a comment\n# quantity=banana\n{rows}"));
+    assert!(e.starts_with("t.csv:2: unknown quantity `banana`"), "{e}");
+    // a `key: value` preamble line
+    let e = err(&format!("Quantity: banana\n{rows}"));
+    assert!(e.starts_with("t.csv:1: unknown quantity `banana`"), "{e}");
+    // names and synonyms tyrefit knows are accepted
+    for (said, q) in [
+        ("mobility", Quantity::Mobility),
+        ("Velocity", Quantity::Mobility),
+        ("admittance", Quantity::Mobility),
+        ("driving-point mobility", Quantity::Mobility),
+        ("accelerance", Quantity::Accelerance),
+        ("inertance", Quantity::Accelerance),
+        ("acceleration", Quantity::Accelerance),
+        ("receptance", Quantity::Receptance),
+        ("compliance", Quantity::Receptance),
+        ("displacement", Quantity::Receptance),
+    ] {
+        let f =
+            parse(&format!("# quantity={said}\n{rows}")).unwrap_or_else(|e| panic!("{said}: {e}"));
+        assert_eq!(f.quantity, q, "{said}");
+        assert!(
+            f.metadata
+                .warnings
+                .iter()
+                .any(|w| w.contains("no unit given")),
+            "{said}: {:?}",
+            f.metadata.warnings
+        );
+    }
+}
+
+#[test]
+fn quantity_unit_mismatch_warning_quotes_the_file() {
+    let rows = "frequency_hz,re,im\n1,2,3\n2,2,3\n";
+    let f = parse(&format!("# quantity=velocity unit=g/N\n{rows}")).unwrap();
+    assert_eq!(f.quantity, Quantity::Accelerance);
+    let w = f
+        .metadata
+        .warnings
+        .iter()
+        .find(|w| w.contains("the unit wins"))
+        .expect("mismatch warning");
+    assert!(
+        w.contains("`velocity` (mobility)") && w.contains("`g/N` is an accelerance unit"),
+        "{w}"
+    );
+    let f = parse(&format!("# quantity=mobility unit=m/N\n{rows}")).unwrap();
+    let w = f
+        .metadata
+        .warnings
+        .iter()
+        .find(|w| w.contains("the unit wins"))
+        .expect("mismatch warning");
+    assert!(
+        w.contains("quantity `mobility` but its unit `m/N` is a receptance unit"),
+        "{w}"
+    );
+}
+
+#[test]
+fn unit_quantity_conflict_uses_the_right_article() {
+    let text = "frequency_hz,re,im\n1,2,3\n";
+    let e = parse_opt(text, Some(Quantity::Mobility), Some("g/N"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`g/N` is an accelerance unit"), "{e}");
+    let e = parse_opt(text, Some(Quantity::Mobility), Some("mm/N"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`mm/N` is a receptance unit"), "{e}");
+}
+
+#[test]
+fn missing_final_newline_is_a_warning() {
+    let cut = "# quantity=mobility unit=m/(N s)\nfrequency_hz,re,im\n1,2,3\n2,2.1,-2.373239415";
+    let f = parse(cut).expect("not an error");
+    assert_eq!(f.len(), 2);
+    assert!(
+        f.metadata
+            .warnings
+            .contains(&"last line 4 has no line ending: the file may be truncated".to_string()),
+        "{:?}",
+        f.metadata.warnings
+    );
+    for whole in [
+        format!("{cut}\n"),
+        cut.replace('\n', "\r\n") + "\r\n",
+        format!("{cut}\n\n"),
+    ] {
+        let f = parse(&whole).unwrap();
+        assert!(
+            !f.metadata
+                .warnings
+                .iter()
+                .any(|w| w.contains("line ending")),
+            "{:?}",
+            f.metadata.warnings
+        );
+    }
+}

@@ -385,20 +385,25 @@ fn tokens_of(name: &str) -> Vec<String> {
         .collect()
 }
 
-/// Quantity words in a column name.
-fn quantity_word(tokens: &[String]) -> Option<Quantity> {
+/// Quantity words in a column name or a `quantity` value: the quantity and
+/// the word as written (lower case).
+fn quantity_word(tokens: &[String]) -> Option<(Quantity, String)> {
     for t in tokens {
-        match t.as_str() {
-            "mobility" | "admittance" | "velocity" => return Some(Quantity::Mobility),
-            "accelerance" | "inertance" | "acceleration" => return Some(Quantity::Accelerance),
+        let q = match t.as_str() {
+            "mobility" | "admittance" | "velocity" => Quantity::Mobility,
+            "accelerance" | "inertance" | "acceleration" => Quantity::Accelerance,
             "receptance" | "compliance" | "displacement" | "dynamic_compliance" => {
-                return Some(Quantity::Receptance)
+                Quantity::Receptance
             }
-            _ => {}
-        }
+            _ => continue,
+        };
+        return Some((q, t.clone()));
     }
     None
 }
+
+/// The quantity names a file may give (`quantity=...`), for messages.
+const KNOWN_QUANTITIES: &str = "mobility (velocity, admittance), accelerance (acceleration, inertance), receptance (displacement, compliance)";
 
 /// Quantity symbols and words that may appear in brackets instead of a unit (`Re(Y)`).
 fn is_quantity_symbol(s: &str) -> bool {
@@ -490,7 +495,10 @@ fn phase_is_rad(f: &HeaderField) -> Result<bool> {
 #[derive(Debug, Default)]
 struct Preamble {
     labels: BTreeMap<String, String>,
-    quantity: Option<(Quantity, usize)>,
+    /// The quantity, the text the file gives for it, and its line.
+    quantity: Option<(Quantity, String, usize)>,
+    /// A `quantity` value that names no known quantity, and its line (an error).
+    bad_quantity: Option<(String, usize)>,
     unit: Option<(String, usize)>,
     f0: Option<f64>,
     df: Option<f64>,
@@ -502,8 +510,19 @@ impl Preamble {
         let v = value.trim();
         match k.as_str() {
             "quantity" => {
-                if let Ok(q) = v.parse::<Quantity>() {
-                    self.quantity = Some((q, line_no));
+                // a known name or synonym (`velocity`), or a value that contains one
+                // (`driving-point mobility`); anything else is an error, as an unknown unit is
+                let found = match v.parse::<Quantity>() {
+                    Ok(q) => Some((q, v.to_string())),
+                    Err(_) => quantity_word(&tokens_of(v)).map(|(q, _)| (q, v.to_string())),
+                };
+                match found {
+                    Some((q, text)) => self.quantity = Some((q, text, line_no)),
+                    None => {
+                        if self.bad_quantity.is_none() {
+                            self.bad_quantity = Some((v.to_string(), line_no));
+                        }
+                    }
                 }
             }
             "unit" | "units" | "frf_unit" => self.unit = Some((v.to_string(), line_no)),
@@ -774,6 +793,12 @@ pub fn parse_with_grid(
         let (k, v) = preamble_pair(l);
         pre.add(&k, &v, ln);
     }
+    if let Some((v, l)) = &pre.bad_quantity {
+        return Err(perr(
+            *l,
+            format!("unknown quantity `{v}` (known: {KNOWN_QUANTITIES})"),
+        ));
+    }
 
     // ---- layout -----------------------------------------------------------
     let mut warnings: Vec<String> = Vec::new();
@@ -782,7 +807,7 @@ pub fn parse_with_grid(
     let mut coh_col: Option<usize> = None;
     let repr: Option<Repr>;
     let mut file_unit: Option<(String, usize)> = None; // (unit text, line)
-    let mut file_quantity: Option<Quantity> = None;
+    let mut file_quantity: Option<(Quantity, String)> = None; // (quantity, as the file says it)
     let mut db_ref: Option<f64> = None; // SI reference of the level column (None: 1 file unit)
     let mut headerless = false;
 
@@ -942,7 +967,7 @@ pub fn parse_with_grid(
                     let (q, s) =
                         units::parse_frf_unit(rest).map_err(|e| perr(hl, e.to_string()))?;
                     db_ref = Some(s);
-                    file_quantity = Some(q);
+                    file_quantity = Some((q, q.name().to_string()));
                     file_unit = Some((rest.to_string(), hl));
                 }
                 continue;
@@ -1011,20 +1036,27 @@ pub fn parse_with_grid(
         }
     }
     if file_quantity.is_none() {
-        file_quantity = pre.quantity.map(|q| q.0);
+        file_quantity = pre.quantity.map(|(q, text, _)| (q, text));
     }
     let file_parsed = match &file_unit {
         Some((u, l)) => Some(units::parse_frf_unit(u).map_err(|e| perr(*l, e.to_string()))?),
         None => None,
     };
-    if let (Some((q, _)), Some(fq)) = (file_parsed, file_quantity) {
-        if q != fq {
+    if let (Some((q, _)), Some((fq, said))) = (file_parsed, &file_quantity) {
+        if q != *fq {
+            let named = if said.eq_ignore_ascii_case(fq.name()) {
+                format!("`{said}`")
+            } else {
+                format!("`{said}` ({fq})")
+            };
             warnings.push(format!(
-                "the file names the quantity {fq} but its unit `{}` is {q}; the unit wins",
-                file_unit.as_ref().map(|u| u.0.as_str()).unwrap_or("")
+                "the file names the quantity {named} but its unit `{}` is {} {q} unit; the unit wins",
+                file_unit.as_ref().map(|u| u.0.as_str()).unwrap_or(""),
+                units::article(q.name())
             ));
         }
     }
+    let file_quantity = file_quantity.map(|(q, _)| q);
     let opt_parsed = match &options.unit {
         Some(u) => Some(units::parse_frf_unit(u)?),
         None => None,
@@ -1032,8 +1064,9 @@ pub fn parse_with_grid(
     if let (Some((uq, _)), Some(q)) = (opt_parsed, options.quantity) {
         if uq != q {
             return Err(Error::Usage(format!(
-                "--unit `{}` is a {uq} unit but --quantity says {q}",
-                options.unit.as_deref().unwrap_or("")
+                "--unit `{}` is {} {uq} unit but --quantity says {q}",
+                options.unit.as_deref().unwrap_or(""),
+                units::article(uq.name())
             )));
         }
     }
@@ -1264,6 +1297,16 @@ pub fn parse_with_grid(
     }
     if let Some((l, g)) = coh_out_of_range {
         warnings.push(format!("line {l}: coherence {g} is outside [0, 1]"));
+    }
+    // a last line without `\n` may be a file cut off mid-number (`2.373239415` of
+    // `2.37323941512e-6` is still a number): not an error, hand-written files often lack it
+    if let Some(last) = text.rsplit('\n').next() {
+        if !last.trim().is_empty() {
+            let n = text.split('\n').count();
+            warnings.push(format!(
+                "last line {n} has no line ending: the file may be truncated"
+            ));
+        }
     }
 
     let mut labels = pre.labels;

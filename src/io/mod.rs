@@ -110,10 +110,11 @@ pub fn load(path: &Path, dataset: Option<usize>, options: &LoadOptions) -> Resul
     match dataset {
         Some(i) if i < n => {
             if !is_frf(&all[i]) {
+                let what = describe(&all[i]);
                 return Err(Error::Input(format!(
-                    "{}: dataset {i} is a {}, not a frequency response function; tyrefit fits FRFs only",
+                    "{}: dataset {i} is {} {what}, not a frequency response function; tyrefit fits FRFs only",
                     path.display(),
-                    describe(&all[i])
+                    units::article(&what)
                 )));
             }
             Ok(all.swap_remove(i))

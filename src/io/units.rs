@@ -402,8 +402,27 @@ pub fn parse_frequency_unit(text: &str) -> Result<f64> {
     }
 }
 
+/// The indefinite article for a word in a message: `an` before a vowel
+/// (`an accelerance unit`, `an auto spectrum`), else `a` (`a mobility unit`).
+pub fn article(word: &str) -> &'static str {
+    match word.trim_start().chars().next() {
+        Some(c) if "aeiouAEIOU".contains(c) => "an",
+        _ => "a",
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn article_before_vowels() {
+        use super::article;
+        assert_eq!(article("accelerance"), "an");
+        assert_eq!(article("auto spectrum (function type 2)"), "an");
+        assert_eq!(article("mobility"), "a");
+        assert_eq!(article("receptance"), "a");
+        assert_eq!(article(""), "a");
+    }
+
     use super::*;
 
     fn q(t: &str) -> (Quantity, f64) {
