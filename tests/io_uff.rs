@@ -934,3 +934,79 @@ fn written_uff_declares_si_units_and_reads_back_without_warnings() {
         back.metadata.warnings
     );
 }
+
+// ---- review s2: NaN line, unknown axis codes ------------------------------------
+
+#[test]
+fn nan_is_reported_at_its_data_line() {
+    // 11 header lines after `-1` and `58`: data from line 14, 4 values (2 complex points) a line
+    let d = sdof_ds(6, true);
+    let good = ascii(&d, |v| format!("{v:>20.11e}"), 4);
+    let mut lines: Vec<String> = good.lines().map(str::to_string).collect();
+    // point 3 is the first point of the second data line (line 15)
+    lines[14] = format!("{:>20}{}", "NaN", &lines[14][20..]);
+    let e = parse(lines.join("\n").as_bytes()).unwrap_err().to_string();
+    assert!(
+        e.starts_with("synthetic.uff:15: dataset 0: point 3 ") && e.contains("NaN"),
+        "{e}"
+    );
+    // point 6: the second point of line 16
+    let mut lines: Vec<String> = good.lines().map(str::to_string).collect();
+    lines[15] = format!("{}{:>20}{}", &lines[15][..40], "inf", &lines[15][60..]);
+    let e = parse(lines.join("\n").as_bytes()).unwrap_err().to_string();
+    assert!(
+        e.starts_with("synthetic.uff:16: dataset 0: point 6 "),
+        "{e}"
+    );
+    // one point on two lines (uneven, 3 values a point, 2 a line): point 2 is x on line 15,
+    // re and im on line 16
+    let du = sdof_ds(6, false);
+    let text = ascii(&du, |v| format!("{v:>20.11e}"), 2);
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    lines[15] = format!("{:>20}{}", "NaN", &lines[15][20..]);
+    let e = parse(lines.join("\n").as_bytes()).unwrap_err().to_string();
+    assert!(
+        e.starts_with("synthetic.uff:16: dataset 0: point 2 "),
+        "{e}"
+    );
+    // 58b: the record's line
+    let mut db = sdof_ds(6, true);
+    db.y[2] = Complex64::new(f64::NAN, 0.0);
+    let e = parse(&binary(&db, false, None, 0)).unwrap_err().to_string();
+    assert!(e.starts_with("synthetic.uff:1: dataset 0: point 3 "), "{e}");
+}
+
+#[test]
+fn unknown_axis_code_is_a_warning() {
+    let mut d = sdof_ds(6, true);
+    d.codes = (18, 99, 13);
+    let f = &parse(ascii(&d, |v| format!("{v:>20.11e}"), 4).as_bytes()).unwrap()[0];
+    assert_eq!(f.quantity, Quantity::Mobility, "the unit label m/s over N");
+    assert!(
+        f.metadata.warnings.iter().any(|w| w
+            == "record 9 (ordinate numerator): unknown UFF data type code 99 ignored (unit label `m/s`)"),
+        "{:?}",
+        f.metadata.warnings
+    );
+    d.codes = (18, 11, 77);
+    let f = &parse(ascii(&d, |v| format!("{v:>20.11e}"), 4).as_bytes()).unwrap()[0];
+    assert!(
+        f.metadata
+            .warnings
+            .iter()
+            .any(|w| w.contains("record 10 (ordinate denominator): unknown UFF data type code 77")),
+        "{:?}",
+        f.metadata.warnings
+    );
+    // known codes: no such warning
+    let d = sdof_ds(6, true);
+    let f = &parse(ascii(&d, |v| format!("{v:>20.11e}"), 4).as_bytes()).unwrap()[0];
+    assert!(
+        !f.metadata
+            .warnings
+            .iter()
+            .any(|w| w.contains("data type code")),
+        "{:?}",
+        f.metadata.warnings
+    );
+}

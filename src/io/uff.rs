@@ -434,6 +434,26 @@ struct Raw {
     warnings: Vec<String>,
     /// The unit system of the last dataset 164 before this dataset.
     units: Option<UnitSystem>,
+    /// ASCII data: `(index of the first value on the line, line number)` for
+    /// every data line that holds values, in order (empty for 58b).
+    data_lines: Vec<(usize, usize)>,
+}
+
+impl Raw {
+    /// Values per point: (x if uneven), re, (im if complex).
+    fn per_point(&self) -> usize {
+        usize::from(matches!(self.ord_type, 5 | 6)) + 1 + usize::from(!self.even)
+    }
+
+    /// The line holding value `i` (0-based, in file order): its data line for
+    /// ASCII data, the record's first line for binary data.
+    fn value_line(&self, i: usize) -> usize {
+        let i = self.data_lines.partition_point(|&(v, _)| v <= i);
+        match i.checked_sub(1) {
+            Some(i) => self.data_lines[i].1,
+            None => self.start_line,
+        }
+    }
 }
 
 /// Read all datasets of a UFF file; see [`parse`].
@@ -705,6 +725,7 @@ pub fn parse(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Vec<Frf
             .ok_or_else(|| perr(l7, format!("{dname}: point count {n} too large")))?;
         // record 12: data
         let mut vals: Vec<f64>;
+        let mut data_lines: Vec<(usize, usize)> = Vec::new();
         if let Some(h) = &binary_hdr {
             let byte_order = h.first().copied().unwrap_or(1);
             let fp = h.get(1).copied().unwrap_or(2);
@@ -824,6 +845,7 @@ pub fn parse(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Vec<Frf
                     }
                     continue;
                 }
+                let before = vals.len();
                 scan_numbers(l, &mut vals, total).map_err(|col| {
                     perr(
                         ln,
@@ -834,6 +856,9 @@ pub fn parse(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Vec<Frf
                         ),
                     )
                 })?;
+                if vals.len() > before {
+                    data_lines.push((before, ln));
+                }
             }
             if vals.len() < total {
                 return Err(perr(
@@ -902,6 +927,7 @@ pub fn parse(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Vec<Frf
             y,
             warnings,
             units: units.clone(),
+            data_lines,
         });
     }
     if !saw_any {
@@ -952,14 +978,28 @@ fn codes_quantity(function_type: i64, num: i64, den: i64) -> Option<Quantity> {
     }
 }
 
-fn to_frf(raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) -> Result<Frf> {
+fn to_frf(mut raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) -> Result<Frf> {
     let perr = |msg: String| Error::parse(path, Some(raw.start_line), msg);
     let dname = format!("dataset {}", raw.index);
-    let mut warnings = raw.warnings;
+    let mut warnings = std::mem::take(&mut raw.warnings);
     if raw.index == 0 && !skipped.is_empty() {
         warnings.push(format!("skipped non-58 datasets: {}", skipped.join(", ")));
     }
-    let [ax, num, den, _z] = &raw.axes;
+    let [ax, num, den, z] = &raw.axes;
+    // (an unknown abscissa code gets the "not frequency" warning below)
+    for (rec, what, a) in [
+        (9, "ordinate numerator", num),
+        (10, "ordinate denominator", den),
+        (11, "z axis", z),
+    ] {
+        if data_type_name(a.code) == "other" {
+            warnings.push(format!(
+                "record {rec} ({what}): unknown UFF data type code {} ignored (unit label `{}`)",
+                a.code,
+                none_if_empty(&a.unit).unwrap_or("none")
+            ));
+        }
+    }
     let num_unit = none_if_empty(&num.unit);
     let den_unit = none_if_empty(&den.unit);
     let label_text: Option<String> = match (num_unit, den_unit) {
@@ -1127,8 +1167,9 @@ fn to_frf(raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) -> R
         if let (Some((uq, _)), Some(q)) = (opt, options.quantity) {
             if uq != q {
                 return Err(Error::Usage(format!(
-                    "--unit `{}` is a {uq} unit but --quantity says {q}",
-                    options.unit.as_deref().unwrap_or("")
+                    "--unit `{}` is {} {uq} unit but --quantity says {q}",
+                    options.unit.as_deref().unwrap_or(""),
+                    units::article(uq.name())
                 )));
             }
         }
@@ -1227,17 +1268,20 @@ fn to_frf(raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) -> R
         }
     }
 
-    // checks with the record named
+    // checks with the data line (ASCII) or the record (58b) named
+    let per = raw.per_point();
+    let x_at = |k: usize| k * per;
+    let at = |i: usize, msg: String| Error::parse(path, Some(raw.value_line(i)), msg);
     for k in 0..raw.x.len() {
         let xv = raw.x[k];
         if !xv.is_finite() {
-            return Err(perr(format!(
-                "{dname}: abscissa point {} is not finite",
-                k + 1
-            )));
+            return Err(at(
+                x_at(k),
+                format!("{dname}: abscissa point {} is not finite", k + 1),
+            ));
         }
         if k > 0 && xv <= raw.x[k - 1] {
-            return Err(perr(format!(
+            return Err(at(x_at(k), format!(
                 "{dname}: abscissa point {} ({xv}) is not above point {} ({}): the abscissa must be strictly increasing",
                 k + 1,
                 k,
@@ -1246,10 +1290,16 @@ fn to_frf(raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) -> R
         }
         let v = raw.y[k];
         if !(v.re.is_finite() && v.im.is_finite()) {
-            return Err(perr(format!(
-                "{dname}: point {} (x = {xv}): value is NaN or infinite",
-                k + 1
-            )));
+            // the first bad value of the point: re (after x when uneven), then im
+            let re_at = x_at(k) + usize::from(!raw.even);
+            let bad = if v.re.is_finite() { re_at + 1 } else { re_at };
+            return Err(at(
+                bad,
+                format!(
+                    "{dname}: point {} (x = {xv}): value is NaN or infinite",
+                    k + 1
+                ),
+            ));
         }
     }
     if raw.x[0] < 0.0 {
