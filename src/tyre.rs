@@ -55,6 +55,25 @@ impl TyreDescription {
                         .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
                     Error::parse(path, line, format!("invalid TOML: {}", e.message()))
                 })?;
+                // JSON has no NaN or infinity (they would turn into `null`): refuse them
+                // here, where the TOML value still says what the file wrote
+                if let Some((section, key, x)) = non_finite_float(&v) {
+                    let shown = if x.is_nan() {
+                        "nan".to_string()
+                    } else {
+                        format!("{x}")
+                    };
+                    let name = if section.is_empty() {
+                        key.clone()
+                    } else {
+                        format!("[{section}] {key}")
+                    };
+                    return Err(Error::parse(
+                        path,
+                        toml_key_line(&text, &section, &key),
+                        format!("{name}: expected a finite number, got {shown}"),
+                    ));
+                }
                 let json =
                     serde_json::to_value(v).map_err(|e| Error::parse(path, None, e.to_string()))?;
                 match json {
@@ -177,5 +196,138 @@ impl TyreDescription {
     /// The raw value of a section (for non-numeric settings such as FE mesh paths).
     pub fn raw_section(&self, section: &str) -> Option<&Value> {
         self.document.get(section)
+    }
+
+    /// A parameter error about a value of `section`, located in this file:
+    /// `parameter `radius_m`: must be > 0` becomes
+    /// `t.toml: [ring] radius_m: must be > 0`. Other errors pass unchanged.
+    /// For code that checks the numbers of [`Self::section_numbers`].
+    pub fn locate(&self, section: &str, error: Error) -> Error {
+        match error {
+            Error::Parameter { name, message } => {
+                Error::parse(self.label(), None, format!("[{section}] {name}: {message}"))
+            }
+            other => other,
+        }
+    }
+}
+
+/// The first NaN or infinite float in a TOML document: (section, key, value).
+/// A top-level key is reported with an empty section; nested tables and arrays
+/// are named with dots and `[i]` (`fe.grooves[1]`).
+fn non_finite_float(doc: &toml::Table) -> Option<(String, String, f64)> {
+    fn walk(v: &toml::Value, name: String, out: &mut Option<(String, f64)>) {
+        if out.is_some() {
+            return;
+        }
+        match v {
+            toml::Value::Float(x) if !x.is_finite() => *out = Some((name, *x)),
+            toml::Value::Array(a) => {
+                for (i, e) in a.iter().enumerate() {
+                    walk(e, format!("{name}[{i}]"), out);
+                }
+            }
+            toml::Value::Table(t) => {
+                for (k, e) in t {
+                    walk(e, format!("{name}.{k}"), out);
+                }
+            }
+            _ => {}
+        }
+    }
+    for (section, v) in doc {
+        let mut found = None;
+        match v {
+            toml::Value::Table(t) => {
+                for (k, e) in t {
+                    walk(e, k.clone(), &mut found);
+                    if let Some((key, x)) = found {
+                        return Some((section.clone(), key, x));
+                    }
+                }
+            }
+            other => {
+                walk(other, section.clone(), &mut found);
+                if let Some((key, x)) = found {
+                    return Some((String::new(), key, x));
+                }
+            }
+        }
+    }
+    None
+}
+
+/// 1-based line of `key = ...` inside `[section]` of a TOML text (best effort:
+/// plain `[section]` headers and bare or quoted keys; None when not found).
+fn toml_key_line(text: &str, section: &str, key: &str) -> Option<usize> {
+    let mut current = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if let Some(h) = t.strip_prefix('[') {
+            if let Some(end) = h.find(']') {
+                current = h[..end].trim().to_string();
+                continue;
+            }
+        }
+        if current != section {
+            continue;
+        }
+        if let Some((k, _)) = t.split_once('=') {
+            if k.trim().trim_matches(['"', '\'']) == key {
+                return Some(i + 1);
+            }
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load(text: &str) -> Result<TyreDescription> {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let p = dir.path().join("t.toml");
+        std::fs::write(&p, text).expect("write");
+        TyreDescription::load(&p)
+    }
+
+    #[test]
+    fn nan_and_inf_are_named_as_written() {
+        for (v, shown) in [("nan", "got nan"), ("inf", "got inf"), ("-inf", "got -inf")] {
+            let e = load(&format!("[ring]\nradius_m = 0.3\nei_n_m2 = {v}\n"))
+                .expect_err(v)
+                .to_string();
+            assert!(
+                e.contains("t.toml:3: [ring] ei_n_m2: expected a finite number"),
+                "{e}"
+            );
+            assert!(e.ends_with(shown), "{e}");
+            assert!(!e.contains("null"), "{e}");
+        }
+        let e = load("[fe]\ngrooves = [0.1, nan]\n")
+            .expect_err("array")
+            .to_string();
+        assert!(
+            e.contains("[fe] grooves[1]: expected a finite number, got nan"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn parameter_errors_are_located_in_the_file() {
+        let t = load("[ring]\nradius_m = -0.275\n").expect("loads");
+        let e = t
+            .locate(
+                "ring",
+                Error::parameter("radius_m", "must be > 0 (got -0.275)"),
+            )
+            .to_string();
+        assert!(
+            e.ends_with("t.toml: [ring] radius_m: must be > 0 (got -0.275)"),
+            "{e}"
+        );
+        let other = t.locate("ring", Error::Fit("x".into())).to_string();
+        assert_eq!(other, "identification: x");
     }
 }
