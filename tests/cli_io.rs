@@ -352,3 +352,92 @@ fn shipped_samples_hold_what_their_readme_says() {
         assert!((a - b).norm() <= 1e-11 * a.norm() + 1e-14, "{f} Hz");
     }
 }
+
+#[test]
+fn review_s2_quantity_truncation_and_tyre_nan() {
+    let dir = tempfile::tempdir().unwrap();
+    let canonical =
+        std::fs::read_to_string(root("measurements/sdof_mobility_canonical.csv")).unwrap();
+    let body = canonical.split_once('\n').unwrap().1;
+    // an unknown quantity is an error naming the file and line, as an unknown unit is
+    let banana = dir.path().join("banana.csv");
+    std::fs::write(&banana, format!("# quantity=banana unit=m/(N s)\n{body}")).unwrap();
+    fails(
+        &["inspect", &banana.display().to_string()],
+        "banana.csv:1: unknown quantity `banana`",
+    );
+    // the mismatch warning quotes what the file says
+    let velocity = dir.path().join("velocity.csv");
+    std::fs::write(&velocity, format!("# quantity=velocity unit=g/N\n{body}")).unwrap();
+    tyrefit()
+        .args(["inspect", &velocity.display().to_string()])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains(
+            "the file names the quantity `velocity` (mobility) but its unit `g/N` is an accelerance unit",
+        ));
+    // a file cut mid-number on its last line: read, with a warning `inspect` prints
+    let cut = dir.path().join("cut.csv");
+    std::fs::write(&cut, &canonical.as_bytes()[..3000]).unwrap();
+    let n = canonical[..3000].split('\n').count();
+    tyrefit()
+        .args(["inspect", &cut.display().to_string()])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains(format!(
+            "warning: last line {n} has no line ending: the file may be truncated"
+        )));
+    tyrefit()
+        .args([
+            "inspect",
+            &root("measurements/sdof_mobility_canonical.csv")
+                .display()
+                .to_string(),
+        ])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("line ending").not());
+    // --unit and --quantity in conflict: grammar
+    fails(
+        &[
+            "inspect",
+            &cut.display().to_string(),
+            "--unit",
+            "g/N",
+            "--quantity",
+            "mobility",
+        ],
+        "is an accelerance unit",
+    );
+    // tyre TOML: nan and inf are named as written, not as JSON's null
+    let tyre = std::fs::read_to_string(root("measurements/165-70R13.toml")).unwrap();
+    for (v, shown) in [("nan", "got nan"), ("inf", "got inf")] {
+        let t = dir.path().join(format!("{v}.toml"));
+        let text = format!("{tyre}\n[sdof]\nmass_kg = {v}\n");
+        std::fs::write(&t, text).unwrap();
+        let out = tyrefit()
+            .args([
+                "fit",
+                &root("measurements/sdof_mobility_canonical.csv")
+                    .display()
+                    .to_string(),
+                "--model",
+                "sdof",
+                "--tyre",
+                &t.display().to_string(),
+                "--json",
+                &dir.path().join("f.json").display().to_string(),
+            ])
+            .assert()
+            .code(2);
+        let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(
+            err.contains(&format!("{v}.toml:"))
+                && err.contains("[sdof] mass_kg: expected a finite number")
+                && err.trim_end().ends_with(shown),
+            "{err}"
+        );
+        assert!(!dir.path().join("f.json").exists());
+    }
+}
