@@ -1010,3 +1010,25 @@ fn unknown_axis_code_is_a_warning() {
         f.metadata.warnings
     );
 }
+
+#[test]
+fn non_frf_dataset_message_uses_the_right_article() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut d = sdof_ds(6, true);
+    for (ft, needle) in [
+        (
+            2,
+            "dataset 0 is an auto spectrum (function type 2), not a frequency response",
+        ),
+        (
+            3,
+            "dataset 0 is a cross spectrum (function type 3), not a frequency response",
+        ),
+    ] {
+        d.function_type = ft;
+        let p = dir.path().join(format!("ft{ft}.uff"));
+        std::fs::write(&p, ascii(&d, |v| format!("{v:>20.11e}"), 4)).unwrap();
+        let e = io::load(&p, Some(0), &opts()).unwrap_err().to_string();
+        assert!(e.contains(needle), "{e}");
+    }
+}
