@@ -525,9 +525,22 @@ fn unknown_quantity_is_an_error_naming_the_line() {
     // without a unit: the error, not the warning "no quantity or unit in the header"
     let e = err(&format!("# a comment\n# quantity=banana\n{rows}"));
     assert!(e.starts_with("t.csv:2: unknown quantity `banana`"), "{e}");
-    // a `key: value` preamble line
+    // a `key: value` preamble line with nothing else to say what the values are
     let e = err(&format!("Quantity: banana\n{rows}"));
     assert!(e.starts_with("t.csv:1: unknown quantity `banana`"), "{e}");
+    // ... but vendor metadata such as `Quantity: FRF` beside a unit is only a warning:
+    // the unit says what the values are
+    let f = parse("Quantity: FRF\nfrequency [Hz],re [(m/s^2)/N],im [(m/s^2)/N]\n1,2,3\n2,2,3\n")
+        .unwrap();
+    assert_eq!(f.quantity, Quantity::Accelerance);
+    assert!(
+        f.metadata
+            .warnings
+            .iter()
+            .any(|w| w.contains("line 1: quantity `FRF` names no known quantity; ignored")),
+        "{:?}",
+        f.metadata.warnings
+    );
     // names and synonyms tyrefit knows are accepted
     for (said, q) in [
         ("mobility", Quantity::Mobility),

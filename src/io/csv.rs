@@ -497,15 +497,21 @@ struct Preamble {
     labels: BTreeMap<String, String>,
     /// The quantity, the text the file gives for it, and its line.
     quantity: Option<(Quantity, String, usize)>,
-    /// A `quantity` value that names no known quantity, and its line (an error).
+    /// A `# quantity=…` comment value that names no known quantity, and its line
+    /// (an error: it is tyrefit's own header syntax).
     bad_quantity: Option<(String, usize)>,
+    /// A `Quantity: …` preamble value that names no known quantity (vendor metadata
+    /// such as `FRF` or `H1`): ignored with a warning when a unit decides, else an error.
+    vague_quantity: Option<(String, usize)>,
     unit: Option<(String, usize)>,
     f0: Option<f64>,
     df: Option<f64>,
 }
 
 impl Preamble {
-    fn add(&mut self, key: &str, value: &str, line_no: usize) {
+    /// Record a `key`/`value` pair of line `line_no`; `strict` for the `# key=value`
+    /// comment syntax, false for a free `key: value` preamble line.
+    fn add(&mut self, key: &str, value: &str, line_no: usize, strict: bool) {
         let k = key.trim().to_lowercase();
         let v = value.trim();
         match k.as_str() {
@@ -519,8 +525,13 @@ impl Preamble {
                 match found {
                     Some((q, text)) => self.quantity = Some((q, text, line_no)),
                     None => {
-                        if self.bad_quantity.is_none() {
-                            self.bad_quantity = Some((v.to_string(), line_no));
+                        let slot = if strict {
+                            &mut self.bad_quantity
+                        } else {
+                            &mut self.vague_quantity
+                        };
+                        if slot.is_none() {
+                            *slot = Some((v.to_string(), line_no));
                         }
                     }
                 }
@@ -647,10 +658,10 @@ pub fn parse_with_grid(
             let body = comment_body(line);
             let pairs = comment_pairs(body);
             if pairs.is_empty() {
-                pre.add("comment", body, line_no);
+                pre.add("comment", body, line_no, true);
             } else {
                 for (k, v) in pairs {
-                    pre.add(&k, &v, line_no);
+                    pre.add(&k, &v, line_no, true);
                 }
             }
             offset += raw.len();
@@ -791,7 +802,7 @@ pub fn parse_with_grid(
     let n_pre = text_lines.len() - usize::from(header.is_some()) - usize::from(units_row);
     for &(ln, l) in &text_lines[..n_pre] {
         let (k, v) = preamble_pair(l);
-        pre.add(&k, &v, ln);
+        pre.add(&k, &v, ln, false);
     }
     if let Some((v, l)) = &pre.bad_quantity {
         return Err(perr(
@@ -1042,6 +1053,30 @@ pub fn parse_with_grid(
         Some((u, l)) => Some(units::parse_frf_unit(u).map_err(|e| perr(*l, e.to_string()))?),
         None => None,
     };
+    if let Some((v, l)) = &pre.vague_quantity {
+        if file_quantity.is_none()
+            && file_parsed.is_none()
+            && options.unit.is_none()
+            && options.quantity.is_none()
+        {
+            return Err(perr(
+                *l,
+                format!(
+                    "unknown quantity `{v}` (known: {KNOWN_QUANTITIES}) and no unit to decide it: give the unit in the header or --quantity/--unit"
+                ),
+            ));
+        }
+        warnings.push(format!(
+            "line {l}: quantity `{v}` names no known quantity; ignored ({} decides)",
+            if file_parsed.is_some() {
+                "the file's unit"
+            } else if file_quantity.is_some() {
+                "the file's other quantity line"
+            } else {
+                "--quantity/--unit"
+            }
+        ));
+    }
     if let (Some((q, _)), Some((fq, said))) = (file_parsed, &file_quantity) {
         if q != *fq {
             let named = if said.eq_ignore_ascii_case(fq.name()) {
