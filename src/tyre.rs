@@ -109,10 +109,76 @@ impl TyreDescription {
                 ));
             }
         }
-        Ok(TyreDescription {
+        let tyre = TyreDescription {
             path: Some(path.to_path_buf()),
             document,
-        })
+        };
+        let toml_text = (ext == "toml").then_some(text.as_str());
+        if let Some((section, key, message)) = tyre.out_of_range() {
+            return Err(Error::parse(
+                path,
+                toml_text.and_then(|t| toml_key_line(t, section, key)),
+                format!("[{section}] {key}: {message}"),
+            ));
+        }
+        Ok(tyre)
+    }
+
+    /// The first value of the shared sections (`rig`, `geometry`, `material`) outside
+    /// its physical range: (section, key, what it must be). Model sections are checked
+    /// by their models.
+    fn out_of_range(&self) -> Option<(&'static str, &'static str, String)> {
+        type Rule = (&'static str, &'static str, fn(f64) -> bool, &'static str);
+        const RULES: [Rule; 10] = [
+            (
+                "rig",
+                "pressure_pa",
+                |v| v >= 0.0,
+                "must be ≥ 0 Pa (gauge pressure)",
+            ),
+            ("rig", "rim_mass_kg", |v| v > 0.0, "must be > 0 kg"),
+            ("rig", "tyre_mass_kg", |v| v > 0.0, "must be > 0 kg"),
+            ("geometry", "rim_radius_m", |v| v > 0.0, "must be > 0 m"),
+            ("geometry", "section_width_m", |v| v > 0.0, "must be > 0 m"),
+            (
+                "geometry",
+                "sidewall_height_m",
+                |v| v > 0.0,
+                "must be > 0 m",
+            ),
+            (
+                "geometry",
+                "tread_thickness_m",
+                |v| v > 0.0,
+                "must be > 0 m",
+            ),
+            ("material", "young_pa", |v| v > 0.0, "must be > 0 Pa"),
+            (
+                "material",
+                "density_kg_m3",
+                |v| v > 0.0,
+                "must be > 0 kg/m³",
+            ),
+            (
+                "material",
+                "poisson",
+                |v| v > -1.0 && v < 0.5,
+                "must be in (−1, 0.5)",
+            ),
+        ];
+        for (section, key, ok, what) in RULES {
+            let v = self
+                .document
+                .get(section)
+                .and_then(|s| s.get(key))
+                .and_then(Value::as_f64);
+            if let Some(v) = v {
+                if !ok(v) {
+                    return Some((section, key, format!("{what} (got {v})")));
+                }
+            }
+        }
+        None
     }
 
     /// An in-memory description from sections of numbers (tests, batch).
@@ -312,6 +378,37 @@ mod tests {
             e.contains("[fe] grooves[1]: expected a finite number, got nan"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn shared_sections_out_of_range_are_refused_with_their_line() {
+        for (section, line, want) in [
+            (
+                "[rig]\npressure_pa = -2e5\n",
+                2,
+                "[rig] pressure_pa: must be ≥ 0 Pa",
+            ),
+            (
+                "[rig]\nrim_mass_kg = 8\n\ntyre_mass_kg = -1\n",
+                4,
+                "[rig] tyre_mass_kg: must be > 0 kg",
+            ),
+            (
+                "[material]\npoisson = 0.5\n",
+                2,
+                "[material] poisson: must be in (−1, 0.5)",
+            ),
+            (
+                "[geometry]\nrim_radius_m = 0\n",
+                2,
+                "[geometry] rim_radius_m: must be > 0 m",
+            ),
+        ] {
+            let e = load(section).unwrap_err().to_string();
+            assert!(e.contains(&format!(":{line}: {want}")), "{e}");
+        }
+        // in range: fine (0 Pa is an uninflated tyre)
+        load("[rig]\npressure_pa = 0\nrim_mass_kg = 8\n").unwrap();
     }
 
     #[test]
