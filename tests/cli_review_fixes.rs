@@ -224,7 +224,9 @@ fn negative_rim_mass_is_refused() {
         ))
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("rim_mass_kg must be > 0"));
+        .stderr(predicate::str::contains(
+            "[rig] rim_mass_kg: must be > 0 kg",
+        ));
 }
 
 /// Replace the value of `key = …` on its line.
@@ -336,4 +338,62 @@ fn fit_all_prints_the_best_model_per_band() {
         .unwrap();
     assert_eq!(row_100.split_whitespace().last(), Some("ring"), "{row_100}");
     assert!(rows.len() >= 10, "{rows:?}");
+}
+
+/// Parameter errors name the file they came from (tyre file with section and, for the
+/// shared sections, the line; parameter file of simulate/modes).
+#[test]
+fn parameter_errors_name_their_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = dir.path().join("t.toml");
+    for (text, want) in [
+        (
+            "[ring]\nradius_m = -0.275\n",
+            "t.toml: [ring] radius_m: must be > 0",
+        ),
+        (
+            "[ring]\nradius_mm = 0.275\n",
+            "t.toml: [ring] radius_mm: not a ring parameter",
+        ),
+        (
+            "[rig]\npressure_pa = -2e5\n",
+            "t.toml:2: [rig] pressure_pa: must be ≥ 0 Pa",
+        ),
+    ] {
+        std::fs::write(&t, text).unwrap();
+        let a = tyrefit()
+            .args(["fit", "--model", "all", "--tyre"])
+            .arg(&t)
+            .arg(MEAS)
+            .assert()
+            .code(2);
+        let e = stderr_of(&a);
+        assert!(e.contains(want), "{text}: {e}");
+    }
+    let p = dir.path().join("partial.json");
+    std::fs::write(&p, r#"{"model":"ring","parameters":{"radius_m":0.275}}"#).unwrap();
+    for cmd in [
+        vec!["simulate", "--freq", "10:20:1", "--out", "x.csv"],
+        vec!["modes"],
+    ] {
+        let out = dir.path().join("x.csv");
+        let a = tyrefit()
+            .args(&cmd[..1])
+            .arg("--params")
+            .arg(&p)
+            .args(cmd[1..].iter().map(|s| {
+                if *s == "x.csv" {
+                    out.to_string_lossy().into_owned()
+                } else {
+                    s.to_string()
+                }
+            }))
+            .assert()
+            .code(2);
+        let e = stderr_of(&a);
+        assert!(
+            e.contains("partial.json: parameter `width_m`: missing"),
+            "{cmd:?}: {e}"
+        );
+    }
 }

@@ -523,7 +523,8 @@ fn fit_all_on_shipped_data() {
     .unwrap();
     let tyre =
         tyrefit::tyre::TyreDescription::load(&root.join("measurements/165-70R13.toml")).unwrap();
-    let (fits, skipped) = tyrefit::report::compare::fit_all(Some(&frf), &tyre, &Default::default());
+    let (fits, skipped) =
+        tyrefit::report::compare::fit_all(Some(&frf), &tyre, &Default::default()).unwrap();
     assert_eq!(fits.len() + skipped.len(), 4);
     assert!(
         fits.iter().any(|(o, _)| o.model == ModelKind::Ring),

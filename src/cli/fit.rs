@@ -177,7 +177,7 @@ pub fn run_fit(args: &Args) -> Result<FitRun> {
         },
     };
     let (fits, skipped) = if all {
-        fit_all(frf.as_ref(), &tyre, &options)
+        fit_all(frf.as_ref(), &tyre, &options)?
     } else {
         let outcome = identify::fit(kinds[0], frf.as_ref(), &tyre, &options)?;
         let model = build_model(kinds[0], &outcome.parameters, &options.model_options)?;

@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 pub mod batch;
 pub mod convert;
@@ -71,6 +71,17 @@ impl InputArgs {
             unit: self.unit.clone(),
         };
         crate::io::load(path, self.dataset, &options)
+    }
+}
+
+/// A parameter error about the values read from `path` (a fit or parameter file),
+/// located in that file; other errors pass unchanged.
+pub fn in_parameter_file(path: &std::path::Path, error: Error) -> Error {
+    match error {
+        Error::Parameter { name, message } => {
+            Error::parse(path, None, format!("parameter `{name}`: {message}"))
+        }
+        other => other,
     }
 }
 

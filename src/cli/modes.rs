@@ -75,7 +75,8 @@ pub fn run(args: &Args) -> Result<()> {
         read_model_parameters(&args.params, args.model.as_deref(), args.label.as_deref())?;
     let mut options = ModelOptions::default();
     crate::cli::simulate::set_method(&mut options, kind, &args.method, args.nodes)?;
-    let model = build_model(kind, &params, &options)?;
+    let model = build_model(kind, &params, &options)
+        .map_err(|e| crate::cli::in_parameter_file(&args.params, e))?;
     let modes = model.modes(args.max_order);
     // The FD beam's resolved harmonic range and its odd–even (Nyquist) modes.
     let resolution = if kind == ModelKind::Timoshenko && options.method != "harmonic" {

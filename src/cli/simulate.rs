@@ -163,7 +163,8 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(t) = args.tolerance {
         options.tolerance = t;
     }
-    let model = build_model(kind, &params, &options)?;
+    let model = build_model(kind, &params, &options)
+        .map_err(|e| crate::cli::in_parameter_file(&args.params, e))?;
     let mut y = model.mobility(&grid);
     if let Some(noise) = args.noise {
         if !(noise.is_finite() && noise >= 0.0) {

@@ -65,9 +65,9 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     let given_mass = tyre.number("sdof", "mass_kg")?;
     if let Some(m) = given_mass {
         if !(m.is_finite() && m > 0.0) {
-            return Err(Error::parameter(
-                "mass_kg",
-                format!("[sdof] mass_kg must be > 0 (got {m})"),
+            return Err(tyre.locate(
+                "sdof",
+                Error::parameter("mass_kg", format!("must be > 0 kg (got {m})")),
             ));
         }
     }

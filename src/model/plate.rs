@@ -635,7 +635,7 @@ impl PlateModel {
     /// and one line per derived value saying from what it came.
     pub fn from_tyre(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
         let mut p = tyre.section_numbers("plate")?;
-        check_known_keys(&p, &KEYS, ModelKind::Plate)?;
+        check_known_keys(&p, &KEYS, ModelKind::Plate).map_err(|e| tyre.locate("plate", e))?;
         let mut derived = Vec::new();
         let ring = tyre.section_numbers("ring")?;
         let geo = tyre.section_numbers("geometry")?;

@@ -460,9 +460,9 @@ impl RingModel {
     /// Returns the parameters and notes saying what was derived.
     pub fn from_tyre(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
         let mut p = tyre.section_numbers("ring")?;
-        check_known_keys(&p, &RING_KEYS, ModelKind::Ring)?;
+        check_known_keys(&p, &RING_KEYS, ModelKind::Ring).map_err(|e| tyre.locate("ring", e))?;
         for (k, v) in &p {
-            RingParameters::check(k, *v)?;
+            RingParameters::check(k, *v).map_err(|e| tyre.locate("ring", e))?;
         }
         let geo = tyre.section_numbers("geometry")?;
         let mat = tyre.section_numbers("material")?;

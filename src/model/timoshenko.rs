@@ -502,7 +502,8 @@ impl TimoshenkoModel {
     /// `ρI = ρ b h³/12` (or `ρA h²/12` when ρ is not given), h = tread thickness.
     pub fn given_from_tyre(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
         let own = tyre.section_numbers("timoshenko")?;
-        check_known_keys(&own, &KEYS, ModelKind::Timoshenko)?;
+        check_known_keys(&own, &KEYS, ModelKind::Timoshenko)
+            .map_err(|e| tyre.locate("timoshenko", e))?;
         // The ring values: [timoshenko] entries override [ring] ones.
         let mut ring_view = tyre.clone();
         for (k, v) in &own {

@@ -193,15 +193,19 @@ pub fn winner_runs(table: &[BandWinner]) -> Vec<(ModelKind, f64, f64)> {
 /// A fit outcome with its model, as [`crate::report::write_fit_report`] takes them.
 pub type FittedModel = (crate::identify::FitOutcome, Box<dyn MobilityModel>);
 
+/// A model `fit --model all` did not fit, with the reason.
+pub type SkipReason = (ModelKind, String);
+
 /// Fit every model of `ModelKind::ALL` that the tyre description can
 /// parametrise (`fit --model all`): the fits in that order with their
 /// models, and the skipped models with the reason (the fitter's or the model
-/// builder's one-line error).
+/// builder's one-line error). An error located in the tyre file itself (a value out
+/// of range, an unknown key) is returned instead: the description is wrong.
 pub fn fit_all(
     frf: Option<&Frf>,
     tyre: &crate::tyre::TyreDescription,
     options: &crate::identify::FitOptions,
-) -> (Vec<FittedModel>, Vec<(ModelKind, String)>) {
+) -> crate::error::Result<(Vec<FittedModel>, Vec<SkipReason>)> {
     let results: Vec<_> = {
         use rayon::prelude::*;
         ModelKind::ALL
@@ -220,8 +224,22 @@ pub fn fit_all(
     for (kind, r) in results {
         match r {
             Ok(f) => fits.push(f),
-            Err(e) => skipped.push((kind, e.to_string())),
+            Err(e) => skipped.push((kind, e)),
         }
     }
-    (fits, skipped)
+    // A wrong value in the tyre file is the user's error, not a model that cannot be
+    // parametrised: it stops the run (located in the file) instead of a quiet skip.
+    let tyre_file = tyre.label();
+    if let Some(i) = skipped.iter().position(
+        |(_, e)| matches!(e, crate::error::Error::Parse { path, .. } if *path == tyre_file),
+    ) {
+        return Err(skipped.swap_remove(i).1);
+    }
+    Ok((
+        fits,
+        skipped
+            .into_iter()
+            .map(|(k, e)| (k, e.to_string()))
+            .collect(),
+    ))
 }
