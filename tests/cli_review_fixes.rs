@@ -397,3 +397,23 @@ fn parameter_errors_name_their_file() {
         );
     }
 }
+
+#[test]
+fn simulate_noise_is_a_relative_deviation() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.csv");
+    for bad in ["1e300", "-1", "2"] {
+        tyrefit()
+            .args([
+                "simulate", "--params", TRUTH, "--freq", "10:20:1", "--noise", bad,
+            ])
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(
+                "a relative standard deviation in [0, 1]",
+            ));
+        assert!(!out.exists());
+    }
+}

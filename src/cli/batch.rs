@@ -26,7 +26,7 @@ pub struct Args {
     #[arg(long)]
     pub out: PathBuf,
     /// Fit band LO:HI in Hz (default: the model's).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub band: Option<String>,
     /// Comma-separated parameters to identify (default: the model's free set).
     #[arg(long)]

@@ -30,7 +30,7 @@ pub struct Args {
     #[arg(long)]
     pub sectors: Option<usize>,
     /// Frequency grid LO:HI:STEP in Hz.
-    #[arg(long, default_value = "20:2000:4")]
+    #[arg(long, default_value = "20:2000:4", allow_hyphen_values = true)]
     pub freq: String,
     /// Radius of the excitation/receiver patch, m (default 5 mm or `[fe] patch_radius_m`).
     #[arg(long)]

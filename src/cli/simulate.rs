@@ -27,7 +27,7 @@ pub struct Args {
     #[arg(long)]
     pub label: Option<String>,
     /// Frequency grid LO:HI:STEP in Hz, e.g. 20:400:0.5.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub freq: String,
     /// Output file: `.csv`/`.txt` (canonical CSV) or `.uff`/`.unv` (UFF58 ASCII).
     #[arg(long)]
@@ -39,10 +39,11 @@ pub struct Args {
     #[arg(long)]
     pub max_harmonic: Option<usize>,
     /// Relative tolerance of the automatic truncation.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
-    /// Timoshenko solution method: `harmonic` (exact per-harmonic solve), `fd`
-    /// (finite-difference ring, modal superposition) or `fd-direct` (LU per frequency).
+    /// Timoshenko solution method: `harmonic` (exact per-harmonic solve), `fd` (also
+    /// written `fd-modal`: finite-difference ring, modal superposition) or `fd-direct`
+    /// (LU per frequency).
     #[arg(long, default_value = "harmonic")]
     pub method: String,
     /// Number of finite-difference nodes for `--method fd` / `fd-direct`.
@@ -50,7 +51,7 @@ pub struct Args {
     pub nodes: usize,
     /// Add complex noise of this relative standard deviation (e.g. 0.01 for 1 %),
     /// `Y (1 + ε)` with ε complex normal, to make synthetic measurements.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub noise: Option<f64>,
     /// Seed of the noise generator (SplitMix64).
     #[arg(long, default_value_t = 1)]
@@ -167,8 +168,10 @@ pub fn run(args: &Args) -> Result<()> {
         .map_err(|e| crate::cli::in_parameter_file(&args.params, e))?;
     let mut y = model.mobility(&grid);
     if let Some(noise) = args.noise {
-        if !(noise.is_finite() && noise >= 0.0) {
-            return Err(Error::Usage(format!("--noise {noise}: must be ≥ 0")));
+        if !(noise.is_finite() && (0.0..=1.0).contains(&noise)) {
+            return Err(Error::Usage(format!(
+                "--noise {noise}: a relative standard deviation in [0, 1] (0.01 is 1 %)"
+            )));
         }
         let mut rng = SplitMix(args.seed);
         let s = noise / std::f64::consts::SQRT_2;
