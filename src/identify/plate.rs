@@ -676,22 +676,54 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
             }
             let data = y.band(band.0, band.1)?;
             let coarse = decimate(&data, MAX_REFINE_LINES);
-            match curve::refine(&model, &coarse, band, &free, &LsqSettings::default()) {
+            // s and η_s from the rim anti-resonance (below the fit band, where the
+            // foundation acts alone) are held in the refinement: the band carries almost
+            // no information on them, and a log-space s left free there can drift to 0
+            // and stall the fit. `--free s_n_m3` refines them all the same.
+            let named = |k: &str| {
+                options
+                    .free
+                    .as_ref()
+                    .is_some_and(|f| f.iter().any(|x| x == k))
+            };
+            let held: Vec<&str> = match antiresonance_hz {
+                Some(fa) if fa < band.0 => ["s_n_m3", "eta_s"]
+                    .into_iter()
+                    .filter(|k| free.iter().any(|f| f == k) && !named(k))
+                    .collect(),
+                _ => Vec::new(),
+            };
+            if !held.is_empty() {
+                notes.push(format!(
+                    "{} from the rim anti-resonance at {:.2} Hz, held in the refinement over {:.0}–{:.0} Hz (name them in --free to refine them)",
+                    held.join(", "),
+                    antiresonance_hz.unwrap_or(f64::NAN),
+                    band.0,
+                    band.1
+                ));
+            }
+            let rfree: Vec<String> = free
+                .iter()
+                .filter(|k| !held.contains(&k.as_str()))
+                .cloned()
+                .collect();
+            match curve::refine(&model, &coarse, band, &rfree, &LsqSettings::default()) {
                 Ok((refined, res)) => {
                     let p = refined.parameters();
                     model = PlateModel::from_parameters(&p, &options.model_options)?;
-                    for (i, k) in free.iter().enumerate() {
+                    for (i, k) in rfree.iter().enumerate() {
                         std_error.insert(k.clone(), res.std_error[i]);
                     }
                     condition_number = Some(res.condition_number);
-                    undetermined = res.undetermined.iter().map(|&i| free[i].clone()).collect();
+                    undetermined = res.undetermined.iter().map(|&i| rfree[i].clone()).collect();
                     convergence = res.convergence.clone();
                     steps.push(json!({
                         "step": "refinement", "done": true,
                         "band_hz": [band.0, band.1],
                         "lines": coarse.len(),
                         "lines_in_band": data.len(),
-                        "free": free,
+                        "free": rfree,
+                        "held_from_steps": held,
                         "iterations": res.convergence.iterations,
                         "converged": res.convergence.converged,
                         "cost": res.convergence.cost,

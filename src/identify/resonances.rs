@@ -8,10 +8,14 @@
 //!
 //! Location between lines: a local SDOF fit, exact for an isolated SDOF
 //! mobility (`1/|Y|² = k²/ω² + (c² − 2km) + m²ω²` is linear in its three
-//! coefficients), gives the natural frequency and damping. The loss factor
+//! coefficients), gives the natural frequency, damping and the level at that
+//! frequency; it uses every line within 1 dB of the top when there are at
+//! least five (so that measurement noise averages out on a finely sampled
+//! peak), else the two lines either side of the peak. The loss factor
 //! `η = Δf/f₀` is taken from the measured −3 dB crossings (linear
-//! interpolation of |Y|²) when both lie inside the peak's own basin, else
-//! from a local SDOF fit (see `local_sdof_fit`).
+//! interpolation of |Y|², searched out to the higher ground on either side, so
+//! that noise dips near the top do not stop the search) when the band holds at
+//! least three lines, else from the local SDOF fit (see `local_sdof_fit`).
 
 use serde::{Deserialize, Serialize};
 
@@ -23,7 +27,8 @@ use crate::frf::Frf;
 pub struct Resonance {
     /// Peak frequency, interpolated between lines, Hz.
     pub frequency_hz: f64,
-    /// Mobility level at the peak line, dB re 1 m/(N s).
+    /// Mobility level at the peak frequency (from the local SDOF fit; the peak
+    /// line's level when there is none), dB re 1 m/(N s).
     pub level_db: f64,
     /// Half-power loss factor `η = Δf/f0`, when it could be measured.
     pub loss_factor: Option<f64>,
@@ -48,6 +53,9 @@ impl Default for PeakSettings {
         }
     }
 }
+
+/// Depth below the peak (dB) of the lines the wide local SDOF fit uses.
+const TOP_DB: f64 = 1.0;
 
 /// Peaks of |Y| (the FRF is converted to mobility), in frequency order.
 pub fn find_peaks(frf: &Frf, settings: &PeakSettings) -> Result<Vec<Resonance>> {
@@ -174,9 +182,43 @@ fn extrema(
         while hi + 1 < n && l[hi + 1] < l[hi] {
             hi += 1;
         }
-        let (f0, eta_fit) = local_sdof_fit(f, &l, peak, lo, hi);
-        let eta = half_power(f, &l, peak, lo, hi, f0).or(eta_fit);
-        let level = 10.0 * mag2[peak].max(1e-300).log10();
+        // The −3 dB crossings are searched out to higher ground (a, b), not only in the
+        // basin: on a finely sampled noisy peak the basin ends at the first noise dip,
+        // a line or two from the top.
+        let crossings = half_power_crossings(f, &l, peak, a, b);
+        // With the top 1 dB of the peak resolved by at least 5 lines, the local SDOF
+        // fit uses all of them (noise averages out, and the top of the peak is where
+        // neighbouring modes skew it least); otherwise the ±2 lines around the peak.
+        let wide = {
+            let (mut s, mut e) = (peak, peak);
+            while s > a && l[s - 1] >= l[peak] - TOP_DB {
+                s -= 1;
+            }
+            while e < b && l[e + 1] >= l[peak] - TOP_DB {
+                e += 1;
+            }
+            (e >= s + 4).then_some((s, e))
+        };
+        let (f0, eta_fit, q0) = match wide {
+            Some((s, e)) => local_sdof_fit(f, &l, peak, (s, e), (f[s], f[e])),
+            None => local_sdof_fit(
+                f,
+                &l,
+                peak,
+                (peak.saturating_sub(2).max(lo), (peak + 2).min(hi)),
+                (f[peak.saturating_sub(1).max(lo)], f[(peak + 1).min(hi)]),
+            ),
+        };
+        let eta = crossings
+            .and_then(|(left, right)| half_power_eta(f, left, right, f0))
+            .or(eta_fit);
+        // Level at the fitted frequency (the fit's 1/|Y|² there, relative to the peak
+        // line's); the peak line's own level when there is no fit.
+        let line_db = 10.0 * mag2[peak].max(1e-300).log10();
+        let level = match q0 {
+            Some(q) if !invert && q > 0.0 && q <= 1.0 => line_db - 10.0 * q.log10(),
+            _ => line_db,
+        };
         out.push(Resonance {
             frequency_hz: f0,
             level_db: level,
@@ -189,14 +231,20 @@ fn extrema(
 
 /// Local SDOF fit around the peak. For `Y = iω/(k − mω² + icω)`,
 /// `1/|Y|² = α/ω² + β + γω²` exactly, with `γ = m²`, `α = k²`,
-/// `β = c² − 2km`: linear in (α, β, γ). A least-squares fit on up to two lines
-/// either side of the peak (inside its basin) gives `ω₀ = (α/γ)^¼` and
-/// `η = c/(mω₀) = √((β + 2√(αγ))/γ)/ω₀`. Returns (f₀, η).
-fn local_sdof_fit(f: &[f64], l: &[f64], peak: usize, lo: usize, hi: usize) -> (f64, Option<f64>) {
-    let s = peak.saturating_sub(2).max(lo);
-    let e = (peak + 2).min(hi);
-    if e - s + 1 < 3 || f[s] <= 0.0 {
-        return (f[peak], None);
+/// `β = c² − 2km`: linear in (α, β, γ). A least-squares fit on the lines
+/// `window` (inclusive indices) gives `ω₀ = (α/γ)^¼` and
+/// `η = c/(mω₀) = √((β + 2√(αγ))/γ)/ω₀`; the vertex must lie within `bounds_hz`.
+/// Returns (f₀, η, q₀) with q₀ = 1/|Y(f₀)|² relative to the peak line's.
+fn local_sdof_fit(
+    f: &[f64],
+    l: &[f64],
+    peak: usize,
+    window: (usize, usize),
+    bounds_hz: (f64, f64),
+) -> (f64, Option<f64>, Option<f64>) {
+    let (s, e) = window;
+    if e < s + 2 || f[s] <= 0.0 {
+        return (f[peak], None, None);
     }
     // Scale ω by the peak line and q by its value for conditioning.
     let wpk = f[peak];
@@ -215,17 +263,14 @@ fn local_sdof_fit(f: &[f64], l: &[f64], peak: usize, lo: usize, hi: usize) -> (f
         }
     }
     let Some([alpha, beta, gamma]) = solve3(ata, atb) else {
-        return (f[peak], None);
+        return (f[peak], None, None);
     };
     if !(alpha > 0.0 && gamma > 0.0) {
-        return (f[peak], None);
+        return (f[peak], None, None);
     }
     let x0 = (alpha / gamma).powf(0.25);
-    // Keep the vertex within the neighbouring lines.
-    let lo_x = f[peak.saturating_sub(1).max(lo)] / wpk;
-    let hi_x = f[(peak + 1).min(hi)] / wpk;
-    if !(x0 >= lo_x && x0 <= hi_x) {
-        return (f[peak], None);
+    if !(x0 >= bounds_hz.0 / wpk && x0 <= bounds_hz.1 / wpk) {
+        return (f[peak], None, None);
     }
     let b = beta + 2.0 * (alpha * gamma).sqrt();
     let eta = if b > 0.0 {
@@ -233,11 +278,19 @@ fn local_sdof_fit(f: &[f64], l: &[f64], peak: usize, lo: usize, hi: usize) -> (f
     } else {
         None
     };
-    (x0 * wpk, eta)
+    let q0 = alpha / (x0 * x0) + beta + gamma * x0 * x0;
+    (x0 * wpk, eta, Some(q0))
 }
 
-/// Half-power (−3 dB) crossings by linear interpolation of |·|² inside the basin.
-fn half_power(f: &[f64], l: &[f64], peak: usize, lo: usize, hi: usize, f0: f64) -> Option<f64> {
+/// Half-power (−3 dB) crossings by linear interpolation of |·|², searched outward
+/// from the peak within `lo..=hi` (the ground below the peak on each side).
+fn half_power_crossings(
+    f: &[f64],
+    l: &[f64],
+    peak: usize,
+    lo: usize,
+    hi: usize,
+) -> Option<(f64, f64)> {
     let p = |k: usize| 10f64.powf(l[k] / 10.0);
     let target = p(peak) / 2.0;
     let mut k = peak;
@@ -262,8 +315,13 @@ fn half_power(f: &[f64], l: &[f64], peak: usize, lo: usize, hi: usize, f0: f64) 
         }
         k += 1;
     }?;
-    // A crossing is measured, not guessed, only when the half-power band holds
-    // at least three lines; narrower peaks use the local SDOF fit.
+    Some((left, right))
+}
+
+/// `η = Δf/f₀` from the crossings. A crossing is measured, not guessed, only when
+/// the half-power band holds at least three lines; narrower peaks use the local
+/// SDOF fit.
+fn half_power_eta(f: &[f64], left: f64, right: f64, f0: f64) -> Option<f64> {
     let inside = f.iter().filter(|&&x| x > left && x < right).count();
     if inside < 3 || right - left <= 0.0 || f0 <= 0.0 {
         return None;
@@ -344,6 +402,44 @@ mod tests {
             .collect();
         let frf = Frf::new(f, v, Quantity::Mobility).unwrap();
         assert_eq!(find_peaks(&frf, &PeakSettings::default()).unwrap().len(), 1);
+    }
+
+    #[test]
+    fn noisy_fine_resolution_keeps_frequency_and_loss_factor() {
+        // 1 % complex noise on a fine grid (0.02 Hz, 40 lines in the 0.8 Hz half-power band):
+        // single noisy lines must not pull the half-power points in (which would
+        // understate η) nor shift the peak off the natural frequency.
+        let (m, k, c): (f64, f64, f64) = (10.0, 1e6, 50.0);
+        let f0 = (k / m).sqrt() / (2.0 * PI);
+        let eta = c / (m * 2.0 * PI * f0);
+        let f: Vec<f64> = (0..=2500).map(|i| 30.0 + 0.02 * i as f64).collect();
+        for seed in [
+            0x9E3779B97F4A7C15_u64,
+            0x2545F4914F6CDD1D,
+            0xD1B54A32D192ED03,
+        ] {
+            let mut state = seed;
+            let mut rnd = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state as f64 / u64::MAX as f64) * 2.0 - 1.0
+            };
+            let v: Vec<Complex64> = sdof(m, k, c, &f)
+                .into_iter()
+                .map(|y| y * (1.0 + 0.01 * Complex64::new(rnd(), rnd())))
+                .collect();
+            let frf = Frf::new(f.clone(), v, Quantity::Mobility).unwrap();
+            let p = find_peaks(&frf, &PeakSettings::default()).unwrap();
+            assert_eq!(p.len(), 1, "{p:?}");
+            assert!(
+                (p[0].frequency_hz - f0).abs() < 1e-3 * f0,
+                "{} vs {f0}",
+                p[0].frequency_hz
+            );
+            let got = p[0].loss_factor.unwrap();
+            assert!((got - eta).abs() < 0.1 * eta, "η {got} vs {eta}");
+        }
     }
 
     #[test]
