@@ -7,7 +7,7 @@ use tyrefit::identify::plate::{bx_by_from_bxy, foundation_step, nnls_tensions};
 use tyrefit::identify::FitOptions;
 use tyrefit::model::mass_spring::MassSpringMass;
 use tyrefit::model::plate::PlateModel;
-use tyrefit::model::{MobilityModel, ModelOptions, Parameters};
+use tyrefit::model::{MobilityModel, ModelKind, ModelOptions, Parameters};
 use tyrefit::tyre::TyreDescription;
 
 fn truth() -> Parameters {
@@ -147,6 +147,15 @@ fn missing_rim_mass_skips_the_foundation_step_only() {
         assert_eq!(step(&out, s)["done"], true, "{s}");
     }
     assert!(!out.free.contains(&"s_n_m3".to_string()));
+    // The unidentified foundation is said, with the value it is held at.
+    assert!(
+        out.notes
+            .iter()
+            .any(|n| n.starts_with("s_n_m3 held at 0 N/m³ (no Winkler foundation)")),
+        "{:?}",
+        out.notes
+    );
+    assert_eq!(out.parameter_status("s_n_m3"), "held");
     assert_eq!(step(&out, "refinement")["done"], false);
     // Without refinement the result is the procedure estimate.
     assert_eq!(out.parameters, out.estimate.as_ref().unwrap().parameters);
@@ -222,6 +231,12 @@ fn given_parameters_stay_fixed_unless_named_free() {
     for k in ["t0x_n_m", "t0y_n_m"] {
         assert!(rel(out.parameters[k], t[k]) < 1e-5, "{k}");
     }
+    // Through the model-generic entry, the report's status says where each came from.
+    let out = tyrefit::identify::fit(ModelKind::Plate, Some(&data), &tyre, &opts).unwrap();
+    assert_eq!(out.parameter_status("t0x_n_m"), "fitted");
+    assert_eq!(out.parameter_status("bx_n_m"), "given");
+    assert_eq!(out.parameter_status("bxy_n_m"), "derived");
+    assert!(out.given.contains(&"eta_s".to_string()), "{:?}", out.given);
     // The default free set leaves out everything the file gives.
     let out = tyrefit::identify::plate::fit(Some(&data), &tyre, &FitOptions::default()).unwrap();
     let mut free = out.free.clone();

@@ -114,6 +114,7 @@ fn outcome(model: &Piecewise, residuals: bool, f: &Frf) -> FitOutcome {
     let params = model.parameters();
     let fres = f0();
     FitOutcome {
+        given: Vec::new(),
         model: model.kind,
         parameters: params.clone(),
         free: vec!["stiffness_n_m".into(), "damping_n_s_m".into()],
@@ -549,4 +550,34 @@ fn fit_all_on_shipped_data() {
             assert_eq!(w.best, Some(ModelKind::Ring), "{w:?}");
         }
     }
+}
+
+#[test]
+fn undetermined_parameter_shows_no_nan_and_says_undetermined() {
+    let dir = tempfile::tempdir().unwrap();
+    let meas = measured();
+    let model = ring_like();
+    let mut o = outcome(&model, false, &meas);
+    o.undetermined = vec!["damping_n_s_m".into()];
+    o.std_error.insert("damping_n_s_m".into(), f64::NAN);
+    o.given = vec!["mass_kg".into()];
+    let fits: Vec<(FitOutcome, Box<dyn MobilityModel>)> = vec![(o, Box::new(model.clone()))];
+    write_fit_report(dir.path(), Some(&meas), &fits, &source(), &[]).unwrap();
+    let html = read(&dir.path().join("report.html"));
+    assert!(!html.contains("NaN"), "literal NaN in the report");
+    let row = |k: &str| {
+        let at = html.find(&format!("<td class=\"l\">{k}</td>")).unwrap();
+        html[at..at + html[at..].find("</tr>").unwrap()].to_string()
+    };
+    assert!(
+        row("damping_n_s_m").contains("undetermined"),
+        "{}",
+        row("damping_n_s_m")
+    );
+    assert!(row("mass_kg").contains("given"), "{}", row("mass_kg"));
+    assert!(row("stiffness_n_m").contains("fitted"));
+    let v: Value = serde_json::from_str(&read(&dir.path().join("fit.json"))).unwrap();
+    assert!(v["std_error"]["damping_n_s_m"].is_null());
+    assert_eq!(v["given"], serde_json::json!(["mass_kg"]));
+    assert!(validate(&fit_schema(), &v).is_empty());
 }

@@ -306,8 +306,15 @@ pub fn summary(outcome: &FitOutcome) -> String {
         let se = outcome
             .std_error
             .get(k)
+            .filter(|e| e.is_finite())
             .map(|e| format!("{e:.4e}"))
-            .unwrap_or_else(|| if fitted { "?".into() } else { "fixed".into() });
+            .unwrap_or_else(|| {
+                if fitted {
+                    "?".into()
+                } else {
+                    outcome.parameter_status(k).into()
+                }
+            });
         let e = est
             .and_then(|e| e.parameters.get(k))
             .filter(|_| fitted)

@@ -531,6 +531,7 @@ pub fn fit(
         notes.push("--resonances given: the mobility file was not used".into());
     }
     Ok(FitOutcome {
+        given: Vec::new(),
         model: kind,
         parameters: final_model.parameters(),
         free: all_free,

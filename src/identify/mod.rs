@@ -118,6 +118,12 @@ pub struct FitOutcome {
     pub condition_number: Option<f64>,
     /// Parameters the data do not determine (rank deficiency or huge condition number).
     pub undetermined: Vec<String>,
+    /// Parameters held at the value given in the tyre description's model
+    /// section (`[ring]`, `[plate]`, …); the others that are neither free nor
+    /// given come from the geometry and material or a model default. Filled
+    /// by [`fit`] (the model-generic entry).
+    #[serde(default)]
+    pub given: Vec<String>,
     /// Measured resonances matched to model modes.
     pub resonances: Vec<MatchedResonance>,
     /// The estimate before whole-curve refinement, with its name
@@ -131,6 +137,28 @@ pub struct FitOutcome {
     pub steps: Vec<serde_json::Value>,
     /// Remarks: validity limits, skipped steps, assumptions.
     pub notes: Vec<String>,
+}
+
+impl FitOutcome {
+    /// How the value of parameter `key` was obtained, for tables:
+    /// `undetermined` (free, but the data do not determine it), `fitted`,
+    /// `given` (the tyre file's model section), `derived` (the plate's
+    /// `bxy_n_m = √(Bx By)` when not given) or `held` (from the geometry and
+    /// material, or a model default; the notes say which steps were skipped).
+    pub fn parameter_status(&self, key: &str) -> &'static str {
+        let has = |v: &[String]| v.iter().any(|k| k == key);
+        if has(&self.undetermined) {
+            "undetermined"
+        } else if has(&self.free) {
+            "fitted"
+        } else if has(&self.given) {
+            "given"
+        } else if self.model == ModelKind::Plate && key == "bxy_n_m" {
+            "derived"
+        } else {
+            "held"
+        }
+    }
 }
 
 /// A named intermediate estimate.
@@ -153,12 +181,20 @@ pub fn fit(
     if frf.is_none() && options.resonances_hz.is_none() {
         return Err(Error::Usage("give a mobility file or --resonances".into()));
     }
-    match kind {
+    let mut outcome = match kind {
         ModelKind::Ring => ring::fit(frf, tyre, options),
         ModelKind::Plate => plate::fit(frf, tyre, options),
         ModelKind::Timoshenko => timoshenko::fit(frf, tyre, options),
         ModelKind::Sdof => sdof::fit(frf, tyre, options),
-    }
+    }?;
+    let section = tyre.section_numbers(kind.name()).unwrap_or_default();
+    outcome.given = outcome
+        .parameters
+        .keys()
+        .filter(|k| section.contains_key(*k) && !outcome.free.contains(k))
+        .cloned()
+        .collect();
+    Ok(outcome)
 }
 
 /// Parse `--resonances 114,137:2,165` (Hz, optional `:order`).

@@ -342,6 +342,27 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         }
     }
 
+    if y.is_some() && !determined.contains(&"s_n_m3") && !plate_section.contains_key("s_n_m3") {
+        let named = options
+            .free
+            .as_ref()
+            .is_some_and(|f| f.iter().any(|x| x == "s_n_m3"));
+        notes.push(if named {
+            "s_n_m3: not identified by the foundation step; the refinement (--free) determines it"
+                .to_string()
+        } else {
+            format!(
+                "s_n_m3 held at {} N/m³ ({}): the foundation step did not identify it; give                  s_n_m3 in [plate] or name it in --free to fit it",
+                est.get("s_n_m3").copied().unwrap_or(0.0),
+                if est.get("s_n_m3").copied().unwrap_or(0.0) == 0.0 {
+                    "no Winkler foundation"
+                } else {
+                    "from the tyre description"
+                }
+            )
+        });
+    }
+
     // Fit band: the data (or the option), above the plate's lower validity limit
     // and above the rim–tyre mass–spring–mass region.
     let band = match (options.band_hz, &y) {
@@ -665,7 +686,9 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                 if !(v > 0.0) {
                     let start = match k.as_str() {
                         "t0x_n_m" | "t0y_n_m" => 1e3,
-                        "s_n_m3" => 1e3,
+                        // A tenth of the mass term at the band's lower edge: the
+                        // foundation's share there, as the plate's validity needs it small.
+                        "s_n_m3" => (0.1 * mpp * (2.0 * PI * band.0.max(1.0)).powi(2)).max(1e3),
                         _ => 0.05,
                     };
                     model.set_parameter(k, start)?;
@@ -807,6 +830,7 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     }
 
     Ok(FitOutcome {
+        given: Vec::new(),
         model: ModelKind::Plate,
         parameters: model.parameters(),
         free,

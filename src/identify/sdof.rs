@@ -257,6 +257,7 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     );
 
     Ok(FitOutcome {
+        given: Vec::new(),
         model: ModelKind::Sdof,
         parameters: fitted,
         free,
@@ -304,6 +305,7 @@ fn fit_from_frequency(given_mass: Option<f64>, options: &FitOptions) -> Result<F
     let model = SdofModel::from_parameters(&p, &options.model_options)?;
     let (blo, bhi) = model.validity_band_hz();
     Ok(FitOutcome {
+        given: Vec::new(),
         model: ModelKind::Sdof,
         parameters: p.clone(),
         free: vec!["stiffness_n_m".into()],

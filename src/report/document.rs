@@ -86,6 +86,9 @@ pub struct FitDocument {
     pub condition_number: Option<f64>,
     /// Parameters the data do not determine.
     pub undetermined: Vec<String>,
+    /// Parameters held at the value given in the tyre file's model section.
+    #[serde(default)]
+    pub given: Vec<String>,
     /// Measured vs model resonances.
     pub resonances: Vec<MatchedResonance>,
     /// Ring/beam: the resonance-only (Eq. 10) solution before refinement.
@@ -127,6 +130,7 @@ impl FitDocument {
             free: outcome.free.clone(),
             condition_number: outcome.condition_number,
             undetermined: outcome.undetermined.clone(),
+            given: outcome.given.clone(),
             resonances: outcome.resonances.clone(),
             resonance_estimate,
             procedure_estimate,

@@ -366,13 +366,7 @@ impl<'a> ReportPage<'a> {
             h.push_str("</tr>\n");
             for (k, v) in &o.parameters {
                 let se = o.std_error.get(k).copied();
-                let status = if o.undetermined.contains(k) {
-                    "undetermined"
-                } else if o.free.contains(k) {
-                    "fitted"
-                } else {
-                    "fixed"
-                };
+                let status = o.parameter_status(k);
                 let _ = write!(
                     h,
                     "<tr><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td>",
@@ -380,7 +374,7 @@ impl<'a> ReportPage<'a> {
                     fmt_num(*v),
                     crate::model::parameter_unit(k),
                     se.map(fmt_num).unwrap_or_else(|| "–".into()),
-                    se.filter(|_| *v != 0.0)
+                    se.filter(|s| s.is_finite() && *v != 0.0)
                         .map(|s| format!("{:.2}", 100.0 * s / v.abs()))
                         .unwrap_or_else(|| "–".into()),
                     status
@@ -397,7 +391,7 @@ impl<'a> ReportPage<'a> {
                 }
                 h.push_str("</tr>\n");
             }
-            h.push_str("</table>\n");
+            h.push_str("</table>\n<p class=\"small\">Status: <i>fitted</i> by the refinement; <i>undetermined</i>: free, but the data do not determine it (its value is the start value); <i>given</i> in the tyre file's model section; <i>derived</i> from other parameters; <i>held</i>: from the tyre's geometry and material or a model default (the notes name skipped steps).</p>\n");
             if !o.resonances.is_empty() {
                 h.push_str("<table>\n<tr><th>order</th><th class=\"l\">branch</th><th>measured (Hz)</th><th>model (Hz)</th><th>difference %</th><th>loss factor</th></tr>\n");
                 for r in &o.resonances {

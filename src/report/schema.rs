@@ -124,6 +124,7 @@ pub fn fit_schema() -> Value {
                 "free": {"type": "array", "items": {"type": "string"}},
                 "condition_number": num_or_null(),
                 "undetermined": {"type": "array", "items": {"type": "string"}},
+                "given": {"type": "array", "items": {"type": "string"}},
                 "resonances": {"type": "array", "items": {"$ref": "#/$defs/resonance"}},
                 "resonance_estimate": {"$ref": "#/$defs/parameters"},
                 "procedure_estimate": {"$ref": "#/$defs/parameters"},
