@@ -328,6 +328,20 @@ fn single_fit_report_contents() {
     );
     assert!(html.contains("stiffness_n_m") && html.contains("400000"));
     assert!(html.contains("Residuals over 20.000–400.00 Hz (381 lines)"));
+    // The end bands are cut by the fit band: their rows show what was counted.
+    let rows: Vec<&str> = html.lines().filter(|l| l.contains("*</td>")).collect();
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    assert!(
+        rows[0].contains("<td>20.0</td><td>22.4</td>"),
+        "{}",
+        rows[0]
+    );
+    assert!(
+        rows[1].contains("<td>354.8</td><td>400.0</td>"),
+        "{}",
+        rows[1]
+    );
+    assert!(html.contains("band cut by the fit band"));
     // Three inline plots, each balanced; the level plot has both curves with every point.
     let svgs = inline_svgs(&html);
     assert_eq!(svgs.len(), 3);
@@ -580,4 +594,46 @@ fn undetermined_parameter_shows_no_nan_and_says_undetermined() {
     assert!(v["std_error"]["damping_n_s_m"].is_null());
     assert_eq!(v["given"], serde_json::json!(["mass_kg"]));
     assert!(validate(&fit_schema(), &v).is_empty());
+}
+
+#[test]
+fn best_by_band_chooses_among_valid_models_only() {
+    // The ring-like model matches exactly up to 420 Hz but is declared valid
+    // only to 200 Hz; the plate-like one (6 dB off there) is valid from 300 Hz.
+    let meas = measured();
+    let mut a = ring_like();
+    a.valid = (0.0, 200.0);
+    let b = plate_like();
+    let models: Vec<&dyn MobilityModel> = vec![&a, &b];
+    let table = tyrefit::report::compare::best_by_band(&meas, &models);
+    let (mut gap, mut plate_only) = (0, 0);
+    for w in &table {
+        if w.hi_hz > CUT {
+            continue;
+        }
+        // Below the cut the ring-like model is always the smaller difference.
+        assert_eq!(w.best_any, Some(ModelKind::Ring), "{w:?}");
+        if w.centre_hz <= 200.0 {
+            assert_eq!(w.best, Some(ModelKind::Ring), "{w:?}");
+        } else if w.centre_hz < 300.0 {
+            assert_eq!(w.best, None, "no valid model: {w:?}");
+            gap += 1;
+        } else {
+            assert_eq!(w.best, Some(ModelKind::Plate), "{w:?}");
+            plate_only += 1;
+        }
+    }
+    assert!(gap >= 1 && plate_only >= 1, "{gap} {plate_only}");
+    let runs = tyrefit::report::compare::winner_runs(&table);
+    assert_eq!(runs[0].0, ModelKind::Ring);
+    assert!(
+        runs[0].2 < 250.0,
+        "the ring's run stops at its validity: {runs:?}"
+    );
+    assert!(
+        runs.iter().skip(1).all(|r| r.0 == ModelKind::Plate),
+        "{runs:?}"
+    );
+    let text = tyrefit::cli::fit::best_by_band_table(&table);
+    assert!(text.contains("plate (ring)"), "{text}");
 }

@@ -254,7 +254,7 @@ pub fn best_by_band_table(bands: &[BandWinner]) -> String {
         }
     }
     let mut s = String::from(
-        "\nbest model per one-third-octave band (RMS level difference, dB; * within the model's validity band)\n  band_hz",
+        "\nbest model per one-third-octave band (RMS level difference, dB; * within the model's validity band;\nbest = smallest among the valid models, (x) = smaller but outside its validity)\n  band_hz",
     );
     for n in &names {
         s.push_str(&format!(" {n:>11}"));
@@ -272,10 +272,11 @@ pub fn best_by_band_table(bands: &[BandWinner]) -> String {
             };
             s.push_str(&format!(" {cell:>11}"));
         }
-        s.push_str(&format!(
-            "  {}\n",
-            b.best.map(|k| k.to_string()).unwrap_or_else(|| "-".into())
-        ));
+        let best = b.best.map(|k| k.to_string()).unwrap_or_else(|| "-".into());
+        match b.best_any.filter(|a| Some(*a) != b.best) {
+            Some(a) => s.push_str(&format!("  {best} ({a})\n")),
+            None => s.push_str(&format!("  {best}\n")),
+        }
     }
     s
 }

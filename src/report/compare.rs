@@ -5,9 +5,12 @@
 //! (all lines with f > 0), not only on its own fit band, and
 //! [`crate::identify::residuals::compute`] gives each model's
 //! one-third-octave table. In every band the model with the smallest RMS
-//! level difference `√(mean (L_model − L_measured)²)` is the best one. This
-//! is the paper's comparison (ring below ≈400 Hz, plate above) measured on
-//! the user's own data.
+//! level difference `√(mean (L_model − L_measured)²)` among the models whose
+//! validity band contains the band centre is the best one (`best`); the
+//! smallest over all models regardless of validity is `best_any`, so a model
+//! that happens to match outside its range is shown but not chosen. This is
+//! the paper's comparison (ring below ≈400 Hz, plate above) measured on the
+//! user's own data.
 
 use std::collections::BTreeMap;
 
@@ -40,8 +43,13 @@ pub struct BandWinner {
     pub hi_hz: f64,
     /// Lines of the measurement in the band.
     pub points: usize,
-    /// Model with the smallest RMS level difference (None when no model has a level there).
+    /// Model with the smallest RMS level difference among those valid in
+    /// this band (None when no valid model has a level there).
     pub best: Option<ModelKind>,
+    /// Model with the smallest RMS level difference regardless of validity
+    /// (None when no model has a level there).
+    #[serde(default)]
+    pub best_any: Option<ModelKind>,
     /// RMS level difference per model name in this band, dB (models without a value are absent).
     pub rms_db: BTreeMap<String, f64>,
     /// Models whose validity band contains the band centre.
@@ -144,9 +152,11 @@ pub fn best_by_band_curves(
             let points = f.iter().filter(|&&x| third_octave_index(x) == k).count();
             let mut rms_db = BTreeMap::new();
             let mut best: Option<(ModelKind, f64)> = None;
+            let mut best_any: Option<(ModelKind, f64)> = None;
             let mut within_validity = Vec::new();
             for (kind, valid, table) in &tables {
-                if centre_hz >= valid.0 && centre_hz <= valid.1 {
+                let is_valid = centre_hz >= valid.0 && centre_hz <= valid.1;
+                if is_valid {
                     within_validity.push(*kind);
                 }
                 let row = table
@@ -156,7 +166,10 @@ pub fn best_by_band_curves(
                 if let Some(b) = row {
                     if b.rms_db.is_finite() {
                         rms_db.insert(kind.name().to_string(), b.rms_db);
-                        if best.is_none_or(|(_, r)| b.rms_db < r) {
+                        if best_any.is_none_or(|(_, r)| b.rms_db < r) {
+                            best_any = Some((*kind, b.rms_db));
+                        }
+                        if is_valid && best.is_none_or(|(_, r)| b.rms_db < r) {
                             best = Some((*kind, b.rms_db));
                         }
                     }
@@ -169,6 +182,7 @@ pub fn best_by_band_curves(
                 hi_hz,
                 points,
                 best: best.map(|(k, _)| k),
+                best_any: best_any.map(|(k, _)| k),
                 rms_db,
                 within_validity,
             }

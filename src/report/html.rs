@@ -301,7 +301,7 @@ impl<'a> ReportPage<'a> {
                 .collect();
             let _ = writeln!(
                 h,
-                "<p>Smallest RMS level difference over the whole measurement: <b>{}</b>.</p>",
+                "<p>Smallest RMS level difference over the whole measurement, among the models valid in each band: <b>{}</b>.</p>",
                 esc(&text.join(", "))
             );
             h.push_str("<table>\n<tr><th>band (Hz)</th><th>lines</th>");
@@ -326,10 +326,16 @@ impl<'a> ReportPage<'a> {
                     let _ = write!(h, "<td{cls} title=\"{}\">{:.2}</td>", esc(n), v);
                 }
                 let valid: Vec<&str> = b.within_validity.iter().map(|k| k.name()).collect();
+                let outside = b
+                    .best_any
+                    .filter(|a| Some(*a) != b.best)
+                    .map(|a| format!(" ({} smaller, outside its validity)", a.name()))
+                    .unwrap_or_default();
                 let _ = writeln!(
                     h,
-                    "<td class=\"l\">{}</td><td class=\"l\">{}</td></tr>",
+                    "<td class=\"l\">{}{}</td><td class=\"l\">{}</td></tr>",
                     b.best.map(|k| k.name()).unwrap_or("–"),
+                    outside,
                     valid.join(", ")
                 );
             }
@@ -422,13 +428,24 @@ impl<'a> ReportPage<'a> {
                 );
                 if !r.third_octave.is_empty() {
                     h.push_str("<table>\n<tr><th>band (Hz)</th><th>lo</th><th>hi</th><th>lines</th><th>RMS dB</th><th>max |ΔL| dB</th><th>mean ΔL dB</th><th>FRAC</th></tr>\n");
+                    let mut cut = false;
                     for b in &r.third_octave {
+                        // Bands cut by the fit band's edges count only the lines
+                        // inside it: show the edges of what was counted.
+                        let lo = b.lo_hz.max(r.band_hz.0);
+                        let hi = b.hi_hz.min(r.band_hz.1);
+                        let mark = if lo > b.lo_hz || hi < b.hi_hz {
+                            cut = true;
+                            "*"
+                        } else {
+                            ""
+                        };
                         let _ = writeln!(
                             h,
-                            "<tr><td>{}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:+.2}</td><td>{:.4}</td></tr>",
+                            "<tr><td>{}{mark}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:+.2}</td><td>{:.4}</td></tr>",
                             fmt_num(third_octave_nominal(third_octave_index(b.centre_hz))),
-                            b.lo_hz,
-                            b.hi_hz,
+                            lo,
+                            hi,
                             b.points,
                             b.rms_db,
                             b.max_abs_db,
@@ -437,6 +454,9 @@ impl<'a> ReportPage<'a> {
                         );
                     }
                     h.push_str("</table>\n");
+                    if cut {
+                        h.push_str("<p class=\"small\">* band cut by the fit band's edge: lo/hi are the part inside the fit band, the only lines counted (nominal edges in fit.json).</p>\n");
+                    }
                 }
             }
             if !o.notes.is_empty() {

@@ -176,6 +176,7 @@ pub fn fit_schema() -> Value {
                             "hi_hz": {"type": "number"},
                             "points": {"type": "integer", "minimum": 0},
                             "best": {"anyOf": [{"$ref": "#/$defs/model"}, {"type": "null"}]},
+                            "best_any": {"anyOf": [{"$ref": "#/$defs/model"}, {"type": "null"}]},
                             "rms_db": {"type": "object", "additionalProperties": {"type": "number"}},
                             "within_validity": {"type": "array", "items": {"$ref": "#/$defs/model"}}
                         }
