@@ -89,6 +89,16 @@ fn round_trip_noise_free_recovers_kr_ktheta() {
     // the resonance estimate alone is biased by damping, the refinement removes it
     let est = &out.estimate.as_ref().unwrap().parameters;
     assert!(rel(est["kr_n_m2"], 1.244e6) < 0.1, "{est:?}");
+    // ... and carries the half-power loss factors the refinement started from
+    let lf = out
+        .steps
+        .iter()
+        .find(|s| s["step"] == "loss_factors")
+        .unwrap();
+    for k in ["eta_r", "eta_theta", "eta_belt"] {
+        assert_eq!(est[k], lf["used"].as_f64().unwrap(), "{k}");
+        assert!(rel(est[k], 0.05) < 0.2, "{k}: {}", est[k]);
+    }
     assert!(out.residuals.as_ref().unwrap().rms_db < 0.01);
     // the first matched resonances are the n = 1 and n = 2 lower branches
     let r = &out.resonances;

@@ -114,3 +114,42 @@ fn unknown_output_extension_is_refused_and_nothing_is_written() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn tolerance_changes_the_ring_and_is_checked() {
+    // A loose tolerance stops the rotating ring's harmonic sum earlier: a
+    // different (less accurate) curve; at rest the ring's closed form is exact
+    // and the option says it changes nothing; outside (0, 1) it is refused.
+    let (tmp, params) = setup();
+    let out = simulate(
+        &params,
+        &tmp.path().join("rest.csv"),
+        &["--tolerance", "1e-3"],
+    );
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("closed form"));
+    let params = tmp.path().join("rotating.json");
+    std::fs::write(
+        &params,
+        SPEC_RING.replace(
+            "\"eta_belt\":0.05",
+            "\"eta_belt\":0.05,\"rotation_rad_s\":30.0",
+        ),
+    )
+    .unwrap();
+    let (a, b) = (tmp.path().join("a.csv"), tmp.path().join("b.csv"));
+    assert!(simulate(&params, &a, &[]).status.success());
+    assert!(simulate(&params, &b, &["--tolerance", "1e-2"])
+        .status
+        .success());
+    let (ya, yb) = (load(&a), load(&b));
+    let max = (0..ya.len())
+        .map(|i| (ya.values[i] - yb.values[i]).norm() / ya.values[i].norm())
+        .fold(0.0, f64::max);
+    assert!(max > 1e-6 && max < 5e-2, "{max:e}");
+    let out = simulate(&params, &tmp.path().join("c.csv"), &["--tolerance", "-1"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--tolerance -1"), "{err}");
+    assert!(!tmp.path().join("c.csv").exists());
+}

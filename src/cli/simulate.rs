@@ -38,7 +38,10 @@ pub struct Args {
     /// Fixed harmonic truncation (default: automatic to --tolerance).
     #[arg(long)]
     pub max_harmonic: Option<usize>,
-    /// Relative tolerance of the automatic truncation.
+    /// Relative tolerance of the automatic truncation, in (0, 1) [default 1e-8]: the rotating
+    /// ring's harmonic sum and the plate's lateral sum. The ring at rest is summed in closed
+    /// form (exact), the Timoshenko beam's tail-corrected sum is ≈1e-9 as is and the SDOF
+    /// model has no sum: for those it changes nothing (a note on stderr says so).
     #[arg(long, allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
     /// Timoshenko solution method: `harmonic` (exact per-harmonic solve), `fd` (also
@@ -162,7 +165,25 @@ pub fn run(args: &Args) -> Result<()> {
     };
     set_method(&mut options, kind, &args.method, args.nodes)?;
     if let Some(t) = args.tolerance {
+        if !(t.is_finite() && t > 0.0 && t < 1.0) {
+            return Err(Error::Usage(format!(
+                "--tolerance {t}: a relative tolerance in (0, 1), e.g. 1e-8"
+            )));
+        }
         options.tolerance = t;
+        let at_rest = params.get("rotation_rad_s").is_none_or(|w| *w == 0.0);
+        if matches!(kind, ModelKind::Timoshenko | ModelKind::Sdof)
+            || (kind == ModelKind::Ring && at_rest)
+        {
+            eprintln!(
+                "note: --tolerance has no effect here: {}",
+                if kind == ModelKind::Ring {
+                    "the ring at rest is summed in closed form"
+                } else {
+                    "only the rotating ring's and the plate's automatic truncations use it"
+                }
+            );
+        }
     }
     let model = build_model(kind, &params, &options)
         .map_err(|e| crate::cli::in_parameter_file(&args.params, e))?;

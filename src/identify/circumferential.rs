@@ -350,7 +350,6 @@ pub fn fit(
             outcome.lsq.convergence.reason
         ));
     }
-    let estimate_params = outcome.model.parameters();
     steps.push(json!({
         "step": "resonance_fit",
         "start": start_name,
@@ -409,6 +408,9 @@ pub fn fit(
             "held_as_given": held,
         }));
     }
+    // The estimate before refinement: the resonance solution with the
+    // half-power loss factors the refinement starts from.
+    let estimate_params = final_model.parameters();
 
     // -- whole-curve refinement
     if let (Some(y), true) = (&mobility, options.refine) {

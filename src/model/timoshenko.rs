@@ -35,6 +35,14 @@
 //!   `max_harmonic` gives the plain truncated sum `n = −N..N` (as the reference file).
 //!   `ModelOptions::tolerance` is not used: the tail-corrected sum agrees with
 //!   the extrapolated infinite sum to ≈1e-9 as is.
+//!
+//!   Precision limit: the determinant of `S − ω²M` holds `K_s²` terms that
+//!   cancel exactly (shear-free motion), so its rounding error grows like
+//!   `ε K_s`. Against the ring (the shear-rigid limit) the relative
+//!   difference measured on the reference ring is 4e-5 at `K_s` = 1e9 N,
+//!   1e-5 at 1e10 N, 7e-5 at 1e11 N and 0.2 at 1e12 N; a tyre's `κ_s G A` is
+//!   ~1e4–1e5 N, so only the shear-rigid limit test comes near it (use the
+//!   ring model for a shear-rigid belt).
 //! - `fd` / `fd-modal`, `fd-direct`: the finite-difference ring of the paper
 //!   (Eq. 12) on `nodes` equally spaced nodes (see [`TimoshenkoModel::fd_matrices`]),
 //!   FRF by modal superposition (faer self-adjoint eigen-decomposition of

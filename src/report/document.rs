@@ -91,7 +91,8 @@ pub struct FitDocument {
     pub given: Vec<String>,
     /// Measured vs model resonances.
     pub resonances: Vec<MatchedResonance>,
-    /// Ring/beam: the resonance-only (Eq. 10) solution before refinement.
+    /// Ring/beam: the resonance (Eq. 10) solution with the half-power loss
+    /// factors, the start of the refinement.
     #[serde(skip_serializing_if = "Option::is_none", default, with = "nan_map_opt")]
     pub resonance_estimate: Option<Parameters>,
     /// Plate: the Appendix A step-by-step estimate before refinement.
