@@ -352,7 +352,7 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                 .to_string()
         } else {
             format!(
-                "s_n_m3 held at {} N/m³ ({}): the foundation step did not identify it; give                  s_n_m3 in [plate] or name it in --free to fit it",
+                "s_n_m3 held at {} N/m³ ({}): the foundation step did not identify it; give s_n_m3 in [plate] or name it in --free to fit it",
                 est.get("s_n_m3").copied().unwrap_or(0.0),
                 if est.get("s_n_m3").copied().unwrap_or(0.0) == 0.0 {
                     "no Winkler foundation"
