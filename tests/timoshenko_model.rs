@@ -149,9 +149,10 @@ fn shear_rigid_limit_is_the_ring() {
         assert!(rel(y, y_ring[i]) < 1e-9, "{} Hz", f[i]);
     }
     // Beam with K_s → ∞, ρI = 0, same truncation as the ring reference
-    // (n = −400..400): the error falls like 1/K_s (first order).
+    // (n = −400..400): the error falls like 1/K_s (first order), down to
+    // 1e-9 at K_s = 1e13 N (the shear-split solve has no ε K_s rounding).
     let mut errors = Vec::new();
-    for ks in [1e7, 1e8, 1e9] {
+    for ks in [1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13] {
         let mut p = ring.clone();
         p.insert("shear_stiffness_n".into(), ks);
         p.insert("rotary_inertia_kg_m".into(), 0.0);
@@ -161,7 +162,7 @@ fn shear_rigid_limit_is_the_ring() {
             .fold(0.0, f64::max);
         errors.push(e);
     }
-    assert!(errors[2] < 3e-5, "{errors:?}");
+    assert!(errors[2] < 3e-5 && errors[6] < 3e-9, "{errors:?}");
     for w in errors.windows(2) {
         let ratio = w[0] / w[1];
         assert!((7.0..14.0).contains(&ratio), "{errors:?}");

@@ -36,13 +36,15 @@
 //!   `ModelOptions::tolerance` is not used: the tail-corrected sum agrees with
 //!   the extrapolated infinite sum to ≈1e-9 as is.
 //!
-//!   Precision limit: the determinant of `S − ω²M` holds `K_s²` terms that
-//!   cancel exactly (shear-free motion), so its rounding error grows like
-//!   `ε K_s`. Against the ring (the shear-rigid limit) the relative
-//!   difference measured on the reference ring is 4e-5 at `K_s` = 1e9 N,
-//!   1e-5 at 1e10 N, 7e-5 at 1e11 N and 0.2 at 1e12 N; a tyre's `κ_s G A` is
-//!   ~1e4–1e5 N, so only the shear-rigid limit test comes near it (use the
-//!   ring model for a shear-rigid belt).
+//!   The per-harmonic solve uses the shear-split form of `Coef::g11`
+//!   (the shear strain as third unknown, bending in series with shear): the
+//!   plain cofactor expansion of `S − ω²M` holds `K_s²` terms that cancel
+//!   exactly and loses `ε K_s` of relative precision (0.2 at `K_s` = 1e12 N),
+//!   the split form does not. Against the ring (the shear-rigid limit) the
+//!   difference then falls like `1/K_s` all the way: 3.9e-5, 3.9e-6, …,
+//!   3.9e-10 for `K_s` = 1e9 … 1e14 N on the reference ring. The FD matrices
+//!   (`fd`, `fd-direct`) are assembled in the plain (u_r, u_θ, ψ) unknowns and
+//!   keep the `ε K_s` limit (a tyre's `κ_s G A` is ~1e4–1e5 N).
 //! - `fd` / `fd-modal`, `fd-direct`: the finite-difference ring of the paper
 //!   (Eq. 12) on `nodes` equally spaced nodes (see [`TimoshenkoModel::fd_matrices`]),
 //!   FRF by modal superposition (faer self-adjoint eigen-decomposition of
@@ -184,13 +186,57 @@ struct Coef {
     c23: Complex64,
     c33_0: Complex64,
     c33_2: Complex64,
+    // The same matrix split into its shear part and the rest (see `g11`):
+    // B11 = b11_0 + b11_2 n², B12 = cor − b12_1 n, B22 = b22_0 + b22_2 n²,
+    // d = d_0 + d_2 n², shear κ = K_s (damped), 1/R.
+    b11_0: Complex64,
+    b11_2: Complex64,
+    b12_1: Complex64,
+    b22_0: Complex64,
+    b22_2: Complex64,
+    d_0: Complex64,
+    d_2: Complex64,
+    kappa: Complex64,
+    inv_r: f64,
 }
 
 impl Coef {
     /// `[A⁻¹]₁₁` with `n1` standing for each factor `n` and `n2` for each `n²`
     /// (exact: n1 = n, n2 = n²; finite differences: the difference symbols).
+    ///
+    /// Shear-split form, free of the `K_s²` cancellation of the plain cofactor
+    /// expansion: `A = B̂ + κ v vᵀ + d e₃e₃ᵀ` with `v = (−n/R, 1/R, 1)`, B̂ the
+    /// non-shear (u_r, u_θ) block and `d = ρI(−ω²+iωα) + EI n²/R²`. With
+    /// `y = T z`, `T = [e₁ + (n/R)e₃, e₂ − e₃/R, e₃]` (z₃ is the shear strain),
+    /// `Tᵀ v = e₃`, `Tᵀ e₁ = e₁` and `Tᵀ A T = B̂ + κ e₃e₃ᵀ + d w wᵀ`,
+    /// `w = (n/R, −1/R, 1)`; eliminating z₃ leaves the 2×2
+    /// `E = B + e w̃ w̃ᵀ`, `e = dκ/(d + κ)` (bending/rotary inertia in series
+    /// with shear), and `[A⁻¹]₁₁ = E22/(E11 E22 − E12²)`. For finite
+    /// differences (`n2 ≠ n1²`) B11 keeps the extra `κ (n2 − n1²)/R²` of the
+    /// difference symbols.
     #[inline(always)]
     fn g11(&self, n1: f64, n2: f64) -> Complex64 {
+        let ir = self.inv_r;
+        let b11 = self.b11_0 + self.b11_2 * n2 + self.kappa * ((n2 - n1 * n1) * ir * ir);
+        let b12 = self.cor - self.b12_1 * n1;
+        let b22 = self.b22_0 + self.b22_2 * n2;
+        let d = self.d_0 + self.d_2 * n2;
+        let e = if d == Complex64::new(0.0, 0.0) {
+            d
+        } else {
+            d * self.kappa / (d + self.kappa)
+        };
+        let (w1, w2) = (n1 * ir, -ir);
+        let e11 = b11 + e * (w1 * w1);
+        let e12 = b12 + e * (w1 * w2);
+        let e22 = b22 + e * (w2 * w2);
+        e22 / (e11 * e22 - e12 * e12)
+    }
+
+    /// The plain cofactor form of `[A⁻¹]₁₁` (loses `ε K_s` relative precision;
+    /// the oracle `g11` is tested against at moderate `K_s`).
+    #[cfg(test)]
+    fn g11_cofactor(&self, n1: f64, n2: f64) -> Complex64 {
         let a11 = self.c11_0 + self.c11_2 * n2;
         let a12 = self.cor - self.c12_1 * n1;
         let a13 = -self.c13_1 * n1;
@@ -216,10 +262,37 @@ impl Coef {
     }
 
     /// Without Coriolis (`cor = 0`) `[A⁻¹]₁₁` is a rational function of
-    /// `u = n²`: `cof11 = p0 + p1 u + p2 u²`, `det = q0 + q1 u + q2 u² + q3 u³`
-    /// (expanding the cofactors with `A12² = c12² u`, `A13² = c13² u`,
-    /// `A12 A13 = c12 c13 u`). Precomputed once per frequency.
+    /// `u = n²`, from the shear-split form of [`Coef::g11`] multiplied through
+    /// by `s = d + κ`: numerator `B22 s + dκ/R²`, denominator
+    /// `(B11 B22 − u b12²) s + dκ (B11 + u B22 − 2u b12)/R²` (the `d²κ²` terms
+    /// cancel analytically, so no `K_s²` term is formed). Precomputed once per frequency.
     fn rational(&self) -> Option<Rational> {
+        if self.cor != Complex64::new(0.0, 0.0) {
+            return None;
+        }
+        let ir2 = self.inv_r * self.inv_r;
+        let (a0, a1) = (self.b11_0, self.b11_2);
+        let (b0, b1) = (self.b22_0, self.b22_2);
+        let g = self.b12_1;
+        let k = self.kappa;
+        let (s0, s1) = (self.d_0 + k, self.d_2);
+        let (dk0, dk1) = (self.d_0 * k * ir2, self.d_2 * k * ir2);
+        // P(u) = B11 B22 − g² u, L(u) = B11 + (B22 − 2g) u.
+        let pp = [a0 * b0, a0 * b1 + a1 * b0 - g * g, a1 * b1];
+        let l = [a0, a1 + b0 - g * 2.0, b1];
+        let p = [b0 * s0 + dk0, b0 * s1 + b1 * s0 + dk1, b1 * s1];
+        let q = [
+            pp[0] * s0 + dk0 * l[0],
+            pp[1] * s0 + pp[0] * s1 + dk0 * l[1] + dk1 * l[0],
+            pp[2] * s0 + pp[1] * s1 + dk0 * l[2] + dk1 * l[1],
+            pp[2] * s1 + dk1 * l[2],
+        ];
+        Some(Rational { p, q })
+    }
+
+    /// The plain cofactor expansion of [`Coef::rational`] (test oracle).
+    #[cfg(test)]
+    fn rational_cofactor(&self) -> Option<Rational> {
         if self.cor != Complex64::new(0.0, 0.0) {
             return None;
         }
@@ -659,6 +732,15 @@ impl TimoshenkoModel {
             c23: sb * ks / r,
             c33_0: sb * ks + mw * self.rotary_inertia_kg_m,
             c33_2: sb * ei / r2,
+            b11_0: sb * (ea / r2 + kr + p) + mw * rho_a,
+            b11_2: sb * (p + cent),
+            b12_1: sb * (ea / r2 + p * 2.0 + cent * 2.0),
+            b22_0: sb * (kt + p) + mw * rho_a,
+            b22_2: sb * (ea / r2 + p + cent),
+            d_0: mw * self.rotary_inertia_kg_m,
+            d_2: sb * ei / r2,
+            kappa: sb * ks,
+            inv_r: 1.0 / r,
         }
     }
 
@@ -1509,10 +1591,33 @@ mod tests {
         for f in [10.0, 123.0, 700.0, 1900.0] {
             let c = m.coef(2.0 * PI * f, true);
             let r = c.rational().unwrap();
+            let r0 = c.rational_cofactor().unwrap();
             for n in [0.0, 1.0, 2.0, 7.0, 40.0, 300.0, 5000.0] {
                 let a = c.g11(n, n * n);
                 assert!((r.at(n * n) - a).norm() <= 1e-12 * a.norm(), "f={f} n={n}");
+                // the shear-split forms are the plain cofactor forms, rearranged
+                let b = c.g11_cofactor(n, n * n);
+                assert!((a - b).norm() <= 1e-11 * b.norm(), "f={f} n={n}: {a} {b}");
+                assert!((r0.at(n * n) - b).norm() <= 1e-11 * b.norm(), "f={f} n={n}");
             }
+            // finite-difference symbols (n2 ≠ n1²)
+            for (n1, n2) in [(0.9, 1.1), (3.0, 9.7), (0.2, 40.0)] {
+                let (a, b) = (c.g11(n1, n2), c.g11_cofactor(n1, n2));
+                assert!(
+                    (a - b).norm() <= 1e-11 * b.norm(),
+                    "f={f} {n1},{n2}: {a} {b}"
+                );
+            }
+        }
+        // and with the Coriolis term (rotating beam)
+        let mut p = reference_params();
+        p.insert("rotation_rad_s".into(), 40.0);
+        let m = TimoshenkoModel::from_parameters(&p, &ModelOptions::default()).unwrap();
+        let c = m.coef(2.0 * PI * 150.0, true);
+        assert!(c.rational().is_none());
+        for n in [-9.0, -1.0, 0.0, 2.0, 30.0] {
+            let (a, b) = (c.g11(n, n * n), c.g11_cofactor(n, n * n));
+            assert!((a - b).norm() <= 1e-11 * b.norm(), "n={n}: {a} {b}");
         }
     }
 
