@@ -58,12 +58,65 @@ pub fn fmt_num(v: f64) -> String {
     }
 }
 
-fn thin<T: Copy>(v: &[T]) -> Vec<T> {
-    let stride = v.len().div_ceil(MAX_PLOT_POINTS).max(1);
-    v.iter().step_by(stride).copied().collect()
+fn pick<T: Copy>(v: &[T], idx: &[usize]) -> Vec<T> {
+    idx.iter().filter_map(|&i| v.get(i).copied()).collect()
+}
+
+/// Indices of the lines drawn when a curve has more than [`MAX_PLOT_POINTS`]
+/// lines: the grid is cut into `MAX_PLOT_POINTS / 2` consecutive buckets and
+/// each keeps its lowest and highest `|y|` line (plus the first and last
+/// line), so that narrow peaks and anti-resonances survive the thinning.
+/// All lines when there are few enough.
+pub fn plot_indices(y: &[Complex64]) -> Vec<usize> {
+    let n = y.len();
+    if n <= MAX_PLOT_POINTS {
+        return (0..n).collect();
+    }
+    let buckets = MAX_PLOT_POINTS / 2;
+    let mut out = vec![0];
+    for b in 0..buckets {
+        let (lo, hi) = (b * n / buckets, ((b + 1) * n / buckets).min(n));
+        if lo >= hi {
+            continue;
+        }
+        let key = |i: &usize| y[*i].norm();
+        let imin = (lo..hi)
+            .min_by(|a, b| key(a).total_cmp(&key(b)))
+            .unwrap_or(lo);
+        let imax = (lo..hi)
+            .max_by(|a, b| key(a).total_cmp(&key(b)))
+            .unwrap_or(lo);
+        out.push(imin.min(imax));
+        out.push(imin.max(imax));
+    }
+    out.push(n - 1);
+    out.dedup();
+    out
 }
 
 impl<'a> ReportPage<'a> {
+    /// The lines the plots draw (extremes of the measurement, else of the
+    /// first model curve, kept; see [`plot_indices`]).
+    fn drawn(&self) -> Vec<usize> {
+        match (self.measured, self.curves.first()) {
+            (Some(m), _) => plot_indices(&m.values),
+            (None, Some((_, y))) => plot_indices(y),
+            (None, None) => (0..self.grid.len()).collect(),
+        }
+    }
+
+    /// "(1 999 of 20 001 lines drawn: each bucket's extremes)" when thinned.
+    fn thinning_note(&self, drawn: usize) -> String {
+        if drawn < self.grid.len() {
+            format!(
+                " ({drawn} of {} lines drawn, each bucket's extremes kept; curves.csv has all)",
+                self.grid.len()
+            )
+        } else {
+            String::new()
+        }
+    }
+
     fn label(&self) -> String {
         self.source
             .path
@@ -116,19 +169,24 @@ impl<'a> ReportPage<'a> {
 
     /// Level `20 log10 |Y|` in dB re 1 m/(N s) against frequency (log axis).
     pub fn level_plot(&self) -> Plot {
+        let idx = self.drawn();
         let mut p = Plot::new(
             "level",
-            &format!("Driving-point mobility level — {}", self.label()),
+            &format!(
+                "Driving-point mobility level — {}{}",
+                self.label(),
+                self.thinning_note(idx.len())
+            ),
             "Frequency (Hz)",
             "Level (dB re 1 m/(N s))",
             true,
         );
-        let x = thin(self.grid);
+        let x = pick(self.grid, &idx);
         if let Some(m) = self.measured {
             p.series.push(Series {
                 name: "measured".into(),
                 x: x.clone(),
-                y: thin(&m.values).into_iter().map(level_db).collect(),
+                y: pick(&m.values, &idx).into_iter().map(level_db).collect(),
                 colour: MEASURED_COLOUR.into(),
                 dashed: false,
                 dots: false,
@@ -146,7 +204,7 @@ impl<'a> ReportPage<'a> {
             p.series.push(Series {
                 name: name.clone(),
                 x: x.clone(),
-                y: thin(y).into_iter().map(level_db).collect(),
+                y: pick(y, &idx).into_iter().map(level_db).collect(),
                 colour: model_colour(kind).into(),
                 dashed: false,
                 dots: false,
@@ -162,9 +220,13 @@ impl<'a> ReportPage<'a> {
         let mut p = Plot::new("phase", "Phase", "Frequency (Hz)", "Phase (degrees)", true);
         p.y_range = Some((-190.0, 190.0));
         p.size.1 = 300.0;
-        let x = thin(self.grid);
+        let idx = self.drawn();
+        let x = pick(self.grid, &idx);
         let phase = |v: &[Complex64]| -> Vec<f64> {
-            thin(v).into_iter().map(|c| c.arg().to_degrees()).collect()
+            pick(v, &idx)
+                .into_iter()
+                .map(|c| c.arg().to_degrees())
+                .collect()
         };
         if let Some(m) = self.measured {
             p.series.push(Series {
@@ -188,6 +250,9 @@ impl<'a> ReportPage<'a> {
                 width: 1.8,
             });
         }
+        // The same validity bands as the level and residual plots.
+        self.shades_and_markers(&mut p);
+        p.markers.clear();
         p
     }
 
@@ -202,10 +267,11 @@ impl<'a> ReportPage<'a> {
             true,
         );
         p.size.1 = 300.0;
-        let x = thin(self.grid);
-        let lm: Vec<f64> = thin(&m.values).into_iter().map(level_db).collect();
+        let idx = self.drawn();
+        let x = pick(self.grid, &idx);
+        let lm: Vec<f64> = pick(&m.values, &idx).into_iter().map(level_db).collect();
         for ((name, y), model) in self.curves.iter().zip(self.models) {
-            let la: Vec<f64> = thin(y).into_iter().map(level_db).collect();
+            let la: Vec<f64> = pick(y, &idx).into_iter().map(level_db).collect();
             p.series.push(Series {
                 name: name.clone(),
                 x: x.clone(),
@@ -474,5 +540,28 @@ impl<'a> ReportPage<'a> {
             env!("CARGO_PKG_VERSION")
         );
         h
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thinning_keeps_narrow_peaks_and_dips() {
+        let n = 20_001;
+        let mut y: Vec<Complex64> = (0..n)
+            .map(|i| Complex64::new(1.0 + i as f64 * 1e-6, 0.0))
+            .collect();
+        // one-line peak and dip away from any stride multiple
+        y[12_345] = Complex64::new(50.0, 0.0);
+        y[7_777] = Complex64::new(1e-3, 0.0);
+        let idx = plot_indices(&y);
+        assert!(idx.len() <= MAX_PLOT_POINTS + 2, "{}", idx.len());
+        assert!(idx.windows(2).all(|w| w[0] < w[1]), "increasing");
+        assert!(idx.contains(&12_345) && idx.contains(&7_777));
+        assert_eq!((idx[0], *idx.last().unwrap()), (0, n - 1));
+        // short curves are drawn whole
+        assert_eq!(plot_indices(&y[..100]), (0..100).collect::<Vec<_>>());
     }
 }

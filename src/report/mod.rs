@@ -28,8 +28,8 @@ use crate::model::{MobilityModel, ModelKind};
 /// Names of the files [`write_fit_report`] writes into its directory.
 pub const REPORT_FILES: [&str; 4] = ["fit.json", "curves.csv", "report.html", "level.svg"];
 
-/// Most points drawn per curve in the SVG plots; longer curves are thinned by
-/// a fixed stride (the CSV always holds every line).
+/// Most points drawn per curve in the SVG plots; longer curves are thinned to
+/// each bucket's extremes ([`html::plot_indices`]; the CSV always holds every line).
 pub const MAX_PLOT_POINTS: usize = 2000;
 
 /// Check an output directory (`--out DIR` of `fit` and `batch`) before any
