@@ -179,7 +179,7 @@ pub fn fit_json_text(
 ///   `fits`, `skipped`, `best_by_band`). Both carry `"schema": "tyrefit.fit/1"`;
 ///   see `tyrefit schema fit`.
 /// - `curves.csv`: see [`curves_csv`].
-/// - `report.html`: one self-contained page, see [`html::fit_report_html`].
+/// - `report.html`: one self-contained page, see [`html::ReportPage::to_html`].
 /// - `level.svg`: the level plot alone.
 ///
 /// `measured` is the data the models were fitted to (any quantity; converted
