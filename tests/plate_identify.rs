@@ -389,6 +389,16 @@ fn full_fit_uses_the_rim_antiresonance_for_s() {
     assert!(rel(est["s_n_m3"], t["s_n_m3"]) < 5e-3, "{}", est["s_n_m3"]);
     assert!(rel(est["eta_s"], t["eta_s"]) < 0.1, "{}", est["eta_s"]);
     assert!(out.free.contains(&"s_n_m3".to_string()));
+    // s, η_s come from the anti-resonance below the fit band and are held in
+    // the refinement (the band hardly sees them), as the report says.
+    let refinement = step(&out, "refinement");
+    assert_eq!(
+        refinement["held_from_steps"],
+        serde_json::json!(["s_n_m3", "eta_s"])
+    );
+    assert_eq!(out.parameters["s_n_m3"], est["s_n_m3"]);
+    assert_eq!(out.parameter_status("s_n_m3"), "from step");
+    assert_eq!(out.parameter_status("t0x_n_m"), "fitted");
     // The fit band starts above the mass–spring–mass region.
     assert!(out.residuals.as_ref().unwrap().band_hz.0 >= 50.0);
     for k in IDENTIFIED {

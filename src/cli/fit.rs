@@ -309,13 +309,7 @@ pub fn summary(outcome: &FitOutcome) -> String {
             .get(k)
             .filter(|e| e.is_finite())
             .map(|e| format!("{e:.4e}"))
-            .unwrap_or_else(|| {
-                if fitted {
-                    "?".into()
-                } else {
-                    outcome.parameter_status(k).into()
-                }
-            });
+            .unwrap_or_else(|| outcome.parameter_status(k).into());
         let e = est
             .and_then(|e| e.parameters.get(k))
             .filter(|_| fitted)

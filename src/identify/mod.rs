@@ -141,7 +141,11 @@ pub struct FitOutcome {
 
 impl FitOutcome {
     /// How the value of parameter `key` was obtained, for tables:
-    /// `undetermined` (free, but the data do not determine it), `fitted`,
+    /// `undetermined` (free, but the data do not determine it), `fitted`
+    /// (identified, with a standard error), `from step` (identified by a
+    /// procedure step without a standard error: the plate's s and η_s from the
+    /// rim anti-resonance, held in the refinement, or any step's value with
+    /// `--no-refine`),
     /// `given` (the tyre file's model section), `derived` (the plate's
     /// `bxy_n_m = √(Bx By)` when not given) or `held` (from the geometry and
     /// material, or a model default; the notes say which steps were skipped).
@@ -150,7 +154,11 @@ impl FitOutcome {
         if has(&self.undetermined) {
             "undetermined"
         } else if has(&self.free) {
-            "fitted"
+            if self.std_error.get(key).is_some_and(|e| e.is_finite()) {
+                "fitted"
+            } else {
+                "from step"
+            }
         } else if has(&self.given) {
             "given"
         } else if self.model == ModelKind::Plate && key == "bxy_n_m" {
