@@ -75,20 +75,33 @@ pub fn run(args: &Args) -> Result<()> {
     };
     let summary = run_batch(&settings)?;
     let n = summary.rows.len();
+    let mut text = String::new();
     for t in &summary.trends {
-        println!(
-            "{}: slope {} per bar over {} files (R² {:.4})",
-            t.parameter,
-            crate::batch::with_unit(format!("{:.6e}", t.slope_per_bar), &t.parameter),
-            t.points,
-            t.r_squared
-        );
+        if t.slope_per_bar.is_finite() {
+            text.push_str(&format!(
+                "{}: slope {} per bar over {} files (R² {})\n",
+                t.parameter,
+                crate::batch::with_unit(format!("{:.6e}", t.slope_per_bar), &t.parameter),
+                t.points,
+                if t.r_squared.is_finite() {
+                    format!("{:.4}", t.r_squared)
+                } else {
+                    "not defined".into()
+                }
+            ));
+        } else {
+            text.push_str(&format!(
+                "{}: slope not defined ({} file(s) at fewer than two distinct pressures)\n",
+                t.parameter, t.points
+            ));
+        }
     }
-    println!(
-        "{} of {n} files fitted; wrote {}",
+    text.push_str(&format!(
+        "{} of {n} files fitted; wrote {}\n",
         n - summary.failed,
         args.out.join("index.html").display()
-    );
+    ));
+    super::print_stdout(&text)?;
     if summary.failed > 0 {
         let summary_csv = args.out.join("summary.csv");
         for line in failure_lines(&summary, MAX_FAILURE_LINES, &summary_csv) {

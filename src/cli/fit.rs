@@ -382,7 +382,7 @@ pub fn run(args: &Args) -> Result<()> {
     let run = run_fit(args)?;
     let to_stdout = args.json.as_deref() == Some("-");
     match args.json.as_deref() {
-        Some("-") => println!("{}", fit_json(&run)),
+        Some("-") => super::print_stdout(&format!("{}\n", fit_json(&run)))?,
         Some(path) => {
             let mut text = fit_json(&run);
             text.push('\n');
@@ -421,8 +421,8 @@ pub fn run(args: &Args) -> Result<()> {
     }
     if to_stdout {
         eprint!("{text}");
+        Ok(())
     } else {
-        print!("{text}");
+        super::print_stdout(&text)
     }
-    Ok(())
 }

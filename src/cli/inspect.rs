@@ -312,12 +312,4 @@ pub fn run(args: &Args) -> Result<()> {
     print_stdout(&text)
 }
 
-/// Write to stdout; a closed pipe (`tyrefit inspect F | head`) is not an error.
-pub fn print_stdout(text: &str) -> Result<()> {
-    use std::io::Write as _;
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Error::io("stdout", e)),
-        _ => Ok(()),
-    }
-}
+pub use super::print_stdout;

@@ -99,3 +99,18 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Fe(a) => fe::run(&a),
     }
 }
+
+/// Write to stdout: a closed pipe (`tyrefit modes … | head`) is not an
+/// error (the rest of the output is dropped), any other write error (a full
+/// disk) is, naming stdout. Every command prints through this, never
+/// `println!` (which panics on both).
+pub fn print_stdout(text: &str) -> crate::error::Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(crate::error::Error::io("stdout", e))
+        }
+        _ => Ok(()),
+    }
+}

@@ -91,12 +91,15 @@ pub fn run(args: &Args) -> Result<()> {
         if let Some(r) = &resolution {
             doc["fd_resolution"] = serde_json::json!(r);
         }
-        println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+        super::print_stdout(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&doc).unwrap_or_default()
+        ))?;
     } else {
-        print!("{}", table(&modes));
+        let mut text = table(&modes);
         if let Some(r) = &resolution {
-            println!(
-                "finite differences on {} nodes: harmonics 0..={} resolved to {} % (every FD mode below {:.1} Hz); Nyquist harmonic {} (odd–even modes at {} Hz) is spurious",
+            text.push_str(&format!(
+                "finite differences on {} nodes: harmonics 0..={} resolved to {} % (every FD mode below {:.1} Hz); Nyquist harmonic {} (odd–even modes at {} Hz) is spurious\n",
                 r.nodes,
                 r.max_resolved_harmonic,
                 r.tolerance * 100.0,
@@ -107,8 +110,9 @@ pub fn run(args: &Args) -> Result<()> {
                     .map(|f| format!("{f:.0}"))
                     .collect::<Vec<_>>()
                     .join(", ")
-            );
+            ));
         }
+        super::print_stdout(&text)?;
     }
     Ok(())
 }

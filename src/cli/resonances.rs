@@ -76,9 +76,12 @@ pub fn run(args: &Args) -> Result<()> {
             "prominence_db": args.prominence_db,
             "resonances": peaks,
         });
-        println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+        super::print_stdout(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&doc).unwrap_or_default()
+        ))?;
     } else {
-        print!("{}", table(&peaks));
+        super::print_stdout(&table(&peaks))?;
     }
     Ok(())
 }

@@ -30,6 +30,5 @@ pub fn schema_text(args: &Args) -> Result<String> {
 
 /// Run `tyrefit schema`.
 pub fn run(args: &Args) -> Result<()> {
-    println!("{}", schema_text(args)?);
-    Ok(())
+    super::print_stdout(&format!("{}\n", schema_text(args)?))
 }

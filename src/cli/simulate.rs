@@ -209,11 +209,10 @@ pub fn run(args: &Args) -> Result<()> {
         OutputFormat::Csv => crate::io::csv::write_canonical(&args.out, &frf)?,
         OutputFormat::Uff58 => crate::io::uff::write_uff58(&args.out, std::slice::from_ref(&frf))?,
     }
-    println!(
-        "wrote {} ({} lines, {} of the {kind} model)",
+    super::print_stdout(&format!(
+        "wrote {} ({} frequencies, {} of the {kind} model)\n",
         args.out.display(),
         frf.len(),
         quantity
-    );
-    Ok(())
+    ))
 }
