@@ -72,3 +72,63 @@ fn full_stdout_is_an_error() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("stdout"), "{err}");
 }
+
+/// A foundation stiffness left out of `--free` keeps the tyre file's value
+/// (it was replaced by the closed-form start and still labelled "given").
+#[test]
+fn fixed_kr_or_ktheta_keeps_the_tyre_value() {
+    for (model, free, held, fitted) in [
+        ("ring", "kr_n_m2", "ktheta_n_m2", "kr_n_m2"),
+        ("ring", "ktheta_n_m2", "kr_n_m2", "ktheta_n_m2"),
+        ("timoshenko", "kr_n_m2", "ktheta_n_m2", "kr_n_m2"),
+    ] {
+        let a = tyrefit()
+            .args([
+                "fit", "--model", model, "--tyre", TYRE, MEAS, "--free", free, "--json", "-",
+            ])
+            .assert()
+            .success();
+        let doc: serde_json::Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+        let p = &doc["parameters"];
+        let tyre_value = if held == "kr_n_m2" { 1.244e6 } else { 9.455e5 };
+        assert_eq!(p[held].as_f64().unwrap(), tyre_value, "{model} {held}: {p}");
+        assert!(doc["given"].as_array().unwrap().iter().any(|g| g == held));
+        if model == "ring" {
+            // the synthetic file was made with the tyre file's ring: the fitted one is exact
+            let truth = if fitted == "kr_n_m2" {
+                1.244e6
+            } else {
+                9.455e5
+            };
+            let got = p[fitted].as_f64().unwrap();
+            assert!((got / truth - 1.0).abs() < 2e-3, "{model} {fitted}: {got}");
+        }
+    }
+}
+
+/// `--orders` that cannot be used are said, and negative orders at rest refused.
+#[test]
+fn orders_not_used_are_said_and_negative_orders_at_rest_refused() {
+    let a = tyrefit()
+        .args([
+            "fit", "--model", "ring", "--tyre", TYRE, MEAS, "--orders", "3,2",
+        ])
+        .assert()
+        .success();
+    let out = String::from_utf8_lossy(&a.get_output().stdout).into_owned();
+    assert!(
+        out.contains("--orders not used for 122.05 Hz (n = 3)"),
+        "{out}"
+    );
+    let a = tyrefit()
+        .args([
+            "fit", "--model", "ring", "--tyre", TYRE, MEAS, "--orders", "-1,2",
+        ])
+        .assert()
+        .code(2);
+    assert!(
+        stderr_of(&a).contains("order -1 is negative"),
+        "{}",
+        stderr_of(&a)
+    );
+}

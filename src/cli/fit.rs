@@ -29,7 +29,10 @@ pub struct Args {
     /// Circumferential orders of the resonances, in frequency order, e.g. 1,2,3.
     #[arg(long, allow_hyphen_values = true)]
     pub orders: Option<String>,
-    /// Parameters to identify, e.g. kr_n_m2,ktheta_n_m2,ei_n_m2.
+    /// Parameters to identify, e.g. kr_n_m2,ktheta_n_m2,ei_n_m2 (default: kr_n_m2,ktheta_n_m2
+    /// for the ring and beam, what the procedure determines for the plate). Ring and beam
+    /// also refine every loss factor the tyre file does not give; the others keep the
+    /// tyre file's value.
     #[arg(long)]
     pub free: Option<String>,
     /// Skip the whole-curve refinement.

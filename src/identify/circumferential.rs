@@ -192,6 +192,13 @@ pub fn fit(
         }
     }
     if let Some(orders) = &options.orders {
+        let at_rest = given.get("rotation_rad_s").is_none_or(|w| *w == 0.0);
+        if let Some(o) = orders.iter().find(|o| **o < 0).filter(|_| at_rest) {
+            return Err(Error::Usage(format!(
+                "--orders: order {o} is negative, but the {noun} is at rest, where the ±n modes \
+                 coincide: give n ≥ 0 (negative orders name the backward waves of a rotating {noun})"
+            )));
+        }
         if orders.len() > targets.len() {
             return Err(Error::Usage(format!(
                 "--orders gives {} orders but only {} resonances were found ({})",
@@ -272,10 +279,25 @@ pub fn fit(
     let settings = LsqSettings::default();
     let mut best: Option<(usize, f64, String, assign::RematchOutcome)> = None;
     let mut failures = Vec::new();
+    // A start seeds kr, kθ only where they are free (or not given at all): a
+    // foundation stiffness left out of --free keeps the tyre file's value.
+    let held_given = |k: &str| {
+        !free.iter().any(|f| f == k) && given.get(k).is_some_and(|v| v.is_finite() && *v > 0.0)
+    };
+    for k in ["kr_n_m2", "ktheta_n_m2"] {
+        if !free.iter().any(|f| f == k) && !held_given(k) {
+            notes.push(format!(
+                "{k} is neither free nor given: held at each start's closed-form value"
+            ));
+        }
+    }
     for (what, kr, kt) in &starts {
         let mut p = given.clone();
-        p.insert("kr_n_m2".into(), *kr);
-        p.insert("ktheta_n_m2".into(), *kt);
+        for (k, v) in [("kr_n_m2", *kr), ("ktheta_n_m2", *kt)] {
+            if !held_given(k) {
+                p.insert(k.into(), v);
+            }
+        }
         let start = build(&p)?;
         match assign::fit_with_rematching(
             start.as_ref(),
@@ -337,6 +359,22 @@ pub fn fit(
             targets.len() - matched,
             targets.len()
         ));
+        let dropped: Vec<String> = targets
+            .iter()
+            .zip(&outcome.assignment)
+            .filter_map(|(t, a)| match (t.order, a) {
+                (Some(o), None) => Some(format!("{:.2} Hz (n = {o})", t.frequency_hz)),
+                _ => None,
+            })
+            .collect();
+        if !dropped.is_empty() {
+            notes.push(format!(
+                "--orders not used for {}: resonances are matched to modes in frequency order, \
+                 and the {noun} has no such mode there (are the orders in the order of the \
+                 resonances' frequencies?)",
+                dropped.join(", ")
+            ));
+        }
     }
     if !outcome.stable {
         notes.push(format!(

@@ -119,7 +119,8 @@ pub struct FitOutcome {
     /// Parameters the data do not determine (rank deficiency or huge condition number).
     pub undetermined: Vec<String>,
     /// Parameters held at the value given in the tyre description's model
-    /// section (`[ring]`, `[plate]`, …); the others that are neither free nor
+    /// section (`[ring]`, `[plate]`, …; for the Timoshenko beam also the
+    /// `[ring]` values it takes); the others that are neither free nor
     /// given come from the geometry and material or a model default. Filled
     /// by [`fit`] (the model-generic entry).
     #[serde(default)]
@@ -195,7 +196,13 @@ pub fn fit(
         ModelKind::Timoshenko => timoshenko::fit(frf, tyre, options),
         ModelKind::Sdof => sdof::fit(frf, tyre, options),
     }?;
-    let section = tyre.section_numbers(kind.name()).unwrap_or_default();
+    let mut section = tyre.section_numbers(kind.name()).unwrap_or_default();
+    if kind == ModelKind::Timoshenko {
+        // the beam takes the ring's values from a [ring] section (SPEC §3)
+        for (k, v) in tyre.section_numbers("ring").unwrap_or_default() {
+            section.entry(k).or_insert(v);
+        }
+    }
     outcome.given = outcome
         .parameters
         .keys()
