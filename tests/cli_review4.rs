@@ -132,3 +132,32 @@ fn orders_not_used_are_said_and_negative_orders_at_rest_refused() {
         stderr_of(&a)
     );
 }
+
+/// A huge `--nodes` for the dense FD solvers is a usage error, not an allocation panic.
+#[test]
+fn huge_fd_node_count_is_refused_before_allocating() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("fd.csv");
+    let params = tmp.path().join("beam.json");
+    std::fs::write(
+        &params,
+        r#"{"model":"timoshenko","parameters":{"radius_m":0.275,"width_m":0.165,"mass_per_length_kg_m":1.815,"ea_n":1.32e5,"ei_n_m2":1.1,"pressure_pa":2e5,"kr_n_m2":1.244e6,"ktheta_n_m2":9.455e5,"shear_stiffness_n":2e5,"rotary_inertia_kg_m":1e-4}}"#,
+    )
+    .unwrap();
+    for method in ["fd", "fd-direct"] {
+        let a = tyrefit()
+            .args(["simulate", "--params"])
+            .arg(&params)
+            .args(["--method", method])
+            .args(["--nodes", "100000", "--freq", "20:400:10", "--out"])
+            .arg(&out)
+            .assert()
+            .code(2);
+        let err = stderr_of(&a);
+        assert!(
+            err.contains("--nodes 100000") && err.contains("at most 4000"),
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+}

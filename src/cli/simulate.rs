@@ -49,7 +49,8 @@ pub struct Args {
     /// (LU per frequency).
     #[arg(long, default_value = "harmonic")]
     pub method: String,
-    /// Number of finite-difference nodes for `--method fd` / `fd-direct`.
+    /// Number of finite-difference nodes for `--method fd` / `fd-direct` (6 to 4000: dense
+    /// 3N × 3N matrices).
     #[arg(long, default_value_t = 360)]
     pub nodes: usize,
     /// Add complex noise of this relative standard deviation (e.g. 0.01 for 1 %),
@@ -149,6 +150,23 @@ pub fn set_method(
     }
     options.method = method.to_string();
     options.nodes = nodes;
+    if nodes < 6 {
+        return Err(Error::Usage(format!(
+            "--nodes {nodes}: the finite-difference beam needs at least 6 nodes"
+        )));
+    }
+    Ok(())
+}
+
+/// `--nodes` for the dense FD solvers of `simulate` (`modes` has no upper limit).
+fn check_dense_nodes(method: &str, nodes: usize) -> Result<()> {
+    use crate::model::timoshenko::{fd_nodes_problem, Method};
+    let m = Method::parse(method)?;
+    if matches!(m, Method::FdModal | Method::FdDirect) {
+        if let Some(why) = fd_nodes_problem(nodes, m) {
+            return Err(Error::Usage(format!("--nodes {why}")));
+        }
+    }
     Ok(())
 }
 
@@ -164,6 +182,7 @@ pub fn run(args: &Args) -> Result<()> {
         ..ModelOptions::default()
     };
     set_method(&mut options, kind, &args.method, args.nodes)?;
+    check_dense_nodes(&args.method, args.nodes)?;
     if let Some(t) = args.tolerance {
         if !(t.is_finite() && t > 0.0 && t < 1.0) {
             return Err(Error::Usage(format!(

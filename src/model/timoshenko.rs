@@ -169,6 +169,47 @@ pub struct TimoshenkoModel {
     fd_cache: OnceLock<Arc<FdModalBasis>>,
 }
 
+/// Most finite-difference nodes the dense `fd` / `fd-direct` solvers take:
+/// their 3N × 3N matrices (real for the modal basis, complex for the direct
+/// solve) would need more than ≈2 GB beyond it. (`modes` evaluates the FD
+/// beam through its circulant symbol and has no such limit.)
+pub const MAX_DENSE_FD_NODES: usize = 4000;
+
+/// Check a node count for the dense FD solvers: 6 ≤ N ≤ [`MAX_DENSE_FD_NODES`].
+pub fn check_fd_nodes(nodes: usize, method: Method) -> Result<()> {
+    match fd_nodes_problem(nodes, method) {
+        Some(why) => Err(Error::parameter("nodes", why)),
+        None => Ok(()),
+    }
+}
+
+/// What is wrong with `nodes` for the dense FD solver `method`, if anything.
+pub fn fd_nodes_problem(nodes: usize, method: Method) -> Option<String> {
+    if nodes < 6 {
+        return Some(format!(
+            "the finite-difference beam needs at least 6 nodes (got {nodes})"
+        ));
+    }
+    if nodes > MAX_DENSE_FD_NODES {
+        let n = 3.0 * nodes as f64;
+        let bytes = n
+            * n
+            * if method == Method::FdDirect {
+                16.0
+            } else {
+                8.0
+            };
+        return Some(format!(
+                "{nodes} nodes: the dense {} solve needs a {}×{} matrix ({:.1} GB); at most {MAX_DENSE_FD_NODES} nodes (use --method harmonic for the converged beam)",
+                if method == Method::FdDirect { "fd-direct" } else { "fd (modal)" },
+                3 * nodes,
+                3 * nodes,
+                bytes / 1e9
+        ));
+    }
+    None
+}
+
 /// Complex coefficients of the transformed (complex-symmetric) per-harmonic
 /// matrix at one frequency: with `X = diag(1, i, i) y` the system
 /// `(S − ω²M) X = Q` becomes `A y = Q` with
@@ -562,14 +603,8 @@ impl TimoshenkoModel {
         }
         m.method = method;
         m.check_method()?;
-        if matches!(method, Method::FdModal | Method::FdDirect) && options.nodes < 6 {
-            return Err(Error::parameter(
-                "nodes",
-                format!(
-                    "the finite-difference beam needs at least 6 nodes (got {})",
-                    options.nodes
-                ),
-            ));
+        if matches!(method, Method::FdModal | Method::FdDirect) {
+            check_fd_nodes(options.nodes, method)?;
         }
         Ok(m)
     }
