@@ -161,3 +161,47 @@ fn huge_fd_node_count_is_refused_before_allocating() {
         assert!(!out.exists());
     }
 }
+
+/// One dropout line (|Y| = 0) is not a resonance and does not wreck the beam fit.
+#[test]
+fn a_zero_line_does_not_create_a_resonance() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(MEAS).unwrap();
+    let changed: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("134.5,") {
+                "134.5,0,0".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    let file = tmp.path().join("dropout.csv");
+    std::fs::write(&file, changed.join("\n") + "\n").unwrap();
+    let peaks = |f: &std::path::Path| -> Vec<f64> {
+        let a = tyrefit()
+            .args(["resonances"])
+            .arg(f)
+            .args(["--band", "100:200", "--json"])
+            .assert()
+            .success();
+        let v: serde_json::Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+        v["resonances"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["frequency_hz"].as_f64().unwrap())
+            .collect()
+    };
+    assert_eq!(peaks(&file).len(), peaks(std::path::Path::new(MEAS)).len());
+    let a = tyrefit()
+        .args(["fit", "--model", "timoshenko", "--tyre", TYRE])
+        .arg(&file)
+        .args(["--json", "-"])
+        .assert()
+        .success();
+    let doc: serde_json::Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    let rms = doc["residuals"]["rms_db"].as_f64().unwrap();
+    assert!(rms < 1.0, "rms {rms} dB: {}", doc["notes"]);
+}

@@ -178,7 +178,9 @@ fn wrong_orders_are_reported_against_the_final_table() {
         .args(["fit", "--tyre", TYRE, MEAS, "--orders", "2,1", "--json"])
         .arg(&json)
         .assert()
-        .success();
+        // the wrong orders leave the refinement unconverged: written, then exit 2
+        .code(2)
+        .stderr(predicate::str::contains("did not converge for ring"));
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     // the worst row of the reported table ...

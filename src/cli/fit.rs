@@ -424,8 +424,37 @@ pub fn run(args: &Args) -> Result<()> {
     }
     if to_stdout {
         eprint!("{text}");
-        Ok(())
     } else {
-        super::print_stdout(&text)
+        super::print_stdout(&text)?;
     }
+    not_converged_error(&run)
+}
+
+/// A fit whose optimiser stopped without converging is an error (exit 2)
+/// after its results were written and printed: they are the last iterate,
+/// useful to look at, not an identification to rely on.
+fn not_converged_error(run: &FitRun) -> Result<()> {
+    let bad: Vec<String> = run
+        .outcomes
+        .iter()
+        .filter(|o| !o.convergence.converged)
+        .map(|o| {
+            format!(
+                "{} ({}; {} iterations)",
+                o.model, o.convergence.reason, o.convergence.iterations
+            )
+        })
+        .collect();
+    if bad.is_empty() {
+        return Ok(());
+    }
+    Err(Error::Fit(format!(
+        "{}the optimiser did not converge for {}: the parameters written are its last iterate, not an identification (try --band, --free or --orders)",
+        run.source
+            .path
+            .as_deref()
+            .map(|p| format!("{p}: "))
+            .unwrap_or_default(),
+        bad.join("; ")
+    )))
 }

@@ -7,7 +7,8 @@
 //! `r_i = w_i · (20 log10 |Y_model(f_i)| − 20 log10 |Y_meas(f_i)|)`,
 //!
 //! with `w_i = √γ²_i` (coherence) when the data carry coherence, else 1,
-//! minimised by [`crate::identify::lsq::solve`] (Levenberg–Marquardt).
+//! and `w_i = 0` on lines whose measured |Y| is 0 (a dropout: no level, as in
+//! the residual tables), minimised by [`crate::identify::lsq::solve`] (Levenberg–Marquardt).
 //! Standard errors map back as `σ_p = p · σ_x`.
 
 use crate::error::{Error, Result};
@@ -76,10 +77,25 @@ pub fn refine(
         .iter()
         .map(|v| 20.0 * v.norm().max(MIN_MOBILITY).log10())
         .collect();
-    let weights: Vec<f64> = match &y.coherence {
+    let mut weights: Vec<f64> = match &y.coherence {
         Some(c) => c.iter().map(|g| g.clamp(0.0, 1.0).sqrt()).collect(),
         None => vec![1.0; y.len()],
     };
+    for (w, v) in weights.iter_mut().zip(&y.values) {
+        let m = v.norm();
+        if !(m.is_finite() && m > 0.0) {
+            *w = 0.0;
+        }
+    }
+    let usable = weights.iter().filter(|w| **w > 0.0).count();
+    if usable <= free.len() {
+        return Err(Error::Fit(format!(
+            "{usable} lines with a level in {}–{} Hz for {} free parameters",
+            band_hz.0,
+            band_hz.1,
+            free.len()
+        )));
+    }
     let f = y.frequency_hz.clone();
     let base = model.clone_box();
     let apply = |x: &[f64]| -> Result<Box<dyn MobilityModel>> {

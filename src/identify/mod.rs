@@ -196,6 +196,14 @@ pub fn fit(
         ModelKind::Timoshenko => timoshenko::fit(frf, tyre, options),
         ModelKind::Sdof => sdof::fit(frf, tyre, options),
     }?;
+    if let Some(r) = &outcome.residuals {
+        if r.frac < 0.5 || r.rms_db > 6.0 {
+            outcome.notes.push(format!(
+                "poor fit: RMS {:.1} dB, FRAC {:.3} over {:.0}–{:.0} Hz — the fitted {kind} does not describe these data there (check the band, the resonances found and the given parameters)",
+                r.rms_db, r.frac, r.band_hz.0, r.band_hz.1
+            ));
+        }
+    }
     let mut section = tyre.section_numbers(kind.name()).unwrap_or_default();
     if kind == ModelKind::Timoshenko {
         // the beam takes the ring's values from a [ring] section (SPEC §3)

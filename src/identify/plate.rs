@@ -673,9 +673,9 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     let mut condition_number = None;
     let mut undetermined = Vec::new();
     let mut convergence = Convergence {
-        converged: false,
+        converged: true,
         iterations: 0,
-        reason: "no refinement".into(),
+        reason: "no refinement (the procedure estimate)".into(),
         cost: f64::NAN,
     };
     match (&y, options.refine, free.is_empty()) {

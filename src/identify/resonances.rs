@@ -110,8 +110,33 @@ fn prepare(frf: &Frf, settings: &PeakSettings) -> Result<Prepared> {
             y.len()
         )));
     }
-    let mag2: Vec<f64> = y.values.iter().map(|v| v.norm_sqr()).collect();
-    Ok((y.frequency_hz, mag2, y.coherence))
+    // Lines without a finite positive level (|Y| = 0: a dropout; overflow)
+    // are left out: a one-line notch would otherwise make its neighbours
+    // prominent "peaks" and a dip of −∞ dB an anti-resonance.
+    let keep: Vec<usize> = (0..y.len())
+        .filter(|&i| {
+            let m = y.values[i].norm_sqr();
+            m.is_finite() && m > 0.0
+        })
+        .collect();
+    let mag2: Vec<f64> = keep.iter().map(|&i| y.values[i].norm_sqr()).collect();
+    let f: Vec<f64> = keep.iter().map(|&i| y.frequency_hz[i]).collect();
+    let coh = y
+        .coherence
+        .as_ref()
+        .map(|c| keep.iter().map(|&i| c[i]).collect());
+    if f.len() < 3 {
+        return Err(Error::Fit(format!(
+            "{}only {} frequency lines with a non-zero level in the band: at least 3 are needed to find a peak",
+            y.metadata
+                .source_path
+                .as_deref()
+                .map(|p| format!("{p}: "))
+                .unwrap_or_default(),
+            f.len()
+        )));
+    }
+    Ok((f, mag2, coh))
 }
 
 /// Prominent maxima of `mag2` (or of `1/mag2` when `invert`).
@@ -440,6 +465,32 @@ mod tests {
             let got = p[0].loss_factor.unwrap();
             assert!((got - eta).abs() < 0.1 * eta, "η {got} vs {eta}");
         }
+    }
+
+    #[test]
+    fn a_zero_line_is_neither_a_peak_nor_an_antiresonance() {
+        // A dropout (|Y| = 0) between two resonances: the same peaks as without it.
+        let f: Vec<f64> = (20..=400).map(|i| i as f64).collect();
+        let mut v: Vec<Complex64> = sdof(10.0, 1e6, 50.0, &f)
+            .into_iter()
+            .zip(sdof(2.0, 1e6, 20.0, &f))
+            .map(|(a, b)| a + b)
+            .collect();
+        let frf = Frf::new(f.clone(), v.clone(), Quantity::Mobility).unwrap();
+        let clean = find_peaks(&frf, &PeakSettings::default()).unwrap();
+        assert_eq!(clean.len(), 2, "{clean:?}");
+        v[85] = Complex64::new(0.0, 0.0); // 105 Hz, on the rise to the peak at 112.5 Hz
+        let frf = Frf::new(f, v, Quantity::Mobility).unwrap();
+        let p = find_peaks(&frf, &PeakSettings::default()).unwrap();
+        assert_eq!(p.len(), clean.len(), "{p:?}");
+        for (a, b) in p.iter().zip(&clean) {
+            assert!((a.frequency_hz - b.frequency_hz).abs() < 1e-9);
+        }
+        let a = find_antiresonances(&frf, &PeakSettings::default()).unwrap();
+        assert!(
+            a.iter().all(|r| (r.frequency_hz - 105.0).abs() > 1.0),
+            "{a:?}"
+        );
     }
 
     #[test]
