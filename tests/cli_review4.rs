@@ -205,3 +205,33 @@ fn a_zero_line_does_not_create_a_resonance() {
     let rms = doc["residuals"]["rms_db"].as_f64().unwrap();
     assert!(rms < 1.0, "rms {rms} dB: {}", doc["notes"]);
 }
+
+/// Messages: the SDOF mass line beyond the band is not an inverted range; a
+/// fit without --tyre says so; a report that cannot be written leaves nothing.
+#[test]
+fn clearer_messages_and_no_partial_report() {
+    let sdof = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/measurements/sdof_mobility_canonical.csv"
+    );
+    let a = tyrefit()
+        .args(["fit", "--model", "sdof", sdof, "--band", "10:30"])
+        .assert()
+        .code(2);
+    let err = stderr_of(&a);
+    assert!(err.contains("sdof_mobility_canonical.csv"), "{err}");
+    let a = tyrefit()
+        .args(["fit", "--model", "ring", MEAS])
+        .assert()
+        .code(2);
+    assert!(stderr_of(&a).contains("give --tyre"), "{}", stderr_of(&a));
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(tmp.path().join("report.html")).unwrap();
+    tyrefit()
+        .args(["fit", "--model", "ring", "--tyre", TYRE, MEAS, "--out"])
+        .arg(tmp.path())
+        .assert()
+        .code(2);
+    assert!(!tmp.path().join("fit.json").exists());
+    assert!(!tmp.path().join("curves.csv").exists());
+}

@@ -68,6 +68,9 @@ pub fn run(args: &Args) -> Result<()> {
     let tyre = TyreDescription::load(&args.tyre)?;
     let mut config = FeConfig::from_tyre(&tyre)?;
     if let Some(n) = args.sectors {
+        if args.method == Method::Harmonic {
+            eprintln!("note: --sectors {n} has no effect with --method harmonic (the N → ∞ limit)");
+        }
         config.sectors = n;
     }
     if let Some(r) = args.patch_radius_m {
@@ -77,6 +80,11 @@ pub fn run(args: &Args) -> Result<()> {
         config.patch_radius_m = r;
     }
     if let Some(s) = args.solver {
+        if args.method == Method::Full {
+            eprintln!(
+                "note: --solver has no effect with --method full (one sparse LU per frequency)"
+            );
+        }
         config.solve.solver = s;
     }
     let freqs = parse_grid(&args.freq)?;
@@ -177,7 +185,20 @@ pub fn run(args: &Args) -> Result<()> {
         }
         write_atomic(&sibling(&args.out, "modes.csv"), csv.as_bytes())?;
     }
-    Ok(())
+    let mut written = vec![args.out.display().to_string()];
+    if config.receiver.is_some() {
+        written.push(sibling(&args.out, "receiver.csv").display().to_string());
+    }
+    if args.modes {
+        written.push(sibling(&args.out, "modes.json").display().to_string());
+        written.push(sibling(&args.out, "modes.csv").display().to_string());
+    }
+    crate::cli::print_stdout(&format!(
+        "wrote {} ({} frequencies, {} method, {seconds:.1} s)\n",
+        written.join(", "),
+        freqs.len(),
+        args.method.name()
+    ))
 }
 
 fn command_line() -> String {

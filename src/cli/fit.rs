@@ -143,6 +143,42 @@ pub fn fit_options(args: &Args) -> Result<FitOptions> {
     Ok(o)
 }
 
+/// Options given that the chosen model does not use (said, not refused).
+fn unused_option_notes(args: &Args) -> Vec<String> {
+    let model = args.model.trim().to_ascii_lowercase();
+    let mut notes = Vec::new();
+    let plate_ok = model == "plate" || model == "all";
+    if !plate_ok && (args.high_band.is_some() || args.bx_by_ratio != 2.0) {
+        notes.push(format!(
+            "--high-band and --bx-by-ratio are plate options; the {model} fit does not use them"
+        ));
+    }
+    if model == "sdof" && (args.orders.is_some() || args.radial_share_threshold != 0.3) {
+        notes.push(
+            "--orders and --radial-share-threshold are ring/beam/plate options; the sdof fit does not use them"
+                .into(),
+        );
+    }
+    notes
+}
+
+/// Name the input in an identification error that does not, and point at
+/// `--tyre` when a parameter is missing because no tyre file was given.
+fn locate_fit_error(e: Error, kind: ModelKind, args: &Args) -> Error {
+    match e {
+        Error::Parameter { name, message } if args.tyre.is_none() => Error::Usage(format!(
+            "the {kind} model needs a tyre description: give --tyre T.toml (parameter `{name}`: {message})"
+        )),
+        Error::Fit(m) => match &args.file {
+            Some(p) if !m.contains(&*p.to_string_lossy()) => {
+                Error::Fit(format!("{}: {m}", p.display()))
+            }
+            _ => Error::Fit(m),
+        },
+        e => e,
+    }
+}
+
 /// Load the data, fit, and build the documents (no output written).
 pub fn run_fit(args: &Args) -> Result<FitRun> {
     let all = args.model.trim().eq_ignore_ascii_case("all");
@@ -182,7 +218,8 @@ pub fn run_fit(args: &Args) -> Result<FitRun> {
     let (fits, skipped) = if all {
         fit_all(frf.as_ref(), &tyre, &options)?
     } else {
-        let outcome = identify::fit(kinds[0], frf.as_ref(), &tyre, &options)?;
+        let outcome = identify::fit(kinds[0], frf.as_ref(), &tyre, &options)
+            .map_err(|e| locate_fit_error(e, kinds[0], args))?;
         let model = build_model(kinds[0], &outcome.parameters, &options.model_options)?;
         (vec![(outcome, model)], Vec::new())
     };
@@ -381,6 +418,9 @@ pub fn summary(outcome: &FitOutcome) -> String {
 pub fn run(args: &Args) -> Result<()> {
     if let Some(dir) = &args.out {
         crate::report::check_out_dir(dir)?;
+    }
+    for n in unused_option_notes(args) {
+        eprintln!("note: {n}");
     }
     let run = run_fit(args)?;
     let to_stdout = args.json.as_deref() == Some("-");

@@ -18,10 +18,12 @@ pub struct Args {
     /// Print a JSON document instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Quantity to assume when the file does not say (mobility, accelerance, receptance).
+    /// Quantity of the values (mobility, accelerance, receptance): needed when the file
+    /// does not say; when it does, this overrides it, with a warning.
     #[arg(long)]
     pub quantity: Option<Quantity>,
-    /// Unit to assume when the file does not say (e.g. `g/N`, `m/(N s)`).
+    /// Unit of the values (e.g. `g/N`, `m/(N s)`): needed when the file does not say;
+    /// when it does, this overrides it, with a warning.
     #[arg(long)]
     pub unit: Option<String>,
 }

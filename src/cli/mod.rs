@@ -35,7 +35,8 @@ pub enum Command {
     Resonances(resonances::Args),
     /// Identify a model's parameters from a mobility file (or a list of natural frequencies).
     Fit(fit::Args),
-    /// Compute a model's mobility on a frequency grid and write it as canonical CSV.
+    /// Compute a model's mobility (or accelerance, receptance) on a frequency grid and write
+    /// it as canonical CSV or UFF58 (by OUT's extension).
     Simulate(simulate::Args),
     /// List a model's natural frequencies.
     Modes(modes::Args),
@@ -43,7 +44,8 @@ pub enum Command {
     Batch(batch::Args),
     /// Print the JSON Schema of tyrefit's output documents.
     Schema(schema::Args),
-    /// Compute a tyre's mobility with the periodic (wave/cyclic) 3D finite-element model.
+    /// Compute a tyre's mobility with a 3D finite-element model: periodic (wave/cyclic),
+    /// harmonic (semi-analytical) or full.
     Fe(fe::Args),
 }
 

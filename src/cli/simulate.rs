@@ -57,9 +57,9 @@ pub struct Args {
     /// `Y (1 + ε)` with ε complex normal, to make synthetic measurements.
     #[arg(long, allow_hyphen_values = true)]
     pub noise: Option<f64>,
-    /// Seed of the noise generator (SplitMix64).
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Seed of the noise generator (SplitMix64) [default: 1]; only with --noise.
+    #[arg(long)]
+    pub seed: Option<u64>,
 }
 
 /// Read a model and its parameters from any of tyrefit's JSON documents: a fit
@@ -207,13 +207,19 @@ pub fn run(args: &Args) -> Result<()> {
     let model = build_model(kind, &params, &options)
         .map_err(|e| crate::cli::in_parameter_file(&args.params, e))?;
     let mut y = model.mobility(&grid);
+    if args.noise.is_none() && args.seed.is_some() {
+        eprintln!("note: --seed has no effect without --noise");
+    }
+    if args.max_harmonic.is_some() && kind == ModelKind::Sdof {
+        eprintln!("note: --max-harmonic has no effect on the sdof model");
+    }
     if let Some(noise) = args.noise {
         if !(noise.is_finite() && (0.0..=1.0).contains(&noise)) {
             return Err(Error::Usage(format!(
                 "--noise {noise}: a relative standard deviation in [0, 1] (0.01 is 1 %)"
             )));
         }
-        let mut rng = SplitMix(args.seed);
+        let mut rng = SplitMix(args.seed.unwrap_or(1));
         let s = noise / std::f64::consts::SQRT_2;
         for v in &mut y {
             let e = Complex64::new(rng.normal(), rng.normal()) * s;

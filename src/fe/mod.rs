@@ -40,8 +40,8 @@ pub use mesh::{Grooves, Mesh2d, TyreSection};
 pub enum Solver {
     /// One sparse LU per harmonic and frequency (exact for the mesh).
     Direct,
-    /// One sparse LU per harmonic, Lanczos modes up to the cut-off plus a
-    /// second-order static residual ([`modal`]).
+    /// One sparse Cholesky of K per harmonic, Lanczos modes up to the cut-off
+    /// plus a second-order static residual (the default; see the `modal` module).
     Modal,
 }
 

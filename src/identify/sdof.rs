@@ -127,9 +127,16 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         None => {
             let (lo, hi) = (2.0 * f0, (10.0 * f0).min(band.1));
             let (m, used) = mass_from_mass_line(&data, f0, lo, hi).ok_or_else(|| {
-                Error::Fit(format!(
-                    "no data on the mass line above the first resonance ({lo:.1}–{hi:.1} Hz): give [sdof] mass_kg in the tyre file or widen the band"
-                ))
+                if hi <= lo {
+                    Error::Fit(format!(
+                        "no data on the mass line above the first resonance: it starts at 2 f0 = {lo:.1} Hz, above the band's top {:.1} Hz; give [sdof] mass_kg in the tyre file or widen --band",
+                        band.1
+                    ))
+                } else {
+                    Error::Fit(format!(
+                        "no data on the mass line above the first resonance ({lo:.1}–{hi:.1} Hz): give [sdof] mass_kg in the tyre file or widen the band"
+                    ))
+                }
             })?;
             steps.push(json!({
                 "step": "mass",

@@ -205,6 +205,18 @@ pub fn write_fit_report(
             }
         )));
     }
+    // A target that cannot be replaced by a file (a directory in its place)
+    // fails before anything is written, so that a failed report leaves no
+    // half of itself behind.
+    for name in REPORT_FILES {
+        let p = dir.join(name);
+        if p.is_dir() {
+            return Err(Error::Input(format!(
+                "{}: is a directory, not a file; nothing of the report was written",
+                p.display()
+            )));
+        }
+    }
     let measured = match measured {
         Some(m) => Some(m.mobility()?),
         None => None,
