@@ -30,16 +30,22 @@ pub fn table(peaks: &[Resonance]) -> String {
     let mut s = String::from(
         "frequency_hz  level_db  loss_factor  prominence_db   (level in dB re 1 m/(N s))\n",
     );
+    let mut narrow = false;
     for p in peaks {
+        let sub_line = p.bandwidth_lines.is_some_and(|b| b < 1.0);
+        narrow |= sub_line;
         s.push_str(&format!(
             "{:>12.3}  {:>8.2}  {:>11}  {:>13.2}\n",
             p.frequency_hz,
             p.level_db,
             p.loss_factor
-                .map(|e| format!("{e:.4}"))
+                .map(|e| format!("{e:.4}{}", if sub_line { "*" } else { "" }))
                 .unwrap_or_else(|| "-".into()),
             p.prominence_db
         ));
+    }
+    if narrow {
+        s.push_str("* half-power bandwidth below one frequency line: η from a local fit through a few lines, not resolved by the data\n");
     }
     s
 }

@@ -143,7 +143,8 @@ pub struct FitOutcome {
 impl FitOutcome {
     /// How the value of parameter `key` was obtained, for tables:
     /// `undetermined` (free, but the data do not determine it), `fitted`
-    /// (identified, with a standard error), `from step` (identified by a
+    /// (identified, with a standard error; `fitted, σ > 100 %` when that error
+    /// exceeds the value), `from step` (identified by a
     /// procedure step without a standard error: the plate's s and η_s from the
     /// rim anti-resonance, held in the refinement, or any step's value with
     /// `--no-refine`),
@@ -155,10 +156,11 @@ impl FitOutcome {
         if has(&self.undetermined) {
             "undetermined"
         } else if has(&self.free) {
-            if self.std_error.get(key).is_some_and(|e| e.is_finite()) {
-                "fitted"
-            } else {
-                "from step"
+            let v = self.parameters.get(key).copied().unwrap_or(f64::NAN);
+            match self.std_error.get(key).copied().filter(|e| e.is_finite()) {
+                Some(e) if e > v.abs() => "fitted, σ > 100 %",
+                Some(_) => "fitted",
+                None => "from step",
             }
         } else if has(&self.given) {
             "given"

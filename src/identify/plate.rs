@@ -477,6 +477,7 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                         level_db: f64::NAN,
                         loss_factor: None,
                         prominence_db: f64::NAN,
+                        bandwidth_lines: None,
                     },
                     *o,
                 )

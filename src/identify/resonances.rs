@@ -34,6 +34,12 @@ pub struct Resonance {
     pub loss_factor: Option<f64>,
     /// Prominence, dB.
     pub prominence_db: f64,
+    /// Half-power bandwidth `η f0` in frequency lines (local spacing): below 1
+    /// the peak is narrower than the resolution and η comes from the local
+    /// SDOF fit through a few lines only — exact on clean data, a rough value
+    /// (an upper bound, typically) on noisy data.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bandwidth_lines: Option<f64>,
 }
 
 /// Peak-picking settings.
@@ -244,11 +250,13 @@ fn extrema(
             Some(q) if !invert && q > 0.0 && q <= 1.0 => line_db - 10.0 * q.log10(),
             _ => line_db,
         };
+        let spacing = 0.5 * (f[(peak + 1).min(n - 1)] - f[peak.saturating_sub(1)]);
         out.push(Resonance {
             frequency_hz: f0,
             level_db: level,
             loss_factor: eta,
             prominence_db: prominence,
+            bandwidth_lines: eta.filter(|_| spacing > 0.0).map(|e| e * f0 / spacing),
         });
     }
     out
@@ -393,6 +401,9 @@ mod tests {
         let eta = c / (m * 2.0 * PI * f0); // Δω/ω0 = c/(m ω0)
         let got = p[0].loss_factor.unwrap();
         assert!((got - eta).abs() < 0.02 * eta, "{got} vs {eta}");
+        // 0.8 Hz half-power band on 1 Hz lines: said to be below the resolution
+        let b = p[0].bandwidth_lines.unwrap();
+        assert!((b - 0.8).abs() < 0.05, "{b}");
     }
 
     #[test]
@@ -464,6 +475,8 @@ mod tests {
             );
             let got = p[0].loss_factor.unwrap();
             assert!((got - eta).abs() < 0.1 * eta, "η {got} vs {eta}");
+            let b = p[0].bandwidth_lines.unwrap();
+            assert!((b - 40.0).abs() < 4.0, "{b}");
         }
     }
 

@@ -449,7 +449,7 @@ impl<'a> ReportPage<'a> {
                     se.filter(|s| s.is_finite() && *v != 0.0)
                         .map(|s| format!("{:.2}", 100.0 * s / v.abs()))
                         .unwrap_or_else(|| "–".into()),
-                    status
+                    esc(status)
                 );
                 if let Some(e) = &o.estimate {
                     let _ = write!(
@@ -463,7 +463,7 @@ impl<'a> ReportPage<'a> {
                 }
                 h.push_str("</tr>\n");
             }
-            h.push_str("</table>\n<p class=\"small\">Status: <i>fitted</i> (identified, with its standard error); <i>from step</i>: identified by a procedure step and not refined (the plate's s and η_s from the rim anti-resonance, or with --no-refine); <i>undetermined</i>: free, but the data do not determine it (its value is the start value); <i>given</i> in the tyre file's model section; <i>derived</i> from other parameters; <i>held</i>: from the tyre's geometry and material or a model default (the notes name skipped steps).</p>\n");
+            h.push_str("</table>\n<p class=\"small\">Status: <i>fitted</i> (identified, with its standard error); <i>from step</i>: identified by a procedure step and not refined (the plate's s and η_s from the rim anti-resonance, or with --no-refine); <i>fitted, σ &gt; 100 %</i>: its standard error exceeds the value; <i>undetermined</i>: free, but the data do not determine it (its value is wherever the optimiser left it, not an identification); <i>given</i> in the tyre file's model section; <i>derived</i> from other parameters; <i>held</i>: from the tyre's geometry and material or a model default (the notes name skipped steps).</p>\n");
             if !o.resonances.is_empty() {
                 h.push_str("<table>\n<tr><th>order</th><th class=\"l\">branch</th><th>measured (Hz)</th><th>model (Hz)</th><th>difference %</th><th>loss factor</th></tr>\n");
                 for r in &o.resonances {
