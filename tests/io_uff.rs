@@ -1032,3 +1032,25 @@ fn non_frf_dataset_message_uses_the_right_article() {
         assert!(e.contains(needle), "{e}");
     }
 }
+
+/// ASCII 58 data under a `58b` header are refused (they were read as IEEE garbage).
+#[test]
+fn ascii_data_under_a_binary_header_is_an_error() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/measurements/sdof_mobility_ascii.uff"
+    ))
+    .unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let i = lines.iter().position(|l| l.trim() == "58").unwrap();
+    lines[i] =
+        "    58b     1     2          11        2048     0     0           0           0".into();
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("mislabelled.uff");
+    std::fs::write(&p, lines.join("\n") + "\n").unwrap();
+    let err = io::load(&p, None, &opts()).unwrap_err().to_string();
+    assert!(
+        err.contains("ASCII numbers") && err.contains("mislabelled.uff"),
+        "{err}"
+    );
+}

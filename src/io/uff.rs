@@ -757,6 +757,17 @@ pub fn parse(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Vec<Frf
                 }
             }
             let data = &bytes[c.pos..c.pos + need];
+            // ASCII numbers under a 58b header (an edited or mislabelled file)
+            // would be read as IEEE garbage: refuse them.
+            let numeric_text = |b: &u8| b.is_ascii_digit() || b" \t\r\n+-.eEdD".contains(b);
+            if need >= 32 && data.iter().all(numeric_text) {
+                return Err(perr(
+                    tl,
+                    format!(
+                        "{dname}: the header says binary 58b but the {need} data bytes are ASCII numbers: the dataset is ASCII 58 under a 58b header (change `58b` to `58` in its header line)"
+                    ),
+                ));
+            }
             let le = match byte_order {
                 1 => true,
                 2 => false,

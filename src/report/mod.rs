@@ -100,7 +100,8 @@ pub fn curve_grid(
 /// (one triple per model, named by model; the measured triple only with a
 /// measurement). Re/Im in m/(N s), levels in dB re 1 m/(N s); a level of a
 /// zero value is an empty field. Numbers are written in Rust's shortest
-/// round-trip form.
+/// round-trip form, Re/Im with an exponent (`2.6926861552487963e-20`, as the
+/// canonical mobility CSV).
 pub fn curves_csv(
     frequency_hz: &[f64],
     measured: Option<&[num_complex::Complex64]>,
@@ -118,13 +119,13 @@ pub fn curves_csv(
     let cell = |s: &mut String, v: num_complex::Complex64| {
         let l = level_db(v);
         if l.is_finite() {
-            let _ = write!(s, ",{},{},{}", v.re, v.im, l);
+            let _ = write!(s, ",{:e},{:e},{}", v.re, v.im, l);
         } else {
-            let _ = write!(s, ",{},{},", v.re, v.im);
+            let _ = write!(s, ",{:e},{:e},", v.re, v.im);
         }
     };
     for (i, f) in frequency_hz.iter().enumerate() {
-        let _ = write!(s, "{f}");
+        let _ = write!(s, "{f:?}");
         if let Some(m) = measured {
             cell(&mut s, m[i]);
         }
