@@ -229,6 +229,34 @@ impl RingParameters {
         roots
     }
 
+    /// Modal loss factor of the undamped mode (n, ω > 0): the Rayleigh quotient
+    /// of the loss-factor stiffness, `η = vᵀ D″ v / (ω² vᵀv)` with `D″` the
+    /// imaginary part of the damped coefficients (in the real form
+    /// `[[d3, −d1], [−d1, d2]]` of `u_r = a`, `u_θ = i b`) and v the undamped
+    /// mode, plus the proportional part `α/ω + βω`. Exactly η when
+    /// η_r = η_θ = η_belt = η at rest; first order in η otherwise. None at ω = 0.
+    pub fn modal_loss_factor(&self, n: i64, omega: f64) -> Option<f64> {
+        if !(omega > 0.0) {
+            return None;
+        }
+        let (d1, d2, d3) = self.coefficients(n);
+        let c = d1 - 2.0 * self.rotation_rad_s * omega;
+        let (x2, x3) = (d2 - omega * omega, d3 - omega * omega);
+        // the better-conditioned row, as in `radial_share`
+        let (a, b) = if x3 * x3 + c * c >= x2 * x2 + c * c {
+            (c, x3)
+        } else {
+            (x2, c)
+        };
+        let norm = a * a + b * b;
+        if norm == 0.0 {
+            return None;
+        }
+        let [e1, e2, e3] = self.damped_coefficients(n).map(|z| z.im);
+        let q = e3 * a * a - 2.0 * e1 * a * b + e2 * b * b;
+        Some(q / (omega * omega * norm) + self.alpha_per_s / omega + self.beta_s * omega)
+    }
+
     /// Radial share `|A|²/(|A|²+|B|²)` of the undamped mode (n, ω) (SPEC §2:
     /// `B/A = i (d3 − ω²)/(d1 − 2Ωω)`, taken from the better-conditioned row).
     pub fn radial_share(&self, n: i64, omega: f64) -> f64 {
@@ -922,7 +950,7 @@ impl RingModel {
                     branch: Some(branch),
                     frequency_hz: w / (2.0 * PI),
                     radial_share: Some(share),
-                    loss_factor: None,
+                    loss_factor: self.params.modal_loss_factor(n, w),
                 }
             })
             .collect()
@@ -1054,5 +1082,58 @@ mod tests {
         assert!((find(2, 139.0) - 0.76).abs() < 0.005);
         find(3, 165.7);
         assert!((find(0, 208.3) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn modal_loss_factor_identities() {
+        let base = RingModel::from_parameters(&spec_params(), &ModelOptions::default())
+            .unwrap()
+            .params;
+        // Equal loss factors at rest: every mode has exactly η.
+        let mut p = base;
+        (p.eta_r, p.eta_theta, p.eta_belt) = (0.05, 0.05, 0.05);
+        for n in 0..8 {
+            for w in p
+                .natural_frequencies_rad_s(n)
+                .into_iter()
+                .filter(|w| *w > 0.0)
+            {
+                let e = p.modal_loss_factor(n, w).unwrap();
+                assert!((e - 0.05).abs() < 1e-12, "n={n}: {e}");
+            }
+        }
+        // Proportional damping alone: α/ω + βω.
+        let mut p = base;
+        (p.eta_r, p.eta_theta, p.eta_belt) = (0.0, 0.0, 0.0);
+        (p.alpha_per_s, p.beta_s) = (14.4, 8e-5);
+        let w = p.natural_frequencies_rad_s(3)[2];
+        let e = p.modal_loss_factor(3, w).unwrap();
+        assert!((e - (14.4 / w + 8e-5 * w)).abs() < 1e-14, "{e}");
+        // Mixed small loss factors: the complex eigenvalue of the damped 2×2
+        // (ω_c² = ω²(1 + iη) to first order) agrees to O(η²).
+        let mut p = base;
+        (p.eta_r, p.eta_theta, p.eta_belt) = (1e-3, 4e-3, 2e-3);
+        for n in 1..6 {
+            let [d1, d2, d3] = p.damped_coefficients(n);
+            let tr = d2 + d3;
+            let disc = ((d2 - d3) * (d2 - d3) + d1 * d1 * 4.0).sqrt();
+            for (k, lam) in [(tr - disc) * 0.5, (tr + disc) * 0.5]
+                .into_iter()
+                .enumerate()
+            {
+                let w = p
+                    .natural_frequencies_rad_s(n)
+                    .into_iter()
+                    .filter(|w| *w > 0.0)
+                    .nth(k)
+                    .unwrap();
+                let e = p.modal_loss_factor(n, w).unwrap();
+                let exact = lam.im / lam.re;
+                assert!(
+                    (e - exact).abs() < 1e-2 * exact,
+                    "n={n} k={k}: {e} vs {exact}"
+                );
+            }
+        }
     }
 }
