@@ -249,6 +249,16 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
 
     let fitted = model.parameters();
     let f0_model = model.modes(0)[0].frequency_hz;
+    // A refined loss factor far from the peak's half-power one means the peak is
+    // not a single mode (a tyre's first peak is often a group of close modes).
+    let modal_eta = model.modes(0)[0].loss_factor;
+    if let (Some(m), Some(h)) = (modal_eta, first.loss_factor) {
+        if m > 2.0 * h || m < 0.5 * h {
+            notes.push(format!(
+                "the refined SDOF loss factor C/√(KM) = {m:.3} differs from the peak's half-power η = {h:.3} by more than 2×: the first peak is probably several close modes, which one SDOF cannot represent"
+            ));
+        }
+    }
     let (blo, bhi) = model.validity_band_hz();
     notes.push(format!(
         "the SDOF model is valid only near the first resonance (f0 = {f0_model:.2} Hz; validity band {blo:.1}–{bhi:.1} Hz); it does not describe the tyre's higher modes"
