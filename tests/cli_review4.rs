@@ -1,6 +1,10 @@
 //! Command-line behaviour found wanting by a day-one user review (session 3):
 //! each test reproduces a finding and checks the fix.
 
+// Some helpers are used only by the tests of findings fixed on another branch
+// (clippy -D warnings on this branch); drop this when both are merged.
+#![allow(dead_code)]
+
 use std::process::{Command as StdCommand, Stdio};
 
 use assert_cmd::Command;
