@@ -46,6 +46,15 @@ impl Quantity {
         }
     }
 
+    /// Symbol used in messages: `H` (receptance), `Y` (mobility), `A` (accelerance).
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Quantity::Receptance => "H",
+            Quantity::Mobility => "Y",
+            Quantity::Accelerance => "A",
+        }
+    }
+
     /// Lower-case name (`receptance`, `mobility`, `accelerance`).
     pub fn name(self) -> &'static str {
         match self {

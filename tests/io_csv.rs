@@ -637,3 +637,208 @@ fn missing_final_newline_is_a_warning() {
         );
     }
 }
+
+/// Review 4.2: the grid of a single complex column. A value with a frequency unit
+/// is read (`20Hz`, `0.5 Hz`, `1kHz`); a value that is not a number in Hz, and a
+/// start below 0 or a step that is not above 0, is an error naming the file, the
+/// line and the text (never a grid silently starting at 0 Hz).
+#[test]
+fn single_complex_column_grid_values_are_checked() {
+    let body = "(1+2j)\n(2+3j)\n(3+1j)\n";
+    let grid = |pre: &str| {
+        let f = parse(&format!("{pre}\n{body}")).unwrap();
+        (f.frequency_hz[0], f.frequency_hz[1] - f.frequency_hz[0])
+    };
+    assert_eq!(grid("# f0=20 df=0.5"), (20.0, 0.5));
+    assert_eq!(grid("# f0=20Hz df=0.5"), (20.0, 0.5));
+    assert_eq!(grid("# f0=20 df=0.5Hz"), (20.0, 0.5));
+    assert_eq!(grid("# f0=20 Hz df=0.5 hz"), (20.0, 0.5));
+    assert_eq!(grid("# f0=1kHz df=2"), (1000.0, 2.0));
+    assert_eq!(grid("# df=2"), (0.0, 2.0));
+    assert_eq!(grid("f0_hz: 30\ndf_hz: 1.5"), (30.0, 1.5));
+    for (pre, want) in [
+        (
+            "# f0=abc df=1",
+            "t.csv:1: f0 = `abc` is not a number in Hz (write e.g. f0=0)",
+        ),
+        (
+            "# f0=20 Hertz df=1",
+            "t.csv:1: f0 = `20 Hertz` is not a number in Hz (write f0=20)",
+        ),
+        (
+            "# f0=20,5 df=1",
+            "t.csv:1: f0 = `20,5` is not a number in Hz (write f0=20.5 with a decimal point)",
+        ),
+        (
+            "# comment\n# f0=20 df=x",
+            "t.csv:2: df = `x` is not a number in Hz (write e.g. df=1)",
+        ),
+        (
+            "# f0=20 df=0",
+            "t.csv:1: df = `0`: the frequency step must be greater than 0 Hz",
+        ),
+        (
+            "# f0=20 df=-1Hz",
+            "t.csv:1: df = `-1Hz`: the frequency step must be greater than 0 Hz",
+        ),
+        (
+            "# f0=-5 df=1",
+            "t.csv:1: f0 = `-5`: the start frequency must not be negative",
+        ),
+        (
+            "# f0=inf df=1",
+            "t.csv:1: f0 = `inf` is not a finite number of Hz",
+        ),
+        ("# df=NaN", "t.csv:1: df = `NaN` is not a finite number of Hz"),
+        ("# f0=20", "t.csv:1: a single column of complex values and no frequency column: `f0` gives the start but no step"),
+        ("", "t.csv:2: a single column of complex values and no frequency column: add a frequency column, or `# f0=0 df=1`"),
+    ] {
+        let e = err(&format!("{pre}\n{body}"));
+        assert!(e.starts_with(want), "{pre:?}: {e}");
+    }
+    // A vendor preamble's `fmin` that is not a number does not matter when the
+    // file has a frequency column.
+    let t = format!(
+        "fmin: twenty\nf,re,im\n{}",
+        rows(|f, y| format!("{f:?},{:e},{:e}", y.re, y.im))
+    );
+    check(&parse(&t).unwrap(), Quantity::Mobility, 1e-15);
+}
+
+/// Review 4.11: the warning for a headerless single complex column says what
+/// is read (one complex column, frequencies from f0/df).
+#[test]
+fn single_complex_column_warning_says_what_is_read() {
+    let f = parse("# f0=20 df=0.5\n(1+2j)\n(2+3j)\n").unwrap();
+    let w = &f.metadata.warnings;
+    assert!(
+        w.iter().any(|w| w.starts_with(
+            "headerless 1-column file read as one column of complex mobility values in m/(N s), frequencies from f0/df"
+        )),
+        "{w:?}"
+    );
+    assert!(
+        !w.iter().any(|w| w.contains("frequency, complex value")),
+        "{w:?}"
+    );
+}
+
+/// Review 4.14: fields in double quotes (Excel, pandas `QUOTE_ALL`) are read, in
+/// the header and the data, also with a delimiter inside the quotes; a
+/// preamble line's quotes are not part of its label.
+#[test]
+fn quoted_fields_are_read() {
+    let t = format!(
+        "\"f\",\"re\",\"im\"\n{}",
+        rows(|f, y| format!("\"{f:?}\",\"{:e}\",\"{:e}\"", y.re, y.im))
+    );
+    let f = parse(&t).unwrap();
+    check(&f, Quantity::Mobility, 1e-15);
+    assert_eq!(f.metadata.labels["columns"], "re/im");
+    // semicolons, decimal comma, a preamble line, units in the quoted names
+    let t = format!(
+        "\"Title\";\"rig 3, run 1\"\n\"Frequency [Hz]\";\"Re [m/(N s)]\";\"Im [m/(N s)]\"\n{}",
+        rows(|f, y| format!("\"{f:?}\";\"{:.15e}\";\"{:.15e}\"", y.re, y.im).replace('.', ","))
+    );
+    let f = parse(&t).unwrap();
+    check(&f, Quantity::Mobility, 1e-14);
+    assert_eq!(f.metadata.labels["Title"], "rig 3, run 1");
+    assert!(f.metadata.warnings.is_empty(), "{:?}", f.metadata.warnings);
+    // a comma inside a quoted header name does not split it
+    let t = format!(
+        "\"frequency, Hz\",\"re\",\"im\"\n{}",
+        rows(|f, y| format!("{f:?},{:e},{:e}", y.re, y.im))
+    );
+    check(&parse(&t).unwrap(), Quantity::Mobility, 1e-15);
+    // whitespace-delimited with quotes
+    let t = format!(
+        "\"f\" \"re\" \"im\"\n{}",
+        rows(|f, y| format!("\"{f:?}\" \"{:e}\" \"{:e}\"", y.re, y.im))
+    );
+    check(&parse(&t).unwrap(), Quantity::Mobility, 1e-15);
+    // a quoted text in a number column still names the line and the value
+    let e = err("\"f\",\"re\",\"im\"\n\"10\",\"1\",\"2\"\n\"11\",\"x\",\"2\"\n");
+    assert!(
+        e.starts_with("t.csv:3: column 2: `x` is not a number"),
+        "{e}"
+    );
+}
+
+/// Review 4.14: a negative magnitude is read (as a 180° phase turn) with one
+/// warning naming the first line.
+#[test]
+fn negative_magnitude_is_a_warning() {
+    let f = parse("f,mag,phase\n10,-1,0\n11,1,0\n").unwrap();
+    assert_eq!(f.values[0], Complex64::new(-1.0, 0.0));
+    let w: Vec<&String> = f
+        .metadata
+        .warnings
+        .iter()
+        .filter(|w| w.contains("negative"))
+        .collect();
+    assert_eq!(
+        w,
+        ["line 2: magnitude -1 is negative; read as |Y| = 1 with the phase turned by 180°"]
+    );
+    let f = parse("f,mag [m/N],phase\n10,1,0\n11,-2,0\n12,-3,0\n").unwrap();
+    let w: Vec<&String> = f
+        .metadata
+        .warnings
+        .iter()
+        .filter(|w| w.contains("negative"))
+        .collect();
+    assert_eq!(
+        w,
+        ["2 lines have a negative magnitude (first: line 3, -2); each is read as |H| = −magnitude with the phase turned by 180°"]
+    );
+    let f = parse("f,mag,phase\n10,1,0\n11,0,0\n").unwrap();
+    assert!(!f.metadata.warnings.iter().any(|w| w.contains("negative")));
+}
+
+/// Review 4.5: lines with |Y| = 0 (a dropout) are a warning naming the file,
+/// how many there are and the first one's file line and frequency, for every
+/// representation; the lines are kept.
+#[test]
+fn zero_value_lines_are_a_warning() {
+    let mut lines: Vec<String> = freqs()
+        .iter()
+        .map(|&f| {
+            let y = sdof(f);
+            format!("{f:?},{:e},{:e}", y.re, y.im)
+        })
+        .collect();
+    let f = parse(&format!("f,re,im\n{}\n", lines.join("\n"))).unwrap();
+    assert!(!f.metadata.warnings.iter().any(|w| w.contains("= 0")));
+    lines[5] = format!("{:?},0,0", freqs()[5]);
+    lines[9] = format!("{:?},0.0,-0.0", freqs()[9]);
+    lines[30] = format!("{:?},0,0", freqs()[30]);
+    let f = parse(&format!("# a comment\nf,re,im\n{}\n", lines.join("\n"))).unwrap();
+    let w: Vec<&String> = f
+        .metadata
+        .warnings
+        .iter()
+        .filter(|w| w.contains("= 0"))
+        .collect();
+    assert_eq!(
+        w,
+        ["t.csv: 3 lines with |Y| = 0 (first: line 8, 87.5 Hz): they have no level and are skipped by the peak finder and the dB residuals"]
+    );
+    assert_eq!(f.len(), freqs().len(), "the lines are kept");
+    // one line, in an accelerance level/phase file (the level underflows) and a complex column
+    let f = parse("f,level [dB re 1 (m/s^2)/N],phase\n10,-20,0\n11,-9999,0\n12,-20,0\n").unwrap();
+    assert!(
+        f.metadata.warnings.iter().any(|w| w
+            == "t.csv: 1 line with |A| = 0 (line 3, 11 Hz): it has no level and is skipped by the peak finder and the dB residuals"),
+        "{:?}",
+        f.metadata.warnings
+    );
+    let f = parse("# f0=5 df=1\n(1+1j)\n(0+0j)\n").unwrap();
+    assert!(
+        f.metadata
+            .warnings
+            .iter()
+            .any(|w| w.starts_with("t.csv: 1 line with |Y| = 0 (line 3, 6 Hz)")),
+        "{:?}",
+        f.metadata.warnings
+    );
+}

@@ -1032,3 +1032,42 @@ fn non_frf_dataset_message_uses_the_right_article() {
         assert!(e.contains(needle), "{e}");
     }
 }
+
+/// Review 4.5: a dataset with |Y| = 0 lines (a dropout) loads with a warning that
+/// names the file, how many lines, and the first one's data line (ASCII) or
+/// point (58b) and frequency; a dataset without one has no such warning.
+#[test]
+fn zero_value_lines_are_a_warning() {
+    let mut d = sdof_ds(6, true);
+    let f = &parse(ascii(&d, |v| format!("{v:>20.11e}"), 4).as_bytes()).unwrap()[0];
+    assert!(
+        !f.metadata.warnings.iter().any(|w| w.contains("= 0")),
+        "{:?}",
+        f.metadata.warnings
+    );
+    d.y[10] = Complex64::new(0.0, 0.0);
+    d.y[20] = Complex64::new(0.0, 0.0);
+    // 13 header lines, then 4 values (2 complex points) per line: point 10 is on line 19
+    let f = &parse(ascii(&d, |v| format!("{v:>20.11e}"), 4).as_bytes()).unwrap()[0];
+    let w: Vec<&String> = f
+        .metadata
+        .warnings
+        .iter()
+        .filter(|w| w.contains("|Y| = 0"))
+        .collect();
+    assert_eq!(w.len(), 1, "{:?}", f.metadata.warnings);
+    assert_eq!(
+        w[0],
+        "synthetic.uff: 2 lines with |Y| = 0 (first: line 19, 120 Hz): they have no level and are skipped by the peak finder and the dB residuals"
+    );
+    assert_eq!(f.values[10], Complex64::new(0.0, 0.0), "the line is kept");
+    let f = &parse(&binary(&d, false, None, 0)).unwrap()[0];
+    assert!(
+        f.metadata
+            .warnings
+            .iter()
+            .any(|w| w.starts_with("synthetic.uff: 2 lines with |Y| = 0 (first: point 11, 120 Hz)")),
+        "{:?}",
+        f.metadata.warnings
+    );
+}

@@ -47,8 +47,14 @@ pub fn table(peaks: &[Resonance]) -> String {
 /// Run `tyrefit resonances`.
 pub fn run(args: &Args) -> Result<()> {
     let frf = args.input.load(&args.file)?;
+    let file = args.file.display().to_string();
     for w in &frf.metadata.warnings {
-        eprintln!("warning: {}: {w}", args.file.display());
+        // a warning that already names the file (`FILE: 3 lines with |Y| = 0 …`) as it is
+        if w.starts_with(&format!("{file}: ")) {
+            eprintln!("warning: {w}");
+        } else {
+            eprintln!("warning: {file}: {w}");
+        }
     }
     let band = args.band.as_deref().map(parse_band).transpose()?;
     let peaks = find_peaks(

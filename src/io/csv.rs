@@ -73,22 +73,77 @@ fn detect_delim(line: &str) -> Delim {
 }
 
 /// Split a line into trimmed fields. A trailing empty field (line ending in a
-/// delimiter) is dropped.
+/// delimiter) is dropped. A field in double quotes (Excel, pandas `QUOTE_ALL`:
+/// `"10","1.5e-6"`) is its text between the quotes, and a delimiter inside the
+/// quotes does not split it (`""` inside stays as written).
 fn split_fields<'a>(line: &'a str, d: Delim, out: &mut Vec<&'a str>) {
     out.clear();
+    let quoted = line.as_bytes().contains(&b'"');
     match d {
+        Delim::Whitespace if quoted => {
+            out.extend(line.split_ascii_whitespace().map(unquote));
+        }
         Delim::Whitespace => out.extend(line.split_ascii_whitespace()),
         _ => {
             let c = match d {
-                Delim::Comma => ',',
-                Delim::Semicolon => ';',
-                _ => '\t',
+                Delim::Comma => b',',
+                Delim::Semicolon => b';',
+                _ => b'\t',
             };
-            out.extend(line.split(c).map(str::trim_ascii));
+            if quoted {
+                split_quoted(line, c, out);
+            } else {
+                out.extend(line.split(char::from(c)).map(str::trim_ascii));
+            }
             if out.len() > 1 && out.last() == Some(&"") {
                 out.pop();
             }
         }
+    }
+}
+
+/// A field without one pair of surrounding double quotes (trimmed inside).
+fn unquote(field: &str) -> &str {
+    let f = field.trim_ascii();
+    match f.strip_prefix('"').and_then(|x| x.strip_suffix('"')) {
+        Some(inner) => inner.trim_ascii(),
+        None => f,
+    }
+}
+
+/// [`split_fields`] for a line with double quotes: a field that starts with `"`
+/// runs to the closing quote (a doubled `""` does not close it), the delimiter
+/// inside it does not split.
+fn split_quoted<'a>(line: &'a str, delim: u8, out: &mut Vec<&'a str>) {
+    let b = line.as_bytes();
+    let mut i = 0;
+    loop {
+        while i < b.len() && b[i] != delim && b[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        let start = i;
+        if i < b.len() && b[i] == b'"' {
+            i += 1;
+            while i < b.len() {
+                if b[i] == b'"' {
+                    if b.get(i + 1) == Some(&b'"') {
+                        i += 2;
+                        continue;
+                    }
+                    break;
+                }
+                i += 1;
+            }
+            i = (i + 1).min(b.len());
+        }
+        while i < b.len() && b[i] != delim {
+            i += 1;
+        }
+        out.push(unquote(&line[start..i]));
+        if i >= b.len() {
+            break;
+        }
+        i += 1;
     }
 }
 
@@ -504,8 +559,92 @@ struct Preamble {
     /// such as `FRF` or `H1`): ignored with a warning when a unit decides, else an error.
     vague_quantity: Option<(String, usize)>,
     unit: Option<(String, usize)>,
-    f0: Option<f64>,
-    df: Option<f64>,
+    /// The start of the frequency grid of a file without a frequency column:
+    /// the key and value as written, and the line (parsed only when used).
+    f0: Option<GridKey>,
+    /// The step of that grid.
+    df: Option<GridKey>,
+}
+
+/// A `f0=`/`df=` entry as the file writes it.
+#[derive(Debug, Clone)]
+struct GridKey {
+    key: String,
+    value: String,
+    line: usize,
+}
+
+impl GridKey {
+    /// The value in Hz: a number, optionally followed by a frequency unit
+    /// (`20`, `20Hz`, `0.5 Hz`, `1.5kHz`). `step`: must be > 0, else ≥ 0.
+    fn hz(&self, path: &Path, step: bool) -> Result<f64> {
+        let v = self.value.trim();
+        let k = &self.key;
+        let bad = |why: String| Error::parse(path, Some(self.line), why);
+        let value = match number_with_frequency_unit(v) {
+            Some(x) => x,
+            None => {
+                let hint = match number_with_frequency_unit(&v.replace(',', ".")) {
+                    Some(x) if x.is_finite() => format!("write {k}={x} with a decimal point"),
+                    _ => leading_number(v)
+                        .map(|n| format!("write {k}={n}"))
+                        .unwrap_or_else(|| {
+                            format!("write e.g. {k}={}", if step { "1" } else { "0" })
+                        }),
+                };
+                return Err(bad(format!(
+                    "{k} = `{}` is not a number in Hz ({hint})",
+                    truncate(v, 40)
+                )));
+            }
+        };
+        if !value.is_finite() {
+            return Err(bad(format!("{k} = `{v}` is not a finite number of Hz")));
+        }
+        if step && value <= 0.0 {
+            return Err(bad(format!(
+                "{k} = `{v}`: the frequency step must be greater than 0 Hz"
+            )));
+        }
+        if !step && value < 0.0 {
+            return Err(bad(format!(
+                "{k} = `{v}`: the start frequency must not be negative"
+            )));
+        }
+        Ok(value)
+    }
+}
+
+/// `20` → 20, `20Hz` / `20 Hz` → 20, `1.5kHz` → 1500 (any unit
+/// [`units::parse_frequency_unit`] knows); None when it is not of that form.
+fn number_with_frequency_unit(v: &str) -> Option<f64> {
+    if let Ok(x) = v.parse::<f64>() {
+        return Some(x);
+    }
+    // the longest numeric prefix followed by a frequency unit
+    let cut = v
+        .char_indices()
+        .map(|(i, _)| i)
+        .filter(|&i| i > 0)
+        .rev()
+        .find(|&i| v[..i].trim().parse::<f64>().is_ok())?;
+    let unit = v[cut..].trim();
+    let scale = units::parse_frequency_unit(unit).ok()?;
+    Some(v[..cut].trim().parse::<f64>().ok()? * scale)
+}
+
+/// The number a value starts with (`20` of `20 Hertz`), for a hint.
+fn leading_number(v: &str) -> Option<&str> {
+    v.char_indices()
+        .map(|(i, c)| i + c.len_utf8())
+        .rev()
+        .find(|&i| {
+            let t = &v[..i];
+            t.parse::<f64>().is_ok_and(f64::is_finite)
+                && t.bytes()
+                    .all(|b| b.is_ascii_digit() || b"+-.eE".contains(&b))
+        })
+        .map(|i| &v[..i])
 }
 
 impl Preamble {
@@ -537,8 +676,20 @@ impl Preamble {
                 }
             }
             "unit" | "units" | "frf_unit" => self.unit = Some((v.to_string(), line_no)),
-            "df" | "df_hz" | "frequency_step_hz" | "delta_f" => self.df = v.parse().ok(),
-            "f0" | "f0_hz" | "frequency_start_hz" | "fmin" => self.f0 = v.parse().ok(),
+            "df" | "df_hz" | "frequency_step_hz" | "delta_f" => {
+                self.df = Some(GridKey {
+                    key: key.trim().to_string(),
+                    value: v.to_string(),
+                    line: line_no,
+                })
+            }
+            "f0" | "f0_hz" | "frequency_start_hz" | "fmin" => {
+                self.f0 = Some(GridKey {
+                    key: key.trim().to_string(),
+                    value: v.to_string(),
+                    line: line_no,
+                })
+            }
             _ => {}
         }
         let mut key_out = key.trim().to_string();
@@ -583,8 +734,13 @@ fn preamble_pair(line: &str) -> (String, String) {
         if let Some((k, v)) = line.split_once(sep) {
             if !k.trim().is_empty() {
                 return (
-                    k.trim().to_string(),
-                    v.trim().trim_matches(';').trim().to_string(),
+                    k.trim().trim_matches('"').trim().to_string(),
+                    v.trim()
+                        .trim_matches(';')
+                        .trim()
+                        .trim_matches('"')
+                        .trim()
+                        .to_string(),
                 );
             }
         }
@@ -1136,11 +1292,17 @@ pub fn parse_with_grid(
     } else {
         let what = match repr {
             Repr::ReIm { .. } => "frequency, real, imaginary",
+            Repr::Complex { .. } if freq_col.is_none() => "",
             Repr::Complex { .. } => "frequency, complex value",
             Repr::MagPhase { .. } => "frequency, magnitude, phase",
             Repr::DbPhase { .. } => "frequency, level, phase",
         };
-        warnings.push(if headerless {
+        warnings.push(if what.is_empty() {
+            format!(
+                "headerless 1-column file read as one column of complex mobility values in m/(N s), frequencies from {} (no quantity or unit given; use --quantity/--unit)",
+                if grid.is_some() { "the given grid" } else { "f0/df" }
+            )
+        } else if headerless {
             format!(
                 "headerless {ncol}-column file read as {what} mobility in m/(N s) (no quantity or unit given; use --quantity/--unit)"
             )
@@ -1183,6 +1345,10 @@ pub fn parse_with_grid(
     };
     let mut prev_line = 0usize;
     let mut coh_out_of_range: Option<(usize, f64)> = None;
+    // negative magnitudes: count, first line and value
+    let mut negative_mag: (usize, usize, f64) = (0, 0, 0.0);
+    // lines whose value is exactly 0 (a dropout): the first one's line
+    let mut first_zero_line: Option<usize> = None;
     let mut buf = String::new();
     let mut ln = first_data_line - 1;
     let num = |f: &str, ln: usize, col: usize, buf: &mut String| -> Result<f64> {
@@ -1234,6 +1400,12 @@ pub fn parse_with_grid(
             Repr::MagPhase { mag, phase, rad } => {
                 let m = num(fields[mag], ln, mag, &mut buf)?;
                 let p = num(fields[phase], ln, phase, &mut buf)?;
+                if m < 0.0 {
+                    if negative_mag.0 == 0 {
+                        negative_mag = (0, ln, m);
+                    }
+                    negative_mag.0 += 1;
+                }
                 Complex64::from_polar(m * scale, if rad { p } else { p.to_radians() })
             }
             Repr::DbPhase { db, phase, rad } => {
@@ -1300,17 +1472,33 @@ pub fn parse_with_grid(
                 }
             }
         }
+        if first_zero_line.is_none() && v.re == 0.0 && v.im == 0.0 {
+            first_zero_line = Some(ln);
+        }
         freq.push(f);
         vals.push(v);
         prev_line = ln;
     }
     if freq_col.is_none() {
-        let (f0, df) = match grid.or(match (pre.f0, pre.df) {
-            (f0, Some(df)) => Some((f0.unwrap_or(0.0), df)),
-            _ => None,
-        }) {
-            Some(g) => g,
-            None => {
+        let (f0, df) = match (grid, &pre.f0, &pre.df) {
+            (Some(g), _, _) => g,
+            (None, f0, Some(df)) => (
+                match f0 {
+                    Some(f0) => f0.hz(path, false)?,
+                    None => 0.0,
+                },
+                df.hz(path, true)?,
+            ),
+            (None, Some(f0), None) => {
+                return Err(perr(
+                    f0.line,
+                    format!(
+                        "a single column of complex values and no frequency column: `{}` gives the start but no step; add `df=…` (Hz) on that line, e.g. `# {}={} df=1`",
+                        f0.key, f0.key, f0.value
+                    ),
+                ))
+            }
+            (None, None, None) => {
                 return Err(perr(
                     first_data_line,
                     "a single column of complex values and no frequency column: add a frequency column, or `# f0=0 df=1` (start and step in Hz) before the data".into(),
@@ -1332,6 +1520,19 @@ pub fn parse_with_grid(
     }
     if let Some((l, g)) = coh_out_of_range {
         warnings.push(format!("line {l}: coherence {g} is outside [0, 1]"));
+    }
+    if let (n @ 1.., l, m) = negative_mag {
+        let s = quantity.symbol();
+        warnings.push(if n == 1 {
+            format!(
+                "line {l}: magnitude {m} is negative; read as |{s}| = {} with the phase turned by 180°",
+                -m
+            )
+        } else {
+            format!(
+                "{n} lines have a negative magnitude (first: line {l}, {m}); each is read as |{s}| = −magnitude with the phase turned by 180°"
+            )
+        });
     }
     // a last line without `\n` may be a file cut off mid-number (`2.373239415` of
     // `2.37323941512e-6` is still a number): not an error, hand-written files often lack it
@@ -1394,6 +1595,9 @@ pub fn parse_with_grid(
         return Err(perr(first_data_line, "no data rows".into()));
     }
     frf.validate()?;
+    if let Some(w) = super::zero_value_warning(&frf, |_| first_zero_line) {
+        frf.metadata.warnings.push(w);
+    }
     frf.metadata.warnings.dedup();
     Ok(frf)
 }

@@ -28,6 +28,44 @@ pub struct LoadOptions {
     pub unit: Option<String>,
 }
 
+/// The loader warning for lines whose value is exactly zero (a dropout: no
+/// level, −∞ dB), or None when there is none: the file, how many, and the
+/// first one's frequency and, when `line_of(point index)` knows it, its file line.
+pub(crate) fn zero_value_warning(
+    frf: &Frf,
+    line_of: impl FnOnce(usize) -> Option<usize>,
+) -> Option<String> {
+    let mut zeros = frf
+        .values
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.re == 0.0 && v.im == 0.0)
+        .map(|(i, _)| i);
+    let first = zeros.next()?;
+    let n = 1 + zeros.count();
+    let at = match line_of(first) {
+        Some(l) => format!("line {l}"),
+        None => format!("point {}", first + 1),
+    };
+    let file = frf
+        .metadata
+        .source_path
+        .as_deref()
+        .map(|p| format!("{p}: "))
+        .unwrap_or_default();
+    let f = frf.frequency_hz[first];
+    let s = frf.quantity.symbol();
+    Some(if n == 1 {
+        format!(
+            "{file}1 line with |{s}| = 0 ({at}, {f} Hz): it has no level and is skipped by the peak finder and the dB residuals"
+        )
+    } else {
+        format!(
+            "{file}{n} lines with |{s}| = 0 (first: {at}, {f} Hz): they have no level and are skipped by the peak finder and the dB residuals"
+        )
+    })
+}
+
 /// A file format tyrefit reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {

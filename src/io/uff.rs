@@ -1313,19 +1313,26 @@ fn to_frf(mut raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) 
             }
         )));
     }
-    let frf = Frf {
+    let binary = raw.binary.is_some();
+    // the data line of the first zero point's real part (ASCII; a 58b record has
+    // no data lines), for the zero-value warning
+    let zero_line = raw
+        .y
+        .iter()
+        .position(|v| {
+            let v = v * scale;
+            v.re == 0.0 && v.im == 0.0
+        })
+        .filter(|_| !binary)
+        .map(|k| raw.value_line(k * per + usize::from(!raw.even)));
+    let mut frf = Frf {
         frequency_hz: raw.x,
         values: raw.y.into_iter().map(|v| v * scale).collect(),
         quantity,
         coherence: None,
         metadata: FrfMetadata {
             source_path: Some(path.display().to_string()),
-            format: if raw.binary.is_some() {
-                "uff58b"
-            } else {
-                "uff58"
-            }
-            .into(),
+            format: if binary { "uff58b" } else { "uff58" }.into(),
             dataset_index: Some(raw.index),
             response_node: raw.resp.1,
             response_direction: raw.resp.2,
@@ -1347,6 +1354,11 @@ fn to_frf(mut raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) 
         )));
     }
     frf.validate().map_err(|e| perr(format!("{dname}: {e}")))?;
+    if is_frf {
+        if let Some(w) = super::zero_value_warning(&frf, |_| zero_line) {
+            frf.metadata.warnings.push(w);
+        }
+    }
     Ok(frf)
 }
 
