@@ -8,16 +8,19 @@
 //! models with a pressure term (ring, Timoshenko) or whose tyre section
 //! already has one, the model's `pressure_pa`.
 //!
-//! Outputs in DIR: `DIR/<label>/` per file (see
-//! [`crate::report::write_fit_report`]), `summary.csv` and `summary.json`
-//! (one row per file: label, file, pressure, every parameter, standard
-//! errors, residuals, status, error; schema `tyrefit.summary/1`), `trend.svg`
+//! Outputs in DIR: `DIR/<dir>/` per file (see
+//! [`crate::report::write_fit_report`]; `<dir>` is the label made safe for a
+//! directory name, see [`safe_label`]), `summary.csv` and `summary.json`
+//! (one row per file: the label as written, file, output directory,
+//! pressure, every parameter, standard errors, residuals, status, error;
+//! schema `tyrefit.summary/1`), `trend.svg`
 //! (each fitted parameter against pressure, the paper's Figure 11, with its
 //! least-squares line) and `index.html`. Every file is written atomically. A
-//! file that fails is a row with status `failed` and its error; the others
-//! finish.
+//! file that fails, or a manifest row that is unusable (no file, a pressure
+//! that is not a number or out of range), is a row with status `failed` and
+//! its error; the others finish.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -43,8 +46,15 @@ pub const PA_PER_BAR: f64 = 1.0e5;
 /// One file of a batch.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BatchEntry {
-    /// Output directory name, unique within the batch (`[A-Za-z0-9._-]`).
+    /// The label as the user wrote it (the manifest's `label` cell, else the
+    /// file's stem); the summary keeps it verbatim.
     pub label: String,
+    /// Output directory name, unique within the batch (`[A-Za-z0-9._-]`, not
+    /// starting with `.`): [`safe_label`] of the label, `-2`, `-3`, … on repeats.
+    pub dir: String,
+    /// Where the entry comes from, for messages: `MANIFEST:LINE`, or the file
+    /// as given on the command line.
+    pub origin: String,
     /// Path to read.
     pub path: PathBuf,
     /// The file as the user wrote it (manifest cell or argument).
@@ -87,7 +97,8 @@ pub fn pressure_from_name(name: &str) -> Option<f64> {
 }
 
 /// A directory-safe label: characters outside `[A-Za-z0-9._-]` become `_`;
-/// empty or dot-only labels become `file`.
+/// empty or dot-only labels become `file`; a label starting with `.` gets a
+/// `_` in front (no hidden directory).
 pub fn safe_label(text: &str) -> String {
     let s: String = text
         .trim()
@@ -102,23 +113,46 @@ pub fn safe_label(text: &str) -> String {
         .collect();
     if s.chars().all(|c| c == '.') {
         "file".into()
+    } else if s.starts_with('.') {
+        format!("_{s}")
     } else {
         s
     }
 }
 
-/// Make labels unique by appending `-2`, `-3`, … to repeats.
-fn uniquify(entries: &mut [BatchEntry]) {
-    let mut seen: BTreeSet<String> = BTreeSet::new();
-    for e in entries.iter_mut() {
-        let base = e.label.clone();
+/// Make the directory names unique by appending `-2`, `-3`, … to repeats
+/// (compared without case, for case-insensitive file systems). Returns one
+/// warning per renamed entry, naming it and the entry that has the name.
+fn uniquify(entries: &mut [BatchEntry]) -> Vec<String> {
+    let mut seen: BTreeMap<String, usize> = BTreeMap::new();
+    let mut warnings = Vec::new();
+    for i in 0..entries.len() {
+        let base = entries[i].dir.clone();
         let mut k = 1;
-        while seen.contains(&e.label) {
+        let mut holder = None;
+        while let Some(&j) = seen.get(&entries[i].dir.to_lowercase()) {
+            holder.get_or_insert(j);
             k += 1;
-            e.label = format!("{base}-{k}");
+            entries[i].dir = format!("{base}-{k}");
         }
-        seen.insert(e.label.clone());
+        seen.insert(entries[i].dir.to_lowercase(), i);
+        if let Some(j) = holder {
+            let (e, other) = (&entries[i], &entries[j]);
+            let why = if e.label == other.label {
+                format!("label `{}` repeats the label of {}", e.label, other.origin)
+            } else {
+                format!(
+                    "label `{}` gives the same directory name (`{base}`) as {} (label `{}`)",
+                    e.label, other.origin, other.label
+                )
+            };
+            warnings.push(format!(
+                "{}: {why}; its report goes to `{}/` (the summary keeps the label; `--label {}` chooses it in simulate/modes)",
+                e.origin, e.dir, e.dir
+            ));
+        }
     }
+    warnings
 }
 
 fn check_pressure(p: f64, where_: &str) -> Result<f64> {
@@ -133,8 +167,13 @@ fn check_pressure(p: f64, where_: &str) -> Result<f64> {
 
 /// Read a manifest: CSV with a header holding `file` and `pressure_bar` (and
 /// optionally `label`); `#` lines are comments. Relative paths are resolved
-/// against the manifest's directory. Errors name the manifest line.
-pub fn read_manifest(path: &Path) -> Result<Vec<BatchEntry>> {
+/// against the manifest's directory. A row without a file, or whose pressure
+/// is missing, not a number or out of range, is an entry with `error` set
+/// (naming the manifest line; its pressure NaN): a failed row, the others are
+/// still fitted. Errors: an unreadable manifest, a header without `file` and
+/// `pressure_bar`, invalid CSV, no rows. Also returns the warnings of
+/// [`uniquify`] (repeated labels).
+pub fn read_manifest(path: &Path) -> Result<(Vec<BatchEntry>, Vec<String>)> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let mut rd = csv::ReaderBuilder::new()
         .comment(Some(b'#'))
@@ -170,22 +209,32 @@ pub fn read_manifest(path: &Path) -> Result<Vec<BatchEntry>> {
         if rec.iter().all(|c| c.is_empty()) {
             continue;
         }
+        let origin = match line {
+            Some(l) => format!("{}:{l}", path.display()),
+            None => path.display().to_string(),
+        };
         let file = rec.get(fc).unwrap_or("").to_string();
-        if file.is_empty() {
-            return Err(Error::parse(path, line, "missing file"));
-        }
         let ptext = rec.get(pc).unwrap_or("");
-        if ptext.is_empty() {
-            return Err(Error::parse(path, line, "missing pressure_bar"));
-        }
-        let p: f64 = ptext.parse().map_err(|_| {
-            Error::parse(
-                path,
-                line,
-                format!("pressure_bar `{ptext}` is not a number"),
-            )
-        })?;
-        let p = check_pressure(p, &format!("{}:{}", path.display(), line.unwrap_or(0)))?;
+        // a bad row is a failed row with its error, not the end of the batch
+        let checked: std::result::Result<f64, String> = if file.is_empty() {
+            Err(Error::parse(path, line, "missing file").to_string())
+        } else if ptext.is_empty() {
+            Err(Error::parse(path, line, "missing pressure_bar").to_string())
+        } else {
+            match ptext.parse::<f64>() {
+                Ok(p) => check_pressure(p, &origin).map_err(|e| e.to_string()),
+                Err(_) => Err(Error::parse(
+                    path,
+                    line,
+                    format!("pressure_bar `{ptext}` is not a number"),
+                )
+                .to_string()),
+            }
+        };
+        let (pressure_bar, error) = match checked {
+            Ok(p) => (p, None),
+            Err(e) => (f64::NAN, Some(e)),
+        };
         let fpath = Path::new(&file);
         let resolved = if fpath.is_absolute() {
             fpath.to_path_buf()
@@ -193,34 +242,35 @@ pub fn read_manifest(path: &Path) -> Result<Vec<BatchEntry>> {
             base.join(fpath)
         };
         let label = match lc.and_then(|i| rec.get(i)).filter(|l| !l.is_empty()) {
-            Some(l) => safe_label(l),
-            None => safe_label(
-                &fpath
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_else(|| file.clone()),
-            ),
+            Some(l) => l.to_string(),
+            None => fpath
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| file.clone()),
         };
         out.push(BatchEntry {
+            dir: safe_label(&label),
             label,
+            origin,
             path: resolved,
             file,
-            pressure_bar: p,
-            error: None,
+            pressure_bar,
+            error,
         });
     }
     if out.is_empty() {
         return Err(Error::parse(path, None, "the manifest lists no files"));
     }
-    uniquify(&mut out);
-    Ok(out)
+    let warnings = uniquify(&mut out);
+    Ok((out, warnings))
 }
 
 /// Entries from file names carrying the pressure (`*_2.0bar.*`); labelled by
 /// file stem. A name without a pressure, or with one out of range, gives an
 /// entry with `error` set (a failed row: the other files are still fitted).
-/// Errors: no file given.
-pub fn entries_from_names(files: &[PathBuf]) -> Result<Vec<BatchEntry>> {
+/// Errors: no file given. Also returns the warnings of [`uniquify`] (two
+/// files with the same stem).
+pub fn entries_from_names(files: &[PathBuf]) -> Result<(Vec<BatchEntry>, Vec<String>)> {
     if files.is_empty() {
         return Err(Error::Usage(
             "batch: give --manifest FILE or the files to fit".into(),
@@ -250,15 +300,17 @@ pub fn entries_from_names(files: &[PathBuf]) -> Result<Vec<BatchEntry>> {
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or(name);
         out.push(BatchEntry {
-            label: safe_label(&stem),
+            dir: safe_label(&stem),
+            label: stem,
+            origin: f.display().to_string(),
             path: f.clone(),
             file: f.display().to_string(),
             pressure_bar,
             error,
         });
     }
-    uniquify(&mut out);
-    Ok(out)
+    let warnings = uniquify(&mut out);
+    Ok((out, warnings))
 }
 
 /// The tyre description at `pressure_pa`: `[rig] pressure_pa`, and the
@@ -317,7 +369,7 @@ pub fn fit_file(
 /// One row of the summary.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BatchRow {
-    /// Output directory name.
+    /// The label as the user wrote it (manifest `label`, else the file's stem).
     pub label: String,
     /// The file as given.
     pub file: String,
@@ -351,7 +403,8 @@ pub struct BatchRow {
     /// FRAC over the fit band.
     #[serde(with = "crate::identify::residuals::nan_as_null")]
     pub frac: f64,
-    /// Report directory relative to the batch directory (None when failed before writing).
+    /// Report directory relative to the batch directory: the label made safe
+    /// for a directory name ([`BatchEntry::dir`]); None when no report was written.
     pub output_dir: Option<String>,
 }
 
@@ -497,7 +550,7 @@ fn process(
         let fit = fitter(entry)?;
         let fits = [(fit.outcome.clone(), fit.model.clone())];
         write_fit_report(
-            &out.join(&entry.label),
+            &out.join(&entry.dir),
             Some(&fit.measured),
             &fits,
             &fit.source,
@@ -516,7 +569,7 @@ fn process(
                 row.max_abs_db = r.max_abs_db;
                 row.frac = r.frac;
             }
-            row.output_dir = Some(entry.label.clone());
+            row.output_dir = Some(entry.dir.clone());
         }
         Ok(Err(e)) => row.error = Some(e.to_string()),
         Err(p) => row.error = Some(format!("internal error: {}", panic_message(p))),
@@ -606,15 +659,17 @@ fn parameter_columns(s: &BatchSummary) -> (Vec<String>, Vec<String>) {
     (fitted, given.into_iter().collect())
 }
 
-/// `summary.csv`: `label,file,pressure_bar,status,rms_db,max_abs_db,frac`,
+/// `summary.csv`: `label,file,output_dir,pressure_bar,status,rms_db,max_abs_db,frac`,
 /// then each fitted parameter and its `_std_error`, then the given
-/// parameters, then `error`. Empty cells for missing values.
+/// parameters, then `error`. Empty cells for missing values; a cell with a
+/// comma, quote or line break is quoted (RFC 4180).
 pub fn summary_csv(s: &BatchSummary) -> Result<String> {
     let (fitted, given) = parameter_columns(s);
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header: Vec<String> = [
         "label",
         "file",
+        "output_dir",
         "pressure_bar",
         "status",
         "rms_db",
@@ -641,6 +696,7 @@ pub fn summary_csv(s: &BatchSummary) -> Result<String> {
         let mut rec = vec![
             r.label.clone(),
             r.file.clone(),
+            r.output_dir.clone().unwrap_or_default(),
             num(Some(r.pressure_bar)),
             r.status.clone(),
             num(Some(r.rms_db)),
@@ -850,24 +906,34 @@ pub struct BatchSettings {
     pub progress: bool,
 }
 
-/// Run a batch from settings: entries from the manifest or the names, the
-/// default fitter ([`fit_file`]), all outputs written. Returns the summary
-/// (check `failed`).
+/// The entries of a batch, from the manifest or the file names, and the
+/// warnings about them (repeated labels renamed for their directories).
+pub fn entries(settings: &BatchSettings) -> Result<(Vec<BatchEntry>, Vec<String>)> {
+    match (&settings.manifest, settings.files.is_empty()) {
+        (Some(_), false) => Err(Error::Usage(
+            "batch: give either --manifest or files, not both".into(),
+        )),
+        (Some(m), true) => read_manifest(m),
+        (None, _) => entries_from_names(&settings.files),
+    }
+}
+
+/// Run a batch from settings: entries from the manifest or the names (their
+/// warnings dropped; see [`entries`] and [`run_entries`]), the default
+/// fitter ([`fit_file`]), all outputs written. Returns the summary (check
+/// `failed`).
 pub fn run(settings: &BatchSettings) -> Result<BatchSummary> {
-    let entries = match (&settings.manifest, settings.files.is_empty()) {
-        (Some(_), false) => {
-            return Err(Error::Usage(
-                "batch: give either --manifest or files, not both".into(),
-            ))
-        }
-        (Some(m), true) => read_manifest(m)?,
-        (None, _) => entries_from_names(&settings.files)?,
-    };
+    let (entries, _) = entries(settings)?;
+    run_entries(settings, &entries)
+}
+
+/// [`run`] on entries from [`entries`].
+pub fn run_entries(settings: &BatchSettings, entries: &[BatchEntry]) -> Result<BatchSummary> {
     let tyre = TyreDescription::load(&settings.tyre)?;
     let kind = settings.model;
     let fitter = |e: &BatchEntry| fit_file(e, kind, &tyre, &settings.fit, &settings.load);
     run_batch(
-        &entries,
+        entries,
         kind,
         Some(settings.tyre.display().to_string()),
         &settings.out,
@@ -890,28 +956,53 @@ mod tests {
         assert_eq!(pressure_from_name("bar.csv"), None);
     }
 
+    fn entry(label: &str, origin: &str) -> BatchEntry {
+        BatchEntry {
+            label: label.into(),
+            dir: safe_label(label),
+            origin: origin.into(),
+            path: "a".into(),
+            file: "a".into(),
+            pressure_bar: 1.0,
+            error: None,
+        }
+    }
+
     #[test]
     fn labels_are_safe_and_unique() {
         assert_eq!(safe_label("a b/../c"), "a_b_.._c");
         assert_eq!(safe_label(".."), "file");
+        assert_eq!(safe_label(""), "file");
+        // no hidden directory
+        assert_eq!(safe_label("../../escaped"), "_.._.._escaped");
+        assert_eq!(safe_label(".hidden"), "_.hidden");
+        assert_eq!(safe_label("<b>one</b>&amp"), "_b_one__b__amp");
         let mut e = vec![
-            BatchEntry {
-                label: "x".into(),
-                path: "a".into(),
-                file: "a".into(),
-                pressure_bar: 1.0,
-                error: None,
-            },
-            BatchEntry {
-                label: "x".into(),
-                path: "b".into(),
-                file: "b".into(),
-                pressure_bar: 2.0,
-                error: None,
-            },
+            entry("x", "m.csv:2"),
+            entry("x", "m.csv:3"),
+            entry("X", "m.csv:4"),
+            entry("a b", "m.csv:5"),
+            entry("a_b", "m.csv:6"),
         ];
-        uniquify(&mut e);
-        assert_eq!(e[1].label, "x-2");
+        let w = uniquify(&mut e);
+        let dirs: Vec<&str> = e.iter().map(|e| e.dir.as_str()).collect();
+        assert_eq!(dirs, ["x", "x-2", "X-3", "a_b", "a_b-2"]);
+        // the labels are untouched
+        assert_eq!(e[2].label, "X");
+        assert_eq!(e[3].label, "a b");
+        assert_eq!(w.len(), 3, "{w:?}");
+        assert!(
+            w[0].starts_with(
+                "m.csv:3: label `x` repeats the label of m.csv:2; its report goes to `x-2/`"
+            ),
+            "{w:?}"
+        );
+        assert!(
+            w[2].starts_with(
+                "m.csv:6: label `a_b` gives the same directory name (`a_b`) as m.csv:5 (label `a b`); its report goes to `a_b-2/`"
+            ),
+            "{w:?}"
+        );
     }
 
     #[test]

@@ -43,6 +43,9 @@ pub enum Error {
     /// Identification failed (no resonance found, optimiser did not converge, ...).
     #[error("identification: {0}")]
     Fit(String),
+    /// A batch finished with failed files (each one is a row of the summary).
+    #[error("batch: {0}")]
+    Batch(String),
     /// Wrong combination of command-line options.
     #[error("{0}")]
     Usage(String),

@@ -144,8 +144,15 @@ fn manifest_batch_recovers_the_pressure_trend() {
     );
     let (v, s) = read_summary(&out);
     assert_eq!(s.failed, 0);
+    // The summary keeps the labels as written; the directories are made safe.
     let labels: Vec<&str> = s.rows.iter().map(|r| r.label.as_str()).collect();
-    assert_eq!(labels, ["p1_bar", "smooth_2.0bar", "p3"]);
+    assert_eq!(labels, ["p1 bar", "smooth_2.0bar", "p3"]);
+    let dirs: Vec<&str> = s
+        .rows
+        .iter()
+        .map(|r| r.output_dir.as_deref().unwrap())
+        .collect();
+    assert_eq!(dirs, ["p1_bar", "smooth_2.0bar", "p3"]);
     for (r, p) in s.rows.iter().zip(pressures) {
         assert_eq!(r.status, "ok", "{:?}", r.error);
         assert_eq!(r.pressure_pa, p * 1e5);
@@ -161,7 +168,7 @@ fn manifest_batch_recovers_the_pressure_trend() {
         let row = &v["rows"][s.rows.iter().position(|x| x.label == r.label).unwrap()];
         assert!(validate(&params_schema(), row).is_empty());
         // Each file has its full report, whose fit.json is a valid fit document.
-        let dir = out.join(&r.label);
+        let dir = out.join(r.output_dir.as_ref().unwrap());
         let fit: Value =
             serde_json::from_str(&std::fs::read_to_string(dir.join("fit.json")).unwrap()).unwrap();
         assert!(validate(&fit_schema(), &fit).is_empty());
@@ -183,6 +190,7 @@ fn manifest_batch_recovers_the_pressure_trend() {
     for c in [
         "label",
         "file",
+        "output_dir",
         "pressure_bar",
         "status",
         "rms_db",
@@ -195,6 +203,8 @@ fn manifest_batch_recovers_the_pressure_trend() {
     }
     let recs: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
     assert_eq!(recs.len(), 3);
+    assert_eq!(&recs[0][0], "p1 bar");
+    assert_eq!(&recs[0][2], "p1_bar");
     let kc = h.iter().position(|c| c == "kr_n_m2").unwrap();
     let kr_csv: f64 = recs[2][kc].parse().unwrap();
     assert_eq!(kr_csv, s.rows[2].parameters["kr_n_m2"]);
@@ -440,7 +450,7 @@ fn failure_list_is_capped() {
 }
 
 /// Review polish: a manifest row with a missing field names the field, the
-/// manifest and its line.
+/// manifest and its line. Review 4.6: the row fails alone (pressure `null`).
 #[test]
 fn manifest_missing_fields_are_named() {
     let tmp = tempfile::tempdir().unwrap();
@@ -469,9 +479,20 @@ fn manifest_missing_fields_are_named() {
             .unwrap();
         assert_eq!(run.status.code(), Some(2));
         let e = String::from_utf8_lossy(&run.stderr);
-        assert_eq!(e.lines().count(), 1, "{e}");
-        assert!(e.contains(want), "{text:?}: {e}");
+        let failed: Vec<&str> = e
+            .lines()
+            .filter(|l| l.starts_with("tyrefit: failed: ") && l.contains(want))
+            .collect();
+        assert_eq!(failed.len(), 1, "{text:?}: {e}");
         assert!(!e.contains("is not a number"), "{e}");
+        let (v, s) = read_summary(&tmp.path().join("out"));
+        let i = s
+            .rows
+            .iter()
+            .position(|r| r.error.as_deref().is_some_and(|e| e.contains(want)))
+            .unwrap();
+        assert!(v["rows"][i]["pressure_bar"].is_null(), "{text:?}");
+        assert!(s.rows[i].output_dir.is_none());
     }
 }
 

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::batch::{run as run_batch, BatchSettings, BatchSummary};
+use crate::batch::{run_entries, BatchSettings, BatchSummary};
 use crate::error::{Error, Result};
 use crate::frf::parse_band;
 use crate::identify::FitOptions;
@@ -73,7 +73,11 @@ pub fn run(args: &Args) -> Result<()> {
         },
         progress: true,
     };
-    let summary = run_batch(&settings)?;
+    let (entries, warnings) = crate::batch::entries(&settings)?;
+    for w in &warnings {
+        eprintln!("tyrefit: warning: {w}");
+    }
+    let summary = run_entries(&settings, &entries)?;
     let n = summary.rows.len();
     let mut text = String::new();
     for t in &summary.trends {
@@ -107,7 +111,7 @@ pub fn run(args: &Args) -> Result<()> {
         for line in failure_lines(&summary, MAX_FAILURE_LINES, &summary_csv) {
             eprintln!("tyrefit: {line}");
         }
-        return Err(Error::Fit(format!(
+        return Err(Error::Batch(format!(
             "{} of {n} files failed; see {}",
             summary.failed,
             summary_csv.display()

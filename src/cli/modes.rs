@@ -17,7 +17,7 @@ pub struct Args {
     /// (with `--label`) or row, or `{"model": …, "parameters": {…}}`.
     #[arg(long)]
     pub params: PathBuf,
-    /// Row of a batch `summary.json` (its label or file).
+    /// Row of a batch `summary.json` (its label, output directory or file).
     #[arg(long)]
     pub label: Option<String>,
     /// Highest circumferential order (at most 10000: order 10000 of a 0.3 m ring has a

@@ -23,7 +23,7 @@ pub struct Args {
     /// `summary.json` (with `--label`) or row, or `{"model": …, "parameters": {…}}`.
     #[arg(long)]
     pub params: PathBuf,
-    /// Row of a batch `summary.json` to regenerate (its label or file).
+    /// Row of a batch `summary.json` to regenerate (its label, output directory or file).
     #[arg(long)]
     pub label: Option<String>,
     /// Frequency grid LO:HI:STEP in Hz, e.g. 20:400:0.5.

@@ -80,10 +80,31 @@ pub fn model_parameters(
             .filter_map(|r| r.get("label").and_then(Value::as_str))
             .collect();
         let row = match label {
-            Some(l) => rows.iter().find(|r| {
-                r.get("label").and_then(Value::as_str) == Some(l)
-                    || r.get("file").and_then(Value::as_str) == Some(l)
-            }),
+            // the label as written, else the output directory (unique), else the file
+            Some(l) => {
+                let is = |r: &&Value, key: &str| r.get(key).and_then(Value::as_str) == Some(l);
+                let by_label: Vec<&Value> = rows.iter().filter(|r| is(r, "label")).collect();
+                if by_label.len() > 1 {
+                    let dirs: Vec<&str> = by_label
+                        .iter()
+                        .filter_map(|r| r.get("output_dir").and_then(Value::as_str))
+                        .collect();
+                    return Err(Error::Usage(format!(
+                        "{where_}: {} rows have the label `{l}`; choose one by its output directory{}",
+                        by_label.len(),
+                        if dirs.is_empty() {
+                            String::new()
+                        } else {
+                            format!(" ({})", dirs.join(", "))
+                        }
+                    )));
+                }
+                by_label
+                    .first()
+                    .copied()
+                    .or_else(|| rows.iter().find(|r| is(r, "output_dir")))
+                    .or_else(|| rows.iter().find(|r| is(r, "file")))
+            }
             None if rows.len() == 1 => rows.first(),
             None => {
                 return Err(Error::Usage(format!(
@@ -163,6 +184,25 @@ mod tests {
             .to_string();
         assert!(e.contains("failed") && e.contains("bad"), "{e}");
         assert!(model_parameters(&summary, None, None, "s").is_err());
+        // The label as the user wrote it, or the row's output directory; a
+        // label that two rows share needs the directory.
+        let summary = json!({"rows": [
+            {"label": "<b>one</b>&amp", "file": "a.csv", "output_dir": "_b_one__b__amp", "status": "ok", "model": "ring", "parameters": {"kr_n_m2": 1.0}},
+            {"label": "dup", "file": "b.csv", "output_dir": "dup", "status": "ok", "model": "ring", "parameters": {"kr_n_m2": 2.0}},
+            {"label": "dup", "file": "c.csv", "output_dir": "dup-2", "status": "ok", "model": "ring", "parameters": {"kr_n_m2": 3.0}}
+        ]});
+        let kr = |l: &str| {
+            model_parameters(&summary, None, Some(l), "s").map(|p| p.parameters["kr_n_m2"])
+        };
+        assert_eq!(kr("<b>one</b>&amp").unwrap(), 1.0);
+        assert_eq!(kr("_b_one__b__amp").unwrap(), 1.0);
+        assert_eq!(kr("dup-2").unwrap(), 3.0);
+        assert_eq!(kr("c.csv").unwrap(), 3.0);
+        let e = kr("dup").unwrap_err().to_string();
+        assert!(
+            e.contains("2 rows have the label `dup`") && e.contains("dup, dup-2"),
+            "{e}"
+        );
         assert!(model_parameters(&json!({"model": "ring"}), None, None, "x").is_err());
         assert!(model_parameters(
             &json!({"model": "ring", "parameters": {"a": "b"}}),

@@ -226,9 +226,9 @@ pub fn summary_schema() -> Value {
             "required": ["label", "file", "pressure_bar", "pressure_pa", "model", "status", "error",
                          "parameters", "std_error", "rms_db", "max_abs_db", "frac", "output_dir"],
             "properties": {
-                "label": {"type": "string"},
-                "file": {"type": "string"},
-                "pressure_bar": {"type": ["number", "null"]},
+                "label": {"type": "string", "description": "the label as the user wrote it (manifest `label`, else the file's stem)"},
+                "file": {"type": "string", "description": "the file as given (manifest cell or argument)"},
+                "pressure_bar": {"type": ["number", "null"], "description": "null when the file has no usable pressure (a failed row)"},
                 "pressure_pa": {"type": ["number", "null"]},
                 "model": {"$ref": "#/$defs/model"},
                 "status": {"enum": ["ok", "failed"]},
@@ -239,7 +239,10 @@ pub fn summary_schema() -> Value {
                 "rms_db": num_or_null(),
                 "max_abs_db": num_or_null(),
                 "frac": num_or_null(),
-                "output_dir": {"type": ["string", "null"]}
+                "output_dir": {
+                    "type": ["string", "null"],
+                    "description": "the row's report directory in the batch directory: the label with characters outside [A-Za-z0-9._-] replaced by `_`, never starting with `.`, `-2`, `-3`, … on repeats; null when no report was written"
+                }
             }
         }),
     );
