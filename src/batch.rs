@@ -381,7 +381,7 @@ pub struct BatchRow {
     pub pressure_pa: f64,
     /// Model name.
     pub model: ModelKind,
-    /// `ok` or `failed`.
+    /// `ok`, `failed`, or `not converged` (the optimiser stopped at its limit: parameters kept, counted as failed, left out of the trends).
     pub status: String,
     /// The error of a failed file.
     pub error: Option<String>,
@@ -560,7 +560,19 @@ fn process(
     }));
     match result {
         Ok(Ok(fit)) => {
-            row.status = "ok".into();
+            // A fit whose optimiser stopped without converging keeps its last
+            // iterate in the row (and its report) but is not a result: it counts
+            // as failed and stays out of the trends.
+            let c = &fit.outcome.convergence;
+            if c.converged {
+                row.status = "ok".into();
+            } else {
+                row.status = "not converged".into();
+                row.error = Some(format!(
+                    "the optimiser did not converge ({}; {} iterations): the parameters are its last iterate",
+                    c.reason, c.iterations
+                ));
+            }
             row.parameters = fit.outcome.parameters.clone();
             row.std_error = fit.outcome.std_error.clone();
             row.free = fit.outcome.free.clone();

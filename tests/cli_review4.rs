@@ -235,3 +235,48 @@ fn clearer_messages_and_no_partial_report() {
     assert!(!tmp.path().join("fit.json").exists());
     assert!(!tmp.path().join("curves.csv").exists());
 }
+
+/// Batch takes the peak options of `fit`, and a fit that stops at the
+/// iteration limit is a `not converged` row (counted failed, out of the trends).
+#[test]
+fn batch_peak_options_and_not_converged_rows() {
+    let tmp = tempfile::tempdir().unwrap();
+    let a = tmp.path().join("a_2.0bar.csv");
+    let b = tmp.path().join("b_2.0bar.csv");
+    std::fs::copy(MEAS, &a).unwrap();
+    std::fs::copy(MEAS, &b).unwrap();
+    let out = tmp.path().join("out");
+    // wrong orders leave the refinement unconverged (as `fit` shows)
+    tyrefit()
+        .args([
+            "batch", "--model", "ring", "--tyre", TYRE, "--orders", "2,1", "--out",
+        ])
+        .arg(&out)
+        .arg(&a)
+        .arg(&b)
+        .assert()
+        .code(2);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for row in s["rows"].as_array().unwrap() {
+        assert_eq!(row["status"], "not converged", "{row}");
+        assert!(row["error"].as_str().unwrap().contains("did not converge"));
+        assert!(row["parameters"]["kr_n_m2"].is_number());
+    }
+    let a = tyrefit()
+        .args([
+            "batch",
+            "--model",
+            "ring",
+            "--tyre",
+            TYRE,
+            "--prominence-db",
+            "-1",
+            "--out",
+        ])
+        .arg(&out)
+        .arg(tmp.path().join("a_2.0bar.csv"))
+        .assert()
+        .code(2);
+    assert!(stderr_of(&a).contains("--prominence-db"));
+}

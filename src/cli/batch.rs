@@ -34,6 +34,15 @@ pub struct Args {
     /// Skip the whole-curve refinement (resonance/procedure estimate only).
     #[arg(long)]
     pub no_refine: bool,
+    /// Peak prominence threshold, dB.
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub prominence_db: f64,
+    /// Circumferential orders of the resonances, in frequency order (ring, beam, plate).
+    #[arg(long, allow_hyphen_values = true)]
+    pub orders: Option<String>,
+    /// Radial share above which a mode is taken as visible in a radial mobility.
+    #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
+    pub radial_share_threshold: f64,
     /// Quantity to assume when a file does not say (mobility, accelerance, receptance).
     #[arg(long)]
     pub quantity: Option<crate::frf::Quantity>,
@@ -60,6 +69,23 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     fit.refine = !args.no_refine;
+    if !(args.prominence_db.is_finite() && args.prominence_db >= 0.0) {
+        return Err(Error::Usage(format!(
+            "--prominence-db {}: must be a finite number of dB ≥ 0",
+            args.prominence_db
+        )));
+    }
+    fit.prominence_db = args.prominence_db;
+    if let Some(o) = &args.orders {
+        fit.orders = Some(super::fit::parse_orders(o)?);
+    }
+    if !(0.0..=1.0).contains(&args.radial_share_threshold) {
+        return Err(Error::Usage(format!(
+            "--radial-share-threshold {}: must be in [0, 1]",
+            args.radial_share_threshold
+        )));
+    }
+    fit.radial_share_threshold = args.radial_share_threshold;
     let settings = BatchSettings {
         model: args.model,
         tyre: args.tyre.clone(),

@@ -86,6 +86,26 @@ pub struct FitRun {
 /// Highest circumferential order `--orders` accepts.
 pub const MAX_ORDER: u64 = crate::cli::modes::MAX_ORDER as u64;
 
+/// Parse `--orders 1,2,3` (integers, |n| ≤ 10000).
+pub fn parse_orders(text: &str) -> Result<Vec<i64>> {
+    let mut v = Vec::new();
+    for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        v.push(
+            item.parse::<i64>()
+                .map_err(|_| Error::Usage(format!("--orders: `{item}` is not an integer order")))?,
+        );
+    }
+    if v.is_empty() {
+        return Err(Error::Usage("--orders: no orders given".into()));
+    }
+    if let Some(n) = v.iter().find(|n| n.unsigned_abs() > MAX_ORDER) {
+        return Err(Error::Usage(format!(
+            "--orders: order {n} is out of range (|n| ≤ {MAX_ORDER})"
+        )));
+    }
+    Ok(v)
+}
+
 /// Build the fit options from the command line.
 pub fn fit_options(args: &Args) -> Result<FitOptions> {
     let mut o = FitOptions {
@@ -98,21 +118,7 @@ pub fn fit_options(args: &Args) -> Result<FitOptions> {
         ..FitOptions::default()
     };
     if let Some(text) = &args.orders {
-        let mut v = Vec::new();
-        for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-            v.push(item.parse::<i64>().map_err(|_| {
-                Error::Usage(format!("--orders: `{item}` is not an integer order"))
-            })?);
-        }
-        if v.is_empty() {
-            return Err(Error::Usage("--orders: no orders given".into()));
-        }
-        if let Some(n) = v.iter().find(|n| n.unsigned_abs() > MAX_ORDER) {
-            return Err(Error::Usage(format!(
-                "--orders: order {n} is out of range (|n| ≤ {MAX_ORDER})"
-            )));
-        }
-        o.orders = Some(v);
+        o.orders = Some(parse_orders(text)?);
     }
     if let Some(text) = &args.free {
         let v: Vec<String> = text

@@ -231,7 +231,7 @@ pub fn summary_schema() -> Value {
                 "pressure_bar": {"type": ["number", "null"], "description": "null when the file has no usable pressure (a failed row)"},
                 "pressure_pa": {"type": ["number", "null"]},
                 "model": {"$ref": "#/$defs/model"},
-                "status": {"enum": ["ok", "failed"]},
+                "status": {"enum": ["ok", "failed", "not converged"]},
                 "error": {"type": ["string", "null"]},
                 "parameters": {"$ref": "#/$defs/parameters"},
                 "std_error": {"$ref": "#/$defs/parameters"},
