@@ -943,6 +943,15 @@ pub fn run(settings: &BatchSettings) -> Result<BatchSummary> {
 pub fn run_entries(settings: &BatchSettings, entries: &[BatchEntry]) -> Result<BatchSummary> {
     let tyre = TyreDescription::load(&settings.tyre)?;
     let kind = settings.model;
+    // A tyre description the model cannot be set up from fails every file the
+    // same way: say it once, before anything is fitted.
+    let probe = tyre_at_pressure(&tyre, kind, 2.0 * PA_PER_BAR);
+    if let Err(e) = crate::identify::check_tyre(kind, &probe) {
+        return Err(Error::Input(format!(
+            "{}: the {kind} model cannot be set up from this tyre description ({e}); nothing was fitted",
+            settings.tyre.display()
+        )));
+    }
     let fitter = |e: &BatchEntry| fit_file(e, kind, &tyre, &settings.fit, &settings.load);
     run_batch(
         entries,

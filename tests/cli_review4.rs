@@ -280,3 +280,34 @@ fn batch_peak_options_and_not_converged_rows() {
         .code(2);
     assert!(stderr_of(&a).contains("--prominence-db"));
 }
+
+/// A tyre file the model cannot be set up from stops the batch once, before
+/// any file is fitted (it had failed every file with the same error).
+#[test]
+fn batch_with_an_unusable_tyre_description_stops_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let tyre = tmp.path().join("t.toml");
+    std::fs::write(
+        &tyre,
+        "[ring]\nradius_m = 0.275\nwidth_m = 0.165\nmass_per_length_kg_m = 1.815\nea_n = 1.32e5\nei_n_m2 = 1.1\n",
+    )
+    .unwrap();
+    let a = tmp.path().join("a_2.0bar.csv");
+    std::fs::copy(MEAS, &a).unwrap();
+    let out = tmp.path().join("out");
+    let r = tyrefit()
+        .args(["batch", "--model", "timoshenko", "--tyre"])
+        .arg(&tyre)
+        .arg("--out")
+        .arg(&out)
+        .arg(&a)
+        .assert()
+        .code(2);
+    let err = stderr_of(&r);
+    assert!(
+        err.contains("shear_stiffness_n") && err.contains("nothing was fitted"),
+        "{err}"
+    );
+    assert_eq!(err.matches("shear_stiffness_n").count(), 1, "{err}");
+    assert!(!out.exists());
+}

@@ -222,6 +222,18 @@ pub fn fit(
     Ok(outcome)
 }
 
+/// Check that `kind` can be set up for a fit from `tyre` (the parameters a
+/// fit cannot identify are given or derivable), without any data: what every
+/// fit would fail on first.
+pub fn check_tyre(kind: ModelKind, tyre: &TyreDescription) -> Result<()> {
+    match kind {
+        ModelKind::Ring => crate::model::ring::RingModel::from_tyre(tyre).map(|_| ()),
+        ModelKind::Plate => plate::given_for_fit(tyre).map(|_| ()),
+        ModelKind::Timoshenko => timoshenko::given_for_fit(tyre).map(|_| ()),
+        ModelKind::Sdof => Ok(()),
+    }
+}
+
 /// Parse `--resonances 114,137:2,165` (Hz, optional `:order`).
 pub fn parse_resonance_list(text: &str) -> Result<Vec<(f64, Option<i64>)>> {
     let mut out = Vec::new();

@@ -196,15 +196,10 @@ fn decimate(frf: &Frf, max_lines: usize) -> Frf {
     }
 }
 
-/// Fit the plate model (SPEC §4.1): `frf` is a measured mobility (any quantity;
-/// converted), or `None` with `options.resonances_hz` (tension step only).
-pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
+/// The plate parameters a fit starts from ([`PlateModel::from_tyre`]), with
+/// the dimensions and surface mass it cannot do without.
+pub fn given_for_fit(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
     let (given, derived) = PlateModel::from_tyre(tyre)?;
-    let mut notes: Vec<String> = derived
-        .iter()
-        .map(|d| format!("derived from the tyre description: {d}"))
-        .collect();
-    let mut steps: Vec<serde_json::Value> = Vec::new();
     for key in ["lx_m", "ly_m", "mass_per_area_kg_m2"] {
         if !given.contains_key(key) {
             return Err(Error::parameter(
@@ -214,6 +209,18 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
             ));
         }
     }
+    Ok((given, derived))
+}
+
+/// Fit the plate model (SPEC §4.1): `frf` is a measured mobility (any quantity;
+/// converted), or `None` with `options.resonances_hz` (tension step only).
+pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
+    let (given, derived) = given_for_fit(tyre)?;
+    let mut notes: Vec<String> = derived
+        .iter()
+        .map(|d| format!("derived from the tyre description: {d}"))
+        .collect();
+    let mut steps: Vec<serde_json::Value> = Vec::new();
     if !(options.bx_by_ratio.is_finite() && options.bx_by_ratio > 0.0) {
         return Err(Error::Usage(format!(
             "--bx-by-ratio must be a positive number (got {})",

@@ -18,10 +18,10 @@ use crate::tyre::TyreDescription;
 /// Default fit band, Hz (the beam, like the ring, is valid below about 400 Hz).
 pub const DEFAULT_BAND_HZ: (f64, f64) = (20.0, 400.0);
 
-/// Fit the Timoshenko beam to a mobility (any quantity) or to `options.resonances_hz`
-/// (the shared circumferential flow, [`circumferential::fit`], on the whole band).
-pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
-    let (given, mut notes) = TimoshenkoModel::given_from_tyre(tyre)?;
+/// The beam parameters a fit starts from ([`TimoshenkoModel::given_from_tyre`]),
+/// with the shear stiffness and rotary inertia the fit cannot do without.
+pub fn given_for_fit(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
+    let (given, notes) = TimoshenkoModel::given_from_tyre(tyre)?;
     for k in ["shear_stiffness_n", "rotary_inertia_kg_m"] {
         if !given.contains_key(k) {
             return Err(Error::parameter(
@@ -30,6 +30,13 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
             ));
         }
     }
+    Ok((given, notes))
+}
+
+/// Fit the Timoshenko beam to a mobility (any quantity) or to `options.resonances_hz`
+/// (the shared circumferential flow, [`circumferential::fit`], on the whole band).
+pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
+    let (given, mut notes) = given_for_fit(tyre)?;
     let mut model_options = ModelOptions {
         tolerance: options.model_options.tolerance.max(1e-7),
         ..options.model_options.clone()
