@@ -399,8 +399,8 @@ pub fn summary(outcome: &FitOutcome) -> String {
                 "  {:>11.3} {:>10.3} {:>8.3} {:>6}  {:<10}  {:>11}\n",
                 r.measured_hz,
                 r.model_hz,
-                // + 0.0 turns a −0 into 0 (no "-0.000")
-                100.0 * (r.model_hz / r.measured_hz - 1.0) + 0.0,
+                // rounded to the digits shown, + 0.0 turning −0 into 0 (no "-0.000")
+                (1e5 * (r.model_hz / r.measured_hz - 1.0)).round() / 1e3 + 0.0,
                 r.order,
                 r.branch,
                 r.loss_factor

@@ -475,7 +475,7 @@ impl<'a> ReportPage<'a> {
                         esc(&r.branch),
                         r.measured_hz,
                         r.model_hz,
-                        100.0 * (r.model_hz - r.measured_hz) / r.measured_hz + 0.0,
+                        (1e4 * (r.model_hz - r.measured_hz) / r.measured_hz).round() / 1e2 + 0.0,
                         r.loss_factor.map(fmt_num).unwrap_or_else(|| "–".into())
                     );
                 }
