@@ -29,6 +29,22 @@ pub const KNOWN_SECTIONS: [&str; 10] = [
     "fe",
 ];
 
+/// Keys of the shared sections (`[rig]`, `[geometry]`, `[material]`); any
+/// other key there is an error at load.
+pub const SHARED_KEYS: [(&str, &[&str]); 3] = [
+    ("rig", &["pressure_pa", "rim_mass_kg", "tyre_mass_kg"]),
+    (
+        "geometry",
+        &[
+            "rim_radius_m",
+            "section_width_m",
+            "sidewall_height_m",
+            "tread_thickness_m",
+        ],
+    ),
+    ("material", &["young_pa", "poisson", "density_kg_m3"]),
+];
+
 /// A parsed tyre description.
 #[derive(Debug, Clone, Default)]
 pub struct TyreDescription {
@@ -109,11 +125,26 @@ impl TyreDescription {
                 ));
             }
         }
+        let toml_text = (ext == "toml").then_some(text.as_str());
+        // The shared sections have a fixed set of keys: a misspelt one (say
+        // `rim_mas_kg`) would otherwise be ignored and its default used.
+        for (section, known) in SHARED_KEYS {
+            if let Some(Value::Object(map)) = document.get(section) {
+                for k in map.keys() {
+                    if !known.contains(&k.as_str()) {
+                        return Err(Error::parse(
+                            path,
+                            toml_text.and_then(|t| toml_key_line(t, section, k)),
+                            format!("[{section}] {k}: unknown key (known: {})", known.join(", ")),
+                        ));
+                    }
+                }
+            }
+        }
         let tyre = TyreDescription {
             path: Some(path.to_path_buf()),
             document,
         };
-        let toml_text = (ext == "toml").then_some(text.as_str());
         if let Some((section, key, message)) = tyre.out_of_range() {
             return Err(Error::parse(
                 path,

@@ -311,3 +311,69 @@ fn batch_with_an_unusable_tyre_description_stops_once() {
     assert_eq!(err.matches("shear_stiffness_n").count(), 1, "{err}");
     assert!(!out.exists());
 }
+
+// ---- review 5 (claims versus behaviour)
+
+/// A misspelt key in the shared sections is an error with its line (it was
+/// ignored and its default used).
+#[test]
+fn unknown_keys_in_shared_sections_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(TYRE).unwrap();
+    assert!(text.contains("\nrim_mass_kg"));
+    let bad = tmp.path().join("typo.toml");
+    std::fs::write(&bad, text.replacen("\nrim_mass_kg", "\nrim_mas_kg", 1)).unwrap();
+    let a = tyrefit()
+        .args(["fit", "--model", "plate", "--tyre"])
+        .arg(&bad)
+        .arg(MEAS)
+        .assert()
+        .code(2);
+    let err = stderr_of(&a);
+    assert!(err.contains("[rig] rim_mas_kg: unknown key") && err.contains("typo.toml:"), "{err}");
+}
+
+/// `fe`: the built-in section values used are said; `.uff` output is UFF58;
+/// a `full` model too large to factorise is refused before assembly.
+#[test]
+fn fe_defaults_uff_output_and_full_size_guard() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ring_only = concat!(env!("CARGO_MANIFEST_DIR"), "/measurements/pressure-series/tyre.toml");
+    let out = tmp.path().join("fe.uff");
+    let a = tyrefit()
+        .args(["fe", "--tyre", ring_only, "--method", "harmonic", "--freq", "100:200:100", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let err = stderr_of(&a);
+    assert!(err.contains("built-in values") && err.contains("[geometry] tread_thickness_m"), "{err}");
+    let frf = tyrefit::io::load(&out, None, &tyrefit::io::LoadOptions::default()).unwrap();
+    assert_eq!(frf.metadata.format, "uff58");
+    assert_eq!(frf.len(), 2);
+    let a = tyrefit()
+        .args(["fe", "--tyre", TYRE, "--method", "full", "--sectors", "100000", "--freq", "100:200:100", "--out"])
+        .arg(tmp.path().join("full.csv"))
+        .assert()
+        .code(2);
+    assert!(stderr_of(&a).contains("at most 80000 DOFs"), "{}", stderr_of(&a));
+}
+
+/// `simulate --quantity receptance` from 0 Hz says that it drops the 0 Hz line.
+#[test]
+fn simulate_says_when_a_line_is_dropped() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("sd.json");
+    std::fs::write(
+        &p,
+        r#"{"model":"sdof","parameters":{"mass_kg":10,"stiffness_n_m":1e6,"damping_n_s_m":50}}"#,
+    )
+    .unwrap();
+    let a = tyrefit()
+        .args(["simulate", "--params"])
+        .arg(&p)
+        .args(["--freq", "0:100:10", "--quantity", "receptance", "--out"])
+        .arg(tmp.path().join("r.csv"))
+        .assert()
+        .success();
+    assert!(stderr_of(&a).contains("0 Hz line was dropped"), "{}", stderr_of(&a));
+}

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use num_complex::Complex64;
 
+use super::convert::OutputFormat;
 use crate::error::{Error, Result};
 use crate::fe::{self, FeConfig, Method};
 use crate::frf::parse_grid;
@@ -27,13 +28,13 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "periodic")]
     pub method: Method,
     /// Number of sectors N (periodic, full); overrides `[fe] sectors`.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub sectors: Option<usize>,
     /// Frequency grid LO:HI:STEP in Hz.
     #[arg(long, default_value = "20:2000:4", allow_hyphen_values = true)]
     pub freq: String,
     /// Radius of the excitation/receiver patch, m (default 5 mm or `[fe] patch_radius_m`).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub patch_radius_m: Option<f64>,
     /// Use the grooved tread (`[fe] groove_*`) instead of the smooth one.
     #[arg(long)]
@@ -47,7 +48,8 @@ pub struct Args {
     /// Also write the dispersion table `<out stem>.modes.json` and `.modes.csv`.
     #[arg(long)]
     pub modes: bool,
-    /// Highest circumferential order in the dispersion table.
+    /// Highest circumferential order in the dispersion table (at most 10000; the periodic
+    /// model has orders up to N/2 only).
     #[arg(long, default_value_t = 20)]
     pub modes_max_order: usize,
     /// Natural frequencies per order in the dispersion table.
@@ -57,6 +59,13 @@ pub struct Args {
 
 /// Run `tyrefit fe`.
 pub fn run(args: &Args) -> Result<()> {
+    if args.modes_max_order > crate::cli::modes::MAX_ORDER {
+        return Err(Error::Usage(format!(
+            "--modes-max-order {}: at most {}",
+            args.modes_max_order,
+            crate::cli::modes::MAX_ORDER
+        )));
+    }
     if args.modes && args.modes_count == 0 {
         return Err(Error::Usage(
             "--modes-count 0: the dispersion table needs at least one frequency per order".into(),
@@ -65,8 +74,34 @@ pub fn run(args: &Args) -> Result<()> {
     // the FE solvers parallelise over harmonics/frequencies with rayon; keep
     // faer's own kernels sequential inside them (nested parallelism thrashes)
     faer::set_global_parallelism(faer::Par::Seq);
+    let format = super::convert::output_format(&args.out)?;
     let tyre = TyreDescription::load(&args.tyre)?;
     let mut config = FeConfig::from_tyre(&tyre)?;
+    // The section's dimensions and material not in the tyre file are the
+    // built-in 165/70R13 defaults: say which, so that a file without
+    // [geometry]/[material] does not silently mesh another tyre.
+    let builtin = FeConfig::default().section;
+    let mut defaults = Vec::new();
+    for (section, key, value) in [
+        ("geometry", "rim_radius_m", builtin.rim_radius_m),
+        ("geometry", "section_width_m", builtin.tread_width_m),
+        ("geometry", "sidewall_height_m", builtin.sidewall_height_m),
+        ("geometry", "tread_thickness_m", builtin.tread_thickness_m),
+        ("material", "young_pa", builtin.material.young_pa),
+        ("material", "poisson", builtin.material.poisson),
+        ("material", "density_kg_m3", builtin.material.density_kg_m3),
+    ] {
+        if tyre.number(section, key)?.is_none() {
+            defaults.push(format!("[{section}] {key} = {value}"));
+        }
+    }
+    if !defaults.is_empty() {
+        eprintln!(
+            "warning: {}: not given, the FE section uses the built-in values {}",
+            args.tyre.display(),
+            defaults.join(", ")
+        );
+    }
     if let Some(n) = args.sectors {
         if args.method == Method::Harmonic {
             eprintln!("note: --sectors {n} has no effect with --method harmonic (the N → ∞ limit)");
@@ -123,6 +158,9 @@ pub fn run(args: &Args) -> Result<()> {
         ("harmonics_summed", resp.harmonics.to_string()),
         ("compute_seconds", format!("{seconds:.2}")),
     ];
+    if !defaults.is_empty() {
+        labels.push(("builtin_defaults", defaults.join("; ")));
+    }
     if !mesh_notes.is_empty() {
         labels.push((
             "mesh_notes",
@@ -145,17 +183,26 @@ pub fn run(args: &Args) -> Result<()> {
         ));
     }
     let y = resp.mobility(0);
-    write_mobility_csv(
+    write_mobility(
         &args.out,
+        format,
         &freqs,
         &y,
         &labels,
         "driving point (tread centre, θ = 0)",
     )?;
     if let Some(r) = config.receiver {
-        let p = sibling(&args.out, "receiver.csv");
+        let p = receiver_path(&args.out, format);
         let what = format!("receiver (θ = {} rad, z = {} m)", r.theta_rad, r.z_m);
-        write_mobility_csv(&p, &freqs, &resp.mobility(1), &labels, &what)?;
+        write_mobility(&p, format, &freqs, &resp.mobility(1), &labels, &what)?;
+    }
+    if args.modes && args.method != Method::Harmonic && args.modes_max_order > config.sectors / 2 {
+        eprintln!(
+            "note: --modes-max-order {}: the periodic model with N = {} sectors has orders 0..={} only",
+            args.modes_max_order,
+            config.sectors,
+            config.sectors / 2
+        );
     }
     if args.modes {
         let modes = fe::config::modes(
@@ -187,7 +234,7 @@ pub fn run(args: &Args) -> Result<()> {
     }
     let mut written = vec![args.out.display().to_string()];
     if config.receiver.is_some() {
-        written.push(sibling(&args.out, "receiver.csv").display().to_string());
+        written.push(receiver_path(&args.out, format).display().to_string());
     }
     if args.modes {
         written.push(sibling(&args.out, "modes.json").display().to_string());
@@ -216,6 +263,40 @@ fn sibling(out: &Path, suffix: &str) -> PathBuf {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "fe".into());
     out.with_file_name(format!("{stem}.{suffix}"))
+}
+
+/// `<out stem>.receiver.<csv|uff>` beside `out`.
+fn receiver_path(out: &Path, format: OutputFormat) -> PathBuf {
+    match format {
+        OutputFormat::Csv => sibling(out, "receiver.csv"),
+        OutputFormat::Uff58 => sibling(out, "receiver.uff"),
+    }
+}
+
+/// The mobility as canonical CSV ([`write_mobility_csv`]) or UFF58 (the
+/// provenance labels in the FRF's metadata), by `format`.
+fn write_mobility(
+    path: &Path,
+    format: OutputFormat,
+    freqs: &[f64],
+    y: &[Complex64],
+    labels: &[(&str, String)],
+    what: &str,
+) -> Result<()> {
+    match format {
+        OutputFormat::Csv => write_mobility_csv(path, freqs, y, labels, what),
+        OutputFormat::Uff58 => {
+            let mut frf =
+                crate::frf::Frf::new(freqs.to_vec(), y.to_vec(), crate::frf::Quantity::Mobility)?;
+            frf.metadata
+                .labels
+                .insert("response".into(), what.to_string());
+            for (k, v) in labels {
+                frf.metadata.labels.insert(k.to_string(), v.clone());
+            }
+            crate::io::uff::write_uff58(path, std::slice::from_ref(&frf))
+        }
+    }
 }
 
 /// Mobility CSV: `# key: value` provenance lines, then the canonical CSV

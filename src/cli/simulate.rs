@@ -76,6 +76,12 @@ pub fn read_model_parameters(
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let mut doc: Value = serde_json::from_str(&text)
         .map_err(|e| Error::parse(path, Some(e.line()), format!("invalid JSON: {e}")))?;
+    if label.is_some() && doc.get("rows").is_none() {
+        eprintln!(
+            "note: {} is not a batch summary: --label is not used",
+            path.display()
+        );
+    }
     let bare = doc.get("model").is_none() && doc.get("fits").is_none() && doc.get("rows").is_none();
     if bare {
         match (flag, doc.as_object_mut()) {
@@ -229,6 +235,10 @@ pub fn run(args: &Args) -> Result<()> {
     let mut frf = Frf::new(grid, y, Quantity::Mobility)?;
     if quantity != Quantity::Mobility {
         frf = frf.to_quantity(quantity)?;
+        // e.g. the 0 Hz line, where receptance = Y/(iω) is not defined from Y
+        for w in &frf.metadata.warnings {
+            eprintln!("warning: {}: {w}", args.out.display());
+        }
     }
     match format {
         OutputFormat::Csv => crate::io::csv::write_canonical(&args.out, &frf)?,

@@ -470,12 +470,11 @@ pub fn compute(
                 &config.damping,
                 &config.solve,
             ),
-        Method::Full => FullModel::new(mesh, config.sectors, config.theta_order)?.receptance(
-            frequency_hz,
-            &drive,
-            &receivers,
-            &config.damping,
-        ),
+        Method::Full => {
+            check_full_size(mesh, config.sectors, config.theta_order)?;
+            FullModel::new(mesh, config.sectors, config.theta_order)?
+        }
+        .receptance(frequency_hz, &drive, &receivers, &config.damping),
     }
 }
 
@@ -503,4 +502,24 @@ pub fn modes(
         }
     }
     Ok(out)
+}
+
+/// Most DOFs the `full` method assembles: its sparse LU needs ≈1.65 GB at
+/// 34 k DOFs and grows like DOFs^1.85 (measured at N = 8, 16 on the shipped
+/// section), so this is ≈8 GB.
+pub const MAX_FULL_DOFS: usize = 80_000;
+
+/// Refuse a `full` model too large to factorise on a workstation, before
+/// assembling it.
+pub fn check_full_size(mesh: &Mesh2d, sectors: usize, theta_order: usize) -> Result<()> {
+    let cell = crate::fe::periodic::Sector::new(mesh, sectors.max(2), theta_order)?.cell_dofs();
+    let dofs = cell.saturating_mul(sectors);
+    if dofs > MAX_FULL_DOFS {
+        let gb = 1.65 * (dofs as f64 / 34e3).powf(1.85);
+        return Err(Error::Usage(format!(
+            "--method full with N = {sectors} sectors: {dofs} DOFs, whose sparse LU needs ≈{gb:.0} GB; at most {MAX_FULL_DOFS} DOFs (N ≤ {} on this mesh). Use --method periodic: the same mobility on the same mesh, per harmonic",
+            MAX_FULL_DOFS / cell.max(1)
+        )));
+    }
+    Ok(())
 }

@@ -130,7 +130,15 @@ pub fn model_parameters(
 }
 
 fn row_parameters(row: &Value, where_: &str) -> Result<ModelParameters> {
-    if row.get("status").and_then(Value::as_str) != Some("ok") {
+    let status = row.get("status").and_then(Value::as_str);
+    if status == Some("not converged") {
+        let label = row.get("label").and_then(Value::as_str).unwrap_or("?");
+        let err = row.get("error").and_then(Value::as_str).unwrap_or("");
+        return Err(Error::Input(format!(
+            "{where_}: row `{label}` did not converge in the batch ({err}); its parameters are an optimiser's last iterate, not an identification: copy them into a {{\"model\", \"parameters\"}} file to simulate them anyway"
+        )));
+    }
+    if status != Some("ok") {
         let label = row.get("label").and_then(Value::as_str).unwrap_or("?");
         let err = row.get("error").and_then(Value::as_str).unwrap_or("");
         return Err(Error::Input(format!(
