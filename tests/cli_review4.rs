@@ -330,7 +330,10 @@ fn unknown_keys_in_shared_sections_are_refused() {
         .assert()
         .code(2);
     let err = stderr_of(&a);
-    assert!(err.contains("[rig] rim_mas_kg: unknown key") && err.contains("typo.toml:"), "{err}");
+    assert!(
+        err.contains("[rig] rim_mas_kg: unknown key") && err.contains("typo.toml:"),
+        "{err}"
+    );
 }
 
 /// `fe`: the built-in section values used are said; `.uff` output is UFF58;
@@ -338,24 +341,54 @@ fn unknown_keys_in_shared_sections_are_refused() {
 #[test]
 fn fe_defaults_uff_output_and_full_size_guard() {
     let tmp = tempfile::tempdir().unwrap();
-    let ring_only = concat!(env!("CARGO_MANIFEST_DIR"), "/measurements/pressure-series/tyre.toml");
+    let ring_only = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/measurements/pressure-series/tyre.toml"
+    );
     let out = tmp.path().join("fe.uff");
     let a = tyrefit()
-        .args(["fe", "--tyre", ring_only, "--method", "harmonic", "--freq", "100:200:100", "--out"])
+        .args([
+            "fe",
+            "--tyre",
+            ring_only,
+            "--method",
+            "harmonic",
+            "--freq",
+            "100:200:100",
+            "--out",
+        ])
         .arg(&out)
         .assert()
         .success();
     let err = stderr_of(&a);
-    assert!(err.contains("built-in values") && err.contains("[geometry] tread_thickness_m"), "{err}");
+    assert!(
+        err.contains("built-in values") && err.contains("[geometry] tread_thickness_m"),
+        "{err}"
+    );
     let frf = tyrefit::io::load(&out, None, &tyrefit::io::LoadOptions::default()).unwrap();
     assert_eq!(frf.metadata.format, "uff58");
     assert_eq!(frf.len(), 2);
     let a = tyrefit()
-        .args(["fe", "--tyre", TYRE, "--method", "full", "--sectors", "100000", "--freq", "100:200:100", "--out"])
+        .args([
+            "fe",
+            "--tyre",
+            TYRE,
+            "--method",
+            "full",
+            "--sectors",
+            "100000",
+            "--freq",
+            "100:200:100",
+            "--out",
+        ])
         .arg(tmp.path().join("full.csv"))
         .assert()
         .code(2);
-    assert!(stderr_of(&a).contains("at most 80000 DOFs"), "{}", stderr_of(&a));
+    assert!(
+        stderr_of(&a).contains("at most 80000 DOFs"),
+        "{}",
+        stderr_of(&a)
+    );
 }
 
 /// `simulate --quantity receptance` from 0 Hz says that it drops the 0 Hz line.
@@ -375,5 +408,9 @@ fn simulate_says_when_a_line_is_dropped() {
         .arg(tmp.path().join("r.csv"))
         .assert()
         .success();
-    assert!(stderr_of(&a).contains("0 Hz line was dropped"), "{}", stderr_of(&a));
+    assert!(
+        stderr_of(&a).contains("0 Hz line was dropped"),
+        "{}",
+        stderr_of(&a)
+    );
 }

@@ -694,3 +694,58 @@ fn cli_method_and_nodes_reach_the_beam() {
     let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
     assert!(err.contains("--method fd"), "{err}");
 }
+
+/// Modal loss factors: η for equal loss factors at rest, α/ω + βω for
+/// proportional damping, and the ring's (same formula) in the shear-rigid limit.
+#[test]
+fn modal_loss_factors() {
+    let (base, _, _) = reference();
+    let mut p = base.clone();
+    for k in ["eta_r", "eta_theta", "eta_belt"] {
+        p.insert(k.into(), 0.05);
+    }
+    for m in beam(&p, &ModelOptions::default()).modes(6) {
+        if m.frequency_hz > 0.0 {
+            let e = m.loss_factor.unwrap();
+            assert!((e - 0.05).abs() < 1e-9, "{m:?}");
+        }
+    }
+    let mut p = base.clone();
+    for k in ["eta_r", "eta_theta", "eta_belt"] {
+        p.insert(k.into(), 0.0);
+    }
+    p.insert("alpha_per_s".into(), 14.4);
+    p.insert("beta_s".into(), 8e-5);
+    for m in beam(&p, &ModelOptions::default()).modes(3) {
+        let w = 2.0 * PI * m.frequency_hz;
+        if w > 0.0 {
+            let e = m.loss_factor.unwrap();
+            assert!(
+                (e - (14.4 / w + 8e-5 * w)).abs() < 1e-12 * e.max(1.0),
+                "{m:?}"
+            );
+        }
+    }
+    // mixed loss factors: the shear-rigid beam's lower modes carry the ring's
+    let mut p = base.clone();
+    p.insert("eta_r".into(), 0.02);
+    p.insert("eta_theta".into(), 0.07);
+    p.insert("eta_belt".into(), 0.04);
+    let ring_p: Parameters = p
+        .iter()
+        .filter(|(k, _)| !matches!(k.as_str(), "shear_stiffness_n" | "rotary_inertia_kg_m"))
+        .map(|(k, v)| (k.clone(), *v))
+        .collect();
+    let ring = build_model(ModelKind::Ring, &ring_p, &ModelOptions::default()).unwrap();
+    p.insert("shear_stiffness_n".into(), 1e12);
+    p.insert("rotary_inertia_kg_m".into(), 0.0);
+    let bm = beam(&p, &ModelOptions::default()).modes(4);
+    for r in ring.modes(4).iter().filter(|m| m.frequency_hz > 1.0) {
+        let b = bm
+            .iter()
+            .find(|b| b.order == r.order && (b.frequency_hz / r.frequency_hz - 1.0).abs() < 1e-6)
+            .unwrap_or_else(|| panic!("{r:?}"));
+        let (eb, er) = (b.loss_factor.unwrap(), r.loss_factor.unwrap());
+        assert!((eb - er).abs() < 1e-6, "{r:?}: beam {eb}, ring {er}");
+    }
+}

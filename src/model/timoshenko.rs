@@ -803,6 +803,38 @@ impl TimoshenkoModel {
         )
     }
 
+    /// Modal loss factor of the undamped harmonic mode (n, ω > 0) with shape `y`
+    /// (transformed coordinates, as `order_modes` gives it): the Rayleigh quotient
+    /// `η = yᵀ K″ y / (ω² yᵀ M y) + α/ω + βω`, `K″` the imaginary part of the
+    /// loss-factor stiffness. Exactly η for equal loss factors at rest, first
+    /// order in η otherwise (as the ring's).
+    fn modal_loss_factor(&self, n: f64, omega: f64, y: &Vector3<f64>) -> Option<f64> {
+        if !(omega > 0.0) {
+            return None;
+        }
+        let c = self.coef(0.0, true);
+        let a12 = -c.c12_1.im * n;
+        let a13 = -c.c13_1.im * n;
+        let k = Matrix3::new(
+            c.c11_0.im + c.c11_2.im * n * n,
+            a12,
+            a13,
+            a12,
+            c.c22_0.im + c.c22_2.im * n * n,
+            c.c23.im,
+            a13,
+            c.c23.im,
+            c.c33_0.im + c.c33_2.im * n * n,
+        );
+        let m = self.mass_diag();
+        let mass: f64 = (0..3).map(|i| m[i] * y[i] * y[i]).sum();
+        if !(mass > 0.0) {
+            return None;
+        }
+        let q = (y.transpose() * k * y)[(0, 0)];
+        Some(q / (omega * omega * mass) + self.alpha_per_s / omega + self.beta_s * omega)
+    }
+
     /// Lowest undamped natural frequency (rad/s) of harmonic order n (Coriolis
     /// neglected), used to choose the truncation.
     fn lowest_omega(&self, n: f64) -> f64 {
@@ -1561,7 +1593,10 @@ impl MobilityModel for TimoshenkoModel {
                     branch: Some(Self::branch_label(n, index, share).into()),
                     frequency_hz: w / (2.0 * PI),
                     radial_share: Some(share),
-                    loss_factor: None,
+                    loss_factor: match fd_nodes {
+                        None => self.modal_loss_factor(n as f64, w, &y),
+                        Some(_) => None,
+                    },
                 });
             }
         }
