@@ -267,7 +267,10 @@ fn single_fit_report_contents() {
     let v: Value = serde_json::from_str(&text).unwrap();
     let errs = validate(&fit_schema(), &v);
     assert!(errs.is_empty(), "{errs:?}");
-    assert!(validate(&params_schema(), &v).is_empty());
+    // The stand-in model calls itself a ring but has none of the ring's keys:
+    // not something `simulate` can read, and the params schema says so.
+    let perrs = validate(&params_schema(), &v);
+    assert!(perrs.iter().any(|e| e.contains("radius_m")), "{perrs:?}");
     let doc: FitDocument = serde_json::from_value(v.clone()).unwrap();
     assert_eq!(doc.schema, "tyrefit.fit/1");
     assert_eq!(doc.model, ModelKind::Ring);
@@ -554,6 +557,20 @@ fn fit_all_on_shipped_data() {
     let v: Value = serde_json::from_str(&read(&dir.path().join("fit.json"))).unwrap();
     let errs = validate(&fit_schema(), &v);
     assert!(errs.is_empty(), "{errs:?}");
+    // every real fit is a `params` document (what simulate reads back)
+    for fit in v["fits"].as_array().unwrap() {
+        let perrs = validate(&params_schema(), fit);
+        assert!(perrs.is_empty(), "{}: {perrs:?}", fit["model"]);
+    }
+    // and a params document missing a required key is not
+    let mut broken = v["fits"][0].clone();
+    let key = if broken["model"] == "sdof" {
+        "mass_kg"
+    } else {
+        "radius_m"
+    };
+    broken["parameters"].as_object_mut().unwrap().remove(key);
+    assert!(!validate(&params_schema(), &broken).is_empty());
     if fits.len() > 1 {
         let coll: FitCollection = serde_json::from_value(v).unwrap();
         for w in coll

@@ -87,7 +87,7 @@ pub const KEYS: [&str; 16] = {
 };
 
 /// Keys that default to 0 when absent.
-const OPTIONAL_ZERO: [&str; 6] = [
+pub const OPTIONAL_ZERO: [&str; 6] = [
     "rotation_rad_s",
     "eta_r",
     "eta_theta",

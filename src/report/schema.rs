@@ -197,21 +197,57 @@ pub fn fit_schema() -> Value {
 
 /// Schema of what `simulate` reads back (a fit document or a summary row).
 pub fn params_schema() -> Value {
+    use crate::model::{parameter_unit, plate, ring, sdof, timoshenko};
+    // Per model: every key (SI unit in its description) and the keys
+    // `simulate` cannot do without; the others default (0, or as documented).
+    let timoshenko_required: Vec<&str> = timoshenko::KEYS
+        .iter()
+        .copied()
+        .filter(|k| !timoshenko::OPTIONAL_ZERO.contains(k))
+        .collect();
+    let per_model = |name: &str, keys: &[&str], required: &[&str]| {
+        let props: serde_json::Map<String, Value> = keys
+            .iter()
+            .map(|k| {
+                let unit = parameter_unit(k);
+                let d = if unit.is_empty() {
+                    "dimensionless".to_string()
+                } else {
+                    unit.to_string()
+                };
+                (k.to_string(), json!({"type": "number", "description": d}))
+            })
+            .collect();
+        json!({
+            "type": "object",
+            "properties": {
+                "model": {"const": name},
+                "parameters": {
+                    "type": "object",
+                    "required": required,
+                    "properties": props,
+                    "additionalProperties": false
+                }
+            }
+        })
+    };
     json!({
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": "https://tyrefit.invalid/schema/params-1.json",
         "title": "tyrefit parameters",
-        "description": "A model and its parameters: any fit document or batch summary row.",
+        "description": "A model and its parameters (SI, by JSON key): any fit document or successful batch summary row; what `simulate --params` reads.",
         "type": "object",
         "required": ["model", "parameters"],
         "properties": {
             "model": model_enum(),
-            "parameters": {
-                "type": "object",
-                "description": "SI values by JSON key",
-                "additionalProperties": {"type": "number"}
-            }
-        }
+            "parameters": {"type": "object"}
+        },
+        "anyOf": [
+            per_model("ring", &ring::RING_KEYS, &ring::RING_REQUIRED),
+            per_model("plate", &plate::KEYS, &["lx_m", "ly_m", "mass_per_area_kg_m2", "bx_n_m", "by_n_m"]),
+            per_model("timoshenko", &timoshenko::KEYS, &timoshenko_required),
+            per_model("sdof", &sdof::KEYS, &["mass_kg", "stiffness_n_m"])
+        ]
     })
 }
 
