@@ -414,3 +414,34 @@ fn simulate_says_when_a_line_is_dropped() {
         stderr_of(&a)
     );
 }
+
+/// `modes --max-lateral-order` reaches the plate's higher lateral orders
+/// (Eq. 17: Ω² m″ = Bx kx⁴ + 2Bxy kx² ky² + By ky⁴ + T0x kx² + T0y ky² + s).
+#[test]
+fn plate_modes_reach_higher_lateral_orders() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("plate.json");
+    let (lx, ly, m, bx, by, t0x, t0y, s) = (1.7279, 0.165, 11.0, 10.1, 5.1, 5e4, 8.5e4, 3e4);
+    std::fs::write(
+        &p,
+        format!(r#"{{"model":"plate","parameters":{{"lx_m":{lx},"ly_m":{ly},"mass_per_area_kg_m2":{m},"bx_n_m":{bx},"by_n_m":{by},"t0x_n_m":{t0x},"t0y_n_m":{t0y},"s_n_m3":{s}}}}}"#),
+    )
+    .unwrap();
+    let a = tyrefit()
+        .args(["modes", "--params"])
+        .arg(&p)
+        .args(["--max-order", "0", "--max-lateral-order", "6", "--json"])
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 6);
+    for md in modes {
+        let n = md["lateral_order"].as_f64().unwrap();
+        let ky = n * std::f64::consts::PI / ly;
+        let w2 = (by * ky.powi(4) + t0y * ky * ky + s) / m;
+        let f = w2.sqrt() / (2.0 * std::f64::consts::PI);
+        let got = md["frequency_hz"].as_f64().unwrap();
+        assert!((got / f - 1.0).abs() < 1e-9, "n = {n}: {got} vs {f}");
+    }
+}

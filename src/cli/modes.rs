@@ -31,6 +31,10 @@ pub struct Args {
     /// Number of finite-difference nodes for `--method fd` / `fd-direct`.
     #[arg(long, default_value_t = 360)]
     pub nodes: usize,
+    /// Plate: highest lateral order n (default 3; the plate is valid to 2.5 kHz, which
+    /// lateral orders up to about 6 reach on a car tyre).
+    #[arg(long)]
+    pub max_lateral_order: Option<usize>,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -77,7 +81,22 @@ pub fn run(args: &Args) -> Result<()> {
     crate::cli::simulate::set_method(&mut options, kind, &args.method, args.nodes)?;
     let model = build_model(kind, &params, &options)
         .map_err(|e| crate::cli::in_parameter_file(&args.params, e))?;
-    let modes = model.modes(args.max_order);
+    let modes = match (kind, args.max_lateral_order) {
+        (ModelKind::Plate, Some(n)) => {
+            if n == 0 || n > 100 {
+                return Err(crate::error::Error::Usage(format!(
+                    "--max-lateral-order {n}: between 1 and 100"
+                )));
+            }
+            crate::model::plate::PlateModel::from_parameters(&params, &options)?
+                .modes_with_lateral(args.max_order, n)
+        }
+        (_, Some(_)) => {
+            eprintln!("note: --max-lateral-order is a plate option; the {kind} model has none");
+            model.modes(args.max_order)
+        }
+        _ => model.modes(args.max_order),
+    };
     // The FD beam's resolved harmonic range and its odd–even (Nyquist) modes.
     let resolution = if kind == ModelKind::Timoshenko && options.method != "harmonic" {
         let beam = TimoshenkoModel::from_parameters(&params, &options)?;
