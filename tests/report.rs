@@ -185,6 +185,7 @@ fn source() -> SourceInfo {
         format: Some("csv".into()),
         sha256: Some("00ff".into()),
         dataset: Some(0),
+        ..Default::default()
     }
 }
 
@@ -452,6 +453,7 @@ fn fit_without_measurement_and_schema_rejects_broken_documents() {
         format: Some("resonances".into()),
         sha256: None,
         dataset: None,
+        ..Default::default()
     };
     write_fit_report(dir.path(), None, &fits, &src, &[]).unwrap();
     let mut rd = csv::Reader::from_path(dir.path().join("curves.csv")).unwrap();

@@ -219,6 +219,7 @@ pub fn run_fit(args: &Args) -> Result<FitRun> {
             format: Some("resonances".into()),
             sha256: None,
             dataset: None,
+            ..Default::default()
         },
     };
     let (fits, skipped) = if all {

@@ -24,6 +24,13 @@ pub struct SourceInfo {
     pub sha256: Option<String>,
     /// Dataset index within the file.
     pub dataset: Option<usize>,
+    /// Quantity of the file's values (`mobility`, `accelerance`, `receptance`)
+    /// before tyrefit converted them to mobility.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quantity: Option<String>,
+    /// The file's unit text, as written (e.g. `g/N`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
 }
 
 impl SourceInfo {
@@ -38,6 +45,8 @@ impl SourceInfo {
             format: Some(frf.metadata.format.clone()),
             sha256,
             dataset: frf.metadata.dataset_index,
+            quantity: Some(frf.quantity.name().to_string()),
+            unit: frf.metadata.original_unit.clone(),
         })
     }
 }

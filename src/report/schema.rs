@@ -53,7 +53,9 @@ fn common_defs() -> Value {
                 "path": {"type": ["string", "null"]},
                 "format": {"type": ["string", "null"]},
                 "sha256": {"type": ["string", "null"]},
-                "dataset": {"type": ["integer", "null"], "minimum": 0}
+                "dataset": {"type": ["integer", "null"], "minimum": 0},
+                "quantity": {"enum": ["mobility", "accelerance", "receptance"], "description": "the file's quantity before conversion to mobility"},
+                "unit": {"type": "string", "description": "the file's unit text as written"}
             }
         },
         "tool": {
