@@ -659,7 +659,16 @@ pub fn run_batch(
 /// Parameter keys of the summary columns: fitted ones first (first-seen
 /// order), then the others alphabetically.
 fn parameter_columns(s: &BatchSummary) -> (Vec<String>, Vec<String>) {
-    let fitted: Vec<String> = s.trends.iter().map(|t| t.parameter.clone()).collect();
+    let mut fitted: Vec<String> = s.trends.iter().map(|t| t.parameter.clone()).collect();
+    // rows without a trend (e.g. every row `not converged`) keep their
+    // identified parameters' standard-error columns
+    for r in &s.rows {
+        for k in &r.free {
+            if !fitted.contains(k) {
+                fitted.push(k.clone());
+            }
+        }
+    }
     let mut given: BTreeSet<String> = BTreeSet::new();
     for r in &s.rows {
         for k in r.parameters.keys() {

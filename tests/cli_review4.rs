@@ -445,3 +445,40 @@ fn plate_modes_reach_higher_lateral_orders() {
         assert!((got / f - 1.0).abs() < 1e-9, "n = {n}: {got} vs {f}");
     }
 }
+
+// ---- review 6 (code review of the session's changes)
+
+/// With --no-refine the half-power loss factors are identified by their
+/// step (in `free`, no standard error: status `from step`), not `held`.
+#[test]
+fn no_refine_loss_factors_are_from_their_step() {
+    let a = tyrefit()
+        .args([
+            "fit",
+            "--model",
+            "ring",
+            "--tyre",
+            TYRE,
+            MEAS,
+            "--no-refine",
+        ])
+        .assert()
+        .success();
+    let out = String::from_utf8_lossy(&a.get_output().stdout).into_owned();
+    let line = out.lines().find(|l| l.contains(" eta_r ")).unwrap();
+    assert!(line.contains("from step"), "{line}");
+    // and a typo in --free without a tyre file is named as such
+    let sdof = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/measurements/sdof_mobility_canonical.csv"
+    );
+    let a = tyrefit()
+        .args(["fit", "--model", "sdof", sdof, "--free", "bogus"])
+        .assert()
+        .code(2);
+    let err = stderr_of(&a);
+    assert!(
+        err.contains("not a sdof parameter") && !err.contains("--tyre"),
+        "{err}"
+    );
+}

@@ -101,7 +101,7 @@ fn single_column_grid_with_a_unit_or_garbage() {
         ),
         (
             "# exported\n# f0=20 df=0.5 Hertz",
-            "cplx.txt:2: df = `0.5 Hertz` is not a number in Hz (write df=0.5)",
+            "cplx.txt:2: df = `0.5 Hertz` is not a number in Hz (a unit after the number that tyrefit does not know: give the value in Hz (Hz, kHz, … as the frequency column accepts))",
         ),
         (
             "# f0=20 df=0",

@@ -726,8 +726,12 @@ fn modal_loss_factors() {
             );
         }
     }
-    // mixed loss factors: the shear-rigid beam's lower modes carry the ring's
+    // mixed loss factors (rotating, with proportional damping): the
+    // shear-rigid beam's lower modes carry the ring's
     let mut p = base.clone();
+    p.insert("rotation_rad_s".into(), 150.0);
+    p.insert("alpha_per_s".into(), 5.0);
+    p.insert("beta_s".into(), 2e-5);
     p.insert("eta_r".into(), 0.02);
     p.insert("eta_theta".into(), 0.07);
     p.insert("eta_belt".into(), 0.04);
@@ -737,15 +741,16 @@ fn modal_loss_factors() {
         .map(|(k, v)| (k.clone(), *v))
         .collect();
     let ring = build_model(ModelKind::Ring, &ring_p, &ModelOptions::default()).unwrap();
-    p.insert("shear_stiffness_n".into(), 1e12);
-    p.insert("rotary_inertia_kg_m".into(), 0.0);
+    // (K_s = 1e9 N: the beam's frequencies within ≈4e-5 of the ring's)
+    p.insert("shear_stiffness_n".into(), 1e9);
+    p.insert("rotary_inertia_kg_m".into(), 1e-6);
     let bm = beam(&p, &ModelOptions::default()).modes(4);
     for r in ring.modes(4).iter().filter(|m| m.frequency_hz > 1.0) {
         let b = bm
             .iter()
-            .find(|b| b.order == r.order && (b.frequency_hz / r.frequency_hz - 1.0).abs() < 1e-6)
+            .find(|b| b.order == r.order && (b.frequency_hz / r.frequency_hz - 1.0).abs() < 1e-4)
             .unwrap_or_else(|| panic!("{r:?}"));
         let (eb, er) = (b.loss_factor.unwrap(), r.loss_factor.unwrap());
-        assert!((eb - er).abs() < 1e-6, "{r:?}: beam {eb}, ring {er}");
+        assert!((eb - er).abs() < 1e-4 * er, "{r:?}: beam {eb}, ring {er}");
     }
 }

@@ -172,9 +172,15 @@ fn unused_option_notes(args: &Args) -> Vec<String> {
 /// `--tyre` when a parameter is missing because no tyre file was given.
 fn locate_fit_error(e: Error, kind: ModelKind, args: &Args) -> Error {
     match e {
-        Error::Parameter { name, message } if args.tyre.is_none() => Error::Usage(format!(
-            "the {kind} model needs a tyre description: give --tyre T.toml (parameter `{name}`: {message})"
-        )),
+        Error::Parameter { name, message }
+            if args.tyre.is_none()
+                && kind != ModelKind::Sdof
+                && (message.contains("cannot be derived") || message.contains("needed to fit")) =>
+        {
+            Error::Usage(format!(
+                "the {kind} model needs a tyre description: give --tyre T.toml (parameter `{name}`: {message})"
+            ))
+        }
         Error::Fit(m) => match &args.file {
             Some(p) if !m.contains(&*p.to_string_lossy()) => {
                 Error::Fit(format!("{}: {m}", p.display()))

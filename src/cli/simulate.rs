@@ -156,7 +156,7 @@ pub fn set_method(
     }
     options.method = method.to_string();
     options.nodes = nodes;
-    if nodes < 6 {
+    if m != crate::model::timoshenko::Method::Harmonic && nodes < 6 {
         return Err(Error::Usage(format!(
             "--nodes {nodes}: the finite-difference beam needs at least 6 nodes"
         )));

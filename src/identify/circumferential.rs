@@ -436,6 +436,10 @@ pub fn fit(
             }
             final_model.set_parameter(k, eta)?;
             set.push(k);
+            // identified by this step (status `from step` unless refined)
+            if eta0.is_some() && !all_free.iter().any(|f| f == k) {
+                all_free.push(k.to_string());
+            }
         }
         steps.push(json!({
             "step": "loss_factors",

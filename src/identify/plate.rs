@@ -772,6 +772,7 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                         "refinement failed ({e}); the result is the procedure estimate"
                     ));
                     convergence.reason = format!("refinement failed: {e}");
+                    convergence.converged = false;
                     steps.push(
                         json!({"step": "refinement", "done": false, "reason": e.to_string()}),
                     );

@@ -61,6 +61,11 @@ impl Default for PeakSettings {
 }
 
 /// Depth below the peak (dB) of the lines the wide local SDOF fit uses.
+/// Rise (dB) above the lowest level passed that ends a half-power search: a
+/// neighbouring mode (measurement noise of a few per cent moves levels by
+/// well under 1 dB).
+const RISE_DB: f64 = 1.0;
+
 const TOP_DB: f64 = 1.0;
 
 /// Peaks of |Y| (the FRF is converted to mobility), in frequency order.
@@ -326,9 +331,13 @@ fn half_power_crossings(
 ) -> Option<(f64, f64)> {
     let p = |k: usize| 10f64.powf(l[k] / 10.0);
     let target = p(peak) / 2.0;
+    // Walking out, a climb of more than RISE_DB above the lowest level passed
+    // is a neighbouring mode, not noise: the dip to it is shallower than 3 dB
+    // and this side has no half-power point of its own.
     let mut k = peak;
+    let mut lowest = l[peak];
     let left = loop {
-        if k == lo {
+        if k == lo || l[k - 1] > lowest + RISE_DB {
             break None;
         }
         if p(k - 1) <= target {
@@ -336,10 +345,12 @@ fn half_power_crossings(
             break Some(f[k] - t * (f[k] - f[k - 1]));
         }
         k -= 1;
+        lowest = lowest.min(l[k]);
     }?;
     let mut k = peak;
+    let mut lowest = l[peak];
     let right = loop {
-        if k == hi {
+        if k == hi || l[k + 1] > lowest + RISE_DB {
             break None;
         }
         if p(k + 1) <= target {
@@ -347,6 +358,7 @@ fn half_power_crossings(
             break Some(f[k] + t * (f[k + 1] - f[k]));
         }
         k += 1;
+        lowest = lowest.min(l[k]);
     }?;
     Some((left, right))
 }
@@ -504,6 +516,37 @@ mod tests {
             a.iter().all(|r| (r.frequency_hz - 105.0).abs() > 1.0),
             "{a:?}"
         );
+    }
+
+    #[test]
+    fn close_modes_do_not_share_a_half_power_band() {
+        // η = 0.04 at 100 and 104 Hz: the dip between them is shallower than
+        // 3 dB; the first mode's loss factor must not span both (it was 0.085).
+        let f: Vec<f64> = (0..=4000).map(|i| 80.0 + 0.01 * i as f64).collect();
+        let mode = |f0: f64| {
+            let w0 = 2.0 * PI * f0;
+            sdof(1.0, w0 * w0, 0.04 * w0, &f)
+        };
+        let v: Vec<Complex64> = mode(100.0)
+            .into_iter()
+            .zip(mode(104.0))
+            .map(|(a, b)| a + b)
+            .collect();
+        let frf = Frf::new(f, v, Quantity::Mobility).unwrap();
+        let p = find_peaks(
+            &frf,
+            &PeakSettings {
+                band_hz: None,
+                prominence_db: 0.1,
+            },
+        )
+        .unwrap();
+        assert!(!p.is_empty(), "{p:?}");
+        for r in &p {
+            if let Some(eta) = r.loss_factor {
+                assert!(eta < 0.06, "{r:?}");
+            }
+        }
     }
 
     #[test]

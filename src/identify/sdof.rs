@@ -241,9 +241,13 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                 }));
                 model = refined;
             }
-            Err(e) => notes.push(format!(
-                "whole-curve refinement failed ({e}); the resonance estimate is reported"
-            )),
+            Err(e) => {
+                notes.push(format!(
+                    "whole-curve refinement failed ({e}); the resonance estimate is reported"
+                ));
+                convergence.converged = false;
+                convergence.reason = format!("refinement failed: {e}");
+            }
         }
     }
 

@@ -587,7 +587,9 @@ impl GridKey {
                 let hint = match number_with_frequency_unit(&v.replace(',', ".")) {
                     Some(x) if x.is_finite() => format!("write {k}={x} with a decimal point"),
                     _ => leading_number(v)
-                        .map(|n| format!("write {k}={n}"))
+                        .map(|_| {
+                            "a unit after the number that tyrefit does not know: give the value in Hz (Hz, kHz, … as the frequency column accepts)".to_string()
+                        })
                         .unwrap_or_else(|| {
                             format!("write e.g. {k}={}", if step { "1" } else { "0" })
                         }),

@@ -229,12 +229,15 @@ impl RingParameters {
         roots
     }
 
-    /// Modal loss factor of the undamped mode (n, ω > 0): the Rayleigh quotient
-    /// of the loss-factor stiffness, `η = vᵀ D″ v / (ω² vᵀv)` with `D″` the
-    /// imaginary part of the damped coefficients (in the real form
-    /// `[[d3, −d1], [−d1, d2]]` of `u_r = a`, `u_θ = i b`) and v the undamped
-    /// mode, plus the proportional part `α/ω + βω`. Exactly η when
-    /// η_r = η_θ = η_belt = η at rest; first order in η otherwise. None at ω = 0.
+    /// Modal loss factor of the undamped mode (n, ω > 0), first-order
+    /// perturbation of its root: with the real form `D(ω) = [[d3 − ω², −c],
+    /// [−c, d2 − ω²]]`, `c = d1 − 2Ωω`, of `u_r = a`, `u_θ = i b` and the mode
+    /// v = (a, b), the damping adds `i Q` with `Q = D″ + ωβ D₀ + ωα I` (`D″`
+    /// the imaginary part of the damped coefficients, `D₀` the undamped
+    /// coefficient matrix), and `ω_c² = ω²(1 + iη)` gives
+    /// `η = vᵀQv / (ω (ω vᵀv − 2Ω a b))` — at rest `vᵀD″v/(ω² vᵀv) + α/ω + βω`.
+    /// Exactly η when η_r = η_θ = η_belt = η at rest; first order in the loss
+    /// factors otherwise (Coriolis included). None at ω = 0.
     pub fn modal_loss_factor(&self, n: i64, omega: f64) -> Option<f64> {
         if !(omega > 0.0) {
             return None;
@@ -249,12 +252,16 @@ impl RingParameters {
             (x2, c)
         };
         let norm = a * a + b * b;
-        if norm == 0.0 {
+        let denom = omega * (omega * norm - 2.0 * self.rotation_rad_s * a * b);
+        if norm == 0.0 || denom == 0.0 {
             return None;
         }
+        let quad = |q1: f64, q2: f64, q3: f64| q3 * a * a - 2.0 * q1 * a * b + q2 * b * b;
         let [e1, e2, e3] = self.damped_coefficients(n).map(|z| z.im);
-        let q = e3 * a * a - 2.0 * e1 * a * b + e2 * b * b;
-        Some(q / (omega * omega * norm) + self.alpha_per_s / omega + self.beta_s * omega)
+        let q = quad(e1, e2, e3)
+            + omega * self.beta_s * quad(d1, d2, d3)
+            + omega * self.alpha_per_s * norm;
+        Some(q / denom)
     }
 
     /// Radial share `|A|²/(|A|²+|B|²)` of the undamped mode (n, ω) (SPEC §2:
@@ -1135,5 +1142,49 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn modal_loss_factor_of_a_rotating_ring_matches_the_damped_root() {
+        // Ω = 150 rad/s, unequal loss factors and proportional damping: the
+        // first-order formula against the complex root of the damped Eq. 10,
+        // ω_c² = ω²(1 + iη) → η = Im ω_c² / Re ω_c².
+        let mut p = RingModel::from_parameters(&spec_params(), &ModelOptions::default())
+            .unwrap()
+            .params;
+        p.rotation_rad_s = 150.0;
+        (p.eta_r, p.eta_theta, p.eta_belt) = (0.03, 0.06, 0.04);
+        (p.alpha_per_s, p.beta_s) = (5.0, 2e-5);
+        let om = p.rotation_rad_s;
+        let mut checked = 0;
+        for n in -4i64..=4 {
+            let [d1, d2, d3] = p.damped_coefficients(n);
+            let f = |w: Complex64| {
+                let g = Complex64::new(1.0, 0.0) + Complex64::new(0.0, p.beta_s) * w;
+                let ww = w * w - Complex64::new(0.0, p.alpha_per_s) * w;
+                let c = g * d1 - 2.0 * om * w;
+                (g * d2 - ww) * (g * d3 - ww) - c * c
+            };
+            for w0 in p
+                .natural_frequencies_rad_s(n)
+                .into_iter()
+                .filter(|w| *w > 1.0)
+            {
+                let mut w = Complex64::new(w0, 0.0);
+                for _ in 0..50 {
+                    let h = 1e-6 * w.norm();
+                    let df = (f(w + h) - f(w - h)) / (2.0 * h);
+                    w -= f(w) / df;
+                }
+                let exact = (w * w).im / (w * w).re;
+                let e = p.modal_loss_factor(n, w0).unwrap();
+                assert!(
+                    (e - exact).abs() < 0.03 * exact,
+                    "n={n} ω={w0}: {e} vs {exact}"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked >= 12, "{checked}");
     }
 }

@@ -804,10 +804,12 @@ impl TimoshenkoModel {
     }
 
     /// Modal loss factor of the undamped harmonic mode (n, ω > 0) with shape `y`
-    /// (transformed coordinates, as `order_modes` gives it): the Rayleigh quotient
-    /// `η = yᵀ K″ y / (ω² yᵀ M y) + α/ω + βω`, `K″` the imaginary part of the
-    /// loss-factor stiffness. Exactly η for equal loss factors at rest, first
-    /// order in η otherwise (as the ring's).
+    /// (transformed coordinates, as `order_modes` gives it), first-order
+    /// perturbation of its root as the ring's: `η = yᵀQy / (ω (ω yᵀMy − 2ρAΩ y₀y₁))`
+    /// with `Q = K″ + ωβ K₀ + ωα M` (`K″` the imaginary part of the loss-factor
+    /// stiffness, `K₀` the undamped stiffness; the Coriolis term `2ρAΩω` in A12
+    /// gives the second part of the denominator). Exactly η for equal loss
+    /// factors at rest.
     fn modal_loss_factor(&self, n: f64, omega: f64, y: &Vector3<f64>) -> Option<f64> {
         if !(omega > 0.0) {
             return None;
@@ -828,11 +830,16 @@ impl TimoshenkoModel {
         );
         let m = self.mass_diag();
         let mass: f64 = (0..3).map(|i| m[i] * y[i] * y[i]).sum();
-        if !(mass > 0.0) {
+        let denom = omega
+            * (omega * mass - 2.0 * self.mass_per_length_kg_m * self.rotation_rad_s * y[0] * y[1]);
+        if !(mass > 0.0) || denom == 0.0 {
             return None;
         }
-        let q = (y.transpose() * k * y)[(0, 0)];
-        Some(q / (omega * omega * mass) + self.alpha_per_s / omega + self.beta_s * omega)
+        let k0 = self.real_matrix_sym(n, n * n, 0.0);
+        let q = (y.transpose() * k * y)[(0, 0)]
+            + omega * self.beta_s * (y.transpose() * k0 * y)[(0, 0)]
+            + omega * self.alpha_per_s * mass;
+        Some(q / denom)
     }
 
     /// Lowest undamped natural frequency (rad/s) of harmonic order n (Coriolis
@@ -1456,18 +1463,39 @@ fn polynomial_roots_det(k: &Matrix3<f64>, g: f64, mass: [f64; 3]) -> Vec<f64> {
     if deg == 0 {
         return Vec::new();
     }
-    let lead = coeffs[deg];
+    // ω = s x with s = |c0/c_deg|^(1/deg) balances the coefficients (they span
+    // many decades for a stiff shear term), which the companion matrix's QR
+    // iteration needs to converge; it is also bounded, so that a hard case
+    // returns no roots (the caller then lists fewer modes) instead of hanging.
+    let s = {
+        let r = (coeffs[0] / coeffs[deg]).abs();
+        if r.is_finite() && r > 0.0 {
+            r.powf(1.0 / deg as f64)
+        } else {
+            1.0
+        }
+    };
+    let scaled: Vec<f64> = coeffs
+        .iter()
+        .enumerate()
+        .map(|(i, c)| c * s.powi(i as i32))
+        .collect();
+    let lead = scaled[deg];
     let mut comp = nalgebra::DMatrix::<f64>::zeros(deg, deg);
     for i in 1..deg {
         comp[(i, i - 1)] = 1.0;
     }
     for i in 0..deg {
-        comp[(i, deg - 1)] = -coeffs[i] / lead;
+        comp[(i, deg - 1)] = -scaled[i] / lead;
     }
-    comp.complex_eigenvalues()
+    let Some(schur) = comp.try_schur(f64::EPSILON, 10_000) else {
+        return Vec::new();
+    };
+    schur
+        .complex_eigenvalues()
         .iter()
         .filter(|z| z.im.abs() <= 1e-7 * z.re.abs().max(1.0))
-        .map(|z| z.re)
+        .map(|z| z.re * s)
         .collect()
 }
 
