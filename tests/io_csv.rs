@@ -663,7 +663,7 @@ fn single_complex_column_grid_values_are_checked() {
         ),
         (
             "# f0=20 Hertz df=1",
-            "t.csv:1: f0 = `20 Hertz` is not a number in Hz (write f0=20)",
+            "t.csv:1: f0 = `20 Hertz` is not a number in Hz (a unit after the number that tyrefit does not know",
         ),
         (
             "# f0=20,5 df=1",
