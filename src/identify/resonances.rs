@@ -221,7 +221,13 @@ fn extrema(
         // The −3 dB crossings are searched out to higher ground (a, b), not only in the
         // basin: on a finely sampled noisy peak the basin ends at the first noise dip,
         // a line or two from the top.
-        let crossings = half_power_crossings(f, &l, peak, a, b);
+        // A peak less than 3 dB above its surroundings has no half-power points
+        // of its own (a crossing found would lie on the background's slope).
+        let crossings = if prominence >= 3.0 {
+            half_power_crossings(f, &l, peak, a, b)
+        } else {
+            None
+        };
         // With the top 1 dB of the peak resolved by at least 5 lines, the local SDOF
         // fit uses all of them (noise averages out, and the top of the peak is where
         // neighbouring modes skew it least); otherwise the ±2 lines around the peak.
@@ -245,9 +251,12 @@ fn extrema(
                 (f[peak.saturating_sub(1).max(lo)], f[(peak + 1).min(hi)]),
             ),
         };
+        // Below 3 dB of prominence neither the crossings nor the local fit's
+        // curvature measure the mode's damping (a shallow bump fits any width).
         let eta = crossings
             .and_then(|(left, right)| half_power_eta(f, left, right, f0))
-            .or(eta_fit);
+            .or(eta_fit)
+            .filter(|_| prominence >= 3.0);
         // Level at the fitted frequency (the fit's 1/|Y|² there, relative to the peak
         // line's); the peak line's own level when there is no fit.
         let line_db = 10.0 * mag2[peak].max(1e-300).log10();
