@@ -405,6 +405,21 @@ mod tests {
             .collect()
     }
 
+    /// `y (1 + 0.01 ε)`, ε with uniform real and imaginary parts in [−1, 1]
+    /// (xorshift64 from `seed`): 1 % complex noise, deterministic.
+    fn with_noise(y: Vec<Complex64>, seed: u64) -> Vec<Complex64> {
+        let mut state = seed;
+        let mut rnd = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state as f64 / u64::MAX as f64) * 2.0 - 1.0
+        };
+        y.into_iter()
+            .map(|y| y * (1.0 + 0.01 * Complex64::new(rnd(), rnd())))
+            .collect()
+    }
+
     #[test]
     fn sdof_peak_and_loss_factor() {
         let (m, k, c) = (10.0, 1e6, 50.0);
@@ -446,17 +461,7 @@ mod tests {
     fn noise_creates_no_peaks() {
         let (m, k, c) = (10.0, 1e6, 50.0);
         let f: Vec<f64> = (20..=2000).map(|i| i as f64).collect();
-        let mut state: u64 = 0x9E3779B97F4A7C15;
-        let mut rnd = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state as f64 / u64::MAX as f64) * 2.0 - 1.0
-        };
-        let v: Vec<Complex64> = sdof(m, k, c, &f)
-            .into_iter()
-            .map(|y| y * (1.0 + 0.01 * Complex64::new(rnd(), rnd())))
-            .collect();
+        let v = with_noise(sdof(m, k, c, &f), 0x9E3779B97F4A7C15);
         let frf = Frf::new(f, v, Quantity::Mobility).unwrap();
         assert_eq!(find_peaks(&frf, &PeakSettings::default()).unwrap().len(), 1);
     }
@@ -475,17 +480,7 @@ mod tests {
             0x2545F4914F6CDD1D,
             0xD1B54A32D192ED03,
         ] {
-            let mut state = seed;
-            let mut rnd = || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state as f64 / u64::MAX as f64) * 2.0 - 1.0
-            };
-            let v: Vec<Complex64> = sdof(m, k, c, &f)
-                .into_iter()
-                .map(|y| y * (1.0 + 0.01 * Complex64::new(rnd(), rnd())))
-                .collect();
+            let v = with_noise(sdof(m, k, c, &f), seed);
             let frf = Frf::new(f.clone(), v, Quantity::Mobility).unwrap();
             let p = find_peaks(&frf, &PeakSettings::default()).unwrap();
             assert_eq!(p.len(), 1, "{p:?}");
