@@ -281,9 +281,8 @@ pub fn fit(
     let mut failures = Vec::new();
     // A start seeds kr, kθ only where they are free (or not given at all): a
     // foundation stiffness left out of --free keeps the tyre file's value.
-    let held_given = |k: &str| {
-        !free.iter().any(|f| f == k) && given.get(k).is_some_and(|v| v.is_finite() && *v > 0.0)
-    };
+    let held_given =
+        |k: &str| !free.iter().any(|f| f == k) && tyre_gives(&given, k) && given[k] > 0.0;
     for k in ["kr_n_m2", "ktheta_n_m2"] {
         if !free.iter().any(|f| f == k) && !held_given(k) {
             notes.push(format!(

@@ -274,6 +274,24 @@ impl Coef {
         e22 / (e11 * e22 - e12 * e12)
     }
 
+    /// One real part (`part` = re or im) of the transformed matrix A with `n1`
+    /// for each factor n, `n2` for each n², and the Coriolis term `cor` in A12.
+    fn part_matrix(&self, n1: f64, n2: f64, cor: f64, part: fn(Complex64) -> f64) -> Matrix3<f64> {
+        let a12 = cor - part(self.c12_1) * n1;
+        let a13 = -part(self.c13_1) * n1;
+        Matrix3::new(
+            part(self.c11_0) + part(self.c11_2) * n2,
+            a12,
+            a13,
+            a12,
+            part(self.c22_0) + part(self.c22_2) * n2,
+            part(self.c23),
+            a13,
+            part(self.c23),
+            part(self.c33_0) + part(self.c33_2) * n2,
+        )
+    }
+
     /// The plain cofactor form of `[A⁻¹]₁₁` (loses `ε K_s` relative precision;
     /// the oracle `g11` is tested against at moderate `K_s`).
     #[cfg(test)]
@@ -814,20 +832,7 @@ impl TimoshenkoModel {
         if !(omega > 0.0) {
             return None;
         }
-        let c = self.coef(0.0, true);
-        let a12 = -c.c12_1.im * n;
-        let a13 = -c.c13_1.im * n;
-        let k = Matrix3::new(
-            c.c11_0.im + c.c11_2.im * n * n,
-            a12,
-            a13,
-            a12,
-            c.c22_0.im + c.c22_2.im * n * n,
-            c.c23.im,
-            a13,
-            c.c23.im,
-            c.c33_0.im + c.c33_2.im * n * n,
-        );
+        let k = self.coef(0.0, true).part_matrix(n, n * n, 0.0, |z| z.im);
         let m = self.mass_diag();
         let mass: f64 = (0..3).map(|i| m[i] * y[i] * y[i]).sum();
         let denom = omega
@@ -860,21 +865,8 @@ impl TimoshenkoModel {
     /// Real symmetric transformed stiffness (undamped) `K + ωG` at harmonic
     /// n (n1 for factors n, n2 for n²), with the Coriolis term at `omega`.
     fn real_matrix_sym(&self, n1: f64, n2: f64, omega: f64) -> Matrix3<f64> {
-        let c = self.coef(0.0, false);
         let cor = 2.0 * self.mass_per_length_kg_m * self.rotation_rad_s * omega;
-        let a12 = cor - c.c12_1.re * n1;
-        let a13 = -c.c13_1.re * n1;
-        Matrix3::new(
-            c.c11_0.re + c.c11_2.re * n2,
-            a12,
-            a13,
-            a12,
-            c.c22_0.re + c.c22_2.re * n2,
-            c.c23.re,
-            a13,
-            c.c23.re,
-            c.c33_0.re + c.c33_2.re * n2,
-        )
+        self.coef(0.0, false).part_matrix(n1, n2, cor, |z| z.re)
     }
 
     fn real_matrix(&self, n: f64, _unused: f64, omega: f64) -> Matrix3<f64> {
