@@ -80,21 +80,7 @@ pub fn run(args: &Args) -> Result<()> {
     // The section's dimensions and material not in the tyre file are the
     // built-in 165/70R13 defaults: say which, so that a file without
     // [geometry]/[material] does not silently mesh another tyre.
-    let builtin = FeConfig::default().section;
-    let mut defaults = Vec::new();
-    for (section, key, value) in [
-        ("geometry", "rim_radius_m", builtin.rim_radius_m),
-        ("geometry", "section_width_m", builtin.tread_width_m),
-        ("geometry", "sidewall_height_m", builtin.sidewall_height_m),
-        ("geometry", "tread_thickness_m", builtin.tread_thickness_m),
-        ("material", "young_pa", builtin.material.young_pa),
-        ("material", "poisson", builtin.material.poisson),
-        ("material", "density_kg_m3", builtin.material.density_kg_m3),
-    ] {
-        if tyre.number(section, key)?.is_none() {
-            defaults.push(format!("[{section}] {key} = {value}"));
-        }
-    }
+    let defaults = FeConfig::builtin_defaults_used(&tyre)?;
     if !defaults.is_empty() {
         eprintln!(
             "warning: {}: not given, the FE section uses the built-in values {}",

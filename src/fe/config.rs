@@ -144,33 +144,46 @@ const FE_KEYS: [&str; 28] = [
     "mesh",
 ];
 
+/// The cross-section values a tyre description's shared sections set:
+/// (section, key, the field of [`TyreSection`]).
+type SectionField = (&'static str, &'static str, fn(&mut TyreSection) -> &mut f64);
+const SECTION_FROM_TYRE: [SectionField; 7] = [
+    ("geometry", "rim_radius_m", |s| &mut s.rim_radius_m),
+    ("geometry", "section_width_m", |s| &mut s.tread_width_m),
+    ("geometry", "sidewall_height_m", |s| {
+        &mut s.sidewall_height_m
+    }),
+    ("geometry", "tread_thickness_m", |s| {
+        &mut s.tread_thickness_m
+    }),
+    ("material", "young_pa", |s| &mut s.material.young_pa),
+    ("material", "poisson", |s| &mut s.material.poisson),
+    ("material", "density_kg_m3", |s| {
+        &mut s.material.density_kg_m3
+    }),
+];
+
 impl FeConfig {
+    /// The cross-section values `tyre` does not give, as `[section] key = value`
+    /// of the built-in 165/70R13 defaults that [`FeConfig::from_tyre`] uses instead.
+    pub fn builtin_defaults_used(tyre: &TyreDescription) -> Result<Vec<String>> {
+        let mut builtin = FeConfig::default().section;
+        let mut out = Vec::new();
+        for (section, key, field) in SECTION_FROM_TYRE {
+            if tyre.number(section, key)?.is_none() {
+                out.push(format!("[{section}] {key} = {}", *field(&mut builtin)));
+            }
+        }
+        Ok(out)
+    }
+
     /// Read the settings from a tyre description (defaults for what is absent).
     pub fn from_tyre(tyre: &TyreDescription) -> Result<Self> {
         let mut c = FeConfig::default();
-        let s = &mut c.section;
-        let g = |k: &str| tyre.number("geometry", k);
-        if let Some(v) = g("rim_radius_m")? {
-            s.rim_radius_m = v;
-        }
-        if let Some(v) = g("section_width_m")? {
-            s.tread_width_m = v;
-        }
-        if let Some(v) = g("sidewall_height_m")? {
-            s.sidewall_height_m = v;
-        }
-        if let Some(v) = g("tread_thickness_m")? {
-            s.tread_thickness_m = v;
-        }
-        let mt = |k: &str| tyre.number("material", k);
-        if let Some(v) = mt("young_pa")? {
-            s.material.young_pa = v;
-        }
-        if let Some(v) = mt("poisson")? {
-            s.material.poisson = v;
-        }
-        if let Some(v) = mt("density_kg_m3")? {
-            s.material.density_kg_m3 = v;
+        for (section, key, field) in SECTION_FROM_TYRE {
+            if let Some(v) = tyre.number(section, key)? {
+                *field(&mut c.section) = v;
+            }
         }
         let where_ = tyre
             .path
