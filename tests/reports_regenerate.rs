@@ -1,0 +1,235 @@
+//! The committed reports under `reports/` are regenerated with the commands
+//! that made them (the README's main command, the batch, and the fits of
+//! `reports/fe-165-70R13/README.md` from the committed FE CSVs) into a
+//! temporary directory, and every file is compared byte for byte with the
+//! committed one. A refactor that changes no result leaves this test green;
+//! one that changes any number, note or layout of a report turns it red.
+//!
+//! The FE solves that produced `measurements/fe_165-70R13_*.csv` are not
+//! rerun (minutes each); the fits of their committed output are.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Repository root (integration tests run with it as the working directory).
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Run `tyrefit ARGS` from the repository root; exit 0, or 2 when the
+/// committed report says the fit did not converge (`allow_not_converged`).
+fn tyrefit(args: &[&str], allow_not_converged: bool) {
+    let out = Command::new(env!("CARGO_BIN_EXE_tyrefit"))
+        .current_dir(root())
+        .args(args)
+        .output()
+        .expect("run tyrefit");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let ok = out.status.success()
+        || (allow_not_converged
+            && out.status.code() == Some(2)
+            && stderr.contains("did not converge"));
+    assert!(ok, "tyrefit {args:?}: {:?}\n{stderr}", out.status);
+}
+
+/// Every file below `dir`, relative to it.
+fn files_below(dir: &Path) -> BTreeSet<PathBuf> {
+    fn walk(base: &Path, dir: &Path, out: &mut BTreeSet<PathBuf>) {
+        for e in std::fs::read_dir(dir).expect("read_dir") {
+            let p = e.expect("entry").path();
+            if p.is_dir() {
+                walk(base, &p, out);
+            } else {
+                out.insert(p.strip_prefix(base).expect("below").to_path_buf());
+            }
+        }
+    }
+    let mut out = BTreeSet::new();
+    walk(dir, dir, &mut out);
+    out
+}
+
+/// Each regenerated file equals the committed one; `committed` has no file
+/// that was not regenerated (except those in `not_generated`).
+fn assert_same_tree(committed: &Path, regenerated: &Path, not_generated: &[&str]) {
+    let want: BTreeSet<PathBuf> = files_below(committed)
+        .into_iter()
+        .filter(|p| !not_generated.iter().any(|n| Path::new(n) == p))
+        .collect();
+    let got = files_below(regenerated);
+    assert_eq!(
+        want,
+        got,
+        "files of {} differ from the regenerated set",
+        committed.display()
+    );
+    for p in &want {
+        let a = std::fs::read(committed.join(p)).expect("committed file");
+        let b = std::fs::read(regenerated.join(p)).expect("regenerated file");
+        if a != b {
+            let (a, b) = (String::from_utf8_lossy(&a), String::from_utf8_lossy(&b));
+            let line = a
+                .lines()
+                .zip(b.lines())
+                .position(|(x, y)| x != y)
+                .unwrap_or(a.lines().count().min(b.lines().count()));
+            panic!(
+                "{}: regenerated file differs from the committed one at line {}:\ncommitted:   {}\nregenerated: {}",
+                committed.join(p).display(),
+                line + 1,
+                a.lines().nth(line).unwrap_or("<end>"),
+                b.lines().nth(line).unwrap_or("<end>")
+            );
+        }
+    }
+}
+
+fn s(p: &Path) -> String {
+    p.to_str().expect("utf-8 temp path").to_string()
+}
+
+#[test]
+fn readme_main_command_regenerates_ring_report() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let out = tmp.path().join("ring_2.0bar_synthetic");
+    tyrefit(
+        &[
+            "fit",
+            "--model",
+            "all",
+            "--tyre",
+            "measurements/165-70R13.toml",
+            "measurements/ring_2.0bar_synthetic.csv",
+            "--out",
+            &s(&out),
+        ],
+        false,
+    );
+    assert_same_tree(&root().join("reports/ring_2.0bar_synthetic"), &out, &[]);
+}
+
+#[test]
+fn batch_regenerates_pressure_series_report() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let out = tmp.path().join("pressure-series");
+    tyrefit(
+        &[
+            "batch",
+            "--model",
+            "ring",
+            "--tyre",
+            "measurements/pressure-series/tyre.toml",
+            "--manifest",
+            "measurements/pressure-series/manifest.csv",
+            "--out",
+            &s(&out),
+        ],
+        false,
+    );
+    assert_same_tree(&root().join("reports/pressure-series"), &out, &[]);
+}
+
+/// The commands of `reports/fe-165-70R13/README.md`, section "Commands".
+#[test]
+fn fe_report_fits_regenerate() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let d = tmp.path();
+    let t = "measurements/165-70R13-fe-consistent.toml";
+    let t0 = "measurements/165-70R13.toml";
+    let f4 = "kr_n_m2,ktheta_n_m2,mass_per_length_kg_m,ei_n_m2";
+    let fp = "bx_n_m,by_n_m,t0x_n_m,t0y_n_m,eta_b,eta_t,s_n_m3";
+    let f5 = format!("{f4},ea_n");
+    let j = |name: &str| s(&d.join(format!("{name}.json")));
+    let o = |name: &str| s(&d.join(name));
+    let mut runs: Vec<Vec<String>> = Vec::new();
+    for c in ["smooth", "grooved"] {
+        let y = format!("measurements/fe_165-70R13_{c}.csv");
+        let fit = |model: &str, tyre: &str, extra: &[&str]| -> Vec<String> {
+            let mut v: Vec<String> = ["fit", &y, "--model", model, "--tyre", tyre]
+                .iter()
+                .map(|x| x.to_string())
+                .collect();
+            v.extend(extra.iter().map(|x| x.to_string()));
+            v
+        };
+        let ring = format!("ring_{c}");
+        let plate = format!("plate_{c}");
+        runs.push(fit(
+            "ring",
+            t,
+            &["--free", f4, "--json", &j(&ring), "--out", &o(&ring)],
+        ));
+        runs.push(fit(
+            "ring",
+            t,
+            &[
+                "--free",
+                "kr_n_m2,ktheta_n_m2",
+                "--json",
+                &j(&format!("{ring}_kr_ktheta")),
+            ],
+        ));
+        runs.push(fit(
+            "ring",
+            t,
+            &[
+                "--free",
+                "kr_n_m2,ktheta_n_m2,ei_n_m2",
+                "--json",
+                &j(&format!("{ring}_kr_ktheta_ei")),
+            ],
+        ));
+        runs.push(fit(
+            "ring",
+            t0,
+            &["--json", &j(&format!("{ring}_2bar-toml"))],
+        ));
+        runs.push(fit(
+            "plate",
+            t,
+            &["--json", &j(&plate), "--out", &o(&plate)],
+        ));
+        runs.push(fit(
+            "plate",
+            t,
+            &["--free", fp, "--json", &j(&format!("{plate}_s"))],
+        ));
+        runs.push(fit(
+            "plate",
+            t0,
+            &["--json", &j(&format!("{plate}_2bar-toml"))],
+        ));
+    }
+    runs.push(
+        [
+            "fit",
+            "measurements/fe_165-70R13_smooth.csv",
+            "--model",
+            "ring",
+            "--tyre",
+            t,
+            "--free",
+            &f5,
+            "--prominence-db",
+            "0.5",
+            "--json",
+            &j("ring_smooth_ea"),
+        ]
+        .iter()
+        .map(|x| x.to_string())
+        .collect(),
+    );
+    std::thread::scope(|scope| {
+        for chunk in runs.chunks(runs.len().div_ceil(2)) {
+            scope.spawn(move || {
+                for args in chunk {
+                    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+                    // three of these stop at the iteration limit (the README says which)
+                    tyrefit(&a, true);
+                }
+            });
+        }
+    });
+    assert_same_tree(&root().join("reports/fe-165-70R13"), d, &["README.md"]);
+}
