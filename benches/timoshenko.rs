@@ -42,7 +42,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| black_box(harmonic.mobility(black_box(&grid))))
     });
     let fd_options = ModelOptions {
-        method: "fd".into(),
+        method: tyrefit::model::Method::FdModal,
         nodes: 360,
         ..ModelOptions::default()
     };

@@ -33,6 +33,7 @@ use crate::frf::Frf;
 use crate::identify::{self, FitOptions, FitOutcome};
 use crate::io::{self, write_atomic, LoadOptions};
 use crate::model::{build_model, MobilityModel, ModelKind, Parameters};
+use crate::params::keys::*;
 use crate::report::escape::html_escape as esc;
 use crate::report::html::fmt_num;
 use crate::report::schema::SUMMARY_SCHEMA;
@@ -159,7 +160,7 @@ fn check_pressure(p: f64, where_: &str) -> Result<f64> {
     if p.is_finite() && (0.0..=100.0).contains(&p) {
         Ok(p)
     } else {
-        Err(Error::Input(format!(
+        Err(Error::Data(format!(
             "{where_}: pressure {p} bar is not between 0 and 100 bar"
         )))
     }
@@ -272,9 +273,11 @@ pub fn read_manifest(path: &Path) -> Result<(Vec<BatchEntry>, Vec<String>)> {
 /// files with the same stem).
 pub fn entries_from_names(files: &[PathBuf]) -> Result<(Vec<BatchEntry>, Vec<String>)> {
     if files.is_empty() {
-        return Err(Error::Usage(
-            "batch: give --manifest FILE or the files to fit".into(),
-        ));
+        return Err(Error::InvalidOption {
+            option: "files",
+            value: None,
+            why: "no files to fit: give a manifest or the files".into(),
+        });
     }
     let mut out = Vec::new();
     for f in files {
@@ -286,7 +289,7 @@ pub fn entries_from_names(files: &[PathBuf]) -> Result<(Vec<BatchEntry>, Vec<Str
             None => (
                 f64::NAN,
                 Some(format!(
-                    "{}: no pressure in the file name (expected e.g. tyre_2.0bar.csv); use --manifest",
+                    "{}: no pressure in the file name (expected e.g. tyre_2.0bar.csv); use a manifest",
                     f.display()
                 )),
             ),
@@ -322,13 +325,13 @@ pub fn tyre_at_pressure(
     pressure_pa: f64,
 ) -> TyreDescription {
     let mut t = tyre.clone();
-    t.set_number("rig", "pressure_pa", pressure_pa);
+    t.set_number("rig", PRESSURE_PA, pressure_pa);
     let has = matches!(
         t.document.get(kind.name()),
-        Some(serde_json::Value::Object(m)) if m.contains_key("pressure_pa")
+        Some(serde_json::Value::Object(m)) if m.contains_key(PRESSURE_PA)
     );
     if matches!(kind, ModelKind::Ring | ModelKind::Timoshenko) || has {
-        t.set_number(kind.name(), "pressure_pa", pressure_pa);
+        t.set_number(kind.name(), PRESSURE_PA, pressure_pa);
     }
     t
 }
@@ -366,6 +369,38 @@ pub fn fit_file(
     })
 }
 
+/// How one file of a batch ended (`status` of a summary row).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum BatchStatus {
+    /// Fitted: a result, used in the trends.
+    #[serde(rename = "ok")]
+    Ok,
+    /// Not fitted (unreadable file, no pressure, identification error): see `error`.
+    #[serde(rename = "failed")]
+    Failed,
+    /// The optimiser stopped at its limit: the parameters are its last
+    /// iterate, kept, counted as failed, left out of the trends.
+    #[serde(rename = "not converged")]
+    NotConverged,
+}
+
+impl BatchStatus {
+    /// The status as written in the summary (`ok`, `failed`, `not converged`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BatchStatus::Ok => "ok",
+            BatchStatus::Failed => "failed",
+            BatchStatus::NotConverged => "not converged",
+        }
+    }
+}
+
+impl std::fmt::Display for BatchStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// One row of the summary.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BatchRow {
@@ -382,7 +417,7 @@ pub struct BatchRow {
     /// Model name.
     pub model: ModelKind,
     /// `ok`, `failed`, or `not converged` (the optimiser stopped at its limit: parameters kept, counted as failed, left out of the trends).
-    pub status: String,
+    pub status: BatchStatus,
     /// The error of a failed file.
     pub error: Option<String>,
     /// Every parameter of the fitted model, SI (empty when failed).
@@ -482,7 +517,7 @@ pub fn least_squares_line(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
 /// first-seen order) over the successful rows.
 pub fn trends(rows: &[BatchRow]) -> Vec<Trend> {
     let mut keys: Vec<String> = Vec::new();
-    for r in rows.iter().filter(|r| r.status == "ok") {
+    for r in rows.iter().filter(|r| r.status == BatchStatus::Ok) {
         for k in &r.free {
             if !keys.contains(k) {
                 keys.push(k.clone());
@@ -493,7 +528,7 @@ pub fn trends(rows: &[BatchRow]) -> Vec<Trend> {
         .map(|k| {
             let (x, y): (Vec<f64>, Vec<f64>) = rows
                 .iter()
-                .filter(|r| r.status == "ok")
+                .filter(|r| r.status == BatchStatus::Ok)
                 .filter_map(|r| r.parameters.get(&k).map(|v| (r.pressure_bar, *v)))
                 .filter(|(_, v)| v.is_finite())
                 .unzip();
@@ -532,7 +567,7 @@ fn process(
         pressure_bar: entry.pressure_bar,
         pressure_pa: entry.pressure_bar * PA_PER_BAR,
         model: kind,
-        status: "failed".into(),
+        status: BatchStatus::Failed,
         error: None,
         parameters: Parameters::new(),
         std_error: Parameters::new(),
@@ -565,9 +600,9 @@ fn process(
             // as failed and stays out of the trends.
             let c = &fit.outcome.convergence;
             if c.converged {
-                row.status = "ok".into();
+                row.status = BatchStatus::Ok;
             } else {
-                row.status = "not converged".into();
+                row.status = BatchStatus::NotConverged;
                 row.error = Some(format!(
                     "the optimiser did not converge ({}; {} iterations): the parameters are its last iterate",
                     c.reason, c.iterations
@@ -638,7 +673,7 @@ pub fn run_batch(
     };
     bar.finish_and_clear();
     let trends = trends(&rows);
-    let failed = rows.iter().filter(|r| r.status != "ok").count();
+    let failed = rows.iter().filter(|r| r.status != BatchStatus::Ok).count();
     let summary = BatchSummary {
         schema: SUMMARY_SCHEMA.into(),
         tool: ToolInfo::default(),
@@ -706,7 +741,7 @@ pub fn summary_csv(s: &BatchSummary) -> Result<String> {
     }
     header.extend(given.iter().cloned());
     header.push("error".into());
-    let csv_err = |e: csv::Error| Error::Input(format!("summary.csv: {e}"));
+    let csv_err = |e: csv::Error| Error::Data(format!("summary.csv: {e}"));
     w.write_record(&header).map_err(csv_err)?;
     let num = |v: Option<f64>| {
         v.filter(|x| x.is_finite())
@@ -719,7 +754,7 @@ pub fn summary_csv(s: &BatchSummary) -> Result<String> {
             r.file.clone(),
             r.output_dir.clone().unwrap_or_default(),
             num(Some(r.pressure_bar)),
-            r.status.clone(),
+            r.status.to_string(),
             num(Some(r.rms_db)),
             num(Some(r.max_abs_db)),
             num(Some(r.frac)),
@@ -736,7 +771,7 @@ pub fn summary_csv(s: &BatchSummary) -> Result<String> {
     }
     let bytes = w
         .into_inner()
-        .map_err(|e| Error::Input(format!("summary.csv: {e}")))?;
+        .map_err(|e| Error::Data(format!("summary.csv: {e}")))?;
     Ok(String::from_utf8_lossy(&bytes).into_owned())
 }
 
@@ -759,7 +794,7 @@ pub fn trend_plots(s: &BatchSummary) -> Vec<Plot> {
             let (x, y): (Vec<f64>, Vec<f64>) = s
                 .rows
                 .iter()
-                .filter(|r| r.status == "ok")
+                .filter(|r| r.status == BatchStatus::Ok)
                 .filter_map(|r| r.parameters.get(&t.parameter).map(|v| (r.pressure_bar, *v)))
                 .unzip();
             let mut p = Plot::new(
@@ -854,10 +889,10 @@ pub fn index_html(s: &BatchSummary) -> String {
         let _ = write!(
             h,
             "<tr class=\"{}\"><td class=\"l\">{label}</td><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td>",
-            esc(&r.status),
+            esc(r.status.as_str()),
             esc(&r.file),
             fmt_num(r.pressure_bar),
-            esc(&r.status),
+            esc(r.status.as_str()),
             fmt_num(r.rms_db),
             fmt_num(r.frac)
         );
@@ -931,9 +966,11 @@ pub struct BatchSettings {
 /// warnings about them (repeated labels renamed for their directories).
 pub fn entries(settings: &BatchSettings) -> Result<(Vec<BatchEntry>, Vec<String>)> {
     match (&settings.manifest, settings.files.is_empty()) {
-        (Some(_), false) => Err(Error::Usage(
-            "batch: give either --manifest or files, not both".into(),
-        )),
+        (Some(_), false) => Err(Error::InvalidOption {
+            option: "manifest",
+            value: None,
+            why: "give either a manifest or files, not both".into(),
+        }),
         (Some(m), true) => read_manifest(m),
         (None, _) => entries_from_names(&settings.files),
     }
@@ -956,7 +993,7 @@ pub fn run_entries(settings: &BatchSettings, entries: &[BatchEntry]) -> Result<B
     // same way: say it once, before anything is fitted.
     let probe = tyre_at_pressure(&tyre, kind, 2.0 * PA_PER_BAR);
     if let Err(e) = crate::identify::check_tyre(kind, &probe) {
-        return Err(Error::Input(format!(
+        return Err(Error::Data(format!(
             "{}: the {kind} model cannot be set up from this tyre description ({e}); nothing was fitted",
             settings.tyre.display()
         )));
@@ -1052,10 +1089,10 @@ mod tests {
     fn pressure_goes_into_rig_and_model() {
         let t = TyreDescription::default();
         let r = tyre_at_pressure(&t, ModelKind::Ring, 2.0e5);
-        assert_eq!(r.number("rig", "pressure_pa").unwrap(), Some(2.0e5));
-        assert_eq!(r.number("ring", "pressure_pa").unwrap(), Some(2.0e5));
+        assert_eq!(r.number("rig", PRESSURE_PA).unwrap(), Some(2.0e5));
+        assert_eq!(r.number("ring", PRESSURE_PA).unwrap(), Some(2.0e5));
         let p = tyre_at_pressure(&t, ModelKind::Plate, 2.0e5);
-        assert_eq!(p.number("plate", "pressure_pa").unwrap(), None);
-        assert_eq!(p.number("rig", "pressure_pa").unwrap(), Some(2.0e5));
+        assert_eq!(p.number("plate", PRESSURE_PA).unwrap(), None);
+        assert_eq!(p.number("rig", PRESSURE_PA).unwrap(), Some(2.0e5));
     }
 }

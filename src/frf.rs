@@ -78,9 +78,13 @@ impl std::str::FromStr for Quantity {
             "receptance" | "displacement" | "compliance" => Ok(Quantity::Receptance),
             "mobility" | "velocity" | "admittance" => Ok(Quantity::Mobility),
             "accelerance" | "acceleration" | "inertance" => Ok(Quantity::Accelerance),
-            other => Err(Error::Usage(format!(
-                "unknown quantity `{other}` (expected mobility, accelerance or receptance)"
-            ))),
+            other => Err(Error::InvalidOption {
+                option: "quantity",
+                value: None,
+                why: format!(
+                    "unknown quantity `{other}` (expected mobility, accelerance or receptance)"
+                ),
+            }),
         }
     }
 }
@@ -111,30 +115,76 @@ pub struct FrfMetadata {
 }
 
 /// A frequency response function on a strictly increasing frequency grid.
+///
+/// The fields are private: every `Frf` satisfies the invariants of
+/// [`Frf::new`] (at least one line, equal lengths, finite values, finite
+/// frequencies ≥ 0 that strictly increase, finite coherence of the same
+/// length), so code that takes one never checks them again. Read it through
+/// the accessors; build a changed copy through the methods, which keep the
+/// invariants ([`Frf::band`], [`Frf::to_quantity`], [`Frf::map_values`], …).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "FrfData")]
 pub struct Frf {
     /// Frequencies in Hz, finite, non-negative, strictly increasing.
-    pub frequency_hz: Vec<f64>,
+    frequency_hz: Vec<f64>,
     /// Complex values in the SI unit of `quantity`.
-    pub values: Vec<Complex64>,
+    values: Vec<Complex64>,
     /// What the values are.
-    pub quantity: Quantity,
-    /// Ordinary coherence per line, in [0, 1], when the source had it.
-    pub coherence: Option<Vec<f64>>,
+    quantity: Quantity,
+    /// Ordinary coherence per line, when the source had it.
+    coherence: Option<Vec<f64>>,
     /// Provenance.
-    pub metadata: FrfMetadata,
+    metadata: FrfMetadata,
+}
+
+/// The serialised form of an [`Frf`], validated into one on deserialisation.
+#[derive(Deserialize)]
+struct FrfData {
+    frequency_hz: Vec<f64>,
+    values: Vec<Complex64>,
+    quantity: Quantity,
+    coherence: Option<Vec<f64>>,
+    #[serde(default)]
+    metadata: FrfMetadata,
+}
+
+impl TryFrom<FrfData> for Frf {
+    type Error = Error;
+    fn try_from(d: FrfData) -> Result<Self> {
+        let frf = Frf {
+            frequency_hz: d.frequency_hz,
+            values: d.values,
+            quantity: d.quantity,
+            coherence: d.coherence,
+            metadata: d.metadata,
+        };
+        frf.validate()?;
+        Ok(frf)
+    }
 }
 
 impl Frf {
     /// Build and validate an FRF: equal lengths, at least one line, finite
-    /// values, frequencies finite, ≥ 0 and strictly increasing, coherence finite.
+    /// values, frequencies finite, ≥ 0 and strictly increasing.
     pub fn new(frequency_hz: Vec<f64>, values: Vec<Complex64>, quantity: Quantity) -> Result<Self> {
+        Frf::with_parts(frequency_hz, values, quantity, None, FrfMetadata::default())
+    }
+
+    /// Build and validate an FRF from all its parts (coherence of the same
+    /// length and finite; messages name `metadata.source_path`).
+    pub fn with_parts(
+        frequency_hz: Vec<f64>,
+        values: Vec<Complex64>,
+        quantity: Quantity,
+        coherence: Option<Vec<f64>>,
+        metadata: FrfMetadata,
+    ) -> Result<Self> {
         let frf = Frf {
             frequency_hz,
             values,
             quantity,
-            coherence: None,
-            metadata: FrfMetadata::default(),
+            coherence,
+            metadata,
         };
         frf.validate()?;
         Ok(frf)
@@ -147,8 +197,80 @@ impl Frf {
         Ok(self)
     }
 
+    /// Replace the provenance (it carries no invariant).
+    pub fn with_metadata(mut self, metadata: FrfMetadata) -> Self {
+        self.metadata = metadata;
+        self
+    }
+
+    /// Frequencies in Hz: finite, ≥ 0, strictly increasing.
+    pub fn frequency_hz(&self) -> &[f64] {
+        &self.frequency_hz
+    }
+
+    /// Complex values in the SI unit of [`Frf::quantity`], one per frequency.
+    pub fn values(&self) -> &[Complex64] {
+        &self.values
+    }
+
+    /// What the values are.
+    pub fn quantity(&self) -> Quantity {
+        self.quantity
+    }
+
+    /// Ordinary coherence per line, when the source had it.
+    pub fn coherence(&self) -> Option<&[f64]> {
+        self.coherence.as_deref()
+    }
+
+    /// Provenance: source file, format, dataset, labels, loader warnings.
+    pub fn metadata(&self) -> &FrfMetadata {
+        &self.metadata
+    }
+
+    /// The provenance, to add a label or a warning (it carries no invariant).
+    pub fn metadata_mut(&mut self) -> &mut FrfMetadata {
+        &mut self.metadata
+    }
+
+    /// The parts: (frequencies, values, quantity, coherence, metadata).
+    pub fn into_parts(
+        self,
+    ) -> (
+        Vec<f64>,
+        Vec<Complex64>,
+        Quantity,
+        Option<Vec<f64>>,
+        FrfMetadata,
+    ) {
+        (
+            self.frequency_hz,
+            self.values,
+            self.quantity,
+            self.coherence,
+            self.metadata,
+        )
+    }
+
+    /// The same grid with each value replaced by `f(frequency_hz, value)`
+    /// (same quantity, coherence and metadata); an error when a new value is
+    /// not finite.
+    pub fn map_values(&self, mut f: impl FnMut(f64, Complex64) -> Complex64) -> Result<Frf> {
+        let mut out = self.clone();
+        for (v, fr) in out.values.iter_mut().zip(&self.frequency_hz) {
+            *v = f(*fr, *v);
+        }
+        out.validate()?;
+        Ok(out)
+    }
+
+    /// The first and last frequency, Hz.
+    pub fn range_hz(&self) -> (f64, f64) {
+        (self.frequency_hz[0], self.frequency_hz[self.len() - 1])
+    }
+
     /// Check the invariants listed at [`Frf::new`]; the message names the line (1-based point index).
-    pub fn validate(&self) -> Result<()> {
+    fn validate(&self) -> Result<()> {
         let n = self.frequency_hz.len();
         let src = self
             .metadata
@@ -157,10 +279,10 @@ impl Frf {
             .map(|p| format!("{p}: "))
             .unwrap_or_default();
         if n == 0 {
-            return Err(Error::Input(format!("{src}no data points")));
+            return Err(Error::Data(format!("{src}no data points")));
         }
         if self.values.len() != n {
-            return Err(Error::Input(format!(
+            return Err(Error::Data(format!(
                 "{src}{} frequencies but {} values",
                 n,
                 self.values.len()
@@ -168,14 +290,14 @@ impl Frf {
         }
         if let Some(c) = &self.coherence {
             if c.len() != n {
-                return Err(Error::Input(format!(
+                return Err(Error::Data(format!(
                     "{src}{} frequencies but {} coherence values",
                     n,
                     c.len()
                 )));
             }
             if let Some(i) = c.iter().position(|v| !v.is_finite()) {
-                return Err(Error::Input(format!(
+                return Err(Error::Data(format!(
                     "{src}point {}: coherence is not finite",
                     i + 1
                 )));
@@ -183,13 +305,13 @@ impl Frf {
         }
         for (i, f) in self.frequency_hz.iter().enumerate() {
             if !f.is_finite() || *f < 0.0 {
-                return Err(Error::Input(format!(
+                return Err(Error::Data(format!(
                     "{src}point {}: frequency {f} Hz is not a finite non-negative number",
                     i + 1
                 )));
             }
             if i > 0 && *f <= self.frequency_hz[i - 1] {
-                return Err(Error::Input(format!(
+                return Err(Error::Data(format!(
                     "{src}point {}: frequency {f} Hz is not above the previous {} Hz (frequencies must be strictly increasing)",
                     i + 1,
                     self.frequency_hz[i - 1]
@@ -201,7 +323,7 @@ impl Frf {
             .iter()
             .position(|v| !v.re.is_finite() || !v.im.is_finite())
         {
-            return Err(Error::Input(format!(
+            return Err(Error::Data(format!(
                 "{src}point {} ({} Hz): value is NaN or infinite",
                 i + 1,
                 self.frequency_hz[i]
@@ -241,7 +363,7 @@ impl Frf {
                 self.quantity, target
             ));
             if out.frequency_hz.is_empty() {
-                return Err(Error::Input(
+                return Err(Error::Data(
                     "no data left after dropping the 0 Hz line".into(),
                 ));
             }
@@ -271,15 +393,17 @@ impl Frf {
     /// The lines with `lo_hz ≤ f ≤ hi_hz`. Error when none are left.
     pub fn band(&self, lo_hz: f64, hi_hz: f64) -> Result<Frf> {
         if !(lo_hz <= hi_hz) {
-            return Err(Error::Usage(format!(
-                "band {lo_hz}:{hi_hz} Hz is empty (LO must not exceed HI)"
-            )));
+            return Err(Error::option(
+                "band",
+                format!("{lo_hz}:{hi_hz}"),
+                "empty (LO must not exceed HI)",
+            ));
         }
         let idx: Vec<usize> = (0..self.len())
             .filter(|&i| self.frequency_hz[i] >= lo_hz && self.frequency_hz[i] <= hi_hz)
             .collect();
         if idx.is_empty() {
-            return Err(Error::Input(format!(
+            return Err(Error::Data(format!(
                 "no data between {lo_hz} and {hi_hz} Hz (data cover {} to {} Hz)",
                 self.frequency_hz[0],
                 self.frequency_hz[self.len() - 1]
@@ -288,9 +412,15 @@ impl Frf {
         Ok(self.select(&idx))
     }
 
-    /// The lines at `indices` (in the order given; they must be valid and keep the
-    /// frequencies increasing), with coherence and metadata carried over.
+    /// The lines at `indices` (valid and strictly increasing, so that the
+    /// frequencies keep increasing; not empty), with coherence and metadata
+    /// carried over. Panics on indices that break the invariants: they are a
+    /// programming error.
     pub fn select(&self, indices: &[usize]) -> Frf {
+        assert!(
+            !indices.is_empty() && indices.windows(2).all(|w| w[0] < w[1]),
+            "Frf::select: indices must be strictly increasing and not empty"
+        );
         Frf {
             frequency_hz: indices.iter().map(|&i| self.frequency_hz[i]).collect(),
             values: indices.iter().map(|&i| self.values[i]).collect(),
@@ -301,6 +431,17 @@ impl Frf {
                 .map(|c| indices.iter().map(|&i| c[i]).collect()),
             metadata: self.metadata.clone(),
         }
+    }
+
+    /// Every k-th line (the first included), k the smallest step that leaves
+    /// at most `max_lines` (≥ 1) lines; the FRF itself when it has no more.
+    pub fn thin(&self, max_lines: usize) -> Frf {
+        if self.len() <= max_lines.max(1) {
+            return self.clone();
+        }
+        let step = self.len().div_ceil(max_lines.max(1));
+        let idx: Vec<usize> = (0..self.len()).step_by(step).collect();
+        self.select(&idx)
     }
 
     /// Mean line spacing in Hz (0 for a single line).
@@ -319,52 +460,52 @@ pub fn level_db(v: Complex64) -> f64 {
     20.0 * v.norm().log10()
 }
 
-/// Parse a band `LO:HI` in Hz (as given to `--band`).
+/// Parse a band `LO:HI` in Hz (the option `band`, e.g. `20:400`).
 pub fn parse_band(text: &str) -> Result<(f64, f64)> {
+    parse_band_named(text, "band")
+}
+
+/// [`parse_band`] for the option called `option` (`band`, `high_band`).
+pub fn parse_band_named(text: &str, option: &'static str) -> Result<(f64, f64)> {
+    let bad = |why: String| Error::option(option, text, why);
     let (a, b) = text
         .split_once(':')
-        .ok_or_else(|| Error::Usage(format!("band `{text}`: expected LO:HI in Hz, e.g. 20:400")))?;
+        .ok_or_else(|| bad("expected LO:HI in Hz, e.g. 20:400".into()))?;
     let lo: f64 = a
         .trim()
         .parse()
-        .map_err(|_| Error::Usage(format!("band `{text}`: `{a}` is not a number")))?;
+        .map_err(|_| bad(format!("`{a}` is not a number")))?;
     let hi: f64 = b
         .trim()
         .parse()
-        .map_err(|_| Error::Usage(format!("band `{text}`: `{b}` is not a number")))?;
+        .map_err(|_| bad(format!("`{b}` is not a number")))?;
     if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo < hi) {
-        return Err(Error::Usage(format!("band `{text}`: need 0 ≤ LO < HI")));
+        return Err(bad("need 0 ≤ LO < HI".into()));
     }
     Ok((lo, hi))
 }
 
-/// Parse a frequency grid `LO:HI:STEP` in Hz (inclusive of HI when it falls on the grid).
+/// Parse a frequency grid `LO:HI:STEP` in Hz (the option `frequency_grid`;
+/// inclusive of HI when it falls on the grid).
 pub fn parse_grid(text: &str) -> Result<Vec<f64>> {
+    let bad = |why: &str| Error::option("frequency_grid", text, why);
     let parts: Vec<&str> = text.split(':').collect();
-    let bad = || {
-        Error::Usage(format!(
-            "frequency grid `{text}`: expected LO:HI:STEP in Hz, e.g. 20:2000:1"
-        ))
-    };
+    let form = "expected LO:HI:STEP in Hz, e.g. 20:2000:1";
     if parts.len() != 3 {
-        return Err(bad());
+        return Err(bad(form));
     }
     let v: Vec<f64> = parts
         .iter()
-        .map(|p| p.trim().parse::<f64>().map_err(|_| bad()))
+        .map(|p| p.trim().parse::<f64>().map_err(|_| bad(form)))
         .collect::<Result<_>>()?;
     let (lo, hi, step) = (v[0], v[1], v[2]);
     if !(lo.is_finite() && hi.is_finite() && step.is_finite() && lo >= 0.0 && hi > lo && step > 0.0)
     {
-        return Err(Error::Usage(format!(
-            "frequency grid `{text}`: need 0 ≤ LO < HI and STEP > 0"
-        )));
+        return Err(bad("need 0 ≤ LO < HI and STEP > 0"));
     }
     let n = ((hi - lo) / step + 1e-9).floor() as usize + 1;
     if n > 10_000_000 {
-        return Err(Error::Usage(format!(
-            "frequency grid `{text}` has {n} points (limit 10 000 000)"
-        )));
+        return Err(bad(&format!("{n} points (limit 10 000 000)")));
     }
     Ok((0..n).map(|i| lo + i as f64 * step).collect())
 }

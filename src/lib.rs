@@ -27,6 +27,7 @@ pub mod frf;
 pub mod identify;
 pub mod io;
 pub mod model;
+pub mod params;
 pub mod report;
 pub mod tyre;
 

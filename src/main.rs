@@ -6,6 +6,6 @@ fn main() {
     let cli = tyrefit::cli::Cli::parse();
     if let Err(e) = tyrefit::cli::run(cli) {
         eprintln!("tyrefit: error: {e}");
-        std::process::exit(2);
+        std::process::exit(e.exit_code());
     }
 }

@@ -13,7 +13,8 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 
 use crate::error::{Error, Result};
-use crate::model::Parameters;
+use crate::params::keys::*;
+use crate::params::{ModelKind, Parameters};
 
 /// Sections every tyre file may have; anything else is rejected as a typo.
 pub const KNOWN_SECTIONS: [&str; 10] = [
@@ -32,17 +33,17 @@ pub const KNOWN_SECTIONS: [&str; 10] = [
 /// Keys of the shared sections (`[rig]`, `[geometry]`, `[material]`); any
 /// other key there is an error at load.
 pub const SHARED_KEYS: [(&str, &[&str]); 3] = [
-    ("rig", &["pressure_pa", "rim_mass_kg", "tyre_mass_kg"]),
+    ("rig", &[PRESSURE_PA, RIM_MASS_KG, TYRE_MASS_KG]),
     (
         "geometry",
         &[
-            "rim_radius_m",
-            "section_width_m",
-            "sidewall_height_m",
-            "tread_thickness_m",
+            RIM_RADIUS_M,
+            SECTION_WIDTH_M,
+            SIDEWALL_HEIGHT_M,
+            TREAD_THICKNESS_M,
         ],
     ),
-    ("material", &["young_pa", "poisson", "density_kg_m3"]),
+    ("material", &[YOUNG_PA, POISSON, DENSITY_KG_M3]),
 ];
 
 /// A parsed tyre description.
@@ -107,10 +108,11 @@ impl TyreDescription {
                 }
             }
             _ => {
-                return Err(Error::Usage(format!(
-                    "{}: tyre files must end in .toml or .json",
-                    path.display()
-                )))
+                return Err(Error::parse(
+                    path,
+                    None,
+                    "tyre files must end in .toml or .json",
+                ))
             }
         };
         for k in document.keys() {
@@ -141,6 +143,21 @@ impl TyreDescription {
                 }
             }
         }
+        // The model sections hold the model's parameters by key: a misspelt
+        // one is refused here, with its line, whichever model is fitted.
+        for kind in ModelKind::ALL {
+            if let Some(Value::Object(map)) = document.get(kind.name()) {
+                if let Some(k) = map.keys().find(|k| !kind.keys().contains(&k.as_str())) {
+                    return Err(Error::TyreValue {
+                        path: path.display().to_string(),
+                        line: toml_text.and_then(|t| toml_key_line(t, kind.name(), k)),
+                        section: kind.name().into(),
+                        key: k.clone(),
+                        why: format!("not a {kind} parameter (known: {})", kind.keys().join(", ")),
+                    });
+                }
+            }
+        }
         let tyre = TyreDescription {
             path: Some(path.to_path_buf()),
             document,
@@ -163,36 +180,21 @@ impl TyreDescription {
         const RULES: [Rule; 10] = [
             (
                 "rig",
-                "pressure_pa",
+                PRESSURE_PA,
                 |v| v >= 0.0,
                 "must be ≥ 0 Pa (gauge pressure)",
             ),
-            ("rig", "rim_mass_kg", |v| v > 0.0, "must be > 0 kg"),
-            ("rig", "tyre_mass_kg", |v| v > 0.0, "must be > 0 kg"),
-            ("geometry", "rim_radius_m", |v| v > 0.0, "must be > 0 m"),
-            ("geometry", "section_width_m", |v| v > 0.0, "must be > 0 m"),
-            (
-                "geometry",
-                "sidewall_height_m",
-                |v| v > 0.0,
-                "must be > 0 m",
-            ),
-            (
-                "geometry",
-                "tread_thickness_m",
-                |v| v > 0.0,
-                "must be > 0 m",
-            ),
-            ("material", "young_pa", |v| v > 0.0, "must be > 0 Pa"),
+            ("rig", RIM_MASS_KG, |v| v > 0.0, "must be > 0 kg"),
+            ("rig", TYRE_MASS_KG, |v| v > 0.0, "must be > 0 kg"),
+            ("geometry", RIM_RADIUS_M, |v| v > 0.0, "must be > 0 m"),
+            ("geometry", SECTION_WIDTH_M, |v| v > 0.0, "must be > 0 m"),
+            ("geometry", SIDEWALL_HEIGHT_M, |v| v > 0.0, "must be > 0 m"),
+            ("geometry", TREAD_THICKNESS_M, |v| v > 0.0, "must be > 0 m"),
+            ("material", YOUNG_PA, |v| v > 0.0, "must be > 0 Pa"),
+            ("material", DENSITY_KG_M3, |v| v > 0.0, "must be > 0 kg/m³"),
             (
                 "material",
-                "density_kg_m3",
-                |v| v > 0.0,
-                "must be > 0 kg/m³",
-            ),
-            (
-                "material",
-                "poisson",
+                POISSON,
                 |v| v > -1.0 && v < 0.5,
                 "must be in (−1, 0.5)",
             ),
@@ -254,11 +256,13 @@ impl TyreDescription {
                             out.insert(k.clone(), x);
                         }
                         _ => {
-                            return Err(Error::parse(
-                                self.label(),
-                                None,
-                                format!("[{section}] {k}: expected a finite number, got {v}"),
-                            ))
+                            return Err(Error::TyreValue {
+                                path: self.label(),
+                                line: None,
+                                section: section.into(),
+                                key: k.clone(),
+                                why: format!("expected a finite number, got {v}"),
+                            })
                         }
                     }
                 }
@@ -295,16 +299,28 @@ impl TyreDescription {
         self.document.get(section)
     }
 
-    /// A parameter error about a value of `section`, located in this file:
-    /// `parameter `radius_m`: must be > 0` becomes
+    /// A parameter error about a value of `section`, located in this file
+    /// ([`Error::TyreValue`]): `parameter `radius_m`: must be > 0` becomes
     /// `t.toml: [ring] radius_m: must be > 0`. Other errors pass unchanged.
     /// For code that checks the numbers of [`Self::section_numbers`].
     pub fn locate(&self, section: &str, error: Error) -> Error {
-        match error {
-            Error::Parameter { name, message } => {
-                Error::parse(self.label(), None, format!("[{section}] {name}: {message}"))
-            }
-            other => other,
+        let (key, why) = match error {
+            Error::InvalidParameter { key, why } => (key, why),
+            Error::UnknownParameter { model, key } => (
+                key,
+                format!(
+                    "not a {model} parameter (known: {})",
+                    model.keys().join(", ")
+                ),
+            ),
+            other => return other,
+        };
+        Error::TyreValue {
+            path: self.label(),
+            line: None,
+            section: section.into(),
+            key,
+            why,
         }
     }
 }
@@ -448,14 +464,14 @@ mod tests {
         let e = t
             .locate(
                 "ring",
-                Error::parameter("radius_m", "must be > 0 (got -0.275)"),
+                Error::parameter(RADIUS_M, "must be > 0 (got -0.275)"),
             )
             .to_string();
         assert!(
             e.ends_with("t.toml: [ring] radius_m: must be > 0 (got -0.275)"),
             "{e}"
         );
-        let other = t.locate("ring", Error::Fit("x".into())).to_string();
+        let other = t.locate("ring", Error::fit(None, "x")).to_string();
         assert_eq!(other, "identification: x");
     }
 }

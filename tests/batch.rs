@@ -154,7 +154,7 @@ fn manifest_batch_recovers_the_pressure_trend() {
         .collect();
     assert_eq!(dirs, ["p1_bar", "smooth_2.0bar", "p3"]);
     for (r, p) in s.rows.iter().zip(pressures) {
-        assert_eq!(r.status, "ok", "{:?}", r.error);
+        assert_eq!(r.status.as_str(), "ok", "{:?}", r.error);
         assert_eq!(r.pressure_pa, p * 1e5);
         // The pressure reached the model.
         assert_eq!(r.parameters["pressure_pa"], p * 1e5);
@@ -241,13 +241,13 @@ fn bad_file_fails_alone_and_exit_status_is_non_zero() {
     let (_, s) = read_summary(&out);
     assert_eq!(s.failed, 1);
     assert_eq!(s.rows.len(), 3);
-    assert_eq!(s.rows[1].status, "failed");
+    assert_eq!(s.rows[1].status.as_str(), "failed");
     assert_eq!(s.rows[1].pressure_bar, 2.0);
     let err = s.rows[1].error.as_deref().unwrap();
     assert!(err.contains("broken_2.0bar.csv"), "{err}");
     assert!(s.rows[1].output_dir.is_none());
     for i in [0, 2] {
-        assert_eq!(s.rows[i].status, "ok", "{:?}", s.rows[i].error);
+        assert_eq!(s.rows[i].status.as_str(), "ok", "{:?}", s.rows[i].error);
         assert!(out.join(&s.rows[i].label).join("fit.json").is_file());
     }
     // Trends use the two good files only.
@@ -380,7 +380,7 @@ fn file_without_pressure_fails_alone_and_every_failure_is_listed() {
     assert_eq!(s.failed, 3);
     let row = &s.rows[1];
     assert_eq!(row.label, "nopressure");
-    assert_eq!(row.status, "failed");
+    assert_eq!(row.status.as_str(), "failed");
     assert!(row.pressure_bar.is_nan() && row.pressure_pa.is_nan());
     assert!(v["rows"][1]["pressure_bar"].is_null() && v["rows"][1]["pressure_pa"].is_null());
     let err = row.error.as_deref().unwrap();
@@ -390,7 +390,7 @@ fn file_without_pressure_fails_alone_and_every_failure_is_listed() {
     );
     assert!(row.output_dir.is_none() && !out.join("nopressure").exists());
     for i in [0, 3] {
-        assert_eq!(s.rows[i].status, "ok", "{:?}", s.rows[i].error);
+        assert_eq!(s.rows[i].status.as_str(), "ok", "{:?}", s.rows[i].error);
         assert!(out.join(&s.rows[i].label).join("fit.json").is_file());
     }
     assert!(s.trends.iter().all(|t| t.points == 2));
@@ -509,14 +509,14 @@ fn out_that_is_a_file_is_refused_up_front() {
         (
             target.clone(),
             format!(
-                "{}: --out must be a directory (it is a file)",
+                "--out {}: must be a directory (it is a file)",
                 target.display()
             ),
         ),
         (
             target.join("sub"),
             format!(
-                "{}: --out must be a directory ({} is a file)",
+                "--out {}: must be a directory ({} is a file)",
                 target.join("sub").display(),
                 target.display()
             ),

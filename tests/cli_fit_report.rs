@@ -139,14 +139,14 @@ fn fit_out_that_is_a_file_is_refused_up_front() {
         (
             target.clone(),
             format!(
-                "{}: --out must be a directory (it is a file)",
+                "--out {}: must be a directory (it is a file)",
                 target.display()
             ),
         ),
         (
             target.join("sub"),
             format!(
-                "{}: --out must be a directory ({} is a file)",
+                "--out {}: must be a directory ({} is a file)",
                 target.join("sub").display(),
                 target.display()
             ),
@@ -230,7 +230,10 @@ fn simulate_reads_collections_and_summary_rows() {
         .arg(out.join("c.csv"))
         .assert()
         .code(2)
-        .stderr(predicates::str::contains("choose one with --model"));
+        .stderr(predicates::prelude::PredicateBooleanExt::and(
+            predicates::str::contains("--model: "),
+            predicates::str::contains("choose one"),
+        ));
     // A batch summary row by label.
     let summary = root("reports/pressure-series/summary.json");
     let row = sim(&summary, &["--label", "smooth_2.0bar"], "d.csv");

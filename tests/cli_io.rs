@@ -126,9 +126,9 @@ fn convert_uff_to_csv_and_back_in_every_quantity() {
             qq.si_unit()
         )));
         let c = load(&csv);
-        assert_eq!(c.quantity, qq);
-        assert_eq!(c.frequency_hz, y.frequency_hz);
-        for ((v, f), y0) in c.values.iter().zip(&c.frequency_hz).zip(&y.values) {
+        assert_eq!(c.quantity(), qq);
+        assert_eq!(c.frequency_hz(), y.frequency_hz());
+        for ((v, f), y0) in c.values().iter().zip(c.frequency_hz()).zip(y.values()) {
             let iw = Complex64::new(0.0, 2.0 * PI * f);
             let exact = match qq {
                 Quantity::Mobility => *y0,
@@ -146,7 +146,7 @@ fn convert_uff_to_csv_and_back_in_every_quantity() {
             .assert()
             .success();
         let u = load(&uff);
-        assert_eq!(u.quantity, qq);
+        assert_eq!(u.quantity(), qq);
         let back = dir.path().join(format!("{q}_back.csv"));
         tyrefit()
             .arg("convert")
@@ -156,7 +156,7 @@ fn convert_uff_to_csv_and_back_in_every_quantity() {
             .assert()
             .success();
         let b = load(&back);
-        for ((v, f), y0) in b.values.iter().zip(&b.frequency_hz).zip(&y.values) {
+        for ((v, f), y0) in b.values().iter().zip(b.frequency_hz()).zip(y.values()) {
             assert!((v - y0).norm() <= 1e-11 * y0.norm(), "{q} {f}");
             assert!((y0 - sdof(*f)).norm() <= 1e-13 * y0.norm());
         }
@@ -176,7 +176,7 @@ fn convert_dataset_selection_and_multi_dataset_uff() {
         .assert()
         .success();
     let d1 = io::load(&input, Some(1), &LoadOptions::default()).unwrap();
-    assert_eq!(load(&out).values, d1.values);
+    assert_eq!(load(&out).values(), d1.values());
     // all three FRFs to one UFF, as mobility (the DC line is dropped with a warning)
     let uff = dir.path().join("all.uff");
     tyrefit()
@@ -190,8 +190,8 @@ fn convert_dataset_selection_and_multi_dataset_uff() {
         .stderr(predicate::str::contains("0 Hz line was dropped"));
     let all = io::load_all(&uff, &LoadOptions::default()).unwrap();
     assert_eq!(all.len(), 3);
-    assert_eq!(all[2].metadata.reference_node, Some(3));
-    assert_eq!(all[2].quantity, Quantity::Mobility);
+    assert_eq!(all[2].metadata().reference_node, Some(3));
+    assert_eq!(all[2].quantity(), Quantity::Mobility);
     assert_eq!(all[2].len(), 1000);
     // CSV output from a multi-dataset file needs --dataset
     tyrefit()
@@ -217,9 +217,9 @@ fn convert_with_quantity_and_unit_flags() {
         .assert()
         .success();
     let a = load(&out);
-    assert_eq!(a.quantity, Quantity::Accelerance);
-    assert_eq!(a.values[0], Complex64::new(0.5, -0.25) * 9.80665);
-    assert_eq!(a.metadata.original_unit.as_deref(), Some("(m/s^2)/N"));
+    assert_eq!(a.quantity(), Quantity::Accelerance);
+    assert_eq!(a.values()[0], Complex64::new(0.5, -0.25) * 9.80665);
+    assert_eq!(a.metadata().original_unit.as_deref(), Some("(m/s^2)/N"));
 }
 
 fn fails(args: &[&str], needle: &str) {
@@ -323,10 +323,10 @@ fn shipped_samples_hold_what_their_readme_says() {
         ("sdof_mobility_db_semicolon.csv", 1e-7),
     ] {
         let f = load(&root(&format!("measurements/{name}")));
-        assert_eq!(f.quantity, Quantity::Mobility, "{name}");
-        assert_eq!(f.frequency_hz[0], 20.0);
-        assert_eq!(*f.frequency_hz.last().unwrap(), 2000.0);
-        for (fr, v) in f.frequency_hz.iter().zip(&f.values) {
+        assert_eq!(f.quantity(), Quantity::Mobility, "{name}");
+        assert_eq!(f.frequency_hz()[0], 20.0);
+        assert_eq!(*f.frequency_hz().last().unwrap(), 2000.0);
+        for (fr, v) in f.frequency_hz().iter().zip(f.values()) {
             let y = sdof(*fr);
             assert!(
                 (v - y).norm() <= tol * y.norm(),
@@ -338,15 +338,15 @@ fn shipped_samples_hold_what_their_readme_says() {
     let csv = load(&root("measurements/beam_accelerance_reim.csv"));
     let txt = load(&root("measurements/beam_accelerance_numpy_complex.txt"));
     let uff = load(&root("measurements/pyuff_hist_measurement_uff58_frf.uff"));
-    assert_eq!(csv.values, txt.values);
-    assert_eq!(csv.frequency_hz, txt.frequency_hz);
-    assert_eq!(csv.quantity, Quantity::Accelerance);
-    assert_eq!(txt.quantity, Quantity::Accelerance);
+    assert_eq!(csv.values(), txt.values());
+    assert_eq!(csv.frequency_hz(), txt.frequency_hz());
+    assert_eq!(csv.quantity(), Quantity::Accelerance);
+    assert_eq!(txt.quantity(), Quantity::Accelerance);
     for ((a, b), f) in csv
-        .values
+        .values()
         .iter()
-        .zip(&uff.values)
-        .zip(&uff.frequency_hz)
+        .zip(uff.values())
+        .zip(uff.frequency_hz())
         .skip(1)
     {
         assert!((a - b).norm() <= 1e-11 * a.norm() + 1e-14, "{f} Hz");

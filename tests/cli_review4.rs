@@ -366,7 +366,7 @@ fn fe_defaults_uff_output_and_full_size_guard() {
         "{err}"
     );
     let frf = tyrefit::io::load(&out, None, &tyrefit::io::LoadOptions::default()).unwrap();
-    assert_eq!(frf.metadata.format, "uff58");
+    assert_eq!(frf.metadata().format, "uff58");
     assert_eq!(frf.len(), 2);
     let a = tyrefit()
         .args([

@@ -355,7 +355,7 @@ fn parameter_errors_name_their_file() {
         ),
         (
             "[ring]\nradius_mm = 0.275\n",
-            "t.toml: [ring] radius_mm: not a ring parameter",
+            "t.toml:2: [ring] radius_mm: not a ring parameter",
         ),
         (
             "[rig]\npressure_pa = -2e5\n",

@@ -41,9 +41,9 @@ fn err(text: &str) -> String {
 
 /// Check an FRF against `scale_back · Y_sdof` (the SI value of the quantity).
 fn check(f: &Frf, q: Quantity, tol: f64) {
-    assert_eq!(f.quantity, q);
-    assert_eq!(f.frequency_hz, freqs());
-    for (fr, v) in f.frequency_hz.iter().zip(&f.values) {
+    assert_eq!(f.quantity(), q);
+    assert_eq!(f.frequency_hz(), freqs());
+    for (fr, v) in f.frequency_hz().iter().zip(f.values()) {
         let y = sdof(*fr);
         let iw = Complex64::new(0.0, 2.0 * PI * fr);
         let exact = match q {
@@ -56,8 +56,8 @@ fn check(f: &Frf, q: Quantity, tol: f64) {
             "{fr} Hz: {v} vs {exact}"
         );
     }
-    assert_eq!(f.metadata.format, "csv");
-    assert_eq!(f.metadata.source_path.as_deref(), Some("t.csv"));
+    assert_eq!(f.metadata().format, "csv");
+    assert_eq!(f.metadata().source_path.as_deref(), Some("t.csv"));
 }
 
 fn rows(f: impl Fn(f64, Complex64) -> String) -> String {
@@ -72,9 +72,13 @@ fn comma_re_im_with_units() {
     );
     let f = parse(&t).unwrap();
     check(&f, Quantity::Mobility, 1e-15);
-    assert_eq!(f.metadata.labels["delimiter"], "comma");
-    assert_eq!(f.metadata.original_unit.as_deref(), Some("m/(N s)"));
-    assert!(f.metadata.warnings.is_empty(), "{:?}", f.metadata.warnings);
+    assert_eq!(f.metadata().labels["delimiter"], "comma");
+    assert_eq!(f.metadata().original_unit.as_deref(), Some("m/(N s)"));
+    assert!(
+        f.metadata().warnings.is_empty(),
+        "{:?}",
+        f.metadata().warnings
+    );
 }
 
 #[test]
@@ -85,8 +89,8 @@ fn semicolon_decimal_comma() {
     );
     let f = parse(&t).unwrap();
     check(&f, Quantity::Mobility, 1e-14);
-    assert_eq!(f.metadata.labels["delimiter"], "semicolon");
-    assert_eq!(f.metadata.labels["decimal"], "comma");
+    assert_eq!(f.metadata().labels["delimiter"], "semicolon");
+    assert_eq!(f.metadata().labels["decimal"], "comma");
 }
 
 #[test]
@@ -100,7 +104,7 @@ fn tab_and_whitespace_with_bracketed_units() {
     );
     let f = parse(&t).unwrap();
     check(&f, Quantity::Accelerance, 1e-15);
-    assert_eq!(f.metadata.labels["delimiter"], "tab");
+    assert_eq!(f.metadata().labels["delimiter"], "tab");
     // whitespace, units with spaces inside brackets, aligned columns
     let t = format!(
         "  Frequency [Hz]    Re [m/(N s)]    Im [m/(N s)]\n{}",
@@ -108,7 +112,7 @@ fn tab_and_whitespace_with_bracketed_units() {
     );
     let f = parse(&t).unwrap();
     check(&f, Quantity::Mobility, 1e-15);
-    assert_eq!(f.metadata.labels["delimiter"], "whitespace");
+    assert_eq!(f.metadata().labels["delimiter"], "whitespace");
 }
 
 #[test]
@@ -122,11 +126,11 @@ fn comments_and_preamble_are_kept() {
     );
     let f = parse(&t).unwrap();
     check(&f, Quantity::Accelerance, 1e-14);
-    let l = &f.metadata.labels;
+    let l = &f.metadata().labels;
     assert_eq!(l["Date"], "2024-05-01");
     assert_eq!(l["Operator"], "J. Doe");
     assert!(l["comment"].contains("exported by rig 3") && l["comment"].contains("c style"));
-    assert_eq!(f.metadata.original_unit.as_deref(), Some("g/N"));
+    assert_eq!(f.metadata().original_unit.as_deref(), Some("g/N"));
 }
 
 #[test]
@@ -152,7 +156,7 @@ fn magnitude_phase_degrees_and_radians() {
     let f = parse(&t).unwrap();
     check(&f, Quantity::Mobility, 1e-14);
     assert!(f
-        .metadata
+        .metadata()
         .warnings
         .iter()
         .any(|w| w.contains("read as mobility")));
@@ -216,7 +220,7 @@ fn complex_column_forms() {
         );
         let f = parse(&t).unwrap();
         check(&f, Quantity::Mobility, 1e-15);
-        assert_eq!(f.metadata.labels["columns"], "complex");
+        assert_eq!(f.metadata().labels["columns"], "complex");
     }
     // headerless frequency + complex
     let t = rows(|f, y| format!("{f:?} ({:e}{:+e}j)", y.re, y.im));
@@ -237,7 +241,7 @@ fn coherence_column() {
     );
     let f = parse_opt(&t, Some(Quantity::Mobility), None).unwrap();
     check(&f, Quantity::Mobility, 1e-15);
-    let c = f.coherence.as_ref().unwrap();
+    let c = f.coherence().unwrap();
     assert!((c[0] - (1.0 - 50.0e-4)).abs() < 1e-15);
 }
 
@@ -246,17 +250,17 @@ fn headerless_three_columns_default_and_flags() {
     let body = rows(|f, y| format!("{f:?} {:e} {:e}", y.re, y.im));
     let f = parse(&body).unwrap();
     check(&f, Quantity::Mobility, 1e-15);
-    assert!(f.metadata.warnings.iter().any(
+    assert!(f.metadata().warnings.iter().any(
         |w| w.contains("headerless 3-column file read as frequency, real, imaginary mobility")
     ));
     // --quantity accelerance: the same numbers are accelerance
     let f = parse_opt(&body, Some(Quantity::Accelerance), None).unwrap();
-    assert_eq!(f.quantity, Quantity::Accelerance);
-    assert_eq!(f.values[0], sdof(50.0));
+    assert_eq!(f.quantity(), Quantity::Accelerance);
+    assert_eq!(f.values()[0], sdof(50.0));
     // --unit mm/s/N scales
     let f = parse_opt(&body, None, Some("mm/s/N")).unwrap();
-    assert_eq!(f.quantity, Quantity::Mobility);
-    assert!((f.values[0] - sdof(50.0) * 1e-3).norm() < 1e-18);
+    assert_eq!(f.quantity(), Quantity::Mobility);
+    assert!((f.values()[0] - sdof(50.0) * 1e-3).norm() < 1e-18);
     // --unit overrides a header unit, with a warning
     let t = format!(
         "f,re [m/(N s)],im [m/(N s)]\n{}",
@@ -264,9 +268,12 @@ fn headerless_three_columns_default_and_flags() {
     );
     let f = parse_opt(&t, None, Some("mm/s/N")).unwrap();
     assert!(
-        f.metadata.warnings.iter().any(|w| w.contains("overrides")),
+        f.metadata()
+            .warnings
+            .iter()
+            .any(|w| w.contains("overrides")),
         "{:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
     // kHz frequency column
     let t = format!(
@@ -274,7 +281,7 @@ fn headerless_three_columns_default_and_flags() {
         rows(|f, y| format!("{:?},{:e},{:e}", f / 1e3, y.re, y.im))
     );
     let f = parse_opt(&t, Some(Quantity::Mobility), None).unwrap();
-    for (a, b) in f.frequency_hz.iter().zip(freqs()) {
+    for (a, b) in f.frequency_hz().iter().zip(freqs()) {
         assert!((a - b).abs() < 1e-12 * b);
     }
 }
@@ -305,14 +312,18 @@ fn canonical_round_trip_is_exact() {
         );
         assert_eq!(s.lines().nth(1).unwrap(), "frequency_hz,re,im,coherence");
         let back = parse(&s).unwrap();
-        assert_eq!(back.quantity, q);
-        assert_eq!(back.frequency_hz, f.frequency_hz, "bit-exact frequencies");
-        assert_eq!(back.values, f.values, "bit-exact values");
-        assert_eq!(back.coherence, f.coherence);
+        assert_eq!(back.quantity(), q);
+        assert_eq!(
+            back.frequency_hz(),
+            f.frequency_hz(),
+            "bit-exact frequencies"
+        );
+        assert_eq!(back.values(), f.values(), "bit-exact values");
+        assert_eq!(back.coherence(), f.coherence());
         assert!(
-            back.metadata.warnings.is_empty(),
+            back.metadata().warnings.is_empty(),
             "{:?}",
-            back.metadata.warnings
+            back.metadata().warnings
         );
     }
     let f = Frf::new(x.clone(), v.clone(), Quantity::Mobility).unwrap();
@@ -324,8 +335,10 @@ fn canonical_round_trip_is_exact() {
     let p = dir.path().join("c.csv");
     csv::write_canonical(&p, &f).unwrap();
     assert_eq!(
-        io::load(&p, None, &LoadOptions::default()).unwrap().values,
-        f.values
+        io::load(&p, None, &LoadOptions::default())
+            .unwrap()
+            .values(),
+        f.values()
     );
 }
 
@@ -334,7 +347,7 @@ fn latin1_bytes_in_preamble() {
     let mut b: Vec<u8> = b"Sensor: B\xfcel\nf,re [m/(N s)],im [m/(N s)]\n".to_vec();
     b.extend(rows(|f, y| format!("{f:?},{:e},{:e}", y.re, y.im)).bytes());
     let f = csv::parse(&b, Path::new("t.csv"), &LoadOptions::default()).unwrap();
-    assert_eq!(f.metadata.labels["Sensor"], "Büel");
+    assert_eq!(f.metadata().labels["Sensor"], "Büel");
 }
 
 // ---- bad input -----------------------------------------------------------------
@@ -448,7 +461,8 @@ fn unknown_units() {
     let e = parse_opt("1 2 3\n", Some(Quantity::Receptance), Some("g/N"))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("--unit") && e.contains("--quantity"), "{e}");
+    // the library names its options (the command line names the flags)
+    assert!(e.contains("unit: `g/N`") && e.contains("quantity"), "{e}");
 }
 
 #[test]
@@ -462,8 +476,8 @@ fn units_in_a_row_under_the_names() {
     );
     let f = parse(&t).unwrap();
     check(&f, Quantity::Accelerance, 1e-14);
-    assert_eq!(f.metadata.labels["Channel"], "3");
-    assert!(f.metadata.labels["header"].starts_with("line 2:"));
+    assert_eq!(f.metadata().labels["Channel"], "3");
+    assert!(f.metadata().labels["header"].starts_with("line 2:"));
     let t = format!(
         "f;mag;phase\n[Hz];[mm/N];[deg]\n{}",
         rows(|f, y| {
@@ -478,12 +492,12 @@ fn units_in_a_row_under_the_names() {
 fn coherence_out_of_range_is_flagged_and_format_comes_from_content() {
     let f = parse("f,re,im,coherence\n1,2,3,0.5\n2,3,4,1.7\n").unwrap();
     assert!(
-        f.metadata
+        f.metadata()
             .warnings
             .iter()
             .any(|w| w.contains("line 3: coherence 1.7 is outside [0, 1]")),
         "{:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
     // a CSV named .uff is read as CSV; a UFF named .csv is read as UFF
     let dir = tempfile::tempdir().unwrap();
@@ -493,7 +507,7 @@ fn coherence_out_of_range_is_flagged_and_format_comes_from_content() {
     assert_eq!(
         io::load(&p, None, &LoadOptions::default())
             .unwrap()
-            .metadata
+            .metadata()
             .format,
         "csv"
     );
@@ -507,7 +521,7 @@ fn coherence_out_of_range_is_flagged_and_format_comes_from_content() {
     assert_eq!(
         io::load(&q, None, &LoadOptions::default())
             .unwrap()
-            .metadata
+            .metadata()
             .format,
         "uff58"
     );
@@ -532,14 +546,14 @@ fn unknown_quantity_is_an_error_naming_the_line() {
     // the unit says what the values are
     let f = parse("Quantity: FRF\nfrequency [Hz],re [(m/s^2)/N],im [(m/s^2)/N]\n1,2,3\n2,2,3\n")
         .unwrap();
-    assert_eq!(f.quantity, Quantity::Accelerance);
+    assert_eq!(f.quantity(), Quantity::Accelerance);
     assert!(
-        f.metadata
+        f.metadata()
             .warnings
             .iter()
             .any(|w| w.contains("line 1: quantity `FRF` names no known quantity; ignored")),
         "{:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
     // names and synonyms tyrefit knows are accepted
     for (said, q) in [
@@ -556,14 +570,14 @@ fn unknown_quantity_is_an_error_naming_the_line() {
     ] {
         let f =
             parse(&format!("# quantity={said}\n{rows}")).unwrap_or_else(|e| panic!("{said}: {e}"));
-        assert_eq!(f.quantity, q, "{said}");
+        assert_eq!(f.quantity(), q, "{said}");
         assert!(
-            f.metadata
+            f.metadata()
                 .warnings
                 .iter()
                 .any(|w| w.contains("no unit given")),
             "{said}: {:?}",
-            f.metadata.warnings
+            f.metadata().warnings
         );
     }
 }
@@ -572,9 +586,9 @@ fn unknown_quantity_is_an_error_naming_the_line() {
 fn quantity_unit_mismatch_warning_quotes_the_file() {
     let rows = "frequency_hz,re,im\n1,2,3\n2,2,3\n";
     let f = parse(&format!("# quantity=velocity unit=g/N\n{rows}")).unwrap();
-    assert_eq!(f.quantity, Quantity::Accelerance);
+    assert_eq!(f.quantity(), Quantity::Accelerance);
     let w = f
-        .metadata
+        .metadata()
         .warnings
         .iter()
         .find(|w| w.contains("the unit wins"))
@@ -585,7 +599,7 @@ fn quantity_unit_mismatch_warning_quotes_the_file() {
     );
     let f = parse(&format!("# quantity=mobility unit=m/N\n{rows}")).unwrap();
     let w = f
-        .metadata
+        .metadata()
         .warnings
         .iter()
         .find(|w| w.contains("the unit wins"))
@@ -615,11 +629,11 @@ fn missing_final_newline_is_a_warning() {
     let f = parse(cut).expect("not an error");
     assert_eq!(f.len(), 2);
     assert!(
-        f.metadata
+        f.metadata()
             .warnings
             .contains(&"last line 4 has no line ending: the file may be truncated".to_string()),
         "{:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
     for whole in [
         format!("{cut}\n"),
@@ -628,12 +642,12 @@ fn missing_final_newline_is_a_warning() {
     ] {
         let f = parse(&whole).unwrap();
         assert!(
-            !f.metadata
+            !f.metadata()
                 .warnings
                 .iter()
                 .any(|w| w.contains("line ending")),
             "{:?}",
-            f.metadata.warnings
+            f.metadata().warnings
         );
     }
 }
@@ -647,7 +661,10 @@ fn single_complex_column_grid_values_are_checked() {
     let body = "(1+2j)\n(2+3j)\n(3+1j)\n";
     let grid = |pre: &str| {
         let f = parse(&format!("{pre}\n{body}")).unwrap();
-        (f.frequency_hz[0], f.frequency_hz[1] - f.frequency_hz[0])
+        (
+            f.frequency_hz()[0],
+            f.frequency_hz()[1] - f.frequency_hz()[0],
+        )
     };
     assert_eq!(grid("# f0=20 df=0.5"), (20.0, 0.5));
     assert_eq!(grid("# f0=20Hz df=0.5"), (20.0, 0.5));
@@ -710,7 +727,7 @@ fn single_complex_column_grid_values_are_checked() {
 #[test]
 fn single_complex_column_warning_says_what_is_read() {
     let f = parse("# f0=20 df=0.5\n(1+2j)\n(2+3j)\n").unwrap();
-    let w = &f.metadata.warnings;
+    let w = &f.metadata().warnings;
     assert!(
         w.iter().any(|w| w.starts_with(
             "headerless 1-column file read as one column of complex mobility values in m/(N s), frequencies from f0/df"
@@ -734,7 +751,7 @@ fn quoted_fields_are_read() {
     );
     let f = parse(&t).unwrap();
     check(&f, Quantity::Mobility, 1e-15);
-    assert_eq!(f.metadata.labels["columns"], "re/im");
+    assert_eq!(f.metadata().labels["columns"], "re/im");
     // semicolons, decimal comma, a preamble line, units in the quoted names
     let t = format!(
         "\"Title\";\"rig 3, run 1\"\n\"Frequency [Hz]\";\"Re [m/(N s)]\";\"Im [m/(N s)]\"\n{}",
@@ -742,8 +759,12 @@ fn quoted_fields_are_read() {
     );
     let f = parse(&t).unwrap();
     check(&f, Quantity::Mobility, 1e-14);
-    assert_eq!(f.metadata.labels["Title"], "rig 3, run 1");
-    assert!(f.metadata.warnings.is_empty(), "{:?}", f.metadata.warnings);
+    assert_eq!(f.metadata().labels["Title"], "rig 3, run 1");
+    assert!(
+        f.metadata().warnings.is_empty(),
+        "{:?}",
+        f.metadata().warnings
+    );
     // a comma inside a quoted header name does not split it
     let t = format!(
         "\"frequency, Hz\",\"re\",\"im\"\n{}",
@@ -769,9 +790,9 @@ fn quoted_fields_are_read() {
 #[test]
 fn negative_magnitude_is_a_warning() {
     let f = parse("f,mag,phase\n10,-1,0\n11,1,0\n").unwrap();
-    assert_eq!(f.values[0], Complex64::new(-1.0, 0.0));
+    assert_eq!(f.values()[0], Complex64::new(-1.0, 0.0));
     let w: Vec<&String> = f
-        .metadata
+        .metadata()
         .warnings
         .iter()
         .filter(|w| w.contains("negative"))
@@ -782,7 +803,7 @@ fn negative_magnitude_is_a_warning() {
     );
     let f = parse("f,mag [m/N],phase\n10,1,0\n11,-2,0\n12,-3,0\n").unwrap();
     let w: Vec<&String> = f
-        .metadata
+        .metadata()
         .warnings
         .iter()
         .filter(|w| w.contains("negative"))
@@ -792,7 +813,7 @@ fn negative_magnitude_is_a_warning() {
         ["2 lines have a negative magnitude (first: line 3, -2); each is read as |H| = −magnitude with the phase turned by 180°"]
     );
     let f = parse("f,mag,phase\n10,1,0\n11,0,0\n").unwrap();
-    assert!(!f.metadata.warnings.iter().any(|w| w.contains("negative")));
+    assert!(!f.metadata().warnings.iter().any(|w| w.contains("negative")));
 }
 
 /// Review 4.5: lines with |Y| = 0 (a dropout) are a warning naming the file,
@@ -808,13 +829,13 @@ fn zero_value_lines_are_a_warning() {
         })
         .collect();
     let f = parse(&format!("f,re,im\n{}\n", lines.join("\n"))).unwrap();
-    assert!(!f.metadata.warnings.iter().any(|w| w.contains("= 0")));
+    assert!(!f.metadata().warnings.iter().any(|w| w.contains("= 0")));
     lines[5] = format!("{:?},0,0", freqs()[5]);
     lines[9] = format!("{:?},0.0,-0.0", freqs()[9]);
     lines[30] = format!("{:?},0,0", freqs()[30]);
     let f = parse(&format!("# a comment\nf,re,im\n{}\n", lines.join("\n"))).unwrap();
     let w: Vec<&String> = f
-        .metadata
+        .metadata()
         .warnings
         .iter()
         .filter(|w| w.contains("= 0"))
@@ -827,18 +848,18 @@ fn zero_value_lines_are_a_warning() {
     // one line, in an accelerance level/phase file (the level underflows) and a complex column
     let f = parse("f,level [dB re 1 (m/s^2)/N],phase\n10,-20,0\n11,-9999,0\n12,-20,0\n").unwrap();
     assert!(
-        f.metadata.warnings.iter().any(|w| w
+        f.metadata().warnings.iter().any(|w| w
             == "t.csv: 1 line with |A| = 0 (line 3, 11 Hz): it has no level and is skipped by the peak finder and the dB residuals"),
         "{:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
     let f = parse("# f0=5 df=1\n(1+1j)\n(0+0j)\n").unwrap();
     assert!(
-        f.metadata
+        f.metadata()
             .warnings
             .iter()
             .any(|w| w.starts_with("t.csv: 1 line with |Y| = 0 (line 3, 6 Hz)")),
         "{:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
 }

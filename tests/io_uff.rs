@@ -41,39 +41,39 @@ fn sdof_ascii_and_binary_match_analytic_mobility() {
         ("sdof_mobility_58b.uff", 1e-14, "uff58b"),
     ] {
         let frf = io::load(&data(name), None, &opts()).unwrap();
-        assert_eq!(frf.quantity, Quantity::Mobility);
-        assert_eq!(frf.metadata.format, fmt);
+        assert_eq!(frf.quantity(), Quantity::Mobility);
+        assert_eq!(frf.metadata().format, fmt);
         assert_eq!(frf.len(), 1981);
-        assert_eq!(frf.frequency_hz[0], 20.0);
-        assert_eq!(frf.frequency_hz[1980], 2000.0);
-        for (i, f) in frf.frequency_hz.iter().enumerate() {
+        assert_eq!(frf.frequency_hz()[0], 20.0);
+        assert_eq!(frf.frequency_hz()[1980], 2000.0);
+        for (i, f) in frf.frequency_hz().iter().enumerate() {
             assert_eq!(*f, 20.0 + i as f64);
         }
-        let exact: Vec<Complex64> = frf.frequency_hz.iter().map(|&f| sdof(f)).collect();
-        let e = max_rel_err(&frf.values, &exact);
+        let exact: Vec<Complex64> = frf.frequency_hz().iter().map(|&f| sdof(f)).collect();
+        let e = max_rel_err(frf.values(), &exact);
         assert!(e < tol, "{name}: max relative error {e:e}");
-        assert_eq!(frf.metadata.response_node, Some(1));
-        assert_eq!(frf.metadata.response_direction, Some(3));
-        assert_eq!(frf.metadata.reference_node, Some(1));
-        assert_eq!(frf.metadata.reference_direction, Some(3));
-        assert_eq!(frf.metadata.dataset_index, Some(0));
+        assert_eq!(frf.metadata().response_node, Some(1));
+        assert_eq!(frf.metadata().response_direction, Some(3));
+        assert_eq!(frf.metadata().reference_node, Some(1));
+        assert_eq!(frf.metadata().reference_direction, Some(3));
+        assert_eq!(frf.metadata().dataset_index, Some(0));
         assert_eq!(
-            frf.metadata.labels["id1"],
+            frf.metadata().labels["id1"],
             "SDOF mobility m=10kg k=1e6N/m c=50Ns/m"
         );
-        assert_eq!(frf.metadata.original_unit.as_deref(), Some("m/s/N"));
+        assert_eq!(frf.metadata().original_unit.as_deref(), Some("m/s/N"));
     }
     // the 58b file's n_bytes is wrong (15 848 for 31 696): read by the point count, with a warning
     let b = io::load(&data("sdof_mobility_58b.uff"), None, &opts()).unwrap();
-    assert!(b.metadata.warnings.iter().any(|w| w.contains("15848")));
+    assert!(b.metadata().warnings.iter().any(|w| w.contains("15848")));
 }
 
 #[test]
 fn sdof_ascii_and_binary_agree() {
     let a = io::load(&data("sdof_mobility_ascii.uff"), None, &opts()).unwrap();
     let b = io::load(&data("sdof_mobility_58b.uff"), None, &opts()).unwrap();
-    assert_eq!(a.frequency_hz, b.frequency_hz);
-    assert!(max_rel_err(&a.values, &b.values) < 1e-11);
+    assert_eq!(a.frequency_hz(), b.frequency_hz());
+    assert!(max_rel_err(a.values(), b.values()) < 1e-11);
 }
 
 #[test]
@@ -84,22 +84,22 @@ fn mic_time_signal_ascii_and_binary_agree() {
     let (a, b) = (&a[0], &b[0]);
     assert_eq!(a.len(), 79292);
     assert_eq!(b.len(), 79292);
-    assert_eq!(a.metadata.format, "uff58");
-    assert_eq!(b.metadata.format, "uff58b");
+    assert_eq!(a.metadata().format, "uff58");
+    assert_eq!(b.metadata().format, "uff58b");
     assert!(!io::is_frf(a) && !io::is_frf(b));
-    assert_eq!(a.metadata.labels["kind"], "time response");
-    assert_eq!(a.metadata.labels["function_type"], "1");
-    assert_eq!(a.frequency_hz, b.frequency_hz);
-    assert!((a.frequency_hz[1] - 1.52588e-5).abs() < 1e-20);
+    assert_eq!(a.metadata().labels["kind"], "time response");
+    assert_eq!(a.metadata().labels["function_type"], "1");
+    assert_eq!(a.frequency_hz(), b.frequency_hz());
+    assert!((a.frequency_hz()[1] - 1.52588e-5).abs() < 1e-20);
     // E13.5 keeps 6 significant digits; float32 keeps ~7
-    let scale = a.values.iter().map(|v| v.norm()).fold(0.0, f64::max);
-    for (x, y) in a.values.iter().zip(&b.values) {
+    let scale = a.values().iter().map(|v| v.norm()).fold(0.0, f64::max);
+    for (x, y) in a.values().iter().zip(b.values()) {
         assert!(
             (x - y).norm() <= 5e-6 * x.norm() + 1e-7 * scale,
             "{x} vs {y}"
         );
     }
-    assert!((a.values[0].re - -1.47553e-2).abs() < 1e-12);
+    assert!((a.values()[0].re - -1.47553e-2).abs() < 1e-12);
     // sound pressure is not an FRF quantity: values kept as written, load refuses it
     let err = io::load(&data("pyuff_Sample_UFF58_ascii.uff"), None, &opts()).unwrap_err();
     let msg = err.to_string();
@@ -119,19 +119,19 @@ fn measured_frfs_three_datasets() {
     assert_eq!(all.len(), 3);
     for (i, f) in all.iter().enumerate() {
         assert!(io::is_frf(f));
-        assert_eq!(f.quantity, Quantity::Accelerance);
+        assert_eq!(f.quantity(), Quantity::Accelerance);
         assert_eq!(f.len(), 1001);
-        assert_eq!(f.frequency_hz[0], 0.0);
-        assert_eq!(f.frequency_hz[1000], 1000.0);
-        assert_eq!(f.metadata.dataset_index, Some(i));
-        assert_eq!(f.metadata.response_node, Some(1));
-        assert_eq!(f.metadata.response_direction, Some(1));
-        assert_eq!(f.metadata.reference_node, Some(i as i64 + 1));
-        assert_eq!(f.metadata.labels["axis_codes"], "18/12/13");
-        assert!(f.metadata.warnings.iter().any(|w| w.contains("SI")));
+        assert_eq!(f.frequency_hz()[0], 0.0);
+        assert_eq!(f.frequency_hz()[1000], 1000.0);
+        assert_eq!(f.metadata().dataset_index, Some(i));
+        assert_eq!(f.metadata().response_node, Some(1));
+        assert_eq!(f.metadata().response_direction, Some(1));
+        assert_eq!(f.metadata().reference_node, Some(i as i64 + 1));
+        assert_eq!(f.metadata().labels["axis_codes"], "18/12/13");
+        assert!(f.metadata().warnings.iter().any(|w| w.contains("SI")));
     }
     assert!(
-        (all[0].values[1] - Complex64::new(-1.75151154918e-1, -1.20423720701e-1)).norm() < 1e-15
+        (all[0].values()[1] - Complex64::new(-1.75151154918e-1, -1.20423720701e-1)).norm() < 1e-15
     );
     let d2 = io::load(
         &data("pyuff_hist_measurement_uff58_frf.uff"),
@@ -139,7 +139,7 @@ fn measured_frfs_three_datasets() {
         &opts(),
     )
     .unwrap();
-    assert_eq!(d2.metadata.reference_node, Some(3));
+    assert_eq!(d2.metadata().reference_node, Some(3));
     // out of range
     let e = io::load(
         &data("pyuff_hist_measurement_uff58_frf.uff"),
@@ -175,12 +175,12 @@ fn numpy_text_matches_uff_of_the_same_frf() {
     )
     .unwrap();
     assert_eq!(txt.len(), 1001);
-    assert_eq!(txt.frequency_hz, uff.frequency_hz);
-    assert_eq!(txt.quantity, uff.quantity);
-    let scale = uff.values.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    assert_eq!(txt.frequency_hz(), uff.frequency_hz());
+    assert_eq!(txt.quantity(), uff.quantity());
+    let scale = uff.values().iter().map(|v| v.norm()).fold(0.0, f64::max);
     // pyuff wrote the DC line of the UFF as 0 + 0i; every other line agrees
-    assert_eq!(uff.values[0], Complex64::new(0.0, 0.0));
-    for (a, b) in txt.values.iter().zip(&uff.values).skip(1) {
+    assert_eq!(uff.values()[0], Complex64::new(0.0, 0.0));
+    for (a, b) in txt.values().iter().zip(uff.values()).skip(1) {
         // 12 significant digits in the UFF
         assert!(
             (a - b).norm() <= 1e-11 * a.norm() + 1e-13 * scale,
@@ -195,15 +195,15 @@ fn numpy_text_matches_uff_of_the_same_frf() {
 #[test]
 fn latin1_label_and_complex_single() {
     let f = io::load(&data("pyuff_non_ascii_header.uff"), None, &opts()).unwrap();
-    assert_eq!(f.quantity, Quantity::Accelerance);
-    assert_eq!(f.metadata.original_unit.as_deref(), Some("(1/N)*(m/s²)"));
-    assert_eq!(f.metadata.labels["ordinate_type"], "complex single");
+    assert_eq!(f.quantity(), Quantity::Accelerance);
+    assert_eq!(f.metadata().original_unit.as_deref(), Some("(1/N)*(m/s²)"));
+    assert_eq!(f.metadata().labels["ordinate_type"], "complex single");
     assert_eq!(f.len(), 6);
-    assert!((f.frequency_hz[1] - 0.195313).abs() < 1e-15);
-    assert!((f.frequency_hz[5] - 5.0 * 0.195313).abs() < 1e-12);
-    assert!((f.values[0] - Complex64::new(0.407994, 0.0)).norm() < 1e-15);
-    assert!((f.values[5] - Complex64::new(3.75037, 2.93363)).norm() < 1e-12);
-    assert_eq!(f.metadata.labels["id5"], "H1 : #  2 / #  1");
+    assert!((f.frequency_hz()[1] - 0.195313).abs() < 1e-15);
+    assert!((f.frequency_hz()[5] - 5.0 * 0.195313).abs() < 1e-12);
+    assert!((f.values()[0] - Complex64::new(0.407994, 0.0)).norm() < 1e-15);
+    assert!((f.values()[5] - Complex64::new(3.75037, 2.93363)).norm() < 1e-12);
+    assert_eq!(f.metadata().labels["id5"], "H1 : #  2 / #  1");
 }
 
 #[test]
@@ -212,13 +212,13 @@ fn psd_uneven_is_read_but_not_an_frf() {
     assert_eq!(all.len(), 1);
     let p = &all[0];
     assert!(!io::is_frf(p));
-    assert_eq!(p.metadata.labels["kind"], "power spectral density");
-    assert_eq!(p.metadata.labels["abscissa_spacing"], "uneven");
+    assert_eq!(p.metadata().labels["kind"], "power spectral density");
+    assert_eq!(p.metadata().labels["abscissa_spacing"], "uneven");
     assert_eq!(p.len(), 3201);
-    assert_eq!(p.frequency_hz[1], 1.0);
-    assert_eq!(p.frequency_hz[3200], 3200.0);
-    assert!((p.values[1].re - 1.255863e-6).abs() < 1e-18);
-    assert_eq!(p.metadata.original_unit.as_deref(), Some("g²/Hz"));
+    assert_eq!(p.frequency_hz()[1], 1.0);
+    assert_eq!(p.frequency_hz()[3200], 3200.0);
+    assert!((p.values()[1].re - 1.255863e-6).abs() < 1e-18);
+    assert_eq!(p.metadata().original_unit.as_deref(), Some("g²/Hz"));
     let e = io::load(&data("pyuff_sample_dataset58_psd.uff"), Some(0), &opts()).unwrap_err();
     assert!(e.to_string().contains("power spectral density"), "{e}");
 }
@@ -227,9 +227,9 @@ fn psd_uneven_is_read_but_not_an_frf() {
 fn binary_real_double_acceleration_in_g() {
     let all = io::load_all(&data("pyuff_binary8byte.uff"), &opts()).unwrap();
     let s = &all[0];
-    assert_eq!(s.metadata.format, "uff58b");
+    assert_eq!(s.metadata().format, "uff58b");
     assert_eq!(s.len(), 250);
-    assert_eq!(s.quantity, Quantity::Accelerance);
+    assert_eq!(s.quantity(), Quantity::Accelerance);
     assert!(!io::is_frf(s));
     // the raw float64 samples, read independently: 13 ASCII lines, then 250 × 8 bytes LE
     let bytes = std::fs::read(data("pyuff_binary8byte.uff")).unwrap();
@@ -237,13 +237,13 @@ fn binary_real_double_acceleration_in_g() {
     for _ in 0..13 {
         start += bytes[start..].iter().position(|&b| b == b'\n').unwrap() + 1;
     }
-    for (k, v) in s.values.iter().enumerate() {
+    for (k, v) in s.values().iter().enumerate() {
         let raw = f64::from_le_bytes(bytes[start + 8 * k..start + 8 * k + 8].try_into().unwrap());
         assert_eq!(v.re, raw * 9.80665, "g converted to m/s² exactly");
         assert_eq!(v.im, 0.0);
     }
     // ... and they are a 5 Hz sine of 1 g (stored to about 5 digits)
-    for (t, v) in s.frequency_hz.iter().zip(&s.values) {
+    for (t, v) in s.frequency_hz().iter().zip(s.values()) {
         let expect = 9.80665 * (2.0 * PI * 5.0 * t).sin();
         assert!(
             (v.re - expect).abs() < 1e-4 * 9.80665,
@@ -262,10 +262,10 @@ fn short_last_line_and_three_digit_exponents() {
     .unwrap();
     let s = &all[0];
     assert_eq!(s.len(), 13);
-    assert_eq!(s.values[12].re, -5.84096);
-    assert!((s.frequency_hz[12] - 12.0 * 5e-5).abs() < 1e-18);
-    assert_eq!(s.metadata.labels["id1"], "1x : m/s²");
-    assert_eq!(s.quantity, Quantity::Accelerance);
+    assert_eq!(s.values()[12].re, -5.84096);
+    assert!((s.frequency_hz()[12] - 12.0 * 5e-5).abs() < 1e-18);
+    assert_eq!(s.metadata().labels["id1"], "1x : m/s²");
+    assert_eq!(s.quantity(), Quantity::Accelerance);
 }
 
 #[test]
@@ -428,13 +428,13 @@ fn parse(bytes: &[u8]) -> tyrefit::Result<Vec<Frf>> {
 
 fn check_sdof(f: &Frf, d: &Ds, tol: f64) {
     assert!(io::is_frf(f));
-    assert_eq!(f.quantity, Quantity::Mobility);
+    assert_eq!(f.quantity(), Quantity::Mobility);
     assert_eq!(f.len(), d.x.len());
-    for (a, b) in f.frequency_hz.iter().zip(&d.x) {
+    for (a, b) in f.frequency_hz().iter().zip(&d.x) {
         assert!((a - b).abs() <= 1e-5 * b, "{a} vs {b}");
     }
-    let exact: Vec<Complex64> = f.frequency_hz.iter().map(|&x| sdof(x)).collect();
-    let e = max_rel_err(&f.values, &exact);
+    let exact: Vec<Complex64> = f.frequency_hz().iter().map(|&x| sdof(x)).collect();
+    let e = max_rel_err(f.values(), &exact);
     assert!(e < tol, "error {e:e}");
 }
 
@@ -447,9 +447,9 @@ fn binary_variants_endianness_precision_spacing() {
                 let b = binary(&d, big, None, 0);
                 let f = &parse(&b).unwrap()[0];
                 check_sdof(f, &d, if ord == 5 { 1e-6 } else { 1e-13 });
-                assert_eq!(f.metadata.format, "uff58b");
+                assert_eq!(f.metadata().format, "uff58b");
                 assert_eq!(
-                    f.metadata.labels["binary"],
+                    f.metadata().labels["binary"],
                     format!(
                         "{}, {}",
                         if big { "big-endian" } else { "little-endian" },
@@ -457,7 +457,7 @@ fn binary_variants_endianness_precision_spacing() {
                     )
                 );
                 if !even {
-                    assert_eq!(f.frequency_hz, d.x);
+                    assert_eq!(f.frequency_hz(), d.x);
                 }
             }
         }
@@ -469,7 +469,7 @@ fn binary_variants_endianness_precision_spacing() {
             v.im = 0.0;
         }
         let f = &parse(&binary(&d, false, None, 0)).unwrap()[0];
-        for (a, b) in f.values.iter().zip(&d.y) {
+        for (a, b) in f.values().iter().zip(&d.y) {
             assert!((a - b).norm() <= 1e-6 * b.norm());
             assert_eq!(a.im, 0.0);
         }
@@ -482,7 +482,7 @@ fn binary_wrong_n_bytes_and_padding_trust_point_count() {
     let b = binary(&d, false, Some(123), 16);
     let all = parse(&b).unwrap();
     check_sdof(&all[0], &d, 1e-13);
-    let w = &all[0].metadata.warnings;
+    let w = &all[0].metadata().warnings;
     assert!(w.iter().any(|w| w.contains("123")), "{w:?}");
     assert!(w.iter().any(|w| w.contains("padding")), "{w:?}");
     // two binary datasets back to back
@@ -490,7 +490,7 @@ fn binary_wrong_n_bytes_and_padding_trust_point_count() {
     two.extend(binary(&sdof_ds(5, false), true, None, 0));
     let all = parse(&two).unwrap();
     assert_eq!(all.len(), 2);
-    assert_eq!(all[1].metadata.dataset_index, Some(1));
+    assert_eq!(all[1].metadata().dataset_index, Some(1));
     // truncated binary
     let cut = &b[..b.len() - 500];
     let e = parse(cut).unwrap_err().to_string();
@@ -552,7 +552,7 @@ fn ascii_variants_fortran_forms() {
     let du = sdof_ds(5, false);
     let f = &parse(ascii(&du, |v| format!("{v:>13.5e}"), 6).as_bytes()).unwrap()[0];
     check_sdof(f, &du, 2e-5);
-    assert_eq!(f.metadata.labels["abscissa_spacing"], "uneven");
+    assert_eq!(f.metadata().labels["abscissa_spacing"], "uneven");
 }
 
 #[test]
@@ -573,9 +573,9 @@ fn coherence_dataset_is_attached() {
     let text = ascii(&d, |v| format!("{v:>20.11e}"), 4) + &ascii(&c, |v| format!("{v:>20.11e}"), 4);
     let all = parse(text.as_bytes()).unwrap();
     assert_eq!(all.len(), 2);
-    let coh = all[0].coherence.as_ref().expect("coherence attached");
+    let coh = all[0].coherence().expect("coherence attached");
     assert!((coh[0] - (1.0 - 100.0 * 1e-4)).abs() < 1e-12);
-    assert_eq!(all[1].metadata.labels["kind"], "coherence");
+    assert_eq!(all[1].metadata().labels["kind"], "coherence");
 }
 
 #[test]
@@ -585,14 +585,14 @@ fn quantity_from_codes_labels_and_options() {
     d.codes = (18, 1, 0);
     d.units = ("Hz", "g", "N");
     let f = &parse(ascii(&d, |v| format!("{v:>20.11e}"), 4).as_bytes()).unwrap()[0];
-    assert_eq!(f.quantity, Quantity::Accelerance);
-    assert!((f.values[0] - sdof(100.0) * 9.80665).norm() < 1e-11 * sdof(100.0).norm() * 9.80665);
+    assert_eq!(f.quantity(), Quantity::Accelerance);
+    assert!((f.values()[0] - sdof(100.0) * 9.80665).norm() < 1e-11 * sdof(100.0).norm() * 9.80665);
     // receptance in mm/N by code 8 and label mm
     d.codes = (18, 8, 13);
     d.units = ("Hz", "mm", "N");
     let f = &parse(ascii(&d, |v| format!("{v:>20.11e}"), 4).as_bytes()).unwrap()[0];
-    assert_eq!(f.quantity, Quantity::Receptance);
-    assert!((f.values[0] - sdof(100.0) * 1e-3).norm() < 1e-11 * sdof(100.0).norm() * 1e-3);
+    assert_eq!(f.quantity(), Quantity::Receptance);
+    assert!((f.values()[0] - sdof(100.0) * 1e-3).norm() < 1e-11 * sdof(100.0).norm() * 1e-3);
     // unknown label, no codes: an error naming the unit
     d.codes = (18, 0, 0);
     d.units = ("Hz", "furlong", "N");
@@ -611,13 +611,13 @@ fn quantity_from_codes_labels_and_options() {
         &o,
     )
     .unwrap()[0];
-    assert_eq!(f.quantity, Quantity::Mobility);
+    assert_eq!(f.quantity(), Quantity::Mobility);
     // nothing at all: mobility with a warning
     d.units = ("Hz", "NONE", "NONE");
     let f = &parse(ascii(&d, |v| format!("{v:>20.11e}"), 4).as_bytes()).unwrap()[0];
-    assert_eq!(f.quantity, Quantity::Mobility);
+    assert_eq!(f.quantity(), Quantity::Mobility);
     assert!(f
-        .metadata
+        .metadata()
         .warnings
         .iter()
         .any(|w| w.contains("read as mobility")));
@@ -689,21 +689,21 @@ fn writer_round_trips() {
         let f = io::load(&data(name), None, &opts()).unwrap();
         let text = uff::to_uff58_string(std::slice::from_ref(&f));
         let back = &parse(text.as_bytes()).unwrap()[0];
-        assert_eq!(back.quantity, f.quantity);
-        assert_eq!(back.metadata.response_node, f.metadata.response_node);
+        assert_eq!(back.quantity(), f.quantity());
+        assert_eq!(back.metadata().response_node, f.metadata().response_node);
         assert_eq!(
-            back.metadata.reference_direction,
-            f.metadata.reference_direction
+            back.metadata().reference_direction,
+            f.metadata().reference_direction
         );
-        assert_eq!(back.metadata.labels["ordinate_type"], "complex double");
-        for (a, b) in back.frequency_hz.iter().zip(&f.frequency_hz) {
+        assert_eq!(back.metadata().labels["ordinate_type"], "complex double");
+        for (a, b) in back.frequency_hz().iter().zip(f.frequency_hz()) {
             assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{a} vs {b}");
         }
-        assert!(max_rel_err(&back.values, &f.values) < 1e-11);
+        assert!(max_rel_err(back.values(), f.values()) < 1e-11);
         assert!(
-            back.metadata.warnings.is_empty(),
+            back.metadata().warnings.is_empty(),
             "{:?}",
-            back.metadata.warnings
+            back.metadata().warnings
         );
     }
     // an uneven grid is written as x, re, im triplets and comes back exactly to 12 digits
@@ -712,10 +712,10 @@ fn writer_round_trips() {
     let f = Frf::new(x.clone(), y, Quantity::Accelerance).unwrap();
     let back = &parse(uff::to_uff58_string(&[f.clone(), f.clone()]).as_bytes()).unwrap();
     assert_eq!(back.len(), 2);
-    assert_eq!(back[1].metadata.labels["abscissa_spacing"], "uneven");
-    assert_eq!(back[1].frequency_hz, x);
-    assert_eq!(back[1].quantity, Quantity::Accelerance);
-    assert!(max_rel_err(&back[1].values, &f.values) < 1e-11);
+    assert_eq!(back[1].metadata().labels["abscissa_spacing"], "uneven");
+    assert_eq!(back[1].frequency_hz(), x);
+    assert_eq!(back[1].quantity(), Quantity::Accelerance);
+    assert!(max_rel_err(back[1].values(), f.values()) < 1e-11);
     // atomic file write
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("out.uff");
@@ -744,12 +744,12 @@ fn coherence_round_trips_through_the_writer() {
             .unwrap();
         let all = parse(uff::to_uff58_string(&[f]).as_bytes()).unwrap();
         assert_eq!(all.len(), 2);
-        assert_eq!(all[1].metadata.labels["kind"], "coherence");
-        let back = all[0].coherence.as_ref().expect("coherence attached");
+        assert_eq!(all[1].metadata().labels["kind"], "coherence");
+        let back = all[0].coherence().expect("coherence attached");
         for (a, b) in back.iter().zip(&c) {
             assert!((a - b).abs() < 1e-12);
         }
-        assert_eq!(all[0].frequency_hz.len(), x.len());
+        assert_eq!(all[0].frequency_hz().len(), x.len());
     }
 }
 
@@ -791,8 +791,8 @@ fn close(a: f64, b: f64) -> bool {
 
 fn mobility_ratio(f: &Frf) -> f64 {
     // values / exact SDOF, the same complex factor at every line
-    let r = f.values[0] / sdof(f.frequency_hz[0]);
-    for (v, x) in f.values.iter().zip(&f.frequency_hz) {
+    let r = f.values()[0] / sdof(f.frequency_hz()[0]);
+    for (v, x) in f.values().iter().zip(f.frequency_hz()) {
         let q = v / sdof(*x);
         assert!((q - r).norm() < 1e-10 * r.norm(), "{q} vs {r}");
     }
@@ -806,11 +806,11 @@ fn dataset_164_si_is_read_not_skipped() {
     let text = ds164(1, "SI: Meter (newton)", 1.0, 1.0) + &ascii(&d, |v| format!("{v:>20.11e}"), 4);
     let f = &parse(text.as_bytes()).unwrap()[0];
     check_sdof(f, &d, 1e-10);
-    assert!(f.metadata.labels["unit_system"].contains("units code 1"));
+    assert!(f.metadata().labels["unit_system"].contains("units code 1"));
     assert!(
-        f.metadata.warnings.is_empty(),
+        f.metadata().warnings.is_empty(),
         "an SI 164 with matching labels needs no warning: {:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
 }
 
@@ -822,15 +822,15 @@ fn dataset_164_factors_convert_label_less_values_to_si() {
     let body = ascii(&d, |v| format!("{v:>20.11e}"), 4);
     // mm and N: 1 mm/(N s) = 1e-3 m/(N s)
     let f = &parse((ds164(9, "mm (newton)", 1000.0, 1.0) + &body).as_bytes()).unwrap()[0];
-    assert_eq!(f.quantity, Quantity::Mobility);
+    assert_eq!(f.quantity(), Quantity::Mobility);
     assert!(close(mobility_ratio(f), 1e-3));
     assert!(
-        f.metadata
+        f.metadata()
             .warnings
             .iter()
             .any(|w| w.contains("dataset 164")),
         "{:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
     // inch and pound-force: 1 in/(lbf s) = 0.0254 / 4.4482216152605 m/(N s)
     let lf = 1.0 / 0.0254;
@@ -845,7 +845,7 @@ fn dataset_164_factors_convert_label_less_values_to_si() {
     // without a 164 the values are taken as SI, and the warning says it was assumed
     let f = &parse(body.as_bytes()).unwrap()[0];
     assert!(close(mobility_ratio(f), 1.0));
-    assert!(f.metadata.warnings.iter().any(|w| w.contains("assumed")));
+    assert!(f.metadata().warnings.iter().any(|w| w.contains("assumed")));
 }
 
 #[test]
@@ -872,9 +872,9 @@ fn understood_labels_win_over_a_disagreeing_164_with_a_warning() {
     let f = &parse(text.as_bytes()).unwrap()[0];
     assert!(close(mobility_ratio(f), 1.0));
     assert!(
-        f.metadata.warnings.iter().any(|w| w.contains("disagree")),
+        f.metadata().warnings.iter().any(|w| w.contains("disagree")),
         "{:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
 }
 
@@ -927,11 +927,11 @@ fn written_uff_declares_si_units_and_reads_back_without_warnings() {
         &text[..120]
     );
     let back = &parse(text.as_bytes()).unwrap()[0];
-    assert!(back.metadata.labels["unit_system"].contains("units code 1"));
+    assert!(back.metadata().labels["unit_system"].contains("units code 1"));
     assert!(
-        back.metadata.warnings.is_empty(),
+        back.metadata().warnings.is_empty(),
         "{:?}",
-        back.metadata.warnings
+        back.metadata().warnings
     );
 }
 
@@ -981,33 +981,37 @@ fn unknown_axis_code_is_a_warning() {
     let mut d = sdof_ds(6, true);
     d.codes = (18, 99, 13);
     let f = &parse(ascii(&d, |v| format!("{v:>20.11e}"), 4).as_bytes()).unwrap()[0];
-    assert_eq!(f.quantity, Quantity::Mobility, "the unit label m/s over N");
+    assert_eq!(
+        f.quantity(),
+        Quantity::Mobility,
+        "the unit label m/s over N"
+    );
     assert!(
-        f.metadata.warnings.iter().any(|w| w
+        f.metadata().warnings.iter().any(|w| w
             == "record 9 (ordinate numerator): unknown UFF data type code 99 ignored (unit label `m/s`)"),
         "{:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
     d.codes = (18, 11, 77);
     let f = &parse(ascii(&d, |v| format!("{v:>20.11e}"), 4).as_bytes()).unwrap()[0];
     assert!(
-        f.metadata
+        f.metadata()
             .warnings
             .iter()
             .any(|w| w.contains("record 10 (ordinate denominator): unknown UFF data type code 77")),
         "{:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
     // known codes: no such warning
     let d = sdof_ds(6, true);
     let f = &parse(ascii(&d, |v| format!("{v:>20.11e}"), 4).as_bytes()).unwrap()[0];
     assert!(
-        !f.metadata
+        !f.metadata()
             .warnings
             .iter()
             .any(|w| w.contains("data type code")),
         "{:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
 }
 
@@ -1063,33 +1067,33 @@ fn zero_value_lines_are_a_warning() {
     let mut d = sdof_ds(6, true);
     let f = &parse(ascii(&d, |v| format!("{v:>20.11e}"), 4).as_bytes()).unwrap()[0];
     assert!(
-        !f.metadata.warnings.iter().any(|w| w.contains("= 0")),
+        !f.metadata().warnings.iter().any(|w| w.contains("= 0")),
         "{:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
     d.y[10] = Complex64::new(0.0, 0.0);
     d.y[20] = Complex64::new(0.0, 0.0);
     // 13 header lines, then 4 values (2 complex points) per line: point 10 is on line 19
     let f = &parse(ascii(&d, |v| format!("{v:>20.11e}"), 4).as_bytes()).unwrap()[0];
     let w: Vec<&String> = f
-        .metadata
+        .metadata()
         .warnings
         .iter()
         .filter(|w| w.contains("|Y| = 0"))
         .collect();
-    assert_eq!(w.len(), 1, "{:?}", f.metadata.warnings);
+    assert_eq!(w.len(), 1, "{:?}", f.metadata().warnings);
     assert_eq!(
         w[0],
         "synthetic.uff: 2 lines with |Y| = 0 (first: line 19, 120 Hz): they have no level and are skipped by the peak finder and the dB residuals"
     );
-    assert_eq!(f.values[10], Complex64::new(0.0, 0.0), "the line is kept");
+    assert_eq!(f.values()[10], Complex64::new(0.0, 0.0), "the line is kept");
     let f = &parse(&binary(&d, false, None, 0)).unwrap()[0];
     assert!(
-        f.metadata
+        f.metadata()
             .warnings
             .iter()
             .any(|w| w.starts_with("synthetic.uff: 2 lines with |Y| = 0 (first: point 11, 120 Hz)")),
         "{:?}",
-        f.metadata.warnings
+        f.metadata().warnings
     );
 }

@@ -47,10 +47,11 @@ fn rel(a: f64, b: f64) -> f64 {
 
 const IDENTIFIED: [&str; 6] = ["bx_n_m", "by_n_m", "eta_b", "t0x_n_m", "t0y_n_m", "eta_t"];
 
-fn step<'a>(out: &'a tyrefit::identify::FitOutcome, name: &str) -> &'a serde_json::Value {
+fn step(out: &tyrefit::identify::FitOutcome, name: &str) -> serde_json::Value {
     out.steps
         .iter()
-        .find(|s| s["step"] == name)
+        .find(|s| s.name() == name)
+        .map(|s| s.to_value())
         .unwrap_or_else(|| panic!("no step {name}"))
 }
 
@@ -105,7 +106,7 @@ fn round_trip_recovers_every_determined_parameter() {
 #[test]
 fn round_trip_with_one_percent_noise() {
     let t = truth();
-    let mut data = simulate(&t);
+    let data = simulate(&t);
     // Deterministic 1 % complex noise.
     let mut state: u64 = 0x2545F4914F6CDD1D;
     let mut uniform = || {
@@ -114,10 +115,9 @@ fn round_trip_with_one_percent_noise() {
         state ^= state << 17;
         (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
     };
-    for v in data.values.iter_mut() {
-        let n = Complex64::new(uniform(), uniform()) * (0.01 * 2.0 * v.norm());
-        *v += n;
-    }
+    let data = data
+        .map_values(|_, v| v + Complex64::new(uniform(), uniform()) * (0.01 * 2.0 * v.norm()))
+        .unwrap();
     let plate = known(&["lx_m", "ly_m", "mass_per_area_kg_m2", "s_n_m3", "eta_s"]);
     let tyre = TyreDescription::from_sections(&[("plate", &plate)]);
     let out = tyrefit::identify::plate::fit(Some(&data), &tyre, &FitOptions::default()).unwrap();
@@ -369,8 +369,8 @@ fn full_fit_uses_the_rim_antiresonance_for_s() {
     let plate = simulate(&t);
     let mut f = low.clone();
     let mut v = msm.mobility(&low);
-    f.extend(&plate.frequency_hz);
-    v.extend(&plate.values);
+    f.extend(plate.frequency_hz());
+    v.extend(plate.values());
     let data = Frf::new(f, v, Quantity::Mobility).unwrap();
     let section = known(&["lx_m", "ly_m", "mass_per_area_kg_m2"]);
     let mut rig = Parameters::new();

@@ -102,11 +102,13 @@ fn measured() -> Frf {
     let f: Vec<f64> = (0..=1980).map(|i| 20.0 + i as f64).collect();
     let y: Vec<Complex64> = f.iter().map(|&f| sdof(f, K, M, C)).collect();
     let mut frf = Frf::new(f, y, Quantity::Mobility).unwrap();
-    frf.metadata.format = "csv".into();
-    frf.metadata
+    frf.metadata_mut().format = "csv".into();
+    frf.metadata_mut()
         .labels
         .insert("operator".into(), EVIL.to_string());
-    frf.metadata.labels.insert(EVIL.into(), "key too".into());
+    frf.metadata_mut()
+        .labels
+        .insert(EVIL.into(), "key too".into());
     frf
 }
 
@@ -139,8 +141,8 @@ fn outcome(model: &Piecewise, residuals: bool, f: &Frf) -> FitOutcome {
             parameters: params,
         }),
         residuals: residuals.then(|| {
-            let y = model.mobility(&f.frequency_hz);
-            tyrefit::identify::residuals::compute(&f.frequency_hz, &f.values, &y, (20.0, 400.0))
+            let y = model.mobility(f.frequency_hz());
+            tyrefit::identify::residuals::compute(f.frequency_hz(), f.values(), &y, (20.0, 400.0))
         }),
         convergence: Convergence {
             converged: true,
@@ -148,7 +150,9 @@ fn outcome(model: &Piecewise, residuals: bool, f: &Frf) -> FitOutcome {
             reason: "gradient below tolerance".into(),
             cost: 1e-3,
         },
-        steps: vec![serde_json::json!({"step": "test", "note": EVIL})],
+        steps: vec![tyrefit::identify::Step::Other(
+            serde_json::json!({"step": "test", "note": EVIL}),
+        )],
         notes: vec![format!("note with {EVIL}")],
     }
 }
@@ -308,15 +312,15 @@ fn single_fit_report_contents() {
         .map(|r| r.unwrap().iter().map(|x| x.parse().unwrap()).collect())
         .collect();
     assert_eq!(rows.len(), meas.len());
-    let ymod = model.mobility(&meas.frequency_hz);
+    let ymod = model.mobility(meas.frequency_hz());
     for (i, row) in rows.iter().enumerate() {
-        assert_eq!(row[0], meas.frequency_hz[i]);
-        assert_eq!(row[1], meas.values[i].re, "round-trip exact");
-        assert_eq!(row[2], meas.values[i].im);
-        assert!((row[3] - 20.0 * meas.values[i].norm().log10()).abs() < 1e-12);
+        assert_eq!(row[0], meas.frequency_hz()[i]);
+        assert_eq!(row[1], meas.values()[i].re, "round-trip exact");
+        assert_eq!(row[2], meas.values()[i].im);
+        assert!((row[3] - 20.0 * meas.values()[i].norm().log10()).abs() < 1e-12);
         assert_eq!(row[4], ymod[i].re);
         assert!((row[6] - 20.0 * ymod[i].norm().log10()).abs() < 1e-12);
-        let above = meas.frequency_hz[i] >= CUT;
+        let above = meas.frequency_hz()[i] >= CUT;
         let dl = row[6] - row[3];
         assert!((dl - if above { 20.0 * 2f64.log10() } else { 0.0 }).abs() < 1e-9);
     }

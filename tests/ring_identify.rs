@@ -93,10 +93,13 @@ fn round_trip_noise_free_recovers_kr_ktheta() {
     let lf = out
         .steps
         .iter()
-        .find(|s| s["step"] == "loss_factors")
+        .find_map(|s| match s {
+            tyrefit::identify::Step::LossFactors(l) => Some(l),
+            _ => None,
+        })
         .unwrap();
     for k in ["eta_r", "eta_theta", "eta_belt"] {
-        assert_eq!(est[k], lf["used"].as_f64().unwrap(), "{k}");
+        assert_eq!(est[k], lf.used.unwrap(), "{k}");
         assert!(rel(est[k], 0.05) < 0.2, "{k}: {}", est[k]);
     }
     assert!(out.residuals.as_ref().unwrap().rms_db < 0.01);

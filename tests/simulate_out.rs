@@ -35,22 +35,22 @@ fn setup() -> (tempfile::TempDir, PathBuf) {
 }
 
 fn assert_same(a: &Frf, b: &Frf) {
-    assert_eq!(a.quantity, b.quantity);
+    assert_eq!(a.quantity(), b.quantity());
     assert_eq!(a.len(), b.len());
     for i in 0..a.len() {
         assert!(
-            (a.frequency_hz[i] - b.frequency_hz[i]).abs() <= 1e-12 * a.frequency_hz[i],
+            (a.frequency_hz()[i] - b.frequency_hz()[i]).abs() <= 1e-12 * a.frequency_hz()[i],
             "line {i}: {} vs {}",
-            a.frequency_hz[i],
-            b.frequency_hz[i]
+            a.frequency_hz()[i],
+            b.frequency_hz()[i]
         );
         // UFF58 ASCII holds 12 significant digits per component.
-        let d = (a.values[i] - b.values[i]).norm() / a.values[i].norm();
+        let d = (a.values()[i] - b.values()[i]).norm() / a.values()[i].norm();
         assert!(
             d < 2e-11,
             "line {i}: {} vs {} ({d:e})",
-            a.values[i],
-            b.values[i]
+            a.values()[i],
+            b.values()[i]
         );
     }
 }
@@ -76,9 +76,9 @@ fn uff_output_is_uff58_with_the_csv_values() {
     assert_eq!(io::detect(&uff, &bytes), io::Format::Uff);
     let from_csv = load(&csv);
     let from_uff = load(&uff);
-    assert_eq!(from_uff.quantity, Quantity::Mobility);
+    assert_eq!(from_uff.quantity(), Quantity::Mobility);
     assert_eq!(from_uff.len(), 761);
-    assert_eq!(from_uff.frequency_hz[0], 20.0);
+    assert_eq!(from_uff.frequency_hz()[0], 20.0);
     assert_same(&from_csv, &from_uff);
 }
 
@@ -94,7 +94,7 @@ fn unv_output_keeps_the_requested_quantity() {
     let bytes = std::fs::read(&unv).unwrap();
     assert_eq!(io::detect(&unv, &bytes), io::Format::Uff);
     let from_unv = load(&unv);
-    assert_eq!(from_unv.quantity, Quantity::Accelerance);
+    assert_eq!(from_unv.quantity(), Quantity::Accelerance);
     assert_same(&load(&csv), &from_unv);
 }
 
@@ -144,7 +144,7 @@ fn tolerance_changes_the_ring_and_is_checked() {
         .success());
     let (ya, yb) = (load(&a), load(&b));
     let max = (0..ya.len())
-        .map(|i| (ya.values[i] - yb.values[i]).norm() / ya.values[i].norm())
+        .map(|i| (ya.values()[i] - yb.values()[i]).norm() / ya.values()[i].norm())
         .fold(0.0, f64::max);
     assert!(max > 1e-6 && max < 5e-2, "{max:e}");
     let out = simulate(&params, &tmp.path().join("c.csv"), &["--tolerance", "-1"]);

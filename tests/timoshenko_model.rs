@@ -265,7 +265,7 @@ fn rotating_modes_are_roots_of_the_dispersion_relation() {
 
 fn fd_options(method: &str, nodes: usize) -> ModelOptions {
     ModelOptions {
-        method: method.into(),
+        method: method.parse().unwrap(),
         nodes,
         ..ModelOptions::default()
     }
@@ -484,7 +484,9 @@ fn parameters_round_trip_and_bad_input_is_named() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("radius"), "{e}");
-    let e = TimoshenkoModel::from_parameters(&p, &fd_options("spectral", 60))
+    // the method is typed: an unknown name is refused where it is parsed
+    let e = "spectral"
+        .parse::<tyrefit::model::Method>()
         .unwrap_err()
         .to_string();
     assert!(e.contains("spectral"), "{e}");

@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
+use super::{CliError, Result};
 use crate::batch::{run_entries, BatchSettings, BatchSummary};
-use crate::error::{Error, Result};
 use crate::frf::parse_band;
 use crate::identify::FitOptions;
 use crate::io::LoadOptions;
@@ -70,7 +70,7 @@ pub fn run(args: &Args) -> Result<()> {
     }
     fit.refine = !args.no_refine;
     if !(args.prominence_db.is_finite() && args.prominence_db >= 0.0) {
-        return Err(Error::Usage(format!(
+        return Err(CliError::Usage(format!(
             "--prominence-db {}: must be a finite number of dB ≥ 0",
             args.prominence_db
         )));
@@ -80,7 +80,7 @@ pub fn run(args: &Args) -> Result<()> {
         fit.orders = Some(super::fit::parse_orders(o)?);
     }
     if !(0.0..=1.0).contains(&args.radial_share_threshold) {
-        return Err(Error::Usage(format!(
+        return Err(CliError::Usage(format!(
             "--radial-share-threshold {}: must be in [0, 1]",
             args.radial_share_threshold
         )));
@@ -137,8 +137,8 @@ pub fn run(args: &Args) -> Result<()> {
         for line in failure_lines(&summary, MAX_FAILURE_LINES, &summary_csv) {
             eprintln!("tyrefit: {line}");
         }
-        return Err(Error::Batch(format!(
-            "{} of {n} files failed; see {}",
+        return Err(CliError::Failed(format!(
+            "batch: {} of {n} files failed; see {}",
             summary.failed,
             summary_csv.display()
         )));
@@ -149,20 +149,20 @@ pub fn run(args: &Args) -> Result<()> {
 /// Most failed files listed one per line on stderr.
 pub const MAX_FAILURE_LINES: usize = 20;
 
-/// One line per failed row, `failed: FILE: ERROR` (the error alone when it
-/// already names the file), at most `max`, then `… and K more; see SUMMARY`.
+/// One line per failed row, `failed: LABEL: ERROR` (the row's label as in
+/// the summary), at most `max`, then `… and K more; see SUMMARY`.
 pub fn failure_lines(summary: &BatchSummary, max: usize, summary_csv: &Path) -> Vec<String> {
-    let failed: Vec<_> = summary.rows.iter().filter(|r| r.status != "ok").collect();
+    let failed: Vec<_> = summary
+        .rows
+        .iter()
+        .filter(|r| r.status != crate::batch::BatchStatus::Ok)
+        .collect();
     let mut lines: Vec<String> = failed
         .iter()
         .take(max)
         .map(|r| {
             let e = r.error.as_deref().unwrap_or("no error recorded");
-            if e.contains(&r.file) {
-                format!("failed: {e}")
-            } else {
-                format!("failed: {}: {e}", r.file)
-            }
+            format!("failed: {}: {e}", r.label)
         })
         .collect();
     if failed.len() > max {

@@ -5,7 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::error::{Error, Result};
+use super::{CliError, Result};
+use crate::error::Error;
 use crate::frf::{Frf, Quantity};
 use crate::io::{self, LoadOptions};
 
@@ -49,7 +50,7 @@ pub fn output_format(path: &Path) -> Result<OutputFormat> {
     match ext.as_str() {
         "csv" | "txt" => Ok(OutputFormat::Csv),
         "uff" | "unv" | "uf" => Ok(OutputFormat::Uff58),
-        _ => Err(Error::Usage(format!(
+        _ => Err(CliError::Usage(format!(
             "{}: output extension `{ext}` not known (use .csv/.txt for canonical CSV or .uff/.unv for UFF58)",
             path.display()
         ))),
@@ -77,11 +78,12 @@ pub fn convert(args: &Args) -> Result<Vec<Frf>> {
                 return Err(io::load(&args.input, None, &options)
                     .err()
                     .unwrap_or_else(|| {
-                        Error::Input(format!("{}: no FRF dataset", args.input.display()))
-                    }));
+                        Error::Data(format!("{}: no FRF dataset", args.input.display()))
+                    })
+                    .into());
             }
             if format == OutputFormat::Csv && frfs.len() > 1 {
-                return Err(Error::Usage(format!(
+                return Err(CliError::Usage(format!(
                     "{}: {} FRF datasets ({}); a CSV holds one: choose it with --dataset N",
                     args.input.display(),
                     frfs.len(),
@@ -98,7 +100,7 @@ pub fn convert(args: &Args) -> Result<Vec<Frf>> {
         Some(q) => selected
             .iter()
             .map(|f| f.to_quantity(q))
-            .collect::<Result<_>>()?,
+            .collect::<crate::error::Result<_>>()?,
         None => selected,
     };
     match format {
@@ -112,10 +114,10 @@ pub fn convert(args: &Args) -> Result<Vec<Frf>> {
 pub fn run(args: &Args) -> Result<()> {
     let out = convert(args)?;
     for f in &out {
-        for w in &f.metadata.warnings {
+        for w in &f.metadata().warnings {
             eprintln!(
                 "tyrefit: warning: dataset {}: {w}",
-                f.metadata.dataset_index.unwrap_or(0)
+                f.metadata().dataset_index.unwrap_or(0)
             );
         }
     }
@@ -124,8 +126,8 @@ pub fn run(args: &Args) -> Result<()> {
         args.output.display(),
         out.len(),
         if out.len() == 1 { "" } else { "s" },
-        out[0].quantity,
-        out[0].quantity.si_unit(),
+        out[0].quantity(),
+        out[0].quantity().si_unit(),
         out[0].len(),
         if out.len() > 1 { " each" } else { "" }
     ))

@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 use num_complex::Complex64;
 
 use super::convert::OutputFormat;
-use crate::error::{Error, Result};
+use super::{CliError, Result};
+use crate::error::Error;
 use crate::fe::{self, FeConfig, Method};
 use crate::frf::parse_grid;
 use crate::io::write_atomic;
@@ -60,14 +61,14 @@ pub struct Args {
 /// Run `tyrefit fe`.
 pub fn run(args: &Args) -> Result<()> {
     if args.modes_max_order > crate::cli::modes::MAX_ORDER {
-        return Err(Error::Usage(format!(
+        return Err(CliError::Usage(format!(
             "--modes-max-order {}: at most {}",
             args.modes_max_order,
             crate::cli::modes::MAX_ORDER
         )));
     }
     if args.modes && args.modes_count == 0 {
-        return Err(Error::Usage(
+        return Err(CliError::Usage(
             "--modes-count 0: the dispersion table needs at least one frequency per order".into(),
         ));
     }
@@ -96,7 +97,9 @@ pub fn run(args: &Args) -> Result<()> {
     }
     if let Some(r) = args.patch_radius_m {
         if !(r.is_finite() && r > 0.0) {
-            return Err(Error::Usage(format!("--patch-radius-m {r}: must be > 0")));
+            return Err(CliError::Usage(format!(
+                "--patch-radius-m {r}: must be > 0"
+            )));
         }
         config.patch_radius_m = r;
     }
@@ -206,7 +209,7 @@ pub fn run(args: &Args) -> Result<()> {
             "modes": modes,
         });
         let json =
-            serde_json::to_string_pretty(&doc).map_err(|e| Error::Input(format!("JSON: {e}")))?;
+            serde_json::to_string_pretty(&doc).map_err(|e| Error::Data(format!("JSON: {e}")))?;
         write_atomic(&sibling(&args.out, "modes.json"), json.as_bytes())?;
         let mut csv = String::from("order,index,frequency_hz,share_r,share_theta,share_z\n");
         for m in &modes {
@@ -274,13 +277,16 @@ fn write_mobility(
         OutputFormat::Uff58 => {
             let mut frf =
                 crate::frf::Frf::new(freqs.to_vec(), y.to_vec(), crate::frf::Quantity::Mobility)?;
-            frf.metadata
+            frf.metadata_mut()
                 .labels
                 .insert("response".into(), what.to_string());
             for (k, v) in labels {
-                frf.metadata.labels.insert(k.to_string(), v.clone());
+                frf.metadata_mut().labels.insert(k.to_string(), v.clone());
             }
-            crate::io::uff::write_uff58(path, std::slice::from_ref(&frf))
+            Ok(crate::io::uff::write_uff58(
+                path,
+                std::slice::from_ref(&frf),
+            )?)
         }
     }
 }
@@ -302,5 +308,5 @@ pub fn write_mobility_csv(
         let _ = writeln!(s, "# {k}: {v}");
     }
     s.push_str(&crate::io::csv::to_canonical_string(&frf));
-    write_atomic(path, s.as_bytes())
+    Ok(write_atomic(path, s.as_bytes())?)
 }

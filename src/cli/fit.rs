@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use crate::error::{Error, Result};
+use super::{CliError, Result};
+use crate::error::Error;
 use crate::frf::{parse_band, Frf};
 use crate::identify::{self, parse_resonance_list, FitOptions, FitOutcome};
 use crate::model::{build_model, MobilityModel, ModelKind};
@@ -91,15 +92,16 @@ pub fn parse_orders(text: &str) -> Result<Vec<i64>> {
     let mut v = Vec::new();
     for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         v.push(
-            item.parse::<i64>()
-                .map_err(|_| Error::Usage(format!("--orders: `{item}` is not an integer order")))?,
+            item.parse::<i64>().map_err(|_| {
+                CliError::Usage(format!("--orders: `{item}` is not an integer order"))
+            })?,
         );
     }
     if v.is_empty() {
-        return Err(Error::Usage("--orders: no orders given".into()));
+        return Err(CliError::Usage("--orders: no orders given".into()));
     }
     if let Some(n) = v.iter().find(|n| n.unsigned_abs() > MAX_ORDER) {
-        return Err(Error::Usage(format!(
+        return Err(CliError::Usage(format!(
             "--orders: order {n} is out of range (|n| ≤ {MAX_ORDER})"
         )));
     }
@@ -127,7 +129,7 @@ pub fn fit_options(args: &Args) -> Result<FitOptions> {
             .filter(|s| !s.is_empty())
             .collect();
         if v.is_empty() {
-            return Err(Error::Usage("--free: no parameters given".into()));
+            return Err(CliError::Usage("--free: no parameters given".into()));
         }
         o.free = Some(v);
     }
@@ -135,13 +137,13 @@ pub fn fit_options(args: &Args) -> Result<FitOptions> {
         o.resonances_hz = Some(parse_resonance_list(text)?);
     }
     if !(o.prominence_db.is_finite() && o.prominence_db >= 0.0) {
-        return Err(Error::Usage(format!(
+        return Err(CliError::Usage(format!(
             "--prominence-db {}: must be a finite number of dB ≥ 0",
             o.prominence_db
         )));
     }
     if !(o.radial_share_threshold >= 0.0 && o.radial_share_threshold <= 1.0) {
-        return Err(Error::Usage(format!(
+        return Err(CliError::Usage(format!(
             "--radial-share-threshold {}: must be in [0, 1]",
             o.radial_share_threshold
         )));
@@ -168,26 +170,17 @@ fn unused_option_notes(args: &Args) -> Vec<String> {
     notes
 }
 
-/// Name the input in an identification error that does not, and point at
-/// `--tyre` when a parameter is missing because no tyre file was given.
-fn locate_fit_error(e: Error, kind: ModelKind, args: &Args) -> Error {
+/// Name the input in an identification error, and point at `--tyre` when a
+/// parameter is missing because no tyre file was given.
+fn locate_fit_error(e: Error, kind: ModelKind, args: &Args) -> CliError {
     match e {
-        Error::Parameter { name, message }
-            if args.tyre.is_none()
-                && kind != ModelKind::Sdof
-                && (message.contains("cannot be derived") || message.contains("needed to fit")) =>
-        {
-            Error::Usage(format!(
-                "the {kind} model needs a tyre description: give --tyre T.toml (parameter `{name}`: {message})"
-            ))
+        e @ Error::NotInTyre { .. } if args.tyre.is_none() && kind != ModelKind::Sdof => {
+            CliError::NeedsTyre(e)
         }
-        Error::Fit(m) => match &args.file {
-            Some(p) if !m.contains(&*p.to_string_lossy()) => {
-                Error::Fit(format!("{}: {m}", p.display()))
-            }
-            _ => Error::Fit(m),
+        e => match &args.file {
+            Some(p) => e.with_input(&p.display().to_string()).into(),
+            None => e.into(),
         },
-        e => e,
     }
 }
 
@@ -207,13 +200,13 @@ pub fn run_fit(args: &Args) -> Result<FitRun> {
     let frf = match (&args.file, &options.resonances_hz) {
         (Some(path), None) => Some(args.input.load(path)?),
         (Some(_), Some(_)) => {
-            return Err(Error::Usage(
+            return Err(CliError::Usage(
                 "give either a mobility FILE or --resonances, not both".into(),
             ))
         }
         (None, Some(_)) => None,
         (None, None) => {
-            return Err(Error::Usage(
+            return Err(CliError::Usage(
                 "give a mobility FILE to fit, or --resonances f1,f2,…".into(),
             ))
         }
@@ -240,7 +233,7 @@ pub fn run_fit(args: &Args) -> Result<FitRun> {
     // assumed unit) belongs with the result, in every fit's notes.
     let input_notes: Vec<String> = frf
         .iter()
-        .flat_map(|f| f.metadata.warnings.iter())
+        .flat_map(|f| f.metadata().warnings.iter())
         .map(|w| format!("input: {w}"))
         .collect();
     let (mut outcomes, models): (Vec<FitOutcome>, Vec<Box<dyn MobilityModel>>) =
@@ -253,11 +246,7 @@ pub fn run_fit(args: &Args) -> Result<FitRun> {
         .map(|o| FitDocument::new(o, source.clone()))
         .collect();
     if outcomes.is_empty() {
-        let why: Vec<String> = skipped.iter().map(|(k, r)| format!("{k}: {r}")).collect();
-        return Err(Error::Fit(format!(
-            "no model could be fitted ({})",
-            why.join("; ")
-        )));
+        return Err(Error::NoModelFitted { skipped }.into());
     }
     Ok(FitRun {
         frf,
@@ -488,27 +477,22 @@ pub fn run(args: &Args) -> Result<()> {
 /// after its results were written and printed: they are the last iterate,
 /// useful to look at, not an identification to rely on.
 fn not_converged_error(run: &FitRun) -> Result<()> {
-    let bad: Vec<String> = run
+    let fits: Vec<crate::error::Unconverged> = run
         .outcomes
         .iter()
         .filter(|o| !o.convergence.converged)
-        .map(|o| {
-            format!(
-                "{} ({}; {} iterations)",
-                o.model, o.convergence.reason, o.convergence.iterations
-            )
+        .map(|o| crate::error::Unconverged {
+            model: o.model,
+            reason: o.convergence.reason.clone(),
+            iterations: o.convergence.iterations,
         })
         .collect();
-    if bad.is_empty() {
+    if fits.is_empty() {
         return Ok(());
     }
-    Err(Error::Fit(format!(
-        "{}the optimiser did not converge for {}: the parameters written are its last iterate, not an identification (try --band, --free or --orders)",
-        run.source
-            .path
-            .as_deref()
-            .map(|p| format!("{p}: "))
-            .unwrap_or_default(),
-        bad.join("; ")
-    )))
+    Err(Error::NotConverged {
+        input: run.source.path.clone(),
+        fits,
+    }
+    .into())
 }

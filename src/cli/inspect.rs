@@ -6,7 +6,8 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
-use crate::error::{Error, Result};
+use super::Result;
+use crate::error::Error;
 use crate::frf::{Frf, Quantity};
 use crate::io::{self, LoadOptions};
 
@@ -88,45 +89,45 @@ fn info(f: &Frf, index: usize) -> DatasetInfo {
     let n = f.len();
     let res = f.resolution_hz();
     let even = n < 3
-        || f.frequency_hz
+        || f.frequency_hz()
             .windows(2)
             .all(|w| ((w[1] - w[0]) - res).abs() <= 1e-9 * res.abs().max(1e-300) + 1e-9 * res);
     DatasetInfo {
         index,
         kind: f
-            .metadata
+            .metadata()
             .labels
             .get("kind")
             .cloned()
             .unwrap_or_else(|| "frf".into()),
         is_frf: io::is_frf(f),
         function_type: f
-            .metadata
+            .metadata()
             .labels
             .get("function_type")
             .and_then(|s| s.parse().ok()),
-        response_node: f.metadata.response_node,
-        response_direction: f.metadata.response_direction,
-        reference_node: f.metadata.reference_node,
-        reference_direction: f.metadata.reference_direction,
-        quantity: f.quantity,
-        unit: f.metadata.original_unit.clone(),
-        si_unit: f.quantity.si_unit().into(),
+        response_node: f.metadata().response_node,
+        response_direction: f.metadata().response_direction,
+        reference_node: f.metadata().reference_node,
+        reference_direction: f.metadata().reference_direction,
+        quantity: f.quantity(),
+        unit: f.metadata().original_unit.clone(),
+        si_unit: f.quantity().si_unit().into(),
         points: n,
-        frequency_min_hz: f.frequency_hz[0],
-        frequency_max_hz: f.frequency_hz[n - 1],
+        frequency_min_hz: f.frequency_hz()[0],
+        frequency_max_hz: f.frequency_hz()[n - 1],
         resolution_hz: res,
         evenly_spaced: even,
-        coherence: f.coherence.is_some(),
-        labels: f.metadata.labels.clone(),
-        warnings: f.metadata.warnings.clone(),
+        coherence: f.coherence().is_some(),
+        labels: f.metadata().labels.clone(),
+        warnings: f.metadata().warnings.clone(),
     }
 }
 
 /// Build the `inspect` report of a file.
 pub fn report(path: &std::path::Path, options: &LoadOptions) -> Result<InspectReport> {
     let all = io::load_all(path, options)?;
-    let mut formats: Vec<String> = all.iter().map(|f| f.metadata.format.clone()).collect();
+    let mut formats: Vec<String> = all.iter().map(|f| f.metadata().format.clone()).collect();
     formats.dedup();
     let datasets: Vec<DatasetInfo> = all.iter().enumerate().map(|(i, f)| info(f, i)).collect();
     Ok(InspectReport {
@@ -306,7 +307,7 @@ pub fn run(args: &Args) -> Result<()> {
     let r = report(&args.file, &options)?;
     let text = if args.json {
         let j = serde_json::to_string_pretty(&r)
-            .map_err(|e| Error::Input(format!("cannot serialise the inspect report: {e}")))?;
+            .map_err(|e| Error::Data(format!("cannot serialise the inspect report: {e}")))?;
         j + "\n"
     } else {
         to_text(&r)

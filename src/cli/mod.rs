@@ -1,9 +1,97 @@
 //! Command-line front end: one module per subcommand, each with a clap
 //! `Args` struct and a `run` function. `main.rs` only parses and calls [`run`].
+//!
+//! Errors: the library's [`crate::Error`] speaks the library's terms
+//! (`band`, `orders`); [`CliError`] wraps it and renders it with the flag to
+//! change (`--band`, `--orders`) — the one place that knows the flags — and
+//! adds the command line's own usage errors.
+
+use std::fmt;
 
 use clap::{Parser, Subcommand};
 
-use crate::error::{Error, Result};
+use crate::error::Error;
+
+/// What a command reports when it fails; `main` prints it and exits with
+/// [`CliError::exit_code`].
+#[derive(Debug)]
+pub enum CliError {
+    /// A library error, rendered with the command-line flag to change.
+    Lib(Error),
+    /// A library error that happened because no `--tyre` was given.
+    NeedsTyre(Error),
+    /// Wrong combination of command-line options.
+    Usage(String),
+    /// The command ran and wrote its outputs, but some of its work failed
+    /// (a batch with failed files, a fit that did not converge).
+    Failed(String),
+}
+
+/// Result of a command.
+pub type Result<T> = std::result::Result<T, CliError>;
+
+impl From<Error> for CliError {
+    fn from(e: Error) -> Self {
+        CliError::Lib(e)
+    }
+}
+
+impl CliError {
+    /// The process exit status: 2 for every failure (usage, input, fit).
+    pub fn exit_code(&self) -> i32 {
+        2
+    }
+}
+
+/// The command-line flag of a library option name (`prominence_db` →
+/// `--prominence-db`, `out_dir` → `--out`, `frequency_grid` → `--freq`).
+pub fn flag(option: &str) -> String {
+    match option {
+        "out_dir" => "--out".into(),
+        "frequency_grid" => "--freq".into(),
+        "files" => "FILES".into(),
+        "schema" => "schema".into(),
+        o => format!("--{}", o.replace('_', "-")),
+    }
+}
+
+/// A library error as the command line says it: options named by their
+/// flag, hints naming the flags to change.
+pub fn render(e: &Error) -> String {
+    match e {
+        Error::InvalidOption { option, value, why } => format!(
+            "{}{}: {why}",
+            flag(option),
+            value.as_ref().map(|v| format!(" {v}")).unwrap_or_default()
+        ),
+        Error::TooFewResonances { .. } => e.to_string().replace(
+            "(lower the prominence threshold or widen the band)",
+            "(lower --prominence-db or widen --band)",
+        ),
+        Error::NotConverged { .. } => format!("{e} (try --band, --free or --orders)"),
+        other => other.to_string(),
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CliError::Lib(e) => f.write_str(&render(e)),
+            CliError::NeedsTyre(e) => {
+                let model = match e {
+                    Error::NotInTyre { model, .. } => model.to_string(),
+                    _ => "chosen".into(),
+                };
+                write!(
+                    f,
+                    "the {model} model needs a tyre description: give --tyre T.toml ({})",
+                    render(e)
+                )
+            }
+            CliError::Usage(s) | CliError::Failed(s) => f.write_str(s),
+        }
+    }
+}
 
 pub mod batch;
 pub mod convert;
@@ -66,13 +154,17 @@ pub struct InputArgs {
 }
 
 impl InputArgs {
-    /// Load the chosen dataset of `path` with these options.
-    pub fn load(&self, path: &std::path::Path) -> Result<crate::frf::Frf> {
-        let options = crate::io::LoadOptions {
+    /// The loader options these arguments give.
+    pub fn load_options(&self) -> Result<crate::io::LoadOptions> {
+        Ok(crate::io::LoadOptions {
             quantity: self.quantity.as_deref().map(str::parse).transpose()?,
             unit: self.unit.clone(),
-        };
-        crate::io::load(path, self.dataset, &options)
+        })
+    }
+
+    /// Load the chosen dataset of `path` with these options.
+    pub fn load(&self, path: &std::path::Path) -> Result<crate::frf::Frf> {
+        Ok(crate::io::load(path, self.dataset, &self.load_options()?)?)
     }
 }
 
@@ -80,9 +172,9 @@ impl InputArgs {
 /// located in that file; other errors pass unchanged.
 pub fn in_parameter_file(path: &std::path::Path, error: Error) -> Error {
     match error {
-        Error::Parameter { name, message } => {
-            Error::parse(path, None, format!("parameter `{name}`: {message}"))
-        }
+        e @ (Error::InvalidParameter { .. }
+        | Error::UnknownParameter { .. }
+        | Error::MissingParameter { .. }) => Error::parse(path, None, e.to_string()),
         other => other,
     }
 }
@@ -106,13 +198,11 @@ pub fn run(cli: Cli) -> Result<()> {
 /// error (the rest of the output is dropped), any other write error (a full
 /// disk) is, naming stdout. Every command prints through this, never
 /// `println!` (which panics on both).
-pub fn print_stdout(text: &str) -> crate::error::Result<()> {
+pub fn print_stdout(text: &str) -> Result<()> {
     use std::io::Write as _;
     let mut out = std::io::stdout().lock();
     match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(crate::error::Error::io("stdout", e))
-        }
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Error::io("stdout", e).into()),
         _ => Ok(()),
     }
 }

@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
+use super::Result;
 use crate::cli::simulate::read_model_parameters;
-use crate::error::Result;
 use crate::model::timoshenko::TimoshenkoModel;
 use crate::model::{build_model, Mode, ModelKind, ModelOptions};
 
@@ -70,7 +70,7 @@ pub fn table(modes: &[Mode]) -> String {
 /// Run `tyrefit modes`.
 pub fn run(args: &Args) -> Result<()> {
     if args.max_order > MAX_ORDER {
-        return Err(crate::error::Error::Usage(format!(
+        return Err(super::CliError::Usage(format!(
             "--max-order {}: at most {MAX_ORDER}",
             args.max_order
         )));
@@ -84,7 +84,7 @@ pub fn run(args: &Args) -> Result<()> {
     let modes = match (kind, args.max_lateral_order) {
         (ModelKind::Plate, Some(n)) => {
             if n == 0 || n > 100 {
-                return Err(crate::error::Error::Usage(format!(
+                return Err(super::CliError::Usage(format!(
                     "--max-lateral-order {n}: between 1 and 100"
                 )));
             }
@@ -98,12 +98,13 @@ pub fn run(args: &Args) -> Result<()> {
         _ => model.modes(args.max_order),
     };
     // The FD beam's resolved harmonic range and its odd–even (Nyquist) modes.
-    let resolution = if kind == ModelKind::Timoshenko && options.method != "harmonic" {
-        let beam = TimoshenkoModel::from_parameters(&params, &options)?;
-        Some(beam.fd_resolution(options.nodes, 0.01))
-    } else {
-        None
-    };
+    let resolution =
+        if kind == ModelKind::Timoshenko && options.method != crate::model::Method::Harmonic {
+            let beam = TimoshenkoModel::from_parameters(&params, &options)?;
+            Some(beam.fd_resolution(options.nodes, 0.01))
+        } else {
+            None
+        };
     if args.json {
         let mut doc =
             serde_json::json!({"model": kind, "max_order": args.max_order, "modes": modes});

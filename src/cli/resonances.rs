@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::error::{Error, Result};
+use super::{CliError, Result};
 use crate::frf::parse_band;
 use crate::identify::resonances::{find_peaks, PeakSettings, Resonance};
 
@@ -54,7 +54,7 @@ pub fn table(peaks: &[Resonance]) -> String {
 pub fn run(args: &Args) -> Result<()> {
     let frf = args.input.load(&args.file)?;
     let file = args.file.display().to_string();
-    for w in &frf.metadata.warnings {
+    for w in &frf.metadata().warnings {
         // a warning that already names the file (`FILE: 3 lines with |Y| = 0 …`) as it is
         if w.starts_with(&format!("{file}: ")) {
             eprintln!("warning: {w}");
@@ -72,10 +72,10 @@ pub fn run(args: &Args) -> Result<()> {
     )?;
     if peaks.is_empty() {
         let (lo, hi) = band.unwrap_or((
-            frf.frequency_hz.first().copied().unwrap_or(0.0),
-            frf.frequency_hz.last().copied().unwrap_or(0.0),
+            frf.frequency_hz().first().copied().unwrap_or(0.0),
+            frf.frequency_hz().last().copied().unwrap_or(0.0),
         ));
-        return Err(Error::Fit(format!(
+        return Err(CliError::Failed(format!(
             "{}: no resonance found in {lo}–{hi} Hz with a prominence of at least {} dB",
             args.file.display(),
             args.prominence_db

@@ -1,7 +1,7 @@
 //! `tyrefit schema [fit|params|summary]`: print the JSON Schema (draft
 //! 2020-12) of an output document; without a name, an object holding all three.
 
-use crate::error::Result;
+use super::Result;
 use crate::report::schema::{schema, SCHEMA_NAMES};
 
 /// Arguments of `tyrefit schema`.

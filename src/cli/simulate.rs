@@ -8,7 +8,8 @@ use num_complex::Complex64;
 use serde_json::Value;
 
 use super::convert::OutputFormat;
-use crate::error::{Error, Result};
+use super::{CliError, Result};
+use crate::error::Error;
 use crate::frf::{parse_grid, Frf, Quantity};
 use crate::model::{build_model, ModelKind, ModelOptions, Parameters};
 use crate::report::params::model_parameters;
@@ -89,18 +90,18 @@ pub fn read_model_parameters(
                 obj.insert("model".into(), Value::from(k.name()));
             }
             (None, Some(_)) => {
-                return Err(Error::Usage(format!(
+                return Err(CliError::Usage(format!(
                     "{} names no model: give --model",
                     path.display()
                 )))
             }
-            (_, None) => return Err(Error::parse(path, None, "expected a JSON object")),
+            (_, None) => return Err(Error::parse(path, None, "expected a JSON object").into()),
         }
     }
     let mp = model_parameters(&doc, flag, label, &path.display().to_string())?;
     if let Some(k) = flag {
         if k != mp.model {
-            return Err(Error::Usage(format!(
+            return Err(CliError::Usage(format!(
                 "--model {k} but {} holds {} parameters",
                 path.display(),
                 mp.model
@@ -111,7 +112,8 @@ pub fn read_model_parameters(
         return Err(Error::parameter(
             k.clone(),
             format!("{}: value {v} is not finite", path.display()),
-        ));
+        )
+        .into());
     }
     Ok((mp.model, mp.parameters))
 }
@@ -150,14 +152,14 @@ pub fn set_method(
 ) -> Result<()> {
     let m = crate::model::timoshenko::Method::parse(method)?;
     if kind != ModelKind::Timoshenko && m != crate::model::timoshenko::Method::Harmonic {
-        return Err(Error::Usage(format!(
+        return Err(CliError::Usage(format!(
             "--method {method}: only the timoshenko model has finite-difference methods"
         )));
     }
-    options.method = method.to_string();
+    options.method = m;
     options.nodes = nodes;
     if m != crate::model::timoshenko::Method::Harmonic && nodes < 6 {
-        return Err(Error::Usage(format!(
+        return Err(CliError::Usage(format!(
             "--nodes {nodes}: the finite-difference beam needs at least 6 nodes"
         )));
     }
@@ -170,7 +172,7 @@ fn check_dense_nodes(method: &str, nodes: usize) -> Result<()> {
     let m = Method::parse(method)?;
     if matches!(m, Method::FdModal | Method::FdDirect) {
         if let Some(why) = fd_nodes_problem(nodes, m) {
-            return Err(Error::Usage(format!("--nodes {why}")));
+            return Err(CliError::Usage(format!("--nodes {why}")));
         }
     }
     Ok(())
@@ -191,7 +193,7 @@ pub fn run(args: &Args) -> Result<()> {
     check_dense_nodes(&args.method, args.nodes)?;
     if let Some(t) = args.tolerance {
         if !(t.is_finite() && t > 0.0 && t < 1.0) {
-            return Err(Error::Usage(format!(
+            return Err(CliError::Usage(format!(
                 "--tolerance {t}: a relative tolerance in (0, 1), e.g. 1e-8"
             )));
         }
@@ -221,7 +223,7 @@ pub fn run(args: &Args) -> Result<()> {
     }
     if let Some(noise) = args.noise {
         if !(noise.is_finite() && (0.0..=1.0).contains(&noise)) {
-            return Err(Error::Usage(format!(
+            return Err(CliError::Usage(format!(
                 "--noise {noise}: a relative standard deviation in [0, 1] (0.01 is 1 %)"
             )));
         }
@@ -236,7 +238,7 @@ pub fn run(args: &Args) -> Result<()> {
     if quantity != Quantity::Mobility {
         frf = frf.to_quantity(quantity)?;
         // e.g. the 0 Hz line, where receptance = Y/(iω) is not defined from Y
-        for w in &frf.metadata.warnings {
+        for w in &frf.metadata().warnings {
             eprintln!("warning: {}: {w}", args.out.display());
         }
     }

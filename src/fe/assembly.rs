@@ -90,7 +90,7 @@ impl Pattern {
     /// The symbolic LU of this pattern (computed once, reused).
     pub fn symbolic_lu(&self) -> Result<SymbolicLu<usize>> {
         SymbolicLu::try_new(self.symbolic.as_ref())
-            .map_err(|e| Error::Input(format!("sparse LU (symbolic) failed: {e:?}")))
+            .map_err(|e| Error::fe_solver(format!("sparse LU (symbolic) failed: {e:?}")))
     }
 
     /// Matrix–vector product `y = A x` for values on this pattern.
@@ -136,7 +136,7 @@ impl Pattern {
     /// The symbolic Cholesky of this pattern (lower triangle, AMD ordering).
     pub fn symbolic_llt(&self) -> Result<SymbolicLlt<usize>> {
         SymbolicLlt::try_new(self.symbolic.as_ref(), faer::Side::Lower)
-            .map_err(|e| Error::Input(format!("sparse Cholesky (symbolic) failed: {e:?}")))
+            .map_err(|e| Error::fe_solver(format!("sparse Cholesky (symbolic) failed: {e:?}")))
     }
 
     /// Cholesky `LLᴴ` of Hermitian positive definite `values` on this pattern.
@@ -147,7 +147,7 @@ impl Pattern {
     ) -> Result<Llt<usize, Complex64>> {
         let a = SparseColMatRef::new(self.symbolic.as_ref(), values);
         Llt::try_new_with_symbolic(sym.clone(), a, faer::Side::Lower).map_err(|e| {
-            Error::Input(format!(
+            Error::fe_solver(format!(
                 "stiffness not positive definite (is the tyre clamped at the beads?): {e:?}"
             ))
         })
@@ -161,7 +161,7 @@ impl Pattern {
     ) -> Result<Lu<usize, Complex64>> {
         let a = SparseColMatRef::new(self.symbolic.as_ref(), values);
         Lu::try_new_with_symbolic(sym.clone(), a).map_err(|e| {
-            Error::Input(format!(
+            Error::fe_solver(format!(
                 "sparse LU failed (singular dynamic stiffness?): {e:?}"
             ))
         })
@@ -246,7 +246,7 @@ pub fn generalized_eigen_real(k: &[f64], m: &[f64], n: usize) -> Result<(Vec<f64
     let mm = Mat::<f64>::from_fn(n, n, |i, j| m[i * n + j]);
     let llt = mm
         .llt(Side::Lower)
-        .map_err(|e| Error::Input(format!("mass matrix not positive definite: {e:?}")))?;
+        .map_err(|e| Error::fe_solver(format!("mass matrix not positive definite: {e:?}")))?;
     let l = llt.L();
     let mut x = km;
     solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq);
@@ -259,7 +259,7 @@ pub fn generalized_eigen_real(k: &[f64], m: &[f64], n: usize) -> Result<(Vec<f64
     let cs = Mat::<f64>::from_fn(n, n, |i, j| c[(i, j)] / scale);
     let evd = cs
         .self_adjoint_eigen(Side::Lower)
-        .map_err(|e| Error::Input(format!("eigen-solver failed: {e:?}")))?;
+        .map_err(|e| Error::fe_solver(format!("eigen-solver failed: {e:?}")))?;
     let vals: Vec<f64> = evd.S().column_vector().iter().map(|v| v * scale).collect();
     let mut phi = evd.U().to_owned();
     solve_upper_triangular_in_place(l.transpose(), phi.as_mut(), Par::Seq);
@@ -288,7 +288,7 @@ pub fn generalized_eigen_complex(
     let mm = Mat::<Complex64>::from_fn(n, n, |i, j| m[i * n + j]);
     let llt = mm
         .llt(Side::Lower)
-        .map_err(|e| Error::Input(format!("mass matrix not positive definite: {e:?}")))?;
+        .map_err(|e| Error::fe_solver(format!("mass matrix not positive definite: {e:?}")))?;
     let l = llt.L();
     let mut x = km;
     solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq);
@@ -299,7 +299,7 @@ pub fn generalized_eigen_complex(
     let cs = Mat::<Complex64>::from_fn(n, n, |i, j| c[(i, j)] / scale);
     let evd = cs
         .self_adjoint_eigen(Side::Lower)
-        .map_err(|e| Error::Input(format!("eigen-solver failed: {e:?}")))?;
+        .map_err(|e| Error::fe_solver(format!("eigen-solver failed: {e:?}")))?;
     let vals: Vec<f64> = evd
         .S()
         .column_vector()

@@ -31,6 +31,7 @@ use crate::fe::harmonic::{HarmonicModel, HarmonicOptions};
 use crate::fe::mesh::{Grooves, Mesh2d, TyreSection};
 use crate::fe::periodic::PeriodicModel;
 use crate::fe::{Mode, Response, SolveOptions, Solver};
+use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 /// Which FE solver.
@@ -111,19 +112,19 @@ pub fn default_grooves() -> Grooves {
     }
 }
 
-const MATERIAL_KEYS: [&str; 3] = ["young_pa", "poisson", "density_kg_m3"];
+const MATERIAL_KEYS: [&str; 3] = [YOUNG_PA, POISSON, DENSITY_KG_M3];
 
 const FE_KEYS: [&str; 28] = [
     "materials",
     "solver",
     "modal_cutoff_factor",
-    "tread_thickness_m",
+    TREAD_THICKNESS_M,
     "sidewall_thickness_m",
     "bead_half_width_m",
     "sidewall_bulge_m",
-    "density_kg_m3",
-    "young_pa",
-    "poisson",
+    DENSITY_KG_M3,
+    YOUNG_PA,
+    POISSON,
     "element_order",
     "tread_element_m",
     "sidewall_elements",
@@ -133,8 +134,8 @@ const FE_KEYS: [&str; 28] = [
     "groove_depth_m",
     "sectors",
     "theta_order",
-    "alpha_per_s",
-    "beta_s",
+    ALPHA_PER_S,
+    BETA_S,
     "loss_factor",
     "patch_radius_m",
     "receiver_theta_rad",
@@ -148,19 +149,13 @@ const FE_KEYS: [&str; 28] = [
 /// (section, key, the field of [`TyreSection`]).
 type SectionField = (&'static str, &'static str, fn(&mut TyreSection) -> &mut f64);
 const SECTION_FROM_TYRE: [SectionField; 7] = [
-    ("geometry", "rim_radius_m", |s| &mut s.rim_radius_m),
-    ("geometry", "section_width_m", |s| &mut s.tread_width_m),
-    ("geometry", "sidewall_height_m", |s| {
-        &mut s.sidewall_height_m
-    }),
-    ("geometry", "tread_thickness_m", |s| {
-        &mut s.tread_thickness_m
-    }),
-    ("material", "young_pa", |s| &mut s.material.young_pa),
-    ("material", "poisson", |s| &mut s.material.poisson),
-    ("material", "density_kg_m3", |s| {
-        &mut s.material.density_kg_m3
-    }),
+    ("geometry", RIM_RADIUS_M, |s| &mut s.rim_radius_m),
+    ("geometry", SECTION_WIDTH_M, |s| &mut s.tread_width_m),
+    ("geometry", SIDEWALL_HEIGHT_M, |s| &mut s.sidewall_height_m),
+    ("geometry", TREAD_THICKNESS_M, |s| &mut s.tread_thickness_m),
+    ("material", YOUNG_PA, |s| &mut s.material.young_pa),
+    ("material", POISSON, |s| &mut s.material.poisson),
+    ("material", DENSITY_KG_M3, |s| &mut s.material.density_kg_m3),
 ];
 
 impl FeConfig {
@@ -239,13 +234,13 @@ impl FeConfig {
             };
             let s = &mut c.section;
             match k.as_str() {
-                "tread_thickness_m" => s.tread_thickness_m = num()?,
+                TREAD_THICKNESS_M => s.tread_thickness_m = num()?,
                 "sidewall_thickness_m" => s.sidewall_thickness_m = num()?,
                 "bead_half_width_m" => s.bead_half_width_m = num()?,
                 "sidewall_bulge_m" => s.sidewall_bulge_m = num()?,
-                "density_kg_m3" => s.material.density_kg_m3 = num()?,
-                "young_pa" => s.material.young_pa = num()?,
-                "poisson" => s.material.poisson = num()?,
+                DENSITY_KG_M3 => s.material.density_kg_m3 = num()?,
+                YOUNG_PA => s.material.young_pa = num()?,
+                POISSON => s.material.poisson = num()?,
                 "element_order" => s.order = count()?,
                 "tread_element_m" => s.tread_element_m = num()?,
                 "sidewall_elements" => s.sidewall_elements = count()?,
@@ -275,8 +270,8 @@ impl FeConfig {
                 "groove_depth_m" => grooves.depth_m = num()?,
                 "sectors" => c.sectors = count()?,
                 "theta_order" => c.theta_order = count()?,
-                "alpha_per_s" => c.damping.alpha_per_s = num()?,
-                "beta_s" => c.damping.beta_s = num()?,
+                ALPHA_PER_S => c.damping.alpha_per_s = num()?,
+                BETA_S => c.damping.beta_s = num()?,
                 "loss_factor" => c.damping.loss_factor = num()?,
                 "patch_radius_m" => c.patch_radius_m = num()?,
                 "receiver_theta_rad" => {
@@ -434,7 +429,7 @@ impl FeConfig {
             return Ok((g.mesh, g.notes));
         }
         if let Some(group) = self.materials.keys().next() {
-            return Err(Error::Usage(format!(
+            return Err(Error::fe_mesh(format!(
                 "[fe.materials.{group}] needs a Gmsh mesh (`[fe] mesh = \"section.msh\"`): the parametric section has no physical groups"
             )));
         }
@@ -529,10 +524,10 @@ pub fn check_full_size(mesh: &Mesh2d, sectors: usize, theta_order: usize) -> Res
     let dofs = cell.saturating_mul(sectors);
     if dofs > MAX_FULL_DOFS {
         let gb = 1.65 * (dofs as f64 / 34e3).powf(1.85);
-        return Err(Error::Usage(format!(
-            "--method full with N = {sectors} sectors: {dofs} DOFs, whose sparse LU needs ≈{gb:.0} GB; at most {MAX_FULL_DOFS} DOFs (N ≤ {} on this mesh). Use --method periodic: the same mobility on the same mesh, per harmonic",
+        return Err(Error::Fe(crate::error::FeError::TooLarge(format!(
+            "the full method with N = {sectors} sectors: {dofs} DOFs, whose sparse LU needs ≈{gb:.0} GB; at most {MAX_FULL_DOFS} DOFs (N ≤ {} on this mesh). Use the periodic method: the same mobility on the same mesh, per harmonic",
             MAX_FULL_DOFS / cell.max(1)
-        )));
+        ))));
     }
     Ok(())
 }

@@ -65,7 +65,7 @@ impl<'a> HarmonicModel<'a> {
         mesh.validate()?;
         let dofs = DofMap::new(mesh);
         if dofs.count == 0 {
-            return Err(Error::Input("FE mesh has no free DOFs".into()));
+            return Err(Error::fe_mesh("FE mesh has no free DOFs"));
         }
         let elem_dofs: Vec<Vec<Option<usize>>> = mesh
             .elements
@@ -112,7 +112,7 @@ impl<'a> HarmonicModel<'a> {
                 n as f64,
                 self.integration,
             )
-            .map_err(|_| Error::Input(format!("FE mesh element {e} is inverted")))?;
+            .map_err(|_| Error::fe_mesh(format!("FE mesh element {e} is inverted")))?;
             let nd = ed.len();
             for (a, da) in ed.iter().enumerate() {
                 let Some(i) = da else { continue };

@@ -58,22 +58,22 @@ impl Mesh2d {
     /// points and lies at r > 0; names the first bad element.
     pub fn validate(&self) -> Result<()> {
         if self.elements.is_empty() {
-            return Err(Error::Input("FE mesh has no elements".into()));
+            return Err(Error::fe_mesh("FE mesh has no elements"));
         }
         let m = (self.order + 1) * (self.order + 1);
         for (e, conn) in self.elements.iter().enumerate() {
             if conn.len() != m || conn.iter().any(|&n| n >= self.nodes.len()) {
-                return Err(Error::Input(format!(
+                return Err(Error::fe_mesh(format!(
                     "FE mesh element {e}: expected {m} valid node numbers"
                 )));
             }
             if element_area(self.order, &self.element_coords(e)).is_err() {
-                return Err(Error::Input(format!(
+                return Err(Error::fe_mesh(format!(
                     "FE mesh element {e}: inverted or degenerate element (or r ≤ 0)"
                 )));
             }
             if self.element_material[e] >= self.materials.len() {
-                return Err(Error::Input(format!(
+                return Err(Error::fe_mesh(format!(
                     "FE mesh element {e}: material index out of range"
                 )));
             }

@@ -68,12 +68,12 @@ impl<'a> Sector<'a> {
             .map(|e| {
                 let mat = &mesh.materials[mesh.element_material[e]];
                 sector_element(mesh.order, theta_order, &mesh.element_coords(e), mat, h)
-                    .map_err(|_| Error::Input(format!("FE mesh element {e} is inverted")))
+                    .map_err(|_| Error::fe_mesh(format!("FE mesh element {e} is inverted")))
             })
             .collect::<Result<Vec<_>>>()?;
         let dofs = DofMap::new(mesh);
         if dofs.count == 0 {
-            return Err(Error::Input("FE mesh has no free DOFs".into()));
+            return Err(Error::fe_mesh("FE mesh has no free DOFs"));
         }
         Ok(Sector {
             mesh,

@@ -144,7 +144,7 @@ pub fn frequency_residuals(
                 .iter()
                 .find(|m| &mode_key(m) == key)
                 .map(|m| (m.frequency_hz / f).ln())
-                .ok_or_else(|| Error::Fit(format!("mode {key:?} vanished")))
+                .ok_or_else(|| Error::fit(None, format!("mode {key:?} vanished")))
         })
         .collect()
 }
@@ -261,7 +261,7 @@ pub fn fit_with_rematching(
                 .filter(|(_, k)| k.is_none())
                 .map(|(t, _)| format!("{} Hz", t.frequency_hz))
                 .collect();
-            return Err(Error::Fit(format!(
+            return Err(Error::fit(None, format!(
                 "impossible assignment: {} of {} resonances match a model mode ({} unmatched: {}) for {} free parameters",
                 matches.len(),
                 targets.len(),
@@ -276,10 +276,13 @@ pub fn fit_with_rematching(
             .iter()
             .find(|k| fp.get(*k).is_none_or(|v| !(v.is_finite() && *v > 0.0)))
         {
-            return Err(Error::Fit(format!(
-                "diverged ({k} → {:e})",
-                fp.get(k).copied().unwrap_or(f64::NAN)
-            )));
+            return Err(Error::fit(
+                None,
+                format!(
+                    "diverged ({k} → {:e})",
+                    fp.get(k).copied().unwrap_or(f64::NAN)
+                ),
+            ));
         }
         let stable = last.as_ref() == Some(&keys);
         model = fitted;

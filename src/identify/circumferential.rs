@@ -19,18 +19,21 @@
 //! The models supply only what differs: their parameter keys, the values the tyre
 //! gives, the model builder and the number of lines the refinement uses.
 
-use serde_json::json;
-
 use crate::error::{Error, Result};
 use crate::frf::Frf;
 use crate::identify::assign::{self, Target};
 use crate::identify::lsq::{LsqResult, LsqSettings};
 use crate::identify::resonances::{find_peaks, PeakSettings};
+use crate::identify::steps::{
+    finite, CurveRefinementStep, LossFactorsStep, ResonanceFitStep, ResonancesStep, StartCandidate,
+    StartStep, Step,
+};
 use crate::identify::{
     curve, residuals, ring, Convergence, FitOptions, FitOutcome, MatchedResonance, NamedEstimate,
 };
 use crate::model::ring::RING_KEYS;
 use crate::model::{MobilityModel, ModelKind, Parameters};
+use crate::params::keys::*;
 
 /// Loss factor assumed when no peak gives a half-power bandwidth.
 pub const DEFAULT_LOSS_FACTOR: f64 = 0.03;
@@ -39,7 +42,7 @@ pub const DEFAULT_LOSS_FACTOR: f64 = 0.03;
 pub const START_ORDERS: [(i64, i64); 6] = [(1, 2), (2, 3), (1, 3), (3, 4), (2, 4), (0, 1)];
 
 /// The three loss factors, refined when the tyre does not give them.
-pub const LOSS_KEYS: [&str; 3] = ["eta_r", "eta_theta", "eta_belt"];
+pub const LOSS_KEYS: [&str; 3] = [ETA_R, ETA_THETA, ETA_BELT];
 
 /// Rounds of assignment and least squares per start.
 const MAX_ROUNDS: usize = 10;
@@ -50,14 +53,12 @@ pub struct Circumferential<'a> {
     pub kind: ModelKind,
     /// The model's name in messages ("ring", "beam").
     pub noun: &'a str,
-    /// Every parameter key of the model (for `--free`).
-    pub keys: &'a [&'a str],
     /// The values the tyre description gives or implies (kr, kθ absent unless given).
     pub given: Parameters,
     /// Notes so far (what was derived from the tyre, ...).
     pub notes: Vec<String>,
     /// The `tyre` step of the fit log.
-    pub tyre_step: serde_json::Value,
+    pub tyre_step: Step,
     /// Default fit band, Hz.
     pub default_band_hz: (f64, f64),
     /// Upper end of the model's validity, Hz (a band beyond it gets a note).
@@ -87,14 +88,6 @@ pub fn rms(r: &[f64]) -> f64 {
     (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt()
 }
 
-fn finite_or_null(x: f64) -> serde_json::Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        serde_json::Value::Null
-    }
-}
-
 fn tyre_gives(given: &Parameters, key: &str) -> bool {
     given.get(key).is_some_and(|v| v.is_finite())
 }
@@ -109,7 +102,6 @@ pub fn fit(
     let Circumferential {
         kind,
         noun,
-        keys,
         given,
         mut notes,
         tyre_step,
@@ -122,22 +114,9 @@ pub fn fit(
     let free: Vec<String> = options
         .free
         .clone()
-        .unwrap_or_else(|| vec!["kr_n_m2".into(), "ktheta_n_m2".into()]);
-    for k in &free {
-        if !keys.contains(&k.as_str()) {
-            return Err(Error::parameter(
-                k.clone(),
-                format!(
-                    "--free: not a {kind} parameter (known: {})",
-                    keys.join(", ")
-                ),
-            ));
-        }
-    }
-    if free.is_empty() {
-        return Err(Error::Usage("--free: no parameters given".into()));
-    }
-    if given.get("rotation_rad_s").is_some_and(|w| *w != 0.0) {
+        .unwrap_or_else(|| vec![KR_N_M2.into(), KTHETA_N_M2.into()]);
+    crate::params::check_free(&free, kind)?;
+    if given.get(ROTATION_RAD_S).is_some_and(|w| *w != 0.0) {
         notes.push("rotation_rad_s ≠ 0: the closed-form start assumes a ring at rest".into());
     }
     let mut steps = vec![tyre_step];
@@ -149,10 +128,10 @@ pub fn fit(
     };
     let mut band = options.band_hz.unwrap_or(default_band_hz);
     if let Some(y) = &mobility {
-        let (lo, hi) = (y.frequency_hz[0], y.frequency_hz[y.len() - 1]);
+        let (lo, hi) = (y.frequency_hz()[0], y.frequency_hz()[y.len() - 1]);
         band = (band.0.max(lo), band.1.min(hi));
         if band.0 >= band.1 {
-            return Err(Error::Input(format!(
+            return Err(Error::Data(format!(
                 "the fit band does not overlap the data ({lo}–{hi} Hz)"
             )));
         }
@@ -173,7 +152,9 @@ pub fn fit(
             });
             peak_eta.push(None);
         }
-        steps.push(json!({"step": "resonances", "source": "list", "frequencies_hz": list.iter().map(|x| x.0).collect::<Vec<_>>()}));
+        steps.push(Step::Resonances(ResonancesStep::List {
+            frequencies_hz: list.iter().map(|x| x.0).collect(),
+        }));
     } else if let Some(y) = &mobility {
         let peaks = find_peaks(
             y,
@@ -182,7 +163,11 @@ pub fn fit(
                 prominence_db: options.prominence_db,
             },
         )?;
-        steps.push(json!({"step": "resonances", "source": "peaks", "band_hz": [band.0, band.1], "prominence_db": options.prominence_db, "peaks": peaks}));
+        steps.push(Step::Resonances(ResonancesStep::Peaks {
+            band_hz: band,
+            prominence_db: options.prominence_db,
+            peaks: peaks.clone(),
+        }));
         for p in &peaks {
             targets.push(Target {
                 frequency_hz: p.frequency_hz,
@@ -192,24 +177,32 @@ pub fn fit(
         }
     }
     if let Some(orders) = &options.orders {
-        let at_rest = given.get("rotation_rad_s").is_none_or(|w| *w == 0.0);
+        let at_rest = given.get(ROTATION_RAD_S).is_none_or(|w| *w == 0.0);
         if let Some(o) = orders.iter().find(|o| **o < 0).filter(|_| at_rest) {
-            return Err(Error::Usage(format!(
-                "--orders: order {o} is negative, but the {noun} is at rest, where the ±n modes \
-                 coincide: give n ≥ 0 (negative orders name the backward waves of a rotating {noun})"
-            )));
+            return Err(Error::InvalidOption {
+                option: "orders",
+                value: None,
+                why: format!(
+                    "order {o} is negative, but the {noun} is at rest, where the ±n modes \
+                     coincide: give n ≥ 0 (negative orders name the backward waves of a rotating {noun})"
+                ),
+            });
         }
         if orders.len() > targets.len() {
-            return Err(Error::Usage(format!(
-                "--orders gives {} orders but only {} resonances were found ({})",
-                orders.len(),
-                targets.len(),
-                targets
-                    .iter()
-                    .map(|t| format!("{:.1} Hz", t.frequency_hz))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )));
+            return Err(Error::InvalidOption {
+                option: "orders",
+                value: None,
+                why: format!(
+                    "{} orders given but only {} resonances were found ({})",
+                    orders.len(),
+                    targets.len(),
+                    targets
+                        .iter()
+                        .map(|t| format!("{:.1} Hz", t.frequency_hz))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            });
         }
         let mut sorted: Vec<usize> = (0..targets.len()).collect();
         sorted.sort_by(|a, b| {
@@ -222,14 +215,13 @@ pub fn fit(
         }
     }
     if targets.len() < free.len().max(2) {
-        return Err(Error::Fit(format!(
-            "{} resonance{} found in {}–{} Hz; the {noun} fit needs at least {} (lower the prominence threshold or widen --band)",
-            targets.len(),
-            if targets.len() == 1 { "" } else { "s" },
-            band.0,
-            band.1,
-            free.len().max(2)
-        )));
+        return Err(Error::TooFewResonances {
+            model: kind,
+            input: None,
+            found: targets.len(),
+            needed: free.len().max(2),
+            band_hz: band,
+        });
     }
 
     // -- start values: the ring's closed form and the tyre's kr, kθ
@@ -262,18 +254,27 @@ pub fn fit(
             }
         }
     }
-    if let (Some(kr), Some(kt)) = (given.get("kr_n_m2"), given.get("ktheta_n_m2")) {
+    if let (Some(kr), Some(kt)) = (given.get(KR_N_M2), given.get(KTHETA_N_M2)) {
         if kr.is_finite() && kt.is_finite() && *kr > 0.0 && *kt > 0.0 {
             starts.push(("tyre description".into(), *kr, *kt));
         }
     }
     if starts.is_empty() {
-        return Err(Error::Fit(format!(
+        return Err(Error::fit(None, format!(
             "no physical {noun} fits the resonances (no physical start): the two-resonance closed form on {:.2} and {:.2} Hz has no root with kr, kθ > 0 for orders {:?}, and the tyre gives no kr, kθ",
             t1.frequency_hz, t2.frequency_hz, hypotheses
         )));
     }
-    steps.push(json!({"step": "start", "candidates": starts.iter().map(|(w, kr, kt)| json!({"from": w, "kr_n_m2": kr, "ktheta_n_m2": kt})).collect::<Vec<_>>()}));
+    steps.push(Step::Start(StartStep {
+        candidates: starts
+            .iter()
+            .map(|(w, kr, kt)| StartCandidate {
+                from: w.clone(),
+                kr_n_m2: *kr,
+                ktheta_n_m2: *kt,
+            })
+            .collect(),
+    }));
 
     // -- assignment + frequency least squares from each start
     let settings = LsqSettings::default();
@@ -283,7 +284,7 @@ pub fn fit(
     // foundation stiffness left out of --free keeps the tyre file's value.
     let held_given =
         |k: &str| !free.iter().any(|f| f == k) && tyre_gives(&given, k) && given[k] > 0.0;
-    for k in ["kr_n_m2", "ktheta_n_m2"] {
+    for k in [KR_N_M2, KTHETA_N_M2] {
         if !free.iter().any(|f| f == k) && !held_given(k) {
             notes.push(format!(
                 "{k} is neither free nor given: held at each start's closed-form value"
@@ -292,7 +293,7 @@ pub fn fit(
     }
     for (what, kr, kt) in &starts {
         let mut p = given.clone();
-        for (k, v) in [("kr_n_m2", *kr), ("ktheta_n_m2", *kt)] {
+        for (k, v) in [(KR_N_M2, *kr), (KTHETA_N_M2, *kt)] {
             if !held_given(k) {
                 p.insert(k.into(), v);
             }
@@ -334,12 +335,12 @@ pub fn fit(
                     best = Some((matched, cost, what.clone(), o));
                 }
             }
-            Err(Error::Fit(msg)) => failures.push(format!("{what}: {msg}")),
+            Err(Error::Fit { message, .. }) => failures.push(format!("{what}: {message}")),
             Err(e) => failures.push(format!("{what}: {e}")),
         }
     }
     let Some((matched, _, start_name, outcome)) = best else {
-        return Err(Error::Fit(format!(
+        return Err(Error::fit(None, format!(
             "no physical {noun} fits the resonances {} (impossible assignment or inconsistent given parameters); tried: {}",
             targets
                 .iter()
@@ -387,14 +388,13 @@ pub fn fit(
             outcome.lsq.convergence.reason
         ));
     }
-    steps.push(json!({
-        "step": "resonance_fit",
-        "start": start_name,
-        "rounds": outcome.rounds,
-        "stable": outcome.stable,
-        "rms_log_residual": rms(&outcome.lsq.residuals),
-        "condition_number": finite_or_null(outcome.lsq.condition_number),
-        "convergence": outcome.lsq.convergence,
+    steps.push(Step::ResonanceFit(ResonanceFitStep {
+        start: start_name.clone(),
+        rounds: outcome.rounds,
+        stable: outcome.stable,
+        rms_log_residual: rms(&outcome.lsq.residuals),
+        condition_number: finite(outcome.lsq.condition_number),
+        convergence: outcome.lsq.convergence.clone(),
     }));
 
     let mut std_error = std_errors(&free, &outcome.lsq);
@@ -440,13 +440,12 @@ pub fn fit(
                 all_free.push(k.to_string());
             }
         }
-        steps.push(json!({
-            "step": "loss_factors",
-            "half_power": etas,
-            "median": eta0,
-            "used": if set.is_empty() { None } else { Some(eta) },
-            "set": set,
-            "held_as_given": held,
+        steps.push(Step::LossFactors(LossFactorsStep {
+            half_power: etas.clone(),
+            median: eta0,
+            used: if set.is_empty() { None } else { Some(eta) },
+            set: set.iter().map(|k| k.to_string()).collect(),
+            held_as_given: held.iter().map(|k| k.to_string()).collect(),
         }));
     }
     // The estimate before refinement: the resonance solution with the
@@ -463,23 +462,19 @@ pub fn fit(
         }
         // The level fit uses at most `refine_lines` lines of the band (every k-th line):
         // the curve is smooth on that scale and it keeps a fit of a long file fast.
-        let yb = y.band(band.0, band.1)?;
-        let step = yb.len().div_ceil(refine_lines).max(1);
-        let keep: Vec<usize> = (0..yb.len()).step_by(step).collect();
-        let thin = yb.select(&keep);
+        let thin = y.band(band.0, band.1)?.thin(refine_lines);
         match curve::refine(final_model.as_ref(), &thin, band, &rfree, &settings) {
             Ok((m, res)) => {
                 std_error = std_errors(&rfree, &res);
                 condition = Some(res.condition_number).filter(|c| c.is_finite());
                 undetermined = res.undetermined.iter().map(|i| rfree[*i].clone()).collect();
-                steps.push(json!({
-                    "step": "curve_refinement",
-                    "band_hz": [band.0, band.1],
-                    "free": rfree,
-                    "lines": thin.len(),
-                    "rms_db": rms(&res.residuals),
-                    "condition_number": finite_or_null(res.condition_number),
-                    "convergence": res.convergence,
+                steps.push(Step::CurveRefinement(CurveRefinementStep {
+                    band_hz: band,
+                    free: rfree.clone(),
+                    lines: thin.len(),
+                    rms_db: rms(&res.residuals),
+                    condition_number: finite(res.condition_number),
+                    convergence: res.convergence.clone(),
                 }));
                 if !res.convergence.converged {
                     notes.push(format!(
@@ -562,10 +557,10 @@ pub fn fit(
 
     let residuals = mobility.as_ref().and_then(|y| {
         let yb = y.band(band.0, band.1).ok()?;
-        let model_y = final_model.mobility(&yb.frequency_hz);
+        let model_y = final_model.mobility(yb.frequency_hz());
         Some(residuals::compute(
-            &yb.frequency_hz,
-            &yb.values,
+            yb.frequency_hz(),
+            yb.values(),
             &model_y,
             band,
         ))

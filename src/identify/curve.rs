@@ -64,24 +64,27 @@ pub fn refine(
         x0.push(v.ln());
     }
     if y.len() <= free.len() {
-        return Err(Error::Fit(format!(
-            "{} lines in {}–{} Hz for {} free parameters",
-            y.len(),
-            band_hz.0,
-            band_hz.1,
-            free.len()
-        )));
+        return Err(Error::fit(
+            None,
+            format!(
+                "{} lines in {}–{} Hz for {} free parameters",
+                y.len(),
+                band_hz.0,
+                band_hz.1,
+                free.len()
+            ),
+        ));
     }
     let measured_db: Vec<f64> = y
-        .values
+        .values()
         .iter()
         .map(|v| 20.0 * v.norm().max(MIN_MOBILITY).log10())
         .collect();
-    let mut weights: Vec<f64> = match &y.coherence {
+    let mut weights: Vec<f64> = match y.coherence() {
         Some(c) => c.iter().map(|g| g.clamp(0.0, 1.0).sqrt()).collect(),
         None => vec![1.0; y.len()],
     };
-    for (w, v) in weights.iter_mut().zip(&y.values) {
+    for (w, v) in weights.iter_mut().zip(y.values()) {
         let m = v.norm();
         if !(m.is_finite() && m > 0.0) {
             *w = 0.0;
@@ -89,14 +92,17 @@ pub fn refine(
     }
     let usable = weights.iter().filter(|w| **w > 0.0).count();
     if usable <= free.len() {
-        return Err(Error::Fit(format!(
-            "{usable} lines with a level in {}–{} Hz for {} free parameters",
-            band_hz.0,
-            band_hz.1,
-            free.len()
-        )));
+        return Err(Error::fit(
+            None,
+            format!(
+                "{usable} lines with a level in {}–{} Hz for {} free parameters",
+                band_hz.0,
+                band_hz.1,
+                free.len()
+            ),
+        ));
     }
-    let f = y.frequency_hz.clone();
+    let f = y.frequency_hz().to_vec();
     let base = model.clone_box();
     let apply = |x: &[f64]| -> Result<Box<dyn MobilityModel>> {
         let mut m = base.clone_box();

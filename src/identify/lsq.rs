@@ -77,7 +77,7 @@ impl LsqProblem<'_> {
     fn eval(&self, x: &DVector<f64>) -> Result<DVector<f64>> {
         let r = (self.residual)(x.as_slice())?;
         if r.iter().any(|v| !v.is_finite()) {
-            return Err(Error::Fit("residual is not finite".into()));
+            return Err(Error::fit(None, "residual is not finite"));
         }
         Ok(DVector::from_vec(r))
     }
@@ -238,10 +238,13 @@ where
 /// error at `x0` is returned as is.
 pub fn solve(residual: &ResidualFn<'_>, x0: &[f64], settings: &LsqSettings) -> Result<LsqResult> {
     if x0.is_empty() {
-        return Err(Error::Fit("no free parameters to fit".into()));
+        return Err(Error::fit(None, "no free parameters to fit"));
     }
     if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
-        return Err(Error::Fit(format!("starting value {i} is not finite")));
+        return Err(Error::fit(
+            None,
+            format!("starting value {i} is not finite"),
+        ));
     }
     let problem = LsqProblem {
         residual,
@@ -249,11 +252,14 @@ pub fn solve(residual: &ResidualFn<'_>, x0: &[f64], settings: &LsqSettings) -> R
     };
     let r0 = problem.eval(&DVector::from_column_slice(x0))?;
     if r0.len() < x0.len() {
-        return Err(Error::Fit(format!(
-            "{} data for {} free parameters: the problem is under-determined",
-            r0.len(),
-            x0.len()
-        )));
+        return Err(Error::fit(
+            None,
+            format!(
+                "{} data for {} free parameters: the problem is under-determined",
+                r0.len(),
+                x0.len()
+            ),
+        ));
     }
     let solver = LevenbergMarquardt::new(settings.ftol, settings.xtol);
     let res = Executor::new(problem, solver)
@@ -262,7 +268,7 @@ pub fn solve(residual: &ResidualFn<'_>, x0: &[f64], settings: &LsqSettings) -> R
                 .max_iters(settings.max_iterations)
         })
         .run()
-        .map_err(|e| Error::Fit(format!("optimiser failed: {e}")))?;
+        .map_err(|e| Error::fit(None, format!("optimiser failed: {e}")))?;
     let reason =
         res.solver()
             .stop
@@ -281,7 +287,7 @@ pub fn solve(residual: &ResidualFn<'_>, x0: &[f64], settings: &LsqSettings) -> R
         .get_best_param()
         .or(state.get_param())
         .cloned()
-        .ok_or_else(|| Error::Fit("optimiser returned no solution".into()))?;
+        .ok_or_else(|| Error::fit(None, "optimiser returned no solution"))?;
     let problem = LsqProblem {
         residual,
         fd_step: settings.fd_step,

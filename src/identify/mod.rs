@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::frf::Frf;
 use crate::model::{ModelKind, ModelOptions, Parameters};
+use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 pub mod assign;
@@ -25,9 +26,11 @@ pub mod residuals;
 pub mod resonances;
 pub mod ring;
 pub mod sdof;
+pub mod steps;
 pub mod timoshenko;
 
 pub use residuals::Residuals;
+pub use steps::Step;
 
 /// Options shared by every model's `fit`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -134,8 +137,8 @@ pub struct FitOutcome {
     pub residuals: Option<Residuals>,
     /// Optimiser status of the last stage.
     pub convergence: Convergence,
-    /// Steps of the procedure with what each used (free-form, for the engineer to check).
-    pub steps: Vec<serde_json::Value>,
+    /// Steps of the procedure with what each used and found, for the engineer to check.
+    pub steps: Vec<Step>,
     /// Remarks: validity limits, skipped steps, assumptions.
     pub notes: Vec<String>,
 }
@@ -164,7 +167,7 @@ impl FitOutcome {
             }
         } else if has(&self.given) {
             "given"
-        } else if self.model == ModelKind::Plate && key == "bxy_n_m" {
+        } else if self.model == ModelKind::Plate && key == BXY_N_M {
             "derived"
         } else {
             "held"
@@ -190,14 +193,30 @@ pub fn fit(
     options: &FitOptions,
 ) -> Result<FitOutcome> {
     if frf.is_none() && options.resonances_hz.is_none() {
-        return Err(Error::Usage("give a mobility file or --resonances".into()));
+        return Err(Error::InvalidOption {
+            option: "resonances",
+            value: None,
+            why: "no data: give a mobility or a list of natural frequencies".into(),
+        });
     }
-    let mut outcome = match kind {
+    match kind {
         ModelKind::Ring => ring::fit(frf, tyre, options),
         ModelKind::Plate => plate::fit(frf, tyre, options),
         ModelKind::Timoshenko => timoshenko::fit(frf, tyre, options),
         ModelKind::Sdof => sdof::fit(frf, tyre, options),
-    }?;
+    }
+}
+
+/// What every model's `fit` does last, so that a caller of
+/// [`ring::fit`] gets what [`fit`] gives: the poor-fit note (RMS > 6 dB or
+/// FRAC < 0.5 over the fit band) and [`FitOutcome::given`] (the parameters
+/// held at the tyre description's model section; the beam also takes the
+/// `[ring]` values, `docs/timoshenko.md` §3).
+pub(crate) fn finish(
+    kind: ModelKind,
+    tyre: &TyreDescription,
+    mut outcome: FitOutcome,
+) -> FitOutcome {
     if let Some(r) = &outcome.residuals {
         if r.frac < 0.5 || r.rms_db > 6.0 {
             outcome.notes.push(format!(
@@ -208,7 +227,6 @@ pub fn fit(
     }
     let mut section = tyre.section_numbers(kind.name()).unwrap_or_default();
     if kind == ModelKind::Timoshenko {
-        // the beam takes the ring's values from a [ring] section (SPEC §3)
         for (k, v) in tyre.section_numbers("ring").unwrap_or_default() {
             section.entry(k).or_insert(v);
         }
@@ -219,7 +237,7 @@ pub fn fit(
         .filter(|k| section.contains_key(*k) && !outcome.free.contains(k))
         .cloned()
         .collect();
-    Ok(outcome)
+    outcome
 }
 
 /// Check that `kind` can be set up for a fit from `tyre` (the parameters a
@@ -234,32 +252,39 @@ pub fn check_tyre(kind: ModelKind, tyre: &TyreDescription) -> Result<()> {
     }
 }
 
-/// Parse `--resonances 114,137:2,165` (Hz, optional `:order`).
+/// Parse a list of natural frequencies `114,137:2,165` (Hz, optional
+/// `:order`), as the option `resonances` takes them.
 pub fn parse_resonance_list(text: &str) -> Result<Vec<(f64, Option<i64>)>> {
+    let bad = |item: &str, why: &str| Error::option("resonances", item, why);
     let mut out = Vec::new();
     for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let (f, o) = match item.split_once(':') {
             Some((f, o)) => (f, Some(o)),
             None => (item, None),
         };
-        let fv: f64 = f.trim().parse().map_err(|_| {
-            Error::Usage(format!("--resonances: `{item}` is not a frequency in Hz"))
-        })?;
+        let fv: f64 = f
+            .trim()
+            .parse()
+            .map_err(|_| bad(item, "not a frequency in Hz"))?;
         if !(fv.is_finite() && fv > 0.0) {
-            return Err(Error::Usage(format!(
-                "--resonances: `{item}` must be a positive frequency"
-            )));
+            return Err(bad(item, "must be a positive frequency"));
         }
         let ov = match o {
-            Some(o) => Some(o.trim().parse::<i64>().map_err(|_| {
-                Error::Usage(format!("--resonances: order in `{item}` is not an integer"))
-            })?),
+            Some(o) => Some(
+                o.trim()
+                    .parse::<i64>()
+                    .map_err(|_| bad(item, "the order is not an integer"))?,
+            ),
             None => None,
         };
         out.push((fv, ov));
     }
     if out.is_empty() {
-        return Err(Error::Usage("--resonances: no frequencies given".into()));
+        return Err(Error::InvalidOption {
+            option: "resonances",
+            value: None,
+            why: "no frequencies given".into(),
+        });
     }
     Ok(out)
 }

@@ -29,8 +29,10 @@
 
 use std::f64::consts::PI;
 
+use crate::identify::steps::{
+    BendingStep, EtaTStep, FoundationStep, PlateRefinementStep, Skipped, Stage, Step, TensionsStep,
+};
 use num_complex::Complex64;
-use serde_json::json;
 
 use crate::error::{Error, Result};
 use crate::frf::Frf;
@@ -42,6 +44,8 @@ use crate::identify::{Convergence, FitOptions, FitOutcome, MatchedResonance, Nam
 use crate::model::mass_spring::foundation_from_antiresonance;
 use crate::model::plate::PlateModel;
 use crate::model::{MobilityModel, ModelKind, Parameters};
+use crate::params::keys::*;
+use crate::params::require;
 use crate::tyre::TyreDescription;
 
 /// Most lines passed to the whole-curve refinement (every k-th line of the band is kept).
@@ -165,48 +169,36 @@ fn median(v: &mut [f64]) -> Option<f64> {
 /// Parts of `D_{n=1,m}` (real parts of the stiffnesses): (tension, bending, foundation).
 fn d_parts(p: &Parameters, m: i64) -> (f64, f64, f64) {
     let g = |k: &str| p.get(k).copied().unwrap_or(0.0);
-    let kx = 2.0 * PI * m as f64 / g("lx_m");
-    let ky = PI / g("ly_m");
+    let kx = 2.0 * PI * m as f64 / g(LX_M);
+    let ky = PI / g(LY_M);
     let bxy = p
-        .get("bxy_n_m")
+        .get(BXY_N_M)
         .copied()
-        .unwrap_or_else(|| (g("bx_n_m") * g("by_n_m")).sqrt());
+        .unwrap_or_else(|| (g(BX_N_M) * g(BY_N_M)).sqrt());
     let (kx2, ky2) = (kx * kx, ky * ky);
-    let bend = g("bx_n_m") * kx2 * kx2 + 2.0 * bxy * kx2 * ky2 + g("by_n_m") * ky2 * ky2;
-    let tens = g("t0x_n_m") * kx2 + g("t0y_n_m") * ky2;
-    (tens, bend, g("s_n_m3"))
+    let bend = g(BX_N_M) * kx2 * kx2 + 2.0 * bxy * kx2 * ky2 + g(BY_N_M) * ky2 * ky2;
+    let tens = g(T0X_N_M) * kx2 + g(T0Y_N_M) * ky2;
+    (tens, bend, g(S_N_M3))
 }
 
 /// Keep every k-th line so that at most `max_lines` remain.
 fn decimate(frf: &Frf, max_lines: usize) -> Frf {
-    if frf.len() <= max_lines {
-        return frf.clone();
-    }
-    let step = frf.len().div_ceil(max_lines);
-    let idx: Vec<usize> = (0..frf.len()).step_by(step).collect();
-    Frf {
-        frequency_hz: idx.iter().map(|&i| frf.frequency_hz[i]).collect(),
-        values: idx.iter().map(|&i| frf.values[i]).collect(),
-        quantity: frf.quantity,
-        coherence: frf
-            .coherence
-            .as_ref()
-            .map(|c| idx.iter().map(|&i| c[i]).collect()),
-        metadata: frf.metadata.clone(),
-    }
+    frf.thin(max_lines)
 }
 
 /// The plate parameters a fit starts from ([`PlateModel::from_tyre`]), with
 /// the dimensions and surface mass it cannot do without.
 pub fn given_for_fit(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
     let (given, derived) = PlateModel::from_tyre(tyre)?;
-    for key in ["lx_m", "ly_m", "mass_per_area_kg_m2"] {
+    for key in [LX_M, LY_M, MASS_PER_AREA_KG_M2] {
         if !given.contains_key(key) {
-            return Err(Error::parameter(
-                key,
-                "needed to fit the plate: give it in the [plate] section, or give a [ring] section \
-                 (radius_m, width_m, mass_per_length_kg_m) or geometry + material",
-            ));
+            return Err(Error::NotInTyre {
+                model: ModelKind::Plate,
+                key: key.into(),
+                why: "needed to fit the plate: give it in the [plate] section, or give a [ring] section \
+                 (radius_m, width_m, mass_per_length_kg_m) or geometry + material"
+                    .into(),
+            });
         }
     }
     Ok((given, derived))
@@ -215,32 +207,38 @@ pub fn given_for_fit(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)
 /// Fit the plate model (SPEC §4.1): `frf` is a measured mobility (any quantity;
 /// converted), or `None` with `options.resonances_hz` (tension step only).
 pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
+    fit_procedure(frf, tyre, options).map(|o| super::finish(ModelKind::Plate, tyre, o))
+}
+
+fn fit_procedure(
+    frf: Option<&Frf>,
+    tyre: &TyreDescription,
+    options: &FitOptions,
+) -> Result<FitOutcome> {
     let (given, derived) = given_for_fit(tyre)?;
     let mut notes: Vec<String> = derived
         .iter()
         .map(|d| format!("derived from the tyre description: {d}"))
         .collect();
-    let mut steps: Vec<serde_json::Value> = Vec::new();
+    let mut steps: Vec<Step> = Vec::new();
     if !(options.bx_by_ratio.is_finite() && options.bx_by_ratio > 0.0) {
-        return Err(Error::Usage(format!(
-            "--bx-by-ratio must be a positive number (got {})",
-            options.bx_by_ratio
-        )));
+        return Err(Error::option(
+            "bx_by_ratio",
+            options.bx_by_ratio,
+            "must be a positive number",
+        ));
     }
-    let lx = given["lx_m"];
-    let ly = given["ly_m"];
-    let mpp = given["mass_per_area_kg_m2"];
+    let lx = require(&given, ModelKind::Plate, LX_M)?;
+    let ly = require(&given, ModelKind::Plate, LY_M)?;
+    let mpp = require(&given, ModelKind::Plate, MASS_PER_AREA_KG_M2)?;
     // Keys the tyre file fixed (its own plate section, and derived dimensions).
     let plate_section = tyre.section_numbers("plate")?;
-    let rim_mass = tyre.number("rig", "rim_mass_kg")?;
+    let rim_mass = tyre.number("rig", RIM_MASS_KG)?;
     if let Some(m) = rim_mass {
         if !(m.is_finite() && m > 0.0) {
-            return Err(Error::parameter(
-                "rim_mass_kg",
-                format!(
-                    "{}: [rig] rim_mass_kg must be > 0 kg (got {m})",
-                    tyre.label()
-                ),
+            return Err(tyre.locate(
+                "rig",
+                Error::parameter(RIM_MASS_KG, format!("must be > 0 kg (got {m})")),
             ));
         }
     }
@@ -267,7 +265,7 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     let mut determined: Vec<&'static str> = Vec::new();
 
     let (data_lo, data_hi) = match &y {
-        Some(y) => (y.frequency_hz[0], y.frequency_hz[y.len() - 1]),
+        Some(y) => (y.frequency_hz()[0], y.frequency_hz()[y.len() - 1]),
         None => (0.0, 0.0),
     };
     let first_peak_hz = match &y {
@@ -288,7 +286,9 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     match (&y, rim_mass) {
         (None, _) => {
             notes.push("foundation step skipped: no mobility data (resonances only)".into());
-            steps.push(json!({"step": "foundation", "done": false, "reason": "no mobility data"}));
+            steps.push(Step::Foundation(Stage::Skipped(Skipped::because(
+                "no mobility data",
+            ))));
         }
         (Some(_), None) => {
             notes.push(
@@ -296,9 +296,9 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                  (s = ω₁² m_rim/(lx ly) needs the rim mass)"
                     .into(),
             );
-            steps.push(
-                json!({"step": "foundation", "done": false, "reason": "rig.rim_mass_kg missing"}),
-            );
+            steps.push(Step::Foundation(Stage::Skipped(Skipped::because(
+                "rig.rim_mass_kg missing",
+            ))));
         }
         (Some(y), Some(m_rim)) => {
             let hi = first_peak_hz.unwrap_or(data_hi);
@@ -311,27 +311,27 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
             match found {
                 Ok(Some(fe)) => {
                     antiresonance_hz = Some(fe.antiresonance_hz);
-                    put(&mut est, "s_n_m3", fe.s_n_m3);
-                    determined.push("s_n_m3");
+                    put(&mut est, S_N_M3, fe.s_n_m3);
+                    determined.push(S_N_M3);
                     if let Some(eta) = fe.eta_s {
-                        put(&mut est, "eta_s", eta);
-                        determined.push("eta_s");
+                        put(&mut est, ETA_S, eta);
+                        determined.push(ETA_S);
                     } else {
                         notes.push(
                             "η_s: the half-power width of the anti-resonance is not inside the data"
                                 .into(),
                         );
                     }
-                    steps.push(json!({
-                        "step": "foundation", "done": true,
-                        "search_band_hz": [band.0, band.1],
-                        "antiresonance_hz": fe.antiresonance_hz,
-                        "rim_mass_kg": m_rim,
-                        "lx_m": lx, "ly_m": ly,
-                        "s_n_m3": fe.s_n_m3,
-                        "eta_s": fe.eta_s,
-                        "equation": "s = (2π f1)² m_rim / (lx ly) (Eq. 22-23)"
-                    }));
+                    steps.push(Step::Foundation(Stage::Done(FoundationStep {
+                        search_band_hz: band,
+                        antiresonance_hz: fe.antiresonance_hz,
+                        rim_mass_kg: m_rim,
+                        lx_m: lx,
+                        ly_m: ly,
+                        s_n_m3: fe.s_n_m3,
+                        eta_s: fe.eta_s,
+                        equation: "s = (2π f1)² m_rim / (lx ly) (Eq. 22-23)".into(),
+                    })));
                 }
                 Ok(None) | Err(_) => {
                     notes.push(format!(
@@ -339,29 +339,28 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                          (below the first resonance)",
                         band.0, band.1
                     ));
-                    steps.push(json!({
-                        "step": "foundation", "done": false,
-                        "search_band_hz": [band.0, band.1],
-                        "reason": "no anti-resonance in the band"
-                    }));
+                    steps.push(Step::Foundation(Stage::Skipped(Skipped {
+                        search_band_hz: Some(band),
+                        ..Skipped::because("no anti-resonance in the band")
+                    })));
                 }
             }
         }
     }
 
-    if y.is_some() && !determined.contains(&"s_n_m3") && !plate_section.contains_key("s_n_m3") {
+    if y.is_some() && !determined.contains(&S_N_M3) && !plate_section.contains_key(S_N_M3) {
         let named = options
             .free
             .as_ref()
-            .is_some_and(|f| f.iter().any(|x| x == "s_n_m3"));
+            .is_some_and(|f| f.iter().any(|x| x == S_N_M3));
         notes.push(if named {
             "s_n_m3: not identified by the foundation step; the refinement (--free) determines it"
                 .to_string()
         } else {
             format!(
                 "s_n_m3 held at {} N/m³ ({}): the foundation step did not identify it; give s_n_m3 in [plate] or name it in --free to fit it",
-                est.get("s_n_m3").copied().unwrap_or(0.0),
-                if est.get("s_n_m3").copied().unwrap_or(0.0) == 0.0 {
+                est.get(S_N_M3).copied().unwrap_or(0.0),
+                if est.get(S_N_M3).copied().unwrap_or(0.0) == 0.0 {
                     "no Winkler foundation"
                 } else {
                     "from the tyre description"
@@ -389,16 +388,16 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         let hb = options.high_band_hz.unwrap_or((0.5 * data_hi, data_hi));
         match y.band(hb.0, hb.1) {
             Ok(h) => {
-                let mean_re: f64 = h.values.iter().map(|v| v.re).sum::<f64>() / h.len() as f64;
+                let mean_re: f64 = h.values().iter().map(|v| v.re).sum::<f64>() / h.len() as f64;
                 if mean_re > 0.0 {
                     let bxy = bxy_from_mean_real_mobility(mean_re, mpp);
                     let (bx, by) = bx_by_from_bxy(bxy, options.bx_by_ratio);
-                    put(&mut est, "bx_n_m", bx);
-                    put(&mut est, "by_n_m", by);
-                    if !is_fixed("bxy_n_m") {
-                        est.remove("bxy_n_m");
+                    put(&mut est, BX_N_M, bx);
+                    put(&mut est, BY_N_M, by);
+                    if !is_fixed(BXY_N_M) {
+                        est.remove(BXY_N_M);
                     }
-                    determined.extend(["bx_n_m", "by_n_m"]);
+                    determined.extend([BX_N_M, BY_N_M]);
                     // η_b from peaks in the high band.
                     let peaks = find_peaks(
                         y,
@@ -411,66 +410,76 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                     let mut etas: Vec<f64> = peaks.iter().filter_map(|r| r.loss_factor).collect();
                     let eta_b = median(&mut etas);
                     if let Some(e) = eta_b {
-                        put(&mut est, "eta_b", e);
+                        put(&mut est, ETA_B, e);
                     } else {
                         notes.push(format!(
                             "η_b: no resonance peak with a half-power width in the high band {:.0}–{:.0} Hz; \
                              the refinement starts from η_b = {}",
                             hb.0,
                             hb.1,
-                            est.get("eta_b").copied().unwrap_or(0.1)
+                            est.get(ETA_B).copied().unwrap_or(0.1)
                         ));
                     }
-                    determined.push("eta_b");
-                    steps.push(json!({
-                        "step": "bending", "done": true,
-                        "high_band_hz": [hb.0, hb.1],
-                        "lines": h.len(),
-                        "mean_re_mobility_m_n_s": mean_re,
-                        "bxy_n_m": bxy,
-                        "bx_by_ratio": options.bx_by_ratio,
-                        "bx_n_m": bx, "by_n_m": by,
-                        "eta_b_peaks_hz": peaks.iter().map(|r| r.frequency_hz).collect::<Vec<_>>(),
-                        "eta_b": eta_b,
-                        "equation": "Re Y -> 1/(8 sqrt(m'' Bxy)) (Eq. 24)"
-                    }));
+                    determined.push(ETA_B);
+                    steps.push(Step::Bending(Stage::Done(BendingStep {
+                        high_band_hz: hb,
+                        lines: h.len(),
+                        mean_re_mobility_m_n_s: mean_re,
+                        bxy_n_m: bxy,
+                        bx_by_ratio: options.bx_by_ratio,
+                        bx_n_m: bx,
+                        by_n_m: by,
+                        eta_b_peaks_hz: peaks.iter().map(|r| r.frequency_hz).collect(),
+                        eta_b,
+                        equation: "Re Y -> 1/(8 sqrt(m'' Bxy)) (Eq. 24)".into(),
+                    })));
                 } else {
                     notes.push(format!(
                         "bending step failed: mean Re Y over {:.0}–{:.0} Hz is {mean_re:e} (not positive)",
                         hb.0, hb.1
                     ));
-                    steps.push(json!({"step": "bending", "done": false, "high_band_hz": [hb.0, hb.1], "reason": "mean Re Y not positive"}));
+                    steps.push(Step::Bending(Stage::Skipped(Skipped {
+                        high_band_hz: Some(hb),
+                        ..Skipped::because("mean Re Y not positive")
+                    })));
                 }
             }
             Err(e) if options.high_band_hz.is_some() => {
-                return Err(Error::Usage(format!(
-                    "--high-band {}–{} Hz: {e}",
-                    hb.0, hb.1
-                )));
+                return Err(Error::option(
+                    "high_band",
+                    format!("{}–{} Hz", hb.0, hb.1),
+                    e.to_string(),
+                ));
             }
             Err(e) => {
                 notes.push(format!("bending step skipped: {e}"));
-                steps.push(json!({"step": "bending", "done": false, "reason": e.to_string()}));
+                steps.push(Step::Bending(Stage::Skipped(Skipped::because(
+                    e.to_string(),
+                ))));
             }
         }
     } else {
-        steps.push(json!({"step": "bending", "done": false, "reason": "no mobility data"}));
+        steps.push(Step::Bending(Stage::Skipped(Skipped::because(
+            "no mobility data",
+        ))));
     }
-    for k in ["bx_n_m", "by_n_m"] {
+    for k in [BX_N_M, BY_N_M] {
         if !est.contains_key(k) {
-            return Err(Error::parameter(
-                k,
-                if y.is_some() {
+            return Err(Error::NotInTyre {
+                model: ModelKind::Plate,
+                key: k.into(),
+                why: if y.is_some() {
                     "not determined: the bending step failed (see the mean of Re Y in the high band) \
                      and it is not given in the [plate] section"
                 } else {
                     "not determined (no mobility data) and not given in the [plate] section"
-                },
-            ));
+                }
+                .into(),
+            });
         }
     }
-    if !est.contains_key("eta_b") {
-        put(&mut est, "eta_b", 0.1);
+    if !est.contains_key(ETA_B) {
+        put(&mut est, ETA_B, 0.1);
     }
 
     // ---- Step 3: tensions from resonances taken as lateral order 1.
@@ -541,28 +550,30 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     } else {
         assignment = "none";
     }
-    if used.is_empty() && y.is_some() && !(is_fixed("t0x_n_m") && is_fixed("t0y_n_m")) {
-        return Err(Error::Fit(format!(
-            "{}no resonance found in {:.1}–{:.1} Hz with a prominence of at least {} dB: the plate's \
-             tension step needs at least one (is this a tyre mobility? give t0x_n_m and t0y_n_m in \
-             the [plate] section to fit without)",
-            frf.and_then(|f| f.metadata.source_path.as_deref())
-                .map(|p| format!("{p}: "))
-                .unwrap_or_default(),
-            band.0,
-            band.1,
-            options.prominence_db
-        )));
+    if used.is_empty() && y.is_some() && !(is_fixed(T0X_N_M) && is_fixed(T0Y_N_M)) {
+        return Err(Error::fit(
+            ModelKind::Plate,
+            format!(
+                "no resonance found in {:.1}–{:.1} Hz with a prominence of at least {} dB: the plate's \
+                 tension step needs at least one (is this a tyre mobility? give t0x_n_m and t0y_n_m in \
+                 the [plate] section to fit without)",
+                band.0, band.1, options.prominence_db
+            ),
+        )
+        .with_input_opt(frf.and_then(|f| f.metadata().source_path.as_deref())));
     }
     if used.is_empty() {
         notes.push("tension step skipped: no resonance found in the fit band".into());
-        steps.push(json!({"step": "tensions", "done": false, "band_hz": [band.0, band.1], "reason": "no resonance"}));
+        steps.push(Step::Tensions(Stage::Skipped(Skipped {
+            band_hz: Some(band),
+            ..Skipped::because("no resonance")
+        })));
     } else {
         let ky = PI / ly;
         let t0x_start = est
-            .get("t0x_n_m")
+            .get(T0X_N_M)
             .copied()
-            .or_else(|| est.get("t0y_n_m").copied());
+            .or_else(|| est.get(T0Y_N_M).copied());
         let rows: Vec<(f64, f64, f64)> = used
             .iter()
             .map(|(r, m)| {
@@ -590,26 +601,27 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                 if t0x_start.is_some() { "given" } else { "T0x = T0y assumed" }
             ));
         }
-        put(&mut est, "t0x_n_m", t0x);
-        put(&mut est, "t0y_n_m", t0y);
-        determined.extend(["t0x_n_m", "t0y_n_m"]);
-        steps.push(json!({
-            "step": "tensions", "done": true,
-            "band_hz": [band.0, band.1],
-            "resonances_hz": used.iter().map(|r| r.0.frequency_hz).collect::<Vec<_>>(),
-            "orders": used.iter().map(|r| r.1).collect::<Vec<_>>(),
-            "lateral_order": 1,
-            "assignment": assignment,
-            "kept_below_hz": first.map(|f| LATERAL_ONE_SPAN * f),
-            "rank": rank,
-            "t0x_n_m": t0x, "t0y_n_m": t0y,
-            "s_n_m3_used": est.get("s_n_m3").copied().unwrap_or(0.0),
-            "equation": "kx² T0x + ky1² T0y = m'' w² - bending - s, non-negative least squares"
-        }));
+        put(&mut est, T0X_N_M, t0x);
+        put(&mut est, T0Y_N_M, t0y);
+        determined.extend([T0X_N_M, T0Y_N_M]);
+        steps.push(Step::Tensions(Stage::Done(TensionsStep {
+            band_hz: band,
+            resonances_hz: used.iter().map(|r| r.0.frequency_hz).collect(),
+            orders: used.iter().map(|r| r.1).collect(),
+            lateral_order: 1,
+            assignment: assignment.into(),
+            kept_below_hz: first.map(|f| LATERAL_ONE_SPAN * f),
+            rank,
+            t0x_n_m: t0x,
+            t0y_n_m: t0y,
+            s_n_m3_used: est.get(S_N_M3).copied().unwrap_or(0.0),
+            equation: "kx² T0x + ky1² T0y = m'' w² - bending - s, non-negative least squares"
+                .into(),
+        })));
 
         // ---- Step 4: η_t from the half-power loss factors.
-        let eta_b = est.get("eta_b").copied().unwrap_or(0.0);
-        let eta_s = est.get("eta_s").copied().unwrap_or(0.0);
+        let eta_b = est.get(ETA_B).copied().unwrap_or(0.0);
+        let eta_s = est.get(ETA_S).copied().unwrap_or(0.0);
         let mut per_peak = Vec::new();
         for (r, m) in &used {
             if let Some(eta) = r.loss_factor {
@@ -622,25 +634,29 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         let mut v = per_peak.clone();
         match median(&mut v) {
             Some(e) if e > 0.0 => {
-                put(&mut est, "eta_t", e);
-                determined.push("eta_t");
-                steps.push(
-                    json!({"step": "eta_t", "done": true, "per_resonance": per_peak, "eta_t": e,
-                    "equation": "eta_j D = eta_t D_T + eta_b D_B + eta_s s"}),
-                );
+                put(&mut est, ETA_T, e);
+                determined.push(ETA_T);
+                steps.push(Step::EtaT(Stage::Done(EtaTStep {
+                    per_resonance: per_peak.clone(),
+                    eta_t: e,
+                    equation: "eta_j D = eta_t D_T + eta_b D_B + eta_s s".into(),
+                })));
             }
             _ => {
-                if !est.contains_key("eta_t") {
-                    put(&mut est, "eta_t", 0.05);
+                if !est.contains_key(ETA_T) {
+                    put(&mut est, ETA_T, 0.05);
                 }
                 if y.is_some() {
-                    determined.push("eta_t"); // the refinement determines it
+                    determined.push(ETA_T); // the refinement determines it
                 }
                 notes.push(format!(
                     "η_t: no usable half-power width at the resonances; the refinement starts from η_t = {}",
-                    est["eta_t"]
+                    est.get(ETA_T).copied().unwrap_or(0.05)
                 ));
-                steps.push(json!({"step": "eta_t", "done": false, "per_resonance": per_peak, "reason": "no usable half-power width"}));
+                steps.push(Step::EtaT(Stage::Skipped(Skipped {
+                    per_resonance: Some(per_peak.clone()),
+                    ..Skipped::because("no usable half-power width")
+                })));
             }
         }
     }
@@ -659,17 +675,7 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
             est.insert(k.clone(), *v);
         }
     }
-    for k in &free {
-        if !crate::model::plate::KEYS.contains(&k.as_str()) {
-            return Err(Error::parameter(
-                k.clone(),
-                format!(
-                    "--free: not a plate parameter (known: {})",
-                    crate::model::plate::KEYS.join(", ")
-                ),
-            ));
-        }
-    }
+    crate::params::check_free(&free, ModelKind::Plate)?;
     let mut model = PlateModel::from_parameters(&est, &options.model_options)?;
     let procedure = NamedEstimate {
         name: "procedure_estimate".into(),
@@ -693,10 +699,10 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                 let v = model.parameters().get(k).copied().unwrap_or(0.0);
                 if !(v > 0.0) {
                     let start = match k.as_str() {
-                        "t0x_n_m" | "t0y_n_m" => 1e3,
+                        T0X_N_M | T0Y_N_M => 1e3,
                         // A tenth of the mass term at the band's lower edge: the
                         // foundation's share there, as the plate's validity needs it small.
-                        "s_n_m3" => (0.1 * mpp * (2.0 * PI * band.0.max(1.0)).powi(2)).max(1e3),
+                        S_N_M3 => (0.1 * mpp * (2.0 * PI * band.0.max(1.0)).powi(2)).max(1e3),
                         _ => 0.05,
                     };
                     model.set_parameter(k, start)?;
@@ -718,7 +724,7 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                     .is_some_and(|f| f.iter().any(|x| x == k))
             };
             let held: Vec<&str> = match antiresonance_hz {
-                Some(fa) if fa < band.0 => ["s_n_m3", "eta_s"]
+                Some(fa) if fa < band.0 => [S_N_M3, ETA_S]
                     .into_iter()
                     .filter(|k| free.iter().any(|f| f == k) && !named(k))
                     .collect(),
@@ -748,18 +754,17 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                     condition_number = Some(res.condition_number);
                     undetermined = res.undetermined.iter().map(|&i| rfree[i].clone()).collect();
                     convergence = res.convergence.clone();
-                    steps.push(json!({
-                        "step": "refinement", "done": true,
-                        "band_hz": [band.0, band.1],
-                        "lines": coarse.len(),
-                        "lines_in_band": data.len(),
-                        "free": rfree,
-                        "held_from_steps": held,
-                        "iterations": res.convergence.iterations,
-                        "converged": res.convergence.converged,
-                        "cost": res.convergence.cost,
-                        "condition_number": res.condition_number
-                    }));
+                    steps.push(Step::Refinement(Stage::Done(PlateRefinementStep {
+                        band_hz: band,
+                        lines: coarse.len(),
+                        lines_in_band: data.len(),
+                        free: rfree.clone(),
+                        held_from_steps: held.iter().map(|k| k.to_string()).collect(),
+                        iterations: res.convergence.iterations,
+                        converged: res.convergence.converged,
+                        cost: res.convergence.cost,
+                        condition_number: crate::identify::steps::finite(res.condition_number),
+                    })));
                     if !undetermined.is_empty() {
                         notes.push(format!(
                             "the data do not determine: {}",
@@ -773,21 +778,27 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                     ));
                     convergence.reason = format!("refinement failed: {e}");
                     convergence.converged = false;
-                    steps.push(
-                        json!({"step": "refinement", "done": false, "reason": e.to_string()}),
-                    );
+                    steps.push(Step::Refinement(Stage::Skipped(Skipped::because(
+                        e.to_string(),
+                    ))));
                 }
             }
         }
         (Some(_), false, _) => {
-            steps.push(json!({"step": "refinement", "done": false, "reason": "turned off"}));
+            steps.push(Step::Refinement(Stage::Skipped(Skipped::because(
+                "turned off",
+            ))));
         }
         (Some(_), true, true) => {
             notes.push("refinement skipped: no free parameter".into());
-            steps.push(json!({"step": "refinement", "done": false, "reason": "no free parameter"}));
+            steps.push(Step::Refinement(Stage::Skipped(Skipped::because(
+                "no free parameter",
+            ))));
         }
         (None, _, _) => {
-            steps.push(json!({"step": "refinement", "done": false, "reason": "no mobility data"}));
+            steps.push(Step::Refinement(Stage::Skipped(Skipped::because(
+                "no mobility data",
+            ))));
         }
     }
 
@@ -822,10 +833,10 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
 
     let residuals = y.as_ref().and_then(|y| {
         let data = y.band(band.0, band.1).ok()?;
-        let model_y: Vec<Complex64> = model.mobility(&data.frequency_hz);
+        let model_y: Vec<Complex64> = model.mobility(data.frequency_hz());
         Some(residuals::compute(
-            &data.frequency_hz,
-            &data.values,
+            data.frequency_hz(),
+            data.values(),
             &model_y,
             band,
         ))

@@ -111,41 +111,36 @@ fn prepare(frf: &Frf, settings: &PeakSettings) -> Result<Prepared> {
         None => y,
     };
     if y.len() < 3 {
-        return Err(Error::Fit(format!(
-            "{}only {} frequency lines in the band: at least 3 are needed to find a peak",
-            y.metadata
-                .source_path
-                .as_deref()
-                .map(|p| format!("{p}: "))
-                .unwrap_or_default(),
-            y.len()
-        )));
+        return Err(Error::fit(
+            None,
+            format!(
+                "only {} frequency lines in the band: at least 3 are needed to find a peak",
+                y.len()
+            ),
+        )
+        .with_input_opt(y.metadata().source_path.as_deref()));
     }
     // Lines without a finite positive level (|Y| = 0: a dropout; overflow)
     // are left out: a one-line notch would otherwise make its neighbours
     // prominent "peaks" and a dip of −∞ dB an anti-resonance.
     let keep: Vec<usize> = (0..y.len())
         .filter(|&i| {
-            let m = y.values[i].norm_sqr();
+            let m = y.values()[i].norm_sqr();
             m.is_finite() && m > 0.0
         })
         .collect();
-    let mag2: Vec<f64> = keep.iter().map(|&i| y.values[i].norm_sqr()).collect();
-    let f: Vec<f64> = keep.iter().map(|&i| y.frequency_hz[i]).collect();
+    let mag2: Vec<f64> = keep.iter().map(|&i| y.values()[i].norm_sqr()).collect();
+    let f: Vec<f64> = keep.iter().map(|&i| y.frequency_hz()[i]).collect();
     let coh = y
-        .coherence
+        .coherence()
         .as_ref()
         .map(|c| keep.iter().map(|&i| c[i]).collect());
     if f.len() < 3 {
-        return Err(Error::Fit(format!(
-            "{}only {} frequency lines with a non-zero level in the band: at least 3 are needed to find a peak",
-            y.metadata
-                .source_path
-                .as_deref()
-                .map(|p| format!("{p}: "))
-                .unwrap_or_default(),
-            f.len()
-        )));
+        return Err(Error::fit(
+            None,
+            format!("only {} frequency lines with a non-zero level in the band: at least 3 are needed to find a peak", f.len()),
+        )
+        .with_input_opt(y.metadata().source_path.as_deref()));
     }
     Ok((f, mag2, coh))
 }

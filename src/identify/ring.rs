@@ -3,14 +3,15 @@
 
 use std::f64::consts::PI;
 
-use serde_json::json;
+use crate::identify::steps::{Step, TyreStep};
 
 use crate::error::{Error, Result};
 use crate::frf::Frf;
 use crate::identify::circumferential::{self, Circumferential};
 use crate::identify::{FitOptions, FitOutcome};
-use crate::model::ring::{RingModel, RING_KEYS, RING_VALIDITY_HI_HZ};
+use crate::model::ring::{RingModel, RING_VALIDITY_HI_HZ};
 use crate::model::{MobilityModel, ModelKind, ModelOptions, Parameters};
+use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 /// Default fit band of the ring, Hz (its validity, SPEC §2).
@@ -33,21 +34,25 @@ pub fn closed_form_two_resonances(
     second: (i64, f64),
 ) -> Result<Vec<(f64, f64)>> {
     let mut p = given.clone();
-    p.insert("kr_n_m2".into(), 0.0);
-    p.insert("ktheta_n_m2".into(), 0.0);
-    p.insert("rotation_rad_s".into(), 0.0);
+    p.insert(KR_N_M2.into(), 0.0);
+    p.insert(KTHETA_N_M2.into(), 0.0);
+    p.insert(ROTATION_RAD_S.into(), 0.0);
     let ring = RingModel::from_parameters(&p, &ModelOptions::default())?;
     if first.0 == second.0 {
-        return Err(Error::Fit(format!(
-            "the two-resonance closed form needs two different orders (both are n = {})",
-            first.0
-        )));
+        return Err(Error::fit(
+            None,
+            format!(
+                "the two-resonance closed form needs two different orders (both are n = {})",
+                first.0
+            ),
+        ));
     }
     for (n, f) in [first, second] {
         if !(f.is_finite() && f > 0.0) {
-            return Err(Error::Fit(format!(
-                "resonance of order {n}: {f} Hz is not positive"
-            )));
+            return Err(Error::fit(
+                None,
+                format!("resonance of order {n}: {f} Hz is not positive"),
+            ));
         }
     }
     let rho_a = ring.params.mass_per_length_kg_m;
@@ -106,9 +111,9 @@ pub fn physical_two_resonance_roots(
             continue;
         }
         let mut p = given.clone();
-        p.insert("kr_n_m2".into(), kr);
-        p.insert("ktheta_n_m2".into(), kt);
-        p.insert("rotation_rad_s".into(), 0.0);
+        p.insert(KR_N_M2.into(), kr);
+        p.insert(KTHETA_N_M2.into(), kt);
+        p.insert(ROTATION_RAD_S.into(), 0.0);
         let m = RingModel::from_parameters(&p, &ModelOptions::default())?;
         let on_lower = [first, second].iter().all(|&(n, f)| {
             m.modes_of_order(n)
@@ -140,12 +145,14 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     let build = |p: &Parameters| -> Result<Box<dyn MobilityModel>> {
         Ok(Box::new(RingModel::from_parameters(p, &model_options)?))
     };
-    let tyre_step = json!({"step": "tyre", "given": given});
+    let tyre_step = Step::Tyre(TyreStep {
+        given: given.clone(),
+        derived: None,
+    });
     circumferential::fit(
         Circumferential {
             kind: ModelKind::Ring,
             noun: "ring",
-            keys: &RING_KEYS,
             given,
             notes,
             tyre_step,
@@ -158,4 +165,5 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         frf,
         options,
     )
+    .map(|o| super::finish(ModelKind::Ring, tyre, o))
 }

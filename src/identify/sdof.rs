@@ -13,7 +13,9 @@
 
 use std::f64::consts::PI;
 
-use serde_json::json;
+use crate::identify::steps::{
+    FirstResonanceStep, MassStep, SdofClosedFormStep, SdofFrequencyStep, SdofRefinementStep, Step,
+};
 
 use crate::error::{Error, Result};
 use crate::frf::Frf;
@@ -24,6 +26,7 @@ use crate::identify::resonances::{find_peaks, PeakSettings};
 use crate::identify::{Convergence, FitOptions, FitOutcome, MatchedResonance, NamedEstimate};
 use crate::model::sdof::SdofModel;
 use crate::model::{MobilityModel, ModelKind, Parameters};
+use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 /// Mass (kg) from the mass line: least-squares slope of `Im(1/Y)` against
@@ -38,7 +41,7 @@ pub fn mass_from_mass_line(
     let mut sxy = 0.0;
     let mut sxx = 0.0;
     let mut count = 0usize;
-    for (f, y) in mobility.frequency_hz.iter().zip(&mobility.values) {
+    for (f, y) in mobility.frequency_hz().iter().zip(mobility.values()) {
         if *f < lo_hz || *f > hi_hz || *f <= 0.0 || y.norm() == 0.0 {
             continue;
         }
@@ -62,12 +65,16 @@ const LOCAL_BAND_FACTOR: f64 = 1.25;
 /// Fit the SDOF model to a mobility (or to a given first natural frequency
 /// with a given mass).
 pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
-    let given_mass = tyre.number("sdof", "mass_kg")?;
+    fit_data(frf, tyre, options).map(|o| super::finish(ModelKind::Sdof, tyre, o))
+}
+
+fn fit_data(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
+    let given_mass = tyre.number("sdof", MASS_KG)?;
     if let Some(m) = given_mass {
         if !(m.is_finite() && m > 0.0) {
             return Err(tyre.locate(
                 "sdof",
-                Error::parameter("mass_kg", format!("must be > 0 kg (got {m})")),
+                Error::parameter(MASS_KG, format!("must be > 0 kg (got {m})")),
             ));
         }
     }
@@ -80,8 +87,8 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
 
     let mobility = frf.mobility()?;
     let band = options.band_hz.unwrap_or((
-        mobility.frequency_hz[0],
-        mobility.frequency_hz[mobility.len() - 1],
+        mobility.frequency_hz()[0],
+        mobility.frequency_hz()[mobility.len() - 1],
     ));
     let data = mobility.band(band.0, band.1)?;
 
@@ -93,11 +100,12 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
             prominence_db: options.prominence_db,
         },
     )?;
-    let first = peaks.first().ok_or_else(|| {
-        Error::Fit(format!(
-            "no resonance with prominence ≥ {} dB between {} and {} Hz",
-            options.prominence_db, band.0, band.1
-        ))
+    let first = peaks.first().ok_or(Error::TooFewResonances {
+        model: ModelKind::Sdof,
+        input: None,
+        found: 0,
+        needed: 1,
+        band_hz: band,
     })?;
     let f0 = first.frequency_hz;
     let eta = match first.loss_factor {
@@ -109,41 +117,44 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
             0.0
         }
     };
-    steps.push(json!({
-        "step": "first_resonance",
-        "frequency_hz": f0,
-        "level_db": first.level_db,
-        "prominence_db": first.prominence_db,
-        "half_power_loss_factor": first.loss_factor,
-        "peaks_found": peaks.len(),
+    steps.push(Step::FirstResonance(FirstResonanceStep {
+        frequency_hz: f0,
+        level_db: first.level_db,
+        prominence_db: first.prominence_db,
+        half_power_loss_factor: first.loss_factor,
+        peaks_found: peaks.len(),
     }));
 
     // 2. Mass: given, or from the mass line above f0.
     let mass = match given_mass {
         Some(m) => {
-            steps.push(json!({"step": "mass", "source": "given ([sdof] mass_kg)", "mass_kg": m}));
+            steps.push(Step::Mass(MassStep {
+                source: "given ([sdof] mass_kg)".into(),
+                band_hz: None,
+                points: None,
+                mass_kg: m,
+            }));
             m
         }
         None => {
             let (lo, hi) = (2.0 * f0, (10.0 * f0).min(band.1));
             let (m, used) = mass_from_mass_line(&data, f0, lo, hi).ok_or_else(|| {
                 if hi <= lo {
-                    Error::Fit(format!(
-                        "no data on the mass line above the first resonance: it starts at 2 f0 = {lo:.1} Hz, above the band's top {:.1} Hz; give [sdof] mass_kg in the tyre file or widen --band",
+                    Error::fit(None, format!(
+                        "no data on the mass line above the first resonance: it starts at 2 f0 = {lo:.1} Hz, above the band's top {:.1} Hz; give [sdof] mass_kg in the tyre file or widen the band",
                         band.1
                     ))
                 } else {
-                    Error::Fit(format!(
+                    Error::fit(None, format!(
                         "no data on the mass line above the first resonance ({lo:.1}–{hi:.1} Hz): give [sdof] mass_kg in the tyre file or widen the band"
                     ))
                 }
             })?;
-            steps.push(json!({
-                "step": "mass",
-                "source": "mass line: least squares of Im(1/Y) = M (ω − ω0²/ω)",
-                "band_hz": [lo, hi],
-                "points": used,
-                "mass_kg": m,
+            steps.push(Step::Mass(MassStep {
+                source: "mass line: least squares of Im(1/Y) = M (ω − ω0²/ω)".into(),
+                band_hz: Some((lo, hi)),
+                points: Some(used),
+                mass_kg: m,
             }));
             m
         }
@@ -153,16 +164,15 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     let w0 = 2.0 * PI * f0;
     let k = mass * w0 * w0;
     let c = eta * mass * w0;
-    steps.push(json!({
-        "step": "closed_form",
-        "stiffness_n_m": k,
-        "damping_n_s_m": c,
-        "equations": "K = M (2π f0)², C = η M 2π f0 = 2ξ √(K M)",
+    steps.push(Step::SdofClosedForm(SdofClosedFormStep {
+        stiffness_n_m: k,
+        damping_n_s_m: c,
+        equations: "K = M (2π f0)², C = η M 2π f0 = 2ξ √(K M)".into(),
     }));
     let mut estimate = Parameters::new();
-    estimate.insert("mass_kg".into(), mass);
-    estimate.insert("stiffness_n_m".into(), k);
-    estimate.insert("damping_n_s_m".into(), c);
+    estimate.insert(MASS_KG.into(), mass);
+    estimate.insert(STIFFNESS_N_M.into(), k);
+    estimate.insert(DAMPING_N_S_M.into(), c);
     let start = SdofModel::from_parameters(&estimate, &options.model_options)?;
 
     // 4. Optional whole-curve refinement. The SDOF describes only the first
@@ -178,26 +188,12 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         ),
     };
     let default_free: Vec<String> = if given_mass.is_some() {
-        vec!["stiffness_n_m".into(), "damping_n_s_m".into()]
+        vec![STIFFNESS_N_M.into(), DAMPING_N_S_M.into()]
     } else {
-        vec![
-            "mass_kg".into(),
-            "stiffness_n_m".into(),
-            "damping_n_s_m".into(),
-        ]
+        vec![MASS_KG.into(), STIFFNESS_N_M.into(), DAMPING_N_S_M.into()]
     };
     let free = options.free.clone().unwrap_or(default_free);
-    for name in &free {
-        if !crate::model::sdof::KEYS.contains(&name.as_str()) {
-            return Err(Error::parameter(
-                name.clone(),
-                format!(
-                    "not a sdof parameter (known: {})",
-                    crate::model::sdof::KEYS.join(", ")
-                ),
-            ));
-        }
-    }
+    crate::params::check_free(&free, ModelKind::Sdof)?;
     let mut model: Box<dyn MobilityModel> = Box::new(start.clone());
     let mut std_error = Parameters::new();
     let mut condition_number = None;
@@ -232,12 +228,11 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                     .collect();
                 condition_number = Some(result.condition_number);
                 convergence = result.convergence.clone();
-                steps.push(json!({
-                    "step": "curve_refinement",
-                    "band_hz": [fit_band.0, fit_band.1],
-                    "free": refine_free,
-                    "iterations": result.convergence.iterations,
-                    "converged": result.convergence.converged,
+                steps.push(Step::SdofRefinement(SdofRefinementStep {
+                    band_hz: fit_band,
+                    free: refine_free.clone(),
+                    iterations: result.convergence.iterations,
+                    converged: result.convergence.converged,
                 }));
                 model = refined;
             }
@@ -271,9 +266,9 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     // 5. Residuals over the fit band.
     let fit_data = data.band(fit_band.0, fit_band.1)?;
     let res = residuals::compute(
-        &fit_data.frequency_hz,
-        &fit_data.values,
-        &model.mobility(&fit_data.frequency_hz),
+        fit_data.frequency_hz(),
+        fit_data.values(),
+        &model.mobility(fit_data.frequency_hz()),
         fit_band,
     );
 
@@ -310,29 +305,34 @@ fn fit_from_frequency(given_mass: Option<f64>, options: &FitOptions) -> Result<F
     let list = options
         .resonances_hz
         .as_ref()
-        .ok_or_else(|| Error::Usage("give a mobility file or --resonances".into()))?;
+        .ok_or_else(|| Error::InvalidOption {
+            option: "resonances",
+            value: None,
+            why: "no data: give a mobility or a list of natural frequencies".into(),
+        })?;
     let f0 = list.iter().map(|(f, _)| *f).fold(f64::INFINITY, f64::min);
     let mass = given_mass.ok_or_else(|| {
-        Error::parameter(
-            "mass_kg",
-            "fitting the SDOF model to natural frequencies alone needs [sdof] mass_kg in the tyre file",
-        )
+        Error::NotInTyre {
+            model: ModelKind::Sdof,
+            key: MASS_KG.into(),
+            why: "fitting the SDOF model to natural frequencies alone needs [sdof] mass_kg in the tyre file".into(),
+        }
     })?;
     let w0 = 2.0 * PI * f0;
     let mut p = Parameters::new();
-    p.insert("mass_kg".into(), mass);
-    p.insert("stiffness_n_m".into(), mass * w0 * w0);
-    p.insert("damping_n_s_m".into(), 0.0);
+    p.insert(MASS_KG.into(), mass);
+    p.insert(STIFFNESS_N_M.into(), mass * w0 * w0);
+    p.insert(DAMPING_N_S_M.into(), 0.0);
     let model = SdofModel::from_parameters(&p, &options.model_options)?;
     let (blo, bhi) = model.validity_band_hz();
     Ok(FitOutcome {
         given: Vec::new(),
         model: ModelKind::Sdof,
         parameters: p.clone(),
-        free: vec!["stiffness_n_m".into()],
+        free: vec![STIFFNESS_N_M.into()],
         std_error: Parameters::new(),
         condition_number: None,
-        undetermined: vec!["damping_n_s_m".into()],
+        undetermined: vec![DAMPING_N_S_M.into()],
         resonances: vec![MatchedResonance {
             measured_hz: f0,
             model_hz: model.natural_frequency_hz(),
@@ -352,11 +352,10 @@ fn fit_from_frequency(given_mass: Option<f64>, options: &FitOptions) -> Result<F
             reason: "closed form K = M (2π f0)²".into(),
             cost: f64::NAN,
         },
-        steps: vec![json!({
-            "step": "closed_form",
-            "frequency_hz": f0,
-            "mass_kg": mass,
-            "source": "given natural frequency (lowest of --resonances) and [sdof] mass_kg",
+        steps: vec![Step::SdofFrequency(SdofFrequencyStep {
+            frequency_hz: f0,
+            mass_kg: mass,
+            source: "given natural frequency (lowest of --resonances) and [sdof] mass_kg".into(),
         })],
         notes: vec![
             "damping is not determined by natural frequencies alone (set to 0)".into(),

@@ -5,14 +5,15 @@
 //! the ring's two-resonance closed form (the shear-rigid limit of the beam) and
 //! whose refinement uses every line of the band.
 
-use serde_json::json;
+use crate::identify::steps::{Step, TyreStep};
 
 use crate::error::{Error, Result};
 use crate::frf::Frf;
 use crate::identify::circumferential::{self, Circumferential};
 use crate::identify::{FitOptions, FitOutcome};
-use crate::model::timoshenko::{Method, TimoshenkoModel, KEYS};
+use crate::model::timoshenko::{Method, TimoshenkoModel};
 use crate::model::{MobilityModel, ModelKind, ModelOptions, Parameters};
+use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 /// Default fit band, Hz (the beam, like the ring, is valid below about 400 Hz).
@@ -22,12 +23,13 @@ pub const DEFAULT_BAND_HZ: (f64, f64) = (20.0, 400.0);
 /// with the shear stiffness and rotary inertia the fit cannot do without.
 pub fn given_for_fit(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
     let (given, notes) = TimoshenkoModel::given_from_tyre(tyre)?;
-    for k in ["shear_stiffness_n", "rotary_inertia_kg_m"] {
+    for k in [SHEAR_STIFFNESS_N, ROTARY_INERTIA_KG_M] {
         if !given.contains_key(k) {
-            return Err(Error::parameter(
-                k,
-                "not in [timoshenko] and cannot be derived from [geometry]/[material] (tread_thickness_m, young_pa, poisson, density_kg_m3)",
-            ));
+            return Err(Error::NotInTyre {
+                model: ModelKind::Timoshenko,
+                key: k.into(),
+                why: "not in [timoshenko] and cannot be derived from [geometry]/[material] (tread_thickness_m, young_pa, poisson, density_kg_m3)".into(),
+            });
         }
     }
     Ok((given, notes))
@@ -41,12 +43,12 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         tolerance: options.model_options.tolerance.max(1e-7),
         ..options.model_options.clone()
     };
-    if Method::parse(&model_options.method)? != Method::Harmonic {
+    if model_options.method != Method::Harmonic {
         notes.push(format!(
             "identification uses the exact harmonic solution; the requested method `{}` applies to simulation only",
-            model_options.method
+            model_options.method.name()
         ));
-        model_options.method = "harmonic".into();
+        model_options.method = Method::Harmonic;
     }
     let build = |p: &Parameters| -> Result<Box<dyn MobilityModel>> {
         Ok(Box::new(TimoshenkoModel::from_parameters(
@@ -54,12 +56,14 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
             &model_options,
         )?))
     };
-    let tyre_step = json!({"step": "tyre", "given": given, "derived": notes.clone()});
+    let tyre_step = Step::Tyre(TyreStep {
+        given: given.clone(),
+        derived: Some(notes.clone()),
+    });
     circumferential::fit(
         Circumferential {
             kind: ModelKind::Timoshenko,
             noun: "beam",
-            keys: &KEYS,
             given,
             notes,
             tyre_step,
@@ -72,4 +76,5 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         frf,
         options,
     )
+    .map(|o| super::finish(ModelKind::Timoshenko, tyre, o))
 }

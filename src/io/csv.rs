@@ -1220,7 +1220,7 @@ pub fn parse_with_grid(
             return Err(perr(
                 *l,
                 format!(
-                    "unknown quantity `{v}` (known: {KNOWN_QUANTITIES}) and no unit to decide it: give the unit in the header or --quantity/--unit"
+                    "unknown quantity `{v}` (known: {KNOWN_QUANTITIES}) and no unit to decide it: give the unit in the header or the quantity or unit to assume"
                 ),
             ));
         }
@@ -1231,7 +1231,7 @@ pub fn parse_with_grid(
             } else if file_quantity.is_some() {
                 "the file's other quantity line"
             } else {
-                "--quantity/--unit"
+                "the quantity or unit given"
             }
         ));
     }
@@ -1250,24 +1250,14 @@ pub fn parse_with_grid(
         }
     }
     let file_quantity = file_quantity.map(|(q, _)| q);
-    let opt_parsed = match &options.unit {
-        Some(u) => Some(units::parse_frf_unit(u)?),
-        None => None,
-    };
-    if let (Some((uq, _)), Some(q)) = (opt_parsed, options.quantity) {
-        if uq != q {
-            return Err(Error::Usage(format!(
-                "--unit `{}` is {} {uq} unit but --quantity says {q}",
-                options.unit.as_deref().unwrap_or(""),
-                units::article(uq.name())
-            )));
-        }
-    }
+    let opt_parsed = options.parsed_unit()?;
     let (quantity, scale, unit_text): (Quantity, f64, String) = if let Some((q, s)) = opt_parsed {
         let u = options.unit.clone().unwrap_or_default();
         if let (Some((fq, fs)), Some((fu, _))) = (file_parsed, &file_unit) {
             if (fq, fs) != (q, s) {
-                warnings.push(format!("--unit `{u}` overrides the file's unit `{fu}`"));
+                warnings.push(format!(
+                    "the unit `{u}` given overrides the file's unit `{fu}`"
+                ));
             }
         }
         (q, s, u)
@@ -1276,7 +1266,7 @@ pub fn parse_with_grid(
             (Some((fq, fs)), Some((fu, _))) if fq == q => (q, fs, fu.clone()),
             (Some(_), Some((fu, _))) => {
                 warnings.push(format!(
-                    "--quantity {q} overrides the file's unit `{fu}`; values read in {}",
+                    "the quantity {q} given overrides the file's unit `{fu}`; values read in {}",
                     q.si_unit()
                 ));
                 (q, 1.0, q.si_unit().to_string())
@@ -1301,16 +1291,16 @@ pub fn parse_with_grid(
         };
         warnings.push(if what.is_empty() {
             format!(
-                "headerless 1-column file read as one column of complex mobility values in m/(N s), frequencies from {} (no quantity or unit given; use --quantity/--unit)",
+                "headerless 1-column file read as one column of complex mobility values in m/(N s), frequencies from {} (no quantity or unit given; give the quantity or unit to assume)",
                 if grid.is_some() { "the given grid" } else { "f0/df" }
             )
         } else if headerless {
             format!(
-                "headerless {ncol}-column file read as {what} mobility in m/(N s) (no quantity or unit given; use --quantity/--unit)"
+                "headerless {ncol}-column file read as {what} mobility in m/(N s) (no quantity or unit given; give the quantity or unit to assume)"
             )
         } else {
             format!(
-                "no quantity or unit in the header: {what} read as mobility in m/(N s) (use --quantity/--unit)"
+                "no quantity or unit in the header: {what} read as mobility in m/(N s) (give the quantity or unit to assume)"
             )
         });
         (
@@ -1578,12 +1568,15 @@ pub fn parse_with_grid(
     );
     labels.insert("kind".into(), "frf".into());
 
-    let mut frf = Frf {
-        frequency_hz: freq,
-        values: vals,
+    if freq.is_empty() {
+        return Err(perr(first_data_line, "no data rows".into()));
+    }
+    let mut frf = Frf::with_parts(
+        freq,
+        vals,
         quantity,
-        coherence: coh_col.map(|_| coh),
-        metadata: FrfMetadata {
+        coh_col.map(|_| coh),
+        FrfMetadata {
             source_path: Some(path.display().to_string()),
             format: "csv".into(),
             dataset_index: Some(0),
@@ -1592,15 +1585,11 @@ pub fn parse_with_grid(
             warnings,
             ..FrfMetadata::default()
         },
-    };
-    if frf.is_empty() {
-        return Err(perr(first_data_line, "no data rows".into()));
-    }
-    frf.validate()?;
+    )?;
     if let Some(w) = super::zero_value_warning(&frf, |_| first_zero_line) {
-        frf.metadata.warnings.push(w);
+        frf.metadata_mut().warnings.push(w);
     }
-    frf.metadata.warnings.dedup();
+    frf.metadata_mut().warnings.dedup();
     Ok(frf)
 }
 
@@ -1621,18 +1610,18 @@ pub fn to_canonical_string(frf: &Frf) -> String {
     let _ = writeln!(
         s,
         "# quantity={} unit={}",
-        frf.quantity.name(),
-        frf.quantity.si_unit()
+        frf.quantity().name(),
+        frf.quantity().si_unit()
     );
-    if frf.coherence.is_some() {
+    if frf.coherence().is_some() {
         s.push_str("frequency_hz,re,im,coherence\n");
     } else {
         s.push_str("frequency_hz,re,im\n");
     }
     for i in 0..frf.len() {
-        let v = frf.values[i];
-        let _ = write!(s, "{:?},{:e},{:e}", frf.frequency_hz[i], v.re, v.im);
-        if let Some(c) = &frf.coherence {
+        let v = frf.values()[i];
+        let _ = write!(s, "{:?},{:e},{:e}", frf.frequency_hz()[i], v.re, v.im);
+        if let Some(c) = &frf.coherence() {
             let _ = write!(s, ",{:?}", c[i]);
         }
         s.push('\n');

@@ -22,10 +22,33 @@ pub use atomic::write_atomic;
 /// How to interpret a file when its header does not say.
 #[derive(Debug, Clone, Default)]
 pub struct LoadOptions {
-    /// Quantity to assume (`--quantity`).
+    /// Quantity to assume; overrides the file's, with a warning.
     pub quantity: Option<Quantity>,
-    /// Unit text to assume (`--unit`), e.g. `g/N`.
+    /// Unit text to assume, e.g. `g/N`; overrides the file's, with a warning.
     pub unit: Option<String>,
+}
+
+impl LoadOptions {
+    /// The unit to assume, parsed (quantity and factor to SI), checked
+    /// against the quantity to assume: [`Error::InvalidOption`] (`unit`)
+    /// when they disagree, [`Error::UnknownUnit`] for an unknown unit.
+    pub fn parsed_unit(&self) -> Result<Option<(Quantity, f64)>> {
+        let Some(u) = &self.unit else {
+            return Ok(None);
+        };
+        let (uq, scale) = units::parse_frf_unit(u)?;
+        match self.quantity {
+            Some(q) if q != uq => Err(Error::InvalidOption {
+                option: "unit",
+                value: None,
+                why: format!(
+                    "`{u}` is {} {uq} unit, but the quantity given is {q}",
+                    units::article(uq.name())
+                ),
+            }),
+            _ => Ok(Some((uq, scale))),
+        }
+    }
 }
 
 /// The loader warning for lines whose value is exactly zero (a dropout: no
@@ -36,7 +59,7 @@ pub(crate) fn zero_value_warning(
     line_of: impl FnOnce(usize) -> Option<usize>,
 ) -> Option<String> {
     let mut zeros = frf
-        .values
+        .values()
         .iter()
         .enumerate()
         .filter(|(_, v)| v.re == 0.0 && v.im == 0.0)
@@ -48,13 +71,13 @@ pub(crate) fn zero_value_warning(
         None => format!("point {}", first + 1),
     };
     let file = frf
-        .metadata
+        .metadata()
         .source_path
         .as_deref()
         .map(|p| format!("{p}: "))
         .unwrap_or_default();
-    let f = frf.frequency_hz[first];
-    let s = frf.quantity.symbol();
+    let f = frf.frequency_hz()[first];
+    let s = frf.quantity().symbol();
     Some(if n == 1 {
         format!(
             "{file}1 line with |{s}| = 0 ({at}, {f} Hz): it has no level and is skipped by the peak finder and the dB residuals"
@@ -96,7 +119,7 @@ pub fn detect(path: &Path, bytes: &[u8]) -> Format {
 /// spectrum or PSD read from a UFF file): `metadata.labels["kind"]` is `frf`
 /// or absent (FRFs built in memory, model output).
 pub fn is_frf(frf: &Frf) -> bool {
-    frf.metadata
+    frf.metadata()
         .labels
         .get("kind")
         .map(|k| k == "frf")
@@ -133,12 +156,12 @@ pub fn load(path: &Path, dataset: Option<usize>, options: &LoadOptions) -> Resul
     let describe = |f: &Frf| {
         format!(
             "{} (function type {})",
-            f.metadata
+            f.metadata()
                 .labels
                 .get("kind")
                 .map(String::as_str)
                 .unwrap_or("?"),
-            f.metadata
+            f.metadata()
                 .labels
                 .get("function_type")
                 .map(String::as_str)
@@ -149,7 +172,7 @@ pub fn load(path: &Path, dataset: Option<usize>, options: &LoadOptions) -> Resul
         Some(i) if i < n => {
             if !is_frf(&all[i]) {
                 let what = describe(&all[i]);
-                return Err(Error::Input(format!(
+                return Err(Error::Data(format!(
                     "{}: dataset {i} is {} {what}, not a frequency response function; tyrefit fits FRFs only",
                     path.display(),
                     units::article(&what)
@@ -157,7 +180,7 @@ pub fn load(path: &Path, dataset: Option<usize>, options: &LoadOptions) -> Resul
             }
             Ok(all.swap_remove(i))
         }
-        Some(i) => Err(Error::Usage(format!(
+        Some(i) => Err(Error::Data(format!(
             "{}: dataset {i} out of range (the file has {n} dataset{}, 0..{})",
             path.display(),
             if n == 1 { "" } else { "s" },
@@ -165,7 +188,7 @@ pub fn load(path: &Path, dataset: Option<usize>, options: &LoadOptions) -> Resul
         ))),
         None => match all.iter().position(is_frf) {
             Some(i) => Ok(all.swap_remove(i)),
-            None => Err(Error::Input(format!(
+            None => Err(Error::Data(format!(
                 "{}: no FRF dataset in the file ({})",
                 path.display(),
                 all.iter()

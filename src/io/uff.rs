@@ -1146,7 +1146,7 @@ fn to_frf(mut raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) 
             (None, None) => match (&label_dims, &label_text) {
                 (Some(Err(_)), Some(_)) if options.unit.is_none() && options.quantity.is_none() => {
                     return Err(perr(format!(
-                        "{dname}: unknown unit `{}` in the ordinate unit labels (axis codes {}/{} do not give the quantity); pass --unit",
+                        "{dname}: unknown unit `{}` in the ordinate unit labels (axis codes {}/{} do not give the quantity); give the unit to assume",
                         shown_unit.as_deref().unwrap_or(""),
                         num.code,
                         den.code
@@ -1154,7 +1154,7 @@ fn to_frf(mut raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) 
                 }
                 (Some(Ok(_)), Some(_)) if options.unit.is_none() && options.quantity.is_none() => {
                     return Err(perr(format!(
-                        "{dname}: unit `{}` is not a receptance, mobility or accelerance unit; pass --quantity/--unit",
+                        "{dname}: unit `{}` is not a receptance, mobility or accelerance unit; give the quantity or unit to assume",
                         shown_unit.as_deref().unwrap_or("")
                     )))
                 }
@@ -1171,25 +1171,15 @@ fn to_frf(mut raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) 
                 ));
             }
         }
-        let opt = match &options.unit {
-            Some(u) => Some(units::parse_frf_unit(u)?),
-            None => None,
-        };
-        if let (Some((uq, _)), Some(q)) = (opt, options.quantity) {
-            if uq != q {
-                return Err(Error::Usage(format!(
-                    "--unit `{}` is {} {uq} unit but --quantity says {q}",
-                    options.unit.as_deref().unwrap_or(""),
-                    units::article(uq.name())
-                )));
-            }
-        }
+        let opt = options.parsed_unit()?;
         (quantity, scale, unit_text) = match (opt, options.quantity, file) {
             (Some((q, s)), _, f) => {
                 let u = options.unit.clone().unwrap_or_default();
                 if let Some((fq, fs, fu)) = f {
                     if (fq, fs) != (q, s) {
-                        warnings.push(format!("--unit `{u}` overrides the file's `{fu}` ({fq})"));
+                        warnings.push(format!(
+                            "the unit `{u}` given overrides the file's `{fu}` ({fq})"
+                        ));
                     }
                 }
                 (q, s, u)
@@ -1199,7 +1189,7 @@ fn to_frf(mut raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) 
                     (q, fs, fu)
                 } else {
                     warnings.push(format!(
-                        "--quantity {q} overrides the file's {fq}; values read in {}",
+                        "the quantity {q} given overrides the file's {fq}; values read in {}",
                         assumed_unit(q)
                     ));
                     (q, assumed_frf_scale, assumed_unit(q))
@@ -1209,7 +1199,7 @@ fn to_frf(mut raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) 
             (None, None, Some(f)) => f,
             (None, None, None) => {
                 warnings.push(format!(
-                    "neither axis codes ({}/{}) nor unit labels give the quantity: read as mobility, {} (use --quantity/--unit)",
+                    "neither axis codes ({}/{}) nor unit labels give the quantity: read as mobility, {} (give the quantity or unit to assume)",
                     num.code,
                     den.code,
                     assumed_from(Quantity::Mobility)
@@ -1336,12 +1326,22 @@ fn to_frf(mut raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) 
         })
         .filter(|_| !binary)
         .map(|k| raw.value_line(k * per + usize::from(!raw.even)));
-    let mut frf = Frf {
-        frequency_hz: raw.x,
-        values: raw.y.into_iter().map(|v| v * scale).collect(),
+    let values: Vec<Complex64> = raw.y.into_iter().map(|v| v * scale).collect();
+    if let Some(i) = values
+        .iter()
+        .position(|v| !(v.re.is_finite() && v.im.is_finite()))
+    {
+        return Err(perr(format!(
+            "{dname}: point {}: value overflows after unit conversion",
+            i + 1
+        )));
+    }
+    let mut frf = Frf::with_parts(
+        raw.x,
+        values,
         quantity,
-        coherence: None,
-        metadata: FrfMetadata {
+        None,
+        FrfMetadata {
             source_path: Some(path.display().to_string()),
             format: if binary { "uff58b" } else { "uff58" }.into(),
             dataset_index: Some(raw.index),
@@ -1353,21 +1353,11 @@ fn to_frf(mut raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) 
             labels,
             warnings,
         },
-    };
-    if let Some(i) = frf
-        .values
-        .iter()
-        .position(|v| !(v.re.is_finite() && v.im.is_finite()))
-    {
-        return Err(perr(format!(
-            "{dname}: point {}: value overflows after unit conversion",
-            i + 1
-        )));
-    }
-    frf.validate().map_err(|e| perr(format!("{dname}: {e}")))?;
+    )
+    .map_err(|e| perr(format!("{dname}: {e}")))?;
     if is_frf {
         if let Some(w) = super::zero_value_warning(&frf, |_| zero_line) {
-            frf.metadata.warnings.push(w);
+            frf.metadata_mut().warnings.push(w);
         }
     }
     Ok(frf)
@@ -1376,16 +1366,16 @@ fn to_frf(mut raw: Raw, path: &Path, options: &LoadOptions, skipped: &[String]) 
 fn attach_coherence(all: &mut [Frf]) {
     let dof = |f: &Frf| {
         (
-            f.metadata.response_node,
-            f.metadata.response_direction,
-            f.metadata.reference_node,
-            f.metadata.reference_direction,
+            f.metadata().response_node,
+            f.metadata().response_direction,
+            f.metadata().reference_node,
+            f.metadata().reference_direction,
         )
     };
     let cohs: Vec<usize> = (0..all.len())
         .filter(|&i| {
             all[i]
-                .metadata
+                .metadata()
                 .labels
                 .get("function_type")
                 .map(String::as_str)
@@ -1395,17 +1385,20 @@ fn attach_coherence(all: &mut [Frf]) {
     for ci in cohs {
         let target = (0..all.len()).find(|&j| {
             super::is_frf(&all[j])
-                && all[j].coherence.is_none()
+                && all[j].coherence().is_none()
                 && dof(&all[j]) == dof(&all[ci])
-                && all[j].frequency_hz == all[ci].frequency_hz
+                && all[j].frequency_hz() == all[ci].frequency_hz()
         });
         if let Some(j) = target {
-            let c: Vec<f64> = all[ci].values.iter().map(|v| v.re).collect();
-            all[j].coherence = Some(c);
-            all[j]
-                .metadata
-                .labels
-                .insert("coherence_from_dataset".into(), ci.to_string());
+            let c: Vec<f64> = all[ci].values().iter().map(|v| v.re).collect();
+            // same grid, finite values: the coherence is valid for dataset j
+            if let Ok(with) = all[j].clone().with_coherence(c) {
+                all[j] = with;
+                all[j]
+                    .metadata_mut()
+                    .labels
+                    .insert("coherence_from_dataset".into(), ci.to_string());
+            }
         }
     }
 }
@@ -1456,7 +1449,7 @@ pub fn to_uff58_string(frfs: &[Frf]) -> String {
     write_si_units(&mut s);
     for frf in frfs {
         write_dataset(&mut s, frf, false);
-        if frf.coherence.is_some() {
+        if frf.coherence().is_some() {
             write_dataset(&mut s, frf, true);
         }
     }
@@ -1494,7 +1487,7 @@ fn fortran_d25(v: f64) -> String {
 /// One dataset: the FRF (function type 4, complex double) or, with
 /// `coherence`, its coherence (function type 6, real double, same DOFs).
 fn write_dataset(s: &mut String, frf: &Frf, coherence: bool) {
-    let md = &frf.metadata;
+    let md = &frf.metadata();
     let id = |k: &str, default: &str| -> String {
         md.labels
             .get(k)
@@ -1517,9 +1510,9 @@ fn write_dataset(s: &mut String, frf: &Frf, coherence: bool) {
     );
     let _ = writeln!(s, "{}", pad80("NONE"));
     let what = if coherence {
-        format!("coherence of the {}", frf.quantity)
+        format!("coherence of the {}", frf.quantity())
     } else {
-        format!("{} in {}", frf.quantity, frf.quantity.si_unit())
+        format!("{} in {}", frf.quantity(), frf.quantity().si_unit())
     };
     let _ = writeln!(s, "{}", pad80(&what));
     let _ = writeln!(s, "{}", pad80("NONE"));
@@ -1548,7 +1541,7 @@ fn write_dataset(s: &mut String, frf: &Frf, coherence: bool) {
         md.reference_direction.unwrap_or(0)
     );
     let n = frf.len();
-    let f = &frf.frequency_hz;
+    let f = &frf.frequency_hz();
     let xmin_txt = fmt_e(f[0], 13, 5);
     let dx = if n > 1 {
         (f[n - 1] - f[0]) / (n - 1) as f64
@@ -1573,7 +1566,7 @@ fn write_dataset(s: &mut String, frf: &Frf, coherence: bool) {
         if even { &dx_txt } else { &zero },
         zero
     );
-    let (code, label, unit) = match (coherence, frf.quantity) {
+    let (code, label, unit) = match (coherence, frf.quantity()) {
         (true, _) => (0, "Coherence", "NONE"),
         (false, Quantity::Receptance) => (8, "Displacement", "m"),
         (false, Quantity::Mobility) => (11, "Velocity", "m/s"),
@@ -1592,7 +1585,7 @@ fn write_dataset(s: &mut String, frf: &Frf, coherence: bool) {
     }
     axis(s, 0, 0, 0, "NONE", "NONE");
     // values per point: (x if uneven), re, (im if complex); 4 per line even, one point per line uneven
-    let coh = frf.coherence.as_deref().unwrap_or(&[]);
+    let coh = frf.coherence().unwrap_or(&[]);
     let mut k = 0;
     for (i, &fi) in f.iter().enumerate() {
         let mut row: Vec<f64> = Vec::with_capacity(3);
@@ -1602,8 +1595,8 @@ fn write_dataset(s: &mut String, frf: &Frf, coherence: bool) {
         if coherence {
             row.push(coh.get(i).copied().unwrap_or(0.0));
         } else {
-            row.push(frf.values[i].re);
-            row.push(frf.values[i].im);
+            row.push(frf.values()[i].re);
+            row.push(frf.values()[i].im);
         }
         for x in row {
             s.push_str(&fmt_e(x, 20, 11));
@@ -1625,10 +1618,7 @@ fn write_dataset(s: &mut String, frf: &Frf, coherence: bool) {
 /// Write FRFs as UFF58 ASCII ([`to_uff58_string`]) atomically.
 pub fn write_uff58(path: &Path, frfs: &[Frf]) -> Result<()> {
     if frfs.is_empty() {
-        return Err(Error::Usage(format!(
-            "{}: nothing to write",
-            path.display()
-        )));
+        return Err(Error::Data(format!("{}: nothing to write", path.display())));
     }
     super::write_atomic(path, to_uff58_string(frfs).as_bytes())
 }

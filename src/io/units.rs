@@ -384,7 +384,7 @@ pub fn parse_frf_unit(text: &str) -> Result<(Quantity, f64)> {
     let d = parse_dims(text)?;
     match d.quantity() {
         Some(q) => Ok((q, d.scale)),
-        None => Err(Error::Input(format!(
+        None => Err(Error::Data(format!(
             "unit `{}` is not a receptance (m/N), mobility (m/(N s)) or accelerance ((m/s^2)/N) unit",
             text.trim()
         ))),
@@ -484,8 +484,8 @@ mod tests {
             parse_frf_unit("parsec/N"),
             Err(Error::UnknownUnit(_))
         ));
-        assert!(matches!(parse_frf_unit("Pa"), Err(Error::Input(_))));
-        assert!(matches!(parse_frf_unit("m/s"), Err(Error::Input(_))));
+        assert!(matches!(parse_frf_unit("Pa"), Err(Error::Data(_))));
+        assert!(matches!(parse_frf_unit("m/s"), Err(Error::Data(_))));
     }
 
     #[test]

@@ -16,6 +16,7 @@ use num_complex::Complex64;
 
 use crate::error::{Error, Result};
 use crate::model::check_value;
+use crate::params::keys::*;
 
 /// Rim mass, tyre mass and the spring between them (Eq. 22).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,9 +39,9 @@ impl MassSpringMass {
         stiffness_n_m: f64,
         loss_factor: f64,
     ) -> Result<Self> {
-        check_value("rim_mass_kg", rim_mass_kg, true, false)?;
-        check_value("tyre_mass_kg", tyre_mass_kg, true, false)?;
-        check_value("stiffness_n_m", stiffness_n_m, true, false)?;
+        check_value(RIM_MASS_KG, rim_mass_kg, true, false)?;
+        check_value(TYRE_MASS_KG, tyre_mass_kg, true, false)?;
+        check_value(STIFFNESS_N_M, stiffness_n_m, true, false)?;
         check_value("loss_factor", loss_factor, false, true)?;
         Ok(MassSpringMass {
             rim_mass_kg,
@@ -103,7 +104,7 @@ pub fn foundation_from_antiresonance(
     ly_m: f64,
 ) -> Result<f64> {
     if !(antiresonance_hz > 0.0 && rim_mass_kg > 0.0 && lx_m > 0.0 && ly_m > 0.0) {
-        return Err(Error::Fit(format!(
+        return Err(Error::fit(None, format!(
             "foundation from anti-resonance: need f1 > 0, m_rim > 0, lx, ly > 0 (got {antiresonance_hz} Hz, {rim_mass_kg} kg, {lx_m} m, {ly_m} m)"
         )));
     }

@@ -3,9 +3,6 @@
 //! frequencies, and exposes its parameters by their JSON keys so that one
 //! identification engine can fit any of them.
 
-use std::collections::BTreeMap;
-use std::fmt;
-
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
@@ -17,63 +14,9 @@ pub mod ring;
 pub mod sdof;
 pub mod timoshenko;
 
-/// Parameters by JSON key (`kr_n_m2`, `radius_m`, ...), SI values.
-pub type Parameters = BTreeMap<String, f64>;
-
-/// Which model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
-#[serde(rename_all = "lowercase")]
-pub enum ModelKind {
-    /// Ring on an elastic foundation (SPEC §2).
-    Ring,
-    /// Orthotropic plate on a Winkler foundation (SPEC §4).
-    Plate,
-    /// Timoshenko circular beam (SPEC §3).
-    Timoshenko,
-    /// Single degree of freedom (SPEC §1).
-    Sdof,
-}
-
-impl ModelKind {
-    /// All models, in the order reports list them.
-    pub const ALL: [ModelKind; 4] = [
-        ModelKind::Ring,
-        ModelKind::Plate,
-        ModelKind::Timoshenko,
-        ModelKind::Sdof,
-    ];
-
-    /// Lower-case name used on the command line and in JSON.
-    pub fn name(self) -> &'static str {
-        match self {
-            ModelKind::Ring => "ring",
-            ModelKind::Plate => "plate",
-            ModelKind::Timoshenko => "timoshenko",
-            ModelKind::Sdof => "sdof",
-        }
-    }
-}
-
-impl fmt::Display for ModelKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for ModelKind {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "ring" => Ok(ModelKind::Ring),
-            "plate" => Ok(ModelKind::Plate),
-            "timoshenko" | "beam" => Ok(ModelKind::Timoshenko),
-            "sdof" => Ok(ModelKind::Sdof),
-            other => Err(Error::Usage(format!(
-                "unknown model `{other}` (expected ring, plate, timoshenko or sdof)"
-            ))),
-        }
-    }
-}
+pub use crate::params::{
+    check_known_keys, check_value, parameter_unit, require, ModelKind, Parameters,
+};
 
 /// One natural frequency of a model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -96,6 +39,55 @@ pub struct Mode {
     pub loss_factor: Option<f64>,
 }
 
+/// How the Timoshenko beam's mobility is computed (`docs/timoshenko.md` §3);
+/// the other models have one method each. Serialised as `harmonic`,
+/// `fd-modal`, `fd-direct`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Exact per-harmonic 3×3 solve.
+    #[default]
+    Harmonic,
+    /// Finite differences, FRF by modal superposition.
+    FdModal,
+    /// Finite differences, FRF by a dense LU solve per frequency.
+    FdDirect,
+}
+
+impl Method {
+    /// Parse `harmonic`, `fd` (= `fd-modal`), `fd-modal` or `fd-direct`.
+    pub fn parse(text: &str) -> Result<Self> {
+        match text.trim().to_ascii_lowercase().as_str() {
+            "harmonic" | "" => Ok(Method::Harmonic),
+            "fd" | "fd-modal" | "fd_modal" => Ok(Method::FdModal),
+            "fd-direct" | "fd_direct" => Ok(Method::FdDirect),
+            other => Err(Error::InvalidOption {
+                option: "method",
+                value: None,
+                why: format!(
+                    "unknown Timoshenko method `{other}` (expected harmonic, fd, fd-modal or fd-direct)"
+                ),
+            }),
+        }
+    }
+
+    /// The name as [`Method::parse`] reads it and documents write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Harmonic => "harmonic",
+            Method::FdModal => "fd-modal",
+            Method::FdDirect => "fd-direct",
+        }
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Method::parse(s)
+    }
+}
+
 /// Solver settings that are not physical parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelOptions {
@@ -103,8 +95,8 @@ pub struct ModelOptions {
     pub max_harmonic: Option<usize>,
     /// Relative convergence tolerance for automatic truncation.
     pub tolerance: f64,
-    /// Timoshenko solution method: `harmonic` (exact per-harmonic) or `fd` (finite differences).
-    pub method: String,
+    /// Timoshenko solution method (the other models ignore it).
+    pub method: Method,
     /// Number of finite-difference nodes for `fd`.
     pub nodes: usize,
 }
@@ -114,7 +106,7 @@ impl Default for ModelOptions {
         ModelOptions {
             max_harmonic: None,
             tolerance: 1e-8,
-            method: "harmonic".into(),
+            method: Method::Harmonic,
             nodes: 360,
         }
     }
@@ -170,69 +162,5 @@ pub fn build_model(
         ModelKind::Sdof => Ok(Box::new(sdof::SdofModel::from_parameters(
             parameters, options,
         )?)),
-    }
-}
-
-/// Look up a required parameter.
-pub fn require(parameters: &Parameters, key: &str) -> Result<f64> {
-    parameters
-        .get(key)
-        .copied()
-        .ok_or_else(|| Error::parameter(key, "missing"))
-}
-
-/// Reject keys a model does not know, naming the first unknown one and listing the known.
-pub fn check_known_keys(parameters: &Parameters, known: &[&str], model: ModelKind) -> Result<()> {
-    for k in parameters.keys() {
-        if !known.contains(&k.as_str()) {
-            return Err(Error::parameter(
-                k.clone(),
-                format!("not a {model} parameter (known: {})", known.join(", ")),
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// Check a parameter value is finite (and, when `positive`, > 0; else ≥ 0 when `non_negative`).
-pub fn check_value(key: &str, value: f64, positive: bool, non_negative: bool) -> Result<()> {
-    if !value.is_finite() {
-        return Err(Error::parameter(
-            key,
-            format!("value {value} is not finite"),
-        ));
-    }
-    if positive && value <= 0.0 {
-        return Err(Error::parameter(key, format!("must be > 0 (got {value})")));
-    }
-    if non_negative && value < 0.0 {
-        return Err(Error::parameter(key, format!("must be ≥ 0 (got {value})")));
-    }
-    Ok(())
-}
-
-/// SI unit of a model parameter key, as shown in tables (`""` for loss factors
-/// and unknown keys). Keys name their unit (`_n_m2` = N/m², ...) but a few read
-/// ambiguously (`bx_n_m` is a bending stiffness in N m, `eta_s` a loss factor),
-/// so the table is explicit.
-pub fn parameter_unit(key: &str) -> &'static str {
-    match key {
-        "kr_n_m2" | "ktheta_n_m2" => "N/m²",
-        "ei_n_m2" => "N m²",
-        "bx_n_m" | "by_n_m" | "bxy_n_m" => "N m",
-        "t0x_n_m" | "t0y_n_m" | "stiffness_n_m" => "N/m",
-        "s_n_m3" => "N/m³",
-        "ea_n" | "shear_stiffness_n" => "N",
-        "damping_n_s_m" => "N s/m",
-        "mass_kg" => "kg",
-        "mass_per_length_kg_m" => "kg/m",
-        "rotary_inertia_kg_m" => "kg m",
-        "mass_per_area_kg_m2" => "kg/m²",
-        "pressure_pa" => "Pa",
-        "rotation_rad_s" => "rad/s",
-        "alpha_per_s" => "1/s",
-        "beta_s" => "s",
-        "radius_m" | "width_m" | "lx_m" | "ly_m" | "x0_m" | "y0_m" | "x_m" | "y_m" => "m",
-        _ => "",
     }
 }

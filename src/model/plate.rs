@@ -47,27 +47,11 @@ use crate::model::{
     check_known_keys, check_value, require, MobilityModel, Mode, ModelKind, ModelOptions,
     Parameters,
 };
+use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 /// JSON keys of the plate model.
-pub const KEYS: [&str; 16] = [
-    "lx_m",
-    "ly_m",
-    "mass_per_area_kg_m2",
-    "bx_n_m",
-    "by_n_m",
-    "bxy_n_m",
-    "t0x_n_m",
-    "t0y_n_m",
-    "s_n_m3",
-    "eta_b",
-    "eta_t",
-    "eta_s",
-    "x0_m",
-    "y0_m",
-    "x_m",
-    "y_m",
-];
+pub const KEYS: [&str; 16] = crate::params::PLATE_KEYS;
 
 /// Default number of lateral orders listed by [`MobilityModel::modes`].
 pub const DEFAULT_LATERAL_ORDERS: usize = 3;
@@ -255,40 +239,43 @@ impl PlateModel {
     /// foundation and loss factors default to 0, `bxy_n_m` to √(Bx By), the
     /// excitation to (0, ly/2) and the receiver to the excitation point.
     pub fn from_parameters(parameters: &Parameters, options: &ModelOptions) -> Result<Self> {
-        check_known_keys(parameters, &KEYS, ModelKind::Plate)?;
+        check_known_keys(parameters, ModelKind::Plate)?;
         let get0 = |k: &str| parameters.get(k).copied().unwrap_or(0.0);
         let mut model = PlateModel {
-            lx_m: require(parameters, "lx_m")?,
-            ly_m: require(parameters, "ly_m")?,
-            mass_per_area_kg_m2: require(parameters, "mass_per_area_kg_m2")?,
-            bx_n_m: require(parameters, "bx_n_m")?,
-            by_n_m: require(parameters, "by_n_m")?,
-            bxy_n_m: parameters.get("bxy_n_m").copied(),
-            t0x_n_m: get0("t0x_n_m"),
-            t0y_n_m: get0("t0y_n_m"),
-            s_n_m3: get0("s_n_m3"),
-            eta_b: get0("eta_b"),
-            eta_t: get0("eta_t"),
-            eta_s: get0("eta_s"),
-            x0_m: get0("x0_m"),
-            y0_m: parameters.get("y0_m").copied(),
-            x_m: parameters.get("x_m").copied(),
-            y_m: parameters.get("y_m").copied(),
+            lx_m: require(parameters, ModelKind::Plate, LX_M)?,
+            ly_m: require(parameters, ModelKind::Plate, LY_M)?,
+            mass_per_area_kg_m2: require(parameters, ModelKind::Plate, MASS_PER_AREA_KG_M2)?,
+            bx_n_m: require(parameters, ModelKind::Plate, BX_N_M)?,
+            by_n_m: require(parameters, ModelKind::Plate, BY_N_M)?,
+            bxy_n_m: parameters.get(BXY_N_M).copied(),
+            t0x_n_m: get0(T0X_N_M),
+            t0y_n_m: get0(T0Y_N_M),
+            s_n_m3: get0(S_N_M3),
+            eta_b: get0(ETA_B),
+            eta_t: get0(ETA_T),
+            eta_s: get0(ETA_S),
+            x0_m: get0(X0_M),
+            y0_m: parameters.get(Y0_M).copied(),
+            x_m: parameters.get(X_M).copied(),
+            y_m: parameters.get(Y_M).copied(),
             max_lateral_order: options.max_harmonic,
             tolerance: options.tolerance,
         };
         if let Some(n) = options.max_harmonic {
             if n == 0 {
-                return Err(Error::Usage(
-                    "plate: max_harmonic (lateral truncation) must be ≥ 1".into(),
+                return Err(Error::option(
+                    "max_harmonic",
+                    n,
+                    "the plate's lateral truncation must be ≥ 1",
                 ));
             }
         }
         if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
-            return Err(Error::Usage(format!(
-                "plate: tolerance must be > 0 (got {})",
-                options.tolerance
-            )));
+            return Err(Error::option(
+                "tolerance",
+                options.tolerance,
+                "the plate's tolerance must be > 0",
+            ));
         }
         model.model_tolerance_clamp();
         model.validate()?;
@@ -303,32 +290,32 @@ impl PlateModel {
     /// tensions, foundation and loss factors ≥ 0; points inside the plate width).
     pub fn validate(&self) -> Result<()> {
         for (k, v) in [
-            ("lx_m", self.lx_m),
-            ("ly_m", self.ly_m),
-            ("mass_per_area_kg_m2", self.mass_per_area_kg_m2),
-            ("bx_n_m", self.bx_n_m),
-            ("by_n_m", self.by_n_m),
+            (LX_M, self.lx_m),
+            (LY_M, self.ly_m),
+            (MASS_PER_AREA_KG_M2, self.mass_per_area_kg_m2),
+            (BX_N_M, self.bx_n_m),
+            (BY_N_M, self.by_n_m),
         ] {
             check_value(k, v, true, false)?;
         }
         if let Some(b) = self.bxy_n_m {
-            check_value("bxy_n_m", b, true, false)?;
+            check_value(BXY_N_M, b, true, false)?;
         }
         for (k, v) in [
-            ("t0x_n_m", self.t0x_n_m),
-            ("t0y_n_m", self.t0y_n_m),
-            ("s_n_m3", self.s_n_m3),
-            ("eta_b", self.eta_b),
-            ("eta_t", self.eta_t),
-            ("eta_s", self.eta_s),
+            (T0X_N_M, self.t0x_n_m),
+            (T0Y_N_M, self.t0y_n_m),
+            (S_N_M3, self.s_n_m3),
+            (ETA_B, self.eta_b),
+            (ETA_T, self.eta_t),
+            (ETA_S, self.eta_s),
         ] {
             check_value(k, v, false, true)?;
         }
-        check_value("x0_m", self.x0_m, false, false)?;
+        check_value(X0_M, self.x0_m, false, false)?;
         if let Some(x) = self.x_m {
-            check_value("x_m", x, false, false)?;
+            check_value(X_M, x, false, false)?;
         }
-        for (k, v) in [("y0_m", self.y0()), ("y_m", self.y())] {
+        for (k, v) in [(Y0_M, self.y0()), (Y_M, self.y())] {
             check_value(k, v, false, false)?;
             if v < 0.0 || v > self.ly_m {
                 return Err(Error::parameter(
@@ -635,47 +622,47 @@ impl PlateModel {
     /// and one line per derived value saying from what it came.
     pub fn from_tyre(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
         let mut p = tyre.section_numbers("plate")?;
-        check_known_keys(&p, &KEYS, ModelKind::Plate).map_err(|e| tyre.locate("plate", e))?;
+        check_known_keys(&p, ModelKind::Plate).map_err(|e| tyre.locate("plate", e))?;
         let mut derived = Vec::new();
         let ring = tyre.section_numbers("ring")?;
         let geo = tyre.section_numbers("geometry")?;
         let mat = tyre.section_numbers("material")?;
-        let h = geo.get("tread_thickness_m").copied();
-        let geo_radius = match (geo.get("rim_radius_m"), geo.get("sidewall_height_m"), h) {
+        let h = geo.get(TREAD_THICKNESS_M).copied();
+        let geo_radius = match (geo.get(RIM_RADIUS_M), geo.get(SIDEWALL_HEIGHT_M), h) {
             (Some(r), Some(sw), Some(h)) => Some(r + sw - 0.5 * h),
             _ => None,
         };
-        if !p.contains_key("lx_m") {
-            if let Some(r) = ring.get("radius_m") {
-                p.insert("lx_m".into(), 2.0 * PI * r);
+        if !p.contains_key(LX_M) {
+            if let Some(r) = ring.get(RADIUS_M) {
+                p.insert(LX_M.into(), 2.0 * PI * r);
                 derived.push(format!("lx_m = 2π·ring.radius_m = {}", 2.0 * PI * r));
             } else if let Some(r) = geo_radius {
-                p.insert("lx_m".into(), 2.0 * PI * r);
+                p.insert(LX_M.into(), 2.0 * PI * r);
                 derived.push(format!(
                     "lx_m = 2π(geometry.rim_radius_m + sidewall_height_m − tread_thickness_m/2) = {}",
                     2.0 * PI * r
                 ));
             }
         }
-        if !p.contains_key("ly_m") {
-            if let Some(b) = ring.get("width_m") {
-                p.insert("ly_m".into(), *b);
+        if !p.contains_key(LY_M) {
+            if let Some(b) = ring.get(WIDTH_M) {
+                p.insert(LY_M.into(), *b);
                 derived.push(format!("ly_m = ring.width_m = {b}"));
-            } else if let Some(b) = geo.get("section_width_m") {
-                p.insert("ly_m".into(), *b);
+            } else if let Some(b) = geo.get(SECTION_WIDTH_M) {
+                p.insert(LY_M.into(), *b);
                 derived.push(format!("ly_m = geometry.section_width_m = {b}"));
             }
         }
-        if !p.contains_key("mass_per_area_kg_m2") {
-            let ring_width = ring.get("width_m").or(geo.get("section_width_m"));
-            if let (Some(ra), Some(b)) = (ring.get("mass_per_length_kg_m"), ring_width) {
-                p.insert("mass_per_area_kg_m2".into(), ra / b);
+        if !p.contains_key(MASS_PER_AREA_KG_M2) {
+            let ring_width = ring.get(WIDTH_M).or(geo.get(SECTION_WIDTH_M));
+            if let (Some(ra), Some(b)) = (ring.get(MASS_PER_LENGTH_KG_M), ring_width) {
+                p.insert(MASS_PER_AREA_KG_M2.into(), ra / b);
                 derived.push(format!(
                     "mass_per_area_kg_m2 = ring.mass_per_length_kg_m / width = {}",
                     ra / b
                 ));
-            } else if let (Some(rho), Some(h)) = (mat.get("density_kg_m3"), h) {
-                p.insert("mass_per_area_kg_m2".into(), rho * h);
+            } else if let (Some(rho), Some(h)) = (mat.get(DENSITY_KG_M3), h) {
+                p.insert(MASS_PER_AREA_KG_M2.into(), rho * h);
                 derived.push(format!(
                     "mass_per_area_kg_m2 = material.density_kg_m3 · geometry.tread_thickness_m = {}",
                     rho * h
@@ -721,22 +708,22 @@ impl MobilityModel for PlateModel {
     fn parameters(&self) -> Parameters {
         let mut p = Parameters::new();
         for (k, v) in [
-            ("lx_m", self.lx_m),
-            ("ly_m", self.ly_m),
-            ("mass_per_area_kg_m2", self.mass_per_area_kg_m2),
-            ("bx_n_m", self.bx_n_m),
-            ("by_n_m", self.by_n_m),
-            ("bxy_n_m", self.bxy()),
-            ("t0x_n_m", self.t0x_n_m),
-            ("t0y_n_m", self.t0y_n_m),
-            ("s_n_m3", self.s_n_m3),
-            ("eta_b", self.eta_b),
-            ("eta_t", self.eta_t),
-            ("eta_s", self.eta_s),
-            ("x0_m", self.x0_m),
-            ("y0_m", self.y0()),
-            ("x_m", self.x()),
-            ("y_m", self.y()),
+            (LX_M, self.lx_m),
+            (LY_M, self.ly_m),
+            (MASS_PER_AREA_KG_M2, self.mass_per_area_kg_m2),
+            (BX_N_M, self.bx_n_m),
+            (BY_N_M, self.by_n_m),
+            (BXY_N_M, self.bxy()),
+            (T0X_N_M, self.t0x_n_m),
+            (T0Y_N_M, self.t0y_n_m),
+            (S_N_M3, self.s_n_m3),
+            (ETA_B, self.eta_b),
+            (ETA_T, self.eta_t),
+            (ETA_S, self.eta_s),
+            (X0_M, self.x0_m),
+            (Y0_M, self.y0()),
+            (X_M, self.x()),
+            (Y_M, self.y()),
         ] {
             p.insert(k.into(), v);
         }
@@ -746,27 +733,27 @@ impl MobilityModel for PlateModel {
     fn set_parameter(&mut self, key: &str, value: f64) -> Result<()> {
         let mut next = self.clone();
         match key {
-            "lx_m" => next.lx_m = value,
-            "ly_m" => next.ly_m = value,
-            "mass_per_area_kg_m2" => next.mass_per_area_kg_m2 = value,
-            "bx_n_m" => next.bx_n_m = value,
-            "by_n_m" => next.by_n_m = value,
-            "bxy_n_m" => next.bxy_n_m = Some(value),
-            "t0x_n_m" => next.t0x_n_m = value,
-            "t0y_n_m" => next.t0y_n_m = value,
-            "s_n_m3" => next.s_n_m3 = value,
-            "eta_b" => next.eta_b = value,
-            "eta_t" => next.eta_t = value,
-            "eta_s" => next.eta_s = value,
-            "x0_m" => next.x0_m = value,
-            "y0_m" => next.y0_m = Some(value),
-            "x_m" => next.x_m = Some(value),
-            "y_m" => next.y_m = Some(value),
+            LX_M => next.lx_m = value,
+            LY_M => next.ly_m = value,
+            MASS_PER_AREA_KG_M2 => next.mass_per_area_kg_m2 = value,
+            BX_N_M => next.bx_n_m = value,
+            BY_N_M => next.by_n_m = value,
+            BXY_N_M => next.bxy_n_m = Some(value),
+            T0X_N_M => next.t0x_n_m = value,
+            T0Y_N_M => next.t0y_n_m = value,
+            S_N_M3 => next.s_n_m3 = value,
+            ETA_B => next.eta_b = value,
+            ETA_T => next.eta_t = value,
+            ETA_S => next.eta_s = value,
+            X0_M => next.x0_m = value,
+            Y0_M => next.y0_m = Some(value),
+            X_M => next.x_m = Some(value),
+            Y_M => next.y_m = Some(value),
             other => {
-                return Err(Error::parameter(
-                    other,
-                    format!("not a plate parameter (known: {})", KEYS.join(", ")),
-                ))
+                return Err(Error::UnknownParameter {
+                    model: ModelKind::Plate,
+                    key: other.to_string(),
+                })
             }
         }
         next.validate()?;

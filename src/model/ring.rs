@@ -35,35 +35,21 @@ use crate::model::{
     check_known_keys, check_value, require, MobilityModel, Mode, ModelKind, ModelOptions,
     Parameters,
 };
+use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 /// Every ring parameter key (SI units in the name).
-pub const RING_KEYS: [&str; 14] = [
-    "radius_m",
-    "width_m",
-    "mass_per_length_kg_m",
-    "ea_n",
-    "ei_n_m2",
-    "pressure_pa",
-    "rotation_rad_s",
-    "kr_n_m2",
-    "ktheta_n_m2",
-    "eta_r",
-    "eta_theta",
-    "eta_belt",
-    "alpha_per_s",
-    "beta_s",
-];
+pub const RING_KEYS: [&str; 14] = crate::params::RING_KEYS;
 
 /// Keys that must be given; the others default to 0.
 pub const RING_REQUIRED: [&str; 7] = [
-    "radius_m",
-    "width_m",
-    "mass_per_length_kg_m",
-    "ea_n",
-    "ei_n_m2",
-    "kr_n_m2",
-    "ktheta_n_m2",
+    RADIUS_M,
+    WIDTH_M,
+    MASS_PER_LENGTH_KG_M,
+    EA_N,
+    EI_N_M2,
+    KR_N_M2,
+    KTHETA_N_M2,
 ];
 
 /// Upper end of the ring's validity band (waves across the width cut on; paper §4.1), Hz.
@@ -111,20 +97,20 @@ pub struct RingParameters {
 impl RingParameters {
     fn slot(&mut self, key: &str) -> Option<&mut f64> {
         Some(match key {
-            "radius_m" => &mut self.radius_m,
-            "width_m" => &mut self.width_m,
-            "mass_per_length_kg_m" => &mut self.mass_per_length_kg_m,
-            "ea_n" => &mut self.ea_n,
-            "ei_n_m2" => &mut self.ei_n_m2,
-            "pressure_pa" => &mut self.pressure_pa,
-            "rotation_rad_s" => &mut self.rotation_rad_s,
-            "kr_n_m2" => &mut self.kr_n_m2,
-            "ktheta_n_m2" => &mut self.ktheta_n_m2,
-            "eta_r" => &mut self.eta_r,
-            "eta_theta" => &mut self.eta_theta,
-            "eta_belt" => &mut self.eta_belt,
-            "alpha_per_s" => &mut self.alpha_per_s,
-            "beta_s" => &mut self.beta_s,
+            RADIUS_M => &mut self.radius_m,
+            WIDTH_M => &mut self.width_m,
+            MASS_PER_LENGTH_KG_M => &mut self.mass_per_length_kg_m,
+            EA_N => &mut self.ea_n,
+            EI_N_M2 => &mut self.ei_n_m2,
+            PRESSURE_PA => &mut self.pressure_pa,
+            ROTATION_RAD_S => &mut self.rotation_rad_s,
+            KR_N_M2 => &mut self.kr_n_m2,
+            KTHETA_N_M2 => &mut self.ktheta_n_m2,
+            ETA_R => &mut self.eta_r,
+            ETA_THETA => &mut self.eta_theta,
+            ETA_BELT => &mut self.eta_belt,
+            ALPHA_PER_S => &mut self.alpha_per_s,
+            BETA_S => &mut self.beta_s,
             _ => return None,
         })
     }
@@ -142,10 +128,10 @@ impl RingParameters {
     /// belt stiffnesses; non-negative for foundation, pressure and damping).
     pub fn check(key: &str, value: f64) -> Result<()> {
         match key {
-            "radius_m" | "width_m" | "mass_per_length_kg_m" | "ea_n" | "ei_n_m2" => {
+            RADIUS_M | WIDTH_M | MASS_PER_LENGTH_KG_M | EA_N | EI_N_M2 => {
                 check_value(key, value, true, false)
             }
-            "rotation_rad_s" => check_value(key, value, false, false),
+            ROTATION_RAD_S => check_value(key, value, false, false),
             _ => check_value(key, value, false, true),
         }
     }
@@ -455,9 +441,9 @@ impl RingModel {
     /// `mass_per_length_kg_m`, `ea_n`, `ei_n_m2`, `kr_n_m2`, `ktheta_n_m2` are required,
     /// the others default to 0.
     pub fn from_parameters(parameters: &Parameters, options: &ModelOptions) -> Result<Self> {
-        check_known_keys(parameters, &RING_KEYS, ModelKind::Ring)?;
+        check_known_keys(parameters, ModelKind::Ring)?;
         for k in RING_REQUIRED {
-            require(parameters, k)?;
+            require(parameters, ModelKind::Ring, k)?;
         }
         let mut params = RingParameters {
             radius_m: 0.0,
@@ -495,7 +481,7 @@ impl RingModel {
     /// Returns the parameters and notes saying what was derived.
     pub fn from_tyre(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
         let mut p = tyre.section_numbers("ring")?;
-        check_known_keys(&p, &RING_KEYS, ModelKind::Ring).map_err(|e| tyre.locate("ring", e))?;
+        check_known_keys(&p, ModelKind::Ring).map_err(|e| tyre.locate("ring", e))?;
         for (k, v) in &p {
             RingParameters::check(k, *v).map_err(|e| tyre.locate("ring", e))?;
         }
@@ -505,64 +491,63 @@ impl RingModel {
         let mut notes = Vec::new();
         let where_ = tyre.label();
         let need = |sec: &Parameters, s: &str, k: &str, what: &str| -> Result<f64> {
-            sec.get(k).copied().ok_or_else(|| {
-                Error::parameter(
-                    what,
-                    format!("{where_}: not in [ring] and cannot be derived: [{s}] {k} is missing"),
-                )
+            sec.get(k).copied().ok_or_else(|| Error::NotInTyre {
+                model: ModelKind::Ring,
+                key: what.into(),
+                why: format!("{where_}: not in [ring] and cannot be derived: [{s}] {k} is missing"),
             })
         };
-        if !p.contains_key("width_m") {
-            let b = need(&geo, "geometry", "section_width_m", "width_m")?;
-            p.insert("width_m".into(), b);
+        if !p.contains_key(WIDTH_M) {
+            let b = need(&geo, "geometry", SECTION_WIDTH_M, WIDTH_M)?;
+            p.insert(WIDTH_M.into(), b);
             notes.push(format!("width_m = {b} m from [geometry] section_width_m"));
         }
-        if !p.contains_key("radius_m") {
-            let rim = need(&geo, "geometry", "rim_radius_m", "radius_m")?;
-            let side = need(&geo, "geometry", "sidewall_height_m", "radius_m")?;
-            let h = need(&geo, "geometry", "tread_thickness_m", "radius_m")?;
+        if !p.contains_key(RADIUS_M) {
+            let rim = need(&geo, "geometry", RIM_RADIUS_M, RADIUS_M)?;
+            let side = need(&geo, "geometry", SIDEWALL_HEIGHT_M, RADIUS_M)?;
+            let h = need(&geo, "geometry", TREAD_THICKNESS_M, RADIUS_M)?;
             let r = rim + side - 0.5 * h;
-            p.insert("radius_m".into(), r);
+            p.insert(RADIUS_M.into(), r);
             notes.push(format!(
                 "radius_m = {r:.6} m = rim radius + sidewall height − h/2 ([geometry])"
             ));
         }
-        let b = p["width_m"];
+        let b = require(&p, ModelKind::Ring, WIDTH_M)?;
         let area = |what: &str| -> Result<(f64, f64)> {
-            let h = need(&geo, "geometry", "tread_thickness_m", what)?;
-            let bg = geo.get("section_width_m").copied().unwrap_or(b);
+            let h = need(&geo, "geometry", TREAD_THICKNESS_M, what)?;
+            let bg = geo.get(SECTION_WIDTH_M).copied().unwrap_or(b);
             Ok((bg * h, bg * h.powi(3) / 12.0))
         };
-        if !p.contains_key("mass_per_length_kg_m") {
-            let rho = need(&mat, "material", "density_kg_m3", "mass_per_length_kg_m")?;
-            let (a, _) = area("mass_per_length_kg_m")?;
-            p.insert("mass_per_length_kg_m".into(), rho * a);
+        if !p.contains_key(MASS_PER_LENGTH_KG_M) {
+            let rho = need(&mat, "material", DENSITY_KG_M3, MASS_PER_LENGTH_KG_M)?;
+            let (a, _) = area(MASS_PER_LENGTH_KG_M)?;
+            p.insert(MASS_PER_LENGTH_KG_M.into(), rho * a);
             notes.push(format!(
                 "mass_per_length_kg_m = {:.6} kg/m = density · b h",
                 rho * a
             ));
         }
-        if !p.contains_key("ea_n") {
-            let e = need(&mat, "material", "young_pa", "ea_n")?;
-            let (a, _) = area("ea_n")?;
-            p.insert("ea_n".into(), e * a);
+        if !p.contains_key(EA_N) {
+            let e = need(&mat, "material", YOUNG_PA, EA_N)?;
+            let (a, _) = area(EA_N)?;
+            p.insert(EA_N.into(), e * a);
             notes.push(format!("ea_n = {:.6e} N = E · b h", e * a));
         }
-        if !p.contains_key("ei_n_m2") {
-            let e = need(&mat, "material", "young_pa", "ei_n_m2")?;
-            let (_, i) = area("ei_n_m2")?;
-            p.insert("ei_n_m2".into(), e * i);
+        if !p.contains_key(EI_N_M2) {
+            let e = need(&mat, "material", YOUNG_PA, EI_N_M2)?;
+            let (_, i) = area(EI_N_M2)?;
+            p.insert(EI_N_M2.into(), e * i);
             notes.push(format!("ei_n_m2 = {:.6e} N m² = E · b h³/12", e * i));
         }
-        if !p.contains_key("pressure_pa") {
-            match rig.get("pressure_pa") {
+        if !p.contains_key(PRESSURE_PA) {
+            match rig.get(PRESSURE_PA) {
                 Some(v) => {
-                    RingParameters::check("pressure_pa", *v)?;
-                    p.insert("pressure_pa".into(), *v);
+                    RingParameters::check(PRESSURE_PA, *v)?;
+                    p.insert(PRESSURE_PA.into(), *v);
                     notes.push(format!("pressure_pa = {v} Pa from [rig]"));
                 }
                 None => {
-                    p.insert("pressure_pa".into(), 0.0);
+                    p.insert(PRESSURE_PA.into(), 0.0);
                     notes.push("pressure_pa not given: 0 Pa assumed".into());
                 }
             }
@@ -612,7 +597,7 @@ impl RingModel {
     /// Receptance `H = u/F` (m/N) at each frequency. Without a fixed `max_harmonic`:
     /// at rest the exact closed form over all harmonics ([`Self::receptance_closed_form`]),
     /// rotating the Kummer-accelerated sum ([`Self::receptance_rotating`]).
-    /// `max_harmonic = Some(N)` or `method = "sum"` use the plain harmonic sum
+    /// `max_harmonic = Some(N)` uses the plain harmonic sum
     /// ([`Self::receptance_with_harmonics`]).
     pub fn receptance(&self, frequency_hz: &[f64]) -> Vec<Complex64> {
         if self.uses_closed_form() {
@@ -620,10 +605,7 @@ impl RingModel {
                 return h;
             }
         }
-        if self.options.max_harmonic.is_none()
-            && self.params.rotation_rad_s != 0.0
-            && self.options.method != "sum"
-        {
+        if self.options.max_harmonic.is_none() && self.params.rotation_rad_s != 0.0 {
             return self.receptance_rotating(frequency_hz).0;
         }
         self.receptance_with_harmonics(frequency_hz).0
@@ -631,9 +613,7 @@ impl RingModel {
 
     /// True when [`Self::receptance`] uses the closed form.
     pub fn uses_closed_form(&self) -> bool {
-        self.options.max_harmonic.is_none()
-            && self.params.rotation_rad_s == 0.0
-            && self.options.method != "sum"
+        self.options.max_harmonic.is_none() && self.params.rotation_rad_s == 0.0
     }
 
     /// The sum over every integer n in closed form, for a ring at rest (Ω = 0); None
@@ -876,13 +856,13 @@ impl RingModel {
         let p = &self.params;
         if p.rotation_rad_s != 0.0 {
             return Err(Error::parameter(
-                "rotation_rad_s",
+                ROTATION_RAD_S,
                 "the modal form is for a ring at rest (Ω = 0)",
             ));
         }
         if p.eta_r != p.eta_belt || p.eta_theta != p.eta_belt {
             return Err(Error::parameter(
-                "eta_r",
+                ETA_R,
                 "the modal form needs equal loss factors (proportional damping)",
             ));
         }
@@ -966,16 +946,18 @@ impl RingModel {
 
 fn check_options(options: &ModelOptions) -> Result<()> {
     if !(options.tolerance.is_finite() && options.tolerance > 0.0 && options.tolerance < 1.0) {
-        return Err(Error::parameter(
+        return Err(Error::option(
             "tolerance",
-            format!("must be in (0, 1) (got {})", options.tolerance),
+            options.tolerance,
+            "must be in (0, 1)",
         ));
     }
     if let Some(n) = options.max_harmonic {
         if n > MAX_AUTO_HARMONIC {
-            return Err(Error::parameter(
+            return Err(Error::option(
                 "max_harmonic",
-                format!("at most {MAX_AUTO_HARMONIC} (got {n})"),
+                n,
+                format!("at most {MAX_AUTO_HARMONIC}"),
             ));
         }
     }
@@ -1002,10 +984,10 @@ impl MobilityModel for RingModel {
 
     fn set_parameter(&mut self, key: &str, value: f64) -> Result<()> {
         if !RING_KEYS.contains(&key) {
-            return Err(Error::parameter(
-                key,
-                format!("not a ring parameter (known: {})", RING_KEYS.join(", ")),
-            ));
+            return Err(Error::UnknownParameter {
+                model: ModelKind::Ring,
+                key: key.to_string(),
+            });
         }
         RingParameters::check(key, value)?;
         *self.params.slot(key).expect("known key") = value;
@@ -1042,14 +1024,14 @@ mod tests {
 
     fn spec_params() -> Parameters {
         [
-            ("radius_m", 0.275),
-            ("width_m", 0.165),
-            ("mass_per_length_kg_m", 1.815),
-            ("ea_n", 1.32e5),
-            ("ei_n_m2", 1.1),
-            ("pressure_pa", 2e5),
-            ("kr_n_m2", 1.244e6),
-            ("ktheta_n_m2", 9.455e5),
+            (RADIUS_M, 0.275),
+            (WIDTH_M, 0.165),
+            (MASS_PER_LENGTH_KG_M, 1.815),
+            (EA_N, 1.32e5),
+            (EI_N_M2, 1.1),
+            (PRESSURE_PA, 2e5),
+            (KR_N_M2, 1.244e6),
+            (KTHETA_N_M2, 9.455e5),
         ]
         .iter()
         .map(|(k, v)| (k.to_string(), *v))

@@ -15,10 +15,11 @@ use crate::model::{
     check_known_keys, check_value, require, MobilityModel, Mode, ModelKind, ModelOptions,
     Parameters,
 };
+use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 /// JSON keys of the SDOF parameters.
-pub const KEYS: [&str; 3] = ["mass_kg", "stiffness_n_m", "damping_n_s_m"];
+pub const KEYS: [&str; 3] = crate::params::SDOF_KEYS;
 
 /// Mass–spring–damper `H = 1/(K − ω²M + iωC)`.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,11 +36,11 @@ impl SdofModel {
     /// Build from `mass_kg`, `stiffness_n_m` (both > 0) and `damping_n_s_m`
     /// (≥ 0, default 0). Unknown keys are errors.
     pub fn from_parameters(parameters: &Parameters, _options: &ModelOptions) -> Result<Self> {
-        check_known_keys(parameters, &KEYS, ModelKind::Sdof)?;
+        check_known_keys(parameters, ModelKind::Sdof)?;
         let mut m = SdofModel {
-            mass_kg: require(parameters, "mass_kg")?,
-            stiffness_n_m: require(parameters, "stiffness_n_m")?,
-            damping_n_s_m: parameters.get("damping_n_s_m").copied().unwrap_or(0.0),
+            mass_kg: require(parameters, ModelKind::Sdof, MASS_KG)?,
+            stiffness_n_m: require(parameters, ModelKind::Sdof, STIFFNESS_N_M)?,
+            damping_n_s_m: parameters.get(DAMPING_N_S_M).copied().unwrap_or(0.0),
         };
         for k in KEYS {
             let v = m.parameters()[k];
@@ -90,31 +91,31 @@ impl MobilityModel for SdofModel {
 
     fn parameters(&self) -> Parameters {
         let mut p = Parameters::new();
-        p.insert("mass_kg".into(), self.mass_kg);
-        p.insert("stiffness_n_m".into(), self.stiffness_n_m);
-        p.insert("damping_n_s_m".into(), self.damping_n_s_m);
+        p.insert(MASS_KG.into(), self.mass_kg);
+        p.insert(STIFFNESS_N_M.into(), self.stiffness_n_m);
+        p.insert(DAMPING_N_S_M.into(), self.damping_n_s_m);
         p
     }
 
     fn set_parameter(&mut self, key: &str, value: f64) -> Result<()> {
         match key {
-            "mass_kg" => {
+            MASS_KG => {
                 check_value(key, value, true, false)?;
                 self.mass_kg = value;
             }
-            "stiffness_n_m" => {
+            STIFFNESS_N_M => {
                 check_value(key, value, true, false)?;
                 self.stiffness_n_m = value;
             }
-            "damping_n_s_m" => {
+            DAMPING_N_S_M => {
                 check_value(key, value, false, true)?;
                 self.damping_n_s_m = value;
             }
             other => {
-                return Err(crate::error::Error::parameter(
-                    other,
-                    format!("not a sdof parameter (known: {})", KEYS.join(", ")),
-                ))
+                return Err(crate::error::Error::UnknownParameter {
+                    model: ModelKind::Sdof,
+                    key: other.to_string(),
+                })
             }
         }
         Ok(())

@@ -70,30 +70,21 @@ use crate::model::{
     check_known_keys, check_value, require, MobilityModel, Mode, ModelKind, ModelOptions,
     Parameters,
 };
+use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 /// JSON keys of the Timoshenko beam parameters: the ring's ([`RING_KEYS`]) plus shear
 /// stiffness and rotary inertia.
-pub const KEYS: [&str; 16] = {
-    let mut keys = [""; 16];
-    let mut i = 0;
-    while i < RING_KEYS.len() {
-        keys[i] = RING_KEYS[i];
-        i += 1;
-    }
-    keys[14] = "shear_stiffness_n";
-    keys[15] = "rotary_inertia_kg_m";
-    keys
-};
+pub const KEYS: [&str; 16] = crate::params::TIMOSHENKO_KEYS;
 
 /// Keys that default to 0 when absent.
 pub const OPTIONAL_ZERO: [&str; 6] = [
-    "rotation_rad_s",
-    "eta_r",
-    "eta_theta",
-    "eta_belt",
-    "alpha_per_s",
-    "beta_s",
+    ROTATION_RAD_S,
+    ETA_R,
+    ETA_THETA,
+    ETA_BELT,
+    ALPHA_PER_S,
+    BETA_S,
 ];
 
 /// Shift σ (rad²/s², = (2π·50 Hz)²) of the shift-invert FD eigen-decomposition.
@@ -102,31 +93,7 @@ const SHIFT_RAD2_S2: f64 = 4.0 * PI * PI * 2500.0;
 /// Shear correction factor of a rectangular section used by [`TimoshenkoModel::from_tyre`].
 pub const SHEAR_CORRECTION: f64 = 5.0 / 6.0;
 
-/// How the mobility is computed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Method {
-    /// Exact per-harmonic 3×3 solve.
-    Harmonic,
-    /// Finite differences, FRF by modal superposition.
-    FdModal,
-    /// Finite differences, FRF by a dense LU solve per frequency.
-    FdDirect,
-}
-
-impl Method {
-    /// Parse `harmonic`, `fd` (= `fd-modal`), `fd-modal` or `fd-direct`.
-    pub fn parse(text: &str) -> Result<Self> {
-        match text.trim().to_ascii_lowercase().as_str() {
-            "harmonic" | "" => Ok(Method::Harmonic),
-            "fd" | "fd-modal" | "fd_modal" => Ok(Method::FdModal),
-            "fd-direct" | "fd_direct" => Ok(Method::FdDirect),
-            other => Err(Error::Usage(format!(
-                "unknown Timoshenko method `{other}` (expected harmonic, fd, fd-modal or fd-direct)"
-            ))),
-        }
-    }
-}
+pub use super::Method;
 
 /// The Timoshenko circular beam. Fields in SI units, named by their JSON keys.
 #[derive(Debug, Clone)]
@@ -178,7 +145,11 @@ pub const MAX_DENSE_FD_NODES: usize = 4000;
 /// Check a node count for the dense FD solvers: 6 ≤ N ≤ [`MAX_DENSE_FD_NODES`].
 pub fn check_fd_nodes(nodes: usize, method: Method) -> Result<()> {
     match fd_nodes_problem(nodes, method) {
-        Some(why) => Err(Error::parameter("nodes", why)),
+        Some(why) => Err(Error::InvalidOption {
+            option: "nodes",
+            value: None,
+            why,
+        }),
         None => Ok(()),
     }
 }
@@ -200,7 +171,7 @@ pub fn fd_nodes_problem(nodes: usize, method: Method) -> Option<String> {
                 8.0
             };
         return Some(format!(
-                "{nodes} nodes: the dense {} solve needs a {}×{} matrix ({:.1} GB); at most {MAX_DENSE_FD_NODES} nodes (use --method harmonic for the converged beam)",
+                "{nodes} nodes: the dense {} solve needs a {}×{} matrix ({:.1} GB); at most {MAX_DENSE_FD_NODES} nodes (use the harmonic method for the converged beam)",
                 if method == Method::FdDirect { "fd-direct" } else { "fd (modal)" },
                 3 * nodes,
                 3 * nodes,
@@ -588,8 +559,8 @@ impl TimoshenkoModel {
     /// `ktheta_n_m2`, `shear_stiffness_n`, `rotary_inertia_kg_m`; the rotation
     /// speed, loss factors and proportional damping default to 0.
     pub fn from_parameters(parameters: &Parameters, options: &ModelOptions) -> Result<Self> {
-        check_known_keys(parameters, &KEYS, ModelKind::Timoshenko)?;
-        let method = Method::parse(&options.method)?;
+        check_known_keys(parameters, ModelKind::Timoshenko)?;
+        let method = options.method;
         let mut m = TimoshenkoModel {
             radius_m: 1.0,
             width_m: 1.0,
@@ -615,7 +586,7 @@ impl TimoshenkoModel {
             let v = if OPTIONAL_ZERO.contains(&key) {
                 parameters.get(key).copied().unwrap_or(0.0)
             } else {
-                require(parameters, key)?
+                require(parameters, ModelKind::Timoshenko, key)?
             };
             m.set_parameter(key, v)?;
         }
@@ -636,8 +607,7 @@ impl TimoshenkoModel {
     /// `ρI = ρ b h³/12` (or `ρA h²/12` when ρ is not given), h = tread thickness.
     pub fn given_from_tyre(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
         let own = tyre.section_numbers("timoshenko")?;
-        check_known_keys(&own, &KEYS, ModelKind::Timoshenko)
-            .map_err(|e| tyre.locate("timoshenko", e))?;
+        check_known_keys(&own, ModelKind::Timoshenko).map_err(|e| tyre.locate("timoshenko", e))?;
         // The ring values: [timoshenko] entries override [ring] ones.
         let mut ring_view = tyre.clone();
         for (k, v) in &own {
@@ -648,38 +618,38 @@ impl TimoshenkoModel {
         let (mut p, mut notes) = RingModel::from_tyre(&ring_view)?;
         let geometry = tyre.section_numbers("geometry")?;
         let material = tyre.section_numbers("material")?;
-        let h = geometry.get("tread_thickness_m").copied();
+        let h = geometry.get(TREAD_THICKNESS_M).copied();
         let b = geometry
-            .get("section_width_m")
+            .get(SECTION_WIDTH_M)
             .copied()
-            .or(p.get("width_m").copied());
-        if let Some(v) = own.get("shear_stiffness_n") {
-            p.insert("shear_stiffness_n".into(), *v);
+            .or(p.get(WIDTH_M).copied());
+        if let Some(v) = own.get(SHEAR_STIFFNESS_N) {
+            p.insert(SHEAR_STIFFNESS_N.into(), *v);
         } else if let (Some(b), Some(h), Some(e), Some(nu)) = (
             b,
             h,
-            material.get("young_pa").copied(),
-            material.get("poisson").copied(),
+            material.get(YOUNG_PA).copied(),
+            material.get(POISSON).copied(),
         ) {
             let g = e / (2.0 * (1.0 + nu));
             let ks = SHEAR_CORRECTION * g * b * h;
-            p.insert("shear_stiffness_n".into(), ks);
+            p.insert(SHEAR_STIFFNESS_N.into(), ks);
             notes.push(format!(
                 "shear_stiffness_n = {ks:.6e} N = κ_s G b h, κ_s = 5/6, G = E/(2(1+ν)) = {g:.6e} Pa"
             ));
         }
-        if let Some(v) = own.get("rotary_inertia_kg_m") {
-            p.insert("rotary_inertia_kg_m".into(), *v);
+        if let Some(v) = own.get(ROTARY_INERTIA_KG_M) {
+            p.insert(ROTARY_INERTIA_KG_M.into(), *v);
         } else if let Some(h) = h {
-            let (rho_i, how) = match (material.get("density_kg_m3"), b) {
+            let (rho_i, how) = match (material.get(DENSITY_KG_M3), b) {
                 (Some(rho), Some(b)) => (rho * b * h.powi(3) / 12.0, "density · b h³/12"),
-                _ => match p.get("mass_per_length_kg_m") {
+                _ => match p.get(MASS_PER_LENGTH_KG_M) {
                     Some(rho_a) => (rho_a * h * h / 12.0, "ρA h²/12"),
                     None => (f64::NAN, ""),
                 },
             };
             if rho_i.is_finite() {
-                p.insert("rotary_inertia_kg_m".into(), rho_i);
+                p.insert(ROTARY_INERTIA_KG_M.into(), rho_i);
                 notes.push(format!("rotary_inertia_kg_m = {rho_i:.6e} kg m = {how}"));
             }
         }
@@ -695,10 +665,17 @@ impl TimoshenkoModel {
         let (p, _) = Self::given_from_tyre(tyre)?;
         let where_ = tyre.label();
         Self::from_parameters(&p, options).map_err(|e| match e {
-            Error::Parameter { name, message } => Error::Parameter {
-                name,
-                message: format!(
-                    "{message} ({where_}: give it in [timoshenko], or the geometry/material it is derived from)"
+            Error::MissingParameter { model, key } => Error::NotInTyre {
+                model,
+                key,
+                why: format!(
+                    "missing ({where_}: give it in [timoshenko], or the geometry/material it is derived from)"
+                ),
+            },
+            Error::InvalidParameter { key, why } => Error::InvalidParameter {
+                key,
+                why: format!(
+                    "{why} ({where_}: give it in [timoshenko], or the geometry/material it is derived from)"
                 ),
             },
             e => e,
@@ -715,8 +692,8 @@ impl TimoshenkoModel {
     /// accepts EI = 0 (EI ≥ 0) and adds K_s > 0, ρI ≥ 0.
     pub fn check(key: &str, value: f64) -> Result<()> {
         match key {
-            "shear_stiffness_n" => check_value(key, value, true, false),
-            "ei_n_m2" | "rotary_inertia_kg_m" => check_value(key, value, false, true),
+            SHEAR_STIFFNESS_N => check_value(key, value, true, false),
+            EI_N_M2 | ROTARY_INERTIA_KG_M => check_value(key, value, false, true),
             _ => RingParameters::check(key, value),
         }
     }
@@ -725,13 +702,13 @@ impl TimoshenkoModel {
         if self.method == Method::FdModal {
             if self.rotation_rad_s != 0.0 {
                 return Err(Error::parameter(
-                    "rotation_rad_s",
+                    ROTATION_RAD_S,
                     "fd modal superposition neglects the Coriolis coupling: use method fd-direct or harmonic for Ω ≠ 0",
                 ));
             }
             if self.rotary_inertia_kg_m <= 0.0 {
                 return Err(Error::parameter(
-                    "rotary_inertia_kg_m",
+                    ROTARY_INERTIA_KG_M,
                     "fd modal superposition needs ρI > 0 (a positive definite mass matrix)",
                 ));
             }
@@ -1103,7 +1080,7 @@ impl TimoshenkoModel {
     pub fn fd_modal_basis(&self, nodes: usize) -> Result<FdModalBasis> {
         if self.rotary_inertia_kg_m <= 0.0 {
             return Err(Error::parameter(
-                "rotary_inertia_kg_m",
+                ROTARY_INERTIA_KG_M,
                 "fd modal superposition needs ρI > 0 (a positive definite mass matrix)",
             ));
         }
@@ -1123,14 +1100,17 @@ impl TimoshenkoModel {
             k[(i, i)] += sigma;
         }
         let llt = k.llt(faer::Side::Lower).map_err(|e| {
-            Error::Fit(format!(
+            Error::fit(
+                None,
+                format!(
                 "FD stiffness is not positive definite after the shift ({e:?}): check kr, kθ, p"
-            ))
+            ),
+            )
         })?;
         let kinv = faer::linalg::solvers::DenseSolveCore::inverse(&llt);
         let evd = kinv
             .self_adjoint_eigen(faer::Side::Lower)
-            .map_err(|e| Error::Fit(format!("FD eigen-decomposition failed: {e:?}")))?;
+            .map_err(|e| Error::fit(None, format!("FD eigen-decomposition failed: {e:?}")))?;
         let u_inv = evd.U();
         let mu_inv = evd.S().column_vector();
         // Ascending λ = 1/μ − σ ↔ descending μ.
@@ -1536,28 +1516,28 @@ impl MobilityModel for TimoshenkoModel {
 
     fn set_parameter(&mut self, key: &str, value: f64) -> Result<()> {
         if !KEYS.contains(&key) {
-            return Err(Error::parameter(
-                key,
-                format!("not a timoshenko parameter (known: {})", KEYS.join(", ")),
-            ));
+            return Err(Error::UnknownParameter {
+                model: ModelKind::Timoshenko,
+                key: key.to_string(),
+            });
         }
         Self::check(key, value)?;
         let slot = match key {
-            "radius_m" => &mut self.radius_m,
-            "width_m" => &mut self.width_m,
-            "mass_per_length_kg_m" => &mut self.mass_per_length_kg_m,
-            "ea_n" => &mut self.ea_n,
-            "ei_n_m2" => &mut self.ei_n_m2,
-            "pressure_pa" => &mut self.pressure_pa,
-            "rotation_rad_s" => &mut self.rotation_rad_s,
-            "kr_n_m2" => &mut self.kr_n_m2,
-            "ktheta_n_m2" => &mut self.ktheta_n_m2,
-            "eta_r" => &mut self.eta_r,
-            "eta_theta" => &mut self.eta_theta,
-            "eta_belt" => &mut self.eta_belt,
-            "alpha_per_s" => &mut self.alpha_per_s,
-            "beta_s" => &mut self.beta_s,
-            "shear_stiffness_n" => &mut self.shear_stiffness_n,
+            RADIUS_M => &mut self.radius_m,
+            WIDTH_M => &mut self.width_m,
+            MASS_PER_LENGTH_KG_M => &mut self.mass_per_length_kg_m,
+            EA_N => &mut self.ea_n,
+            EI_N_M2 => &mut self.ei_n_m2,
+            PRESSURE_PA => &mut self.pressure_pa,
+            ROTATION_RAD_S => &mut self.rotation_rad_s,
+            KR_N_M2 => &mut self.kr_n_m2,
+            KTHETA_N_M2 => &mut self.ktheta_n_m2,
+            ETA_R => &mut self.eta_r,
+            ETA_THETA => &mut self.eta_theta,
+            ETA_BELT => &mut self.eta_belt,
+            ALPHA_PER_S => &mut self.alpha_per_s,
+            BETA_S => &mut self.beta_s,
+            SHEAR_STIFFNESS_N => &mut self.shear_stiffness_n,
             _ => &mut self.rotary_inertia_kg_m,
         };
         let old = *slot;
@@ -1565,7 +1545,7 @@ impl MobilityModel for TimoshenkoModel {
         if let Err(e) = self.check_method() {
             // Restore the previous value: the model stays valid.
             let restore = match key {
-                "rotation_rad_s" => &mut self.rotation_rad_s,
+                ROTATION_RAD_S => &mut self.rotation_rad_s,
                 _ => &mut self.rotary_inertia_kg_m,
             };
             *restore = old;
@@ -1635,19 +1615,19 @@ mod tests {
 
     fn reference_params() -> Parameters {
         [
-            ("radius_m", 0.275),
-            ("width_m", 0.165),
-            ("mass_per_length_kg_m", 1.815),
-            ("ea_n", 132000.0),
-            ("ei_n_m2", 1.1),
-            ("pressure_pa", 200000.0),
-            ("kr_n_m2", 1244000.0),
-            ("ktheta_n_m2", 945500.0),
-            ("eta_r", 0.05),
-            ("eta_theta", 0.03),
-            ("eta_belt", 0.02),
-            ("shear_stiffness_n", 200000.0),
-            ("rotary_inertia_kg_m", 1.5125e-05),
+            (RADIUS_M, 0.275),
+            (WIDTH_M, 0.165),
+            (MASS_PER_LENGTH_KG_M, 1.815),
+            (EA_N, 132000.0),
+            (EI_N_M2, 1.1),
+            (PRESSURE_PA, 200000.0),
+            (KR_N_M2, 1244000.0),
+            (KTHETA_N_M2, 945500.0),
+            (ETA_R, 0.05),
+            (ETA_THETA, 0.03),
+            (ETA_BELT, 0.02),
+            (SHEAR_STIFFNESS_N, 200000.0),
+            (ROTARY_INERTIA_KG_M, 1.5125e-05),
         ]
         .iter()
         .map(|(k, v)| (k.to_string(), *v))
@@ -1701,7 +1681,7 @@ mod tests {
         }
         // and with the Coriolis term (rotating beam)
         let mut p = reference_params();
-        p.insert("rotation_rad_s".into(), 40.0);
+        p.insert(ROTATION_RAD_S.into(), 40.0);
         let m = TimoshenkoModel::from_parameters(&p, &ModelOptions::default()).unwrap();
         let c = m.coef(2.0 * PI * 150.0, true);
         assert!(c.rational().is_none());
@@ -1714,7 +1694,7 @@ mod tests {
     #[test]
     fn hermitian_for_real_moduli() {
         let mut p = reference_params();
-        for k in ["eta_r", "eta_theta", "eta_belt"] {
+        for k in [ETA_R, ETA_THETA, ETA_BELT] {
             p.insert(k.into(), 0.0);
         }
         let m = TimoshenkoModel::from_parameters(&p, &ModelOptions::default()).unwrap();

@@ -110,7 +110,7 @@ impl FitCollection {
 pub fn best_by_band(measured: &Frf, models: &[&dyn MobilityModel]) -> Vec<BandWinner> {
     let curves: Vec<Vec<num_complex::Complex64>> = models
         .iter()
-        .map(|m| m.mobility(&measured.frequency_hz))
+        .map(|m| m.mobility(measured.frequency_hz()))
         .collect();
     best_by_band_curves(measured, models, &curves)
 }
@@ -123,13 +123,13 @@ pub fn best_by_band_curves(
     curves: &[Vec<num_complex::Complex64>],
 ) -> Vec<BandWinner> {
     let idx: Vec<usize> = (0..measured.len())
-        .filter(|&i| measured.frequency_hz[i] > 0.0)
+        .filter(|&i| measured.frequency_hz()[i] > 0.0)
         .collect();
     if idx.is_empty() || models.is_empty() {
         return Vec::new();
     }
-    let f: Vec<f64> = idx.iter().map(|&i| measured.frequency_hz[i]).collect();
-    let ym: Vec<_> = idx.iter().map(|&i| measured.values[i]).collect();
+    let f: Vec<f64> = idx.iter().map(|&i| measured.frequency_hz()[i]).collect();
+    let ym: Vec<_> = idx.iter().map(|&i| measured.values()[i]).collect();
     let band = (f[0], f[f.len() - 1]);
     let tables: Vec<(ModelKind, (f64, f64), residuals::Residuals)> = models
         .iter()
@@ -245,7 +245,7 @@ pub fn fit_all(
     // parametrised: it stops the run (located in the file) instead of a quiet skip.
     let tyre_file = tyre.label();
     if let Some(i) = skipped.iter().position(
-        |(_, e)| matches!(e, crate::error::Error::Parse { path, .. } if *path == tyre_file),
+        |(_, e)| matches!(e, crate::error::Error::TyreValue { path, .. } if *path == tyre_file),
     ) {
         return Err(skipped.swap_remove(i).1);
     }

@@ -36,17 +36,17 @@ pub struct SourceInfo {
 impl SourceInfo {
     /// Describe a loaded FRF, hashing its file.
     pub fn from_frf(frf: &Frf) -> Result<Self> {
-        let sha256 = match &frf.metadata.source_path {
+        let sha256 = match &frf.metadata().source_path {
             Some(p) => Some(sha256_file(Path::new(p))?),
             None => None,
         };
         Ok(SourceInfo {
-            path: frf.metadata.source_path.clone(),
-            format: Some(frf.metadata.format.clone()),
+            path: frf.metadata().source_path.clone(),
+            format: Some(frf.metadata().format.clone()),
             sha256,
-            dataset: frf.metadata.dataset_index,
-            quantity: Some(frf.quantity.name().to_string()),
-            unit: frf.metadata.original_unit.clone(),
+            dataset: frf.metadata().dataset_index,
+            quantity: Some(frf.quantity().name().to_string()),
+            unit: frf.metadata().original_unit.clone(),
         })
     }
 }
@@ -112,7 +112,7 @@ pub struct FitDocument {
     /// Optimiser status.
     pub convergence: Convergence,
     /// Procedure steps and what each used.
-    pub steps: Vec<serde_json::Value>,
+    pub steps: Vec<crate::identify::Step>,
     /// Remarks.
     pub notes: Vec<String>,
     /// Input provenance.

@@ -99,7 +99,7 @@ impl<'a> ReportPage<'a> {
     /// first model curve, kept; see [`plot_indices`]).
     fn drawn(&self) -> Vec<usize> {
         match (self.measured, self.curves.first()) {
-            (Some(m), _) => plot_indices(&m.values),
+            (Some(m), _) => plot_indices(m.values()),
             (None, Some((_, y))) => plot_indices(y),
             (None, None) => (0..self.grid.len()).collect(),
         }
@@ -186,7 +186,7 @@ impl<'a> ReportPage<'a> {
             p.series.push(Series {
                 name: "measured".into(),
                 x: x.clone(),
-                y: pick(&m.values, &idx).into_iter().map(level_db).collect(),
+                y: pick(m.values(), &idx).into_iter().map(level_db).collect(),
                 colour: MEASURED_COLOUR.into(),
                 dashed: false,
                 dots: false,
@@ -232,7 +232,7 @@ impl<'a> ReportPage<'a> {
             p.series.push(Series {
                 name: "measured".into(),
                 x: x.clone(),
-                y: phase(&m.values),
+                y: phase(m.values()),
                 colour: MEASURED_COLOUR.into(),
                 dashed: false,
                 dots: false,
@@ -269,7 +269,7 @@ impl<'a> ReportPage<'a> {
         p.size.1 = 300.0;
         let idx = self.drawn();
         let x = pick(self.grid, &idx);
-        let lm: Vec<f64> = pick(&m.values, &idx).into_iter().map(level_db).collect();
+        let lm: Vec<f64> = pick(m.values(), &idx).into_iter().map(level_db).collect();
         for ((name, y), model) in self.curves.iter().zip(self.models) {
             let la: Vec<f64> = pick(y, &idx).into_iter().map(level_db).collect();
             p.series.push(Series {
@@ -332,17 +332,17 @@ impl<'a> ReportPage<'a> {
                 &format!(
                     "{} from {} to {} Hz",
                     m.len(),
-                    fmt_num(m.frequency_hz[0]),
-                    fmt_num(m.frequency_hz[m.len() - 1])
+                    fmt_num(m.frequency_hz()[0]),
+                    fmt_num(m.frequency_hz()[m.len() - 1])
                 ),
             );
-            if let Some(u) = &m.metadata.original_unit {
+            if let Some(u) = &m.metadata().original_unit {
                 row(&mut h, "unit in file", u);
             }
-            for (k, v) in &m.metadata.labels {
+            for (k, v) in &m.metadata().labels {
                 row(&mut h, k, v);
             }
-            for w in &m.metadata.warnings {
+            for w in &m.metadata().warnings {
                 row(&mut h, "loader warning", w);
             }
         }

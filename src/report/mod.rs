@@ -32,10 +32,11 @@ pub const REPORT_FILES: [&str; 4] = ["fit.json", "curves.csv", "report.html", "l
 /// each bucket's extremes ([`html::plot_indices`]; the CSV always holds every line).
 pub const MAX_PLOT_POINTS: usize = 2000;
 
-/// Check an output directory (`--out DIR` of `fit` and `batch`) before any
+/// Check an output directory (of a fit report or a batch) before any
 /// work: a path that exists and is not a directory, or that lies under a
-/// file, is an error naming it (`at/a.json: --out must be a directory (it is
-/// a file)`). A missing directory is fine (it is created when written).
+/// file, is an error naming it ([`Error::InvalidOption`] `out_dir`,
+/// `out_dir at/a.json: must be a directory (it is a file)`). A missing
+/// directory is fine (it is created when written).
 pub fn check_out_dir(dir: &Path) -> Result<()> {
     for a in dir.ancestors() {
         if a.as_os_str().is_empty() {
@@ -54,10 +55,11 @@ pub fn check_out_dir(dir: &Path) -> Result<()> {
                 } else {
                     format!("{} is {kind}", a.display())
                 };
-                return Err(Error::Usage(format!(
-                    "{}: --out must be a directory ({what})",
-                    dir.display()
-                )));
+                return Err(Error::option(
+                    "out_dir",
+                    dir.display(),
+                    format!("must be a directory ({what})"),
+                ));
             }
             Err(_) => continue,
         }
@@ -73,7 +75,7 @@ pub fn curve_grid(
     fits: &[(FitOutcome, Box<dyn MobilityModel>)],
 ) -> Vec<f64> {
     if let Some(m) = measured {
-        return m.frequency_hz.clone();
+        return m.frequency_hz().to_vec();
     }
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
@@ -196,15 +198,9 @@ pub fn write_fit_report(
     skipped: &[(ModelKind, String)],
 ) -> Result<()> {
     if fits.is_empty() {
-        let why: Vec<String> = skipped.iter().map(|(m, r)| format!("{m}: {r}")).collect();
-        return Err(Error::Fit(format!(
-            "no model was fitted, nothing to report{}",
-            if why.is_empty() {
-                String::new()
-            } else {
-                format!(" ({})", why.join("; "))
-            }
-        )));
+        return Err(Error::NoModelFitted {
+            skipped: skipped.to_vec(),
+        });
     }
     // A target that cannot be replaced by a file (a directory in its place)
     // fails before anything is written, so that a failed report leaves no
@@ -212,7 +208,7 @@ pub fn write_fit_report(
     for name in REPORT_FILES {
         let p = dir.join(name);
         if p.is_dir() {
-            return Err(Error::Input(format!(
+            return Err(Error::Data(format!(
                 "{}: is a directory, not a file; nothing of the report was written",
                 p.display()
             )));
@@ -238,10 +234,10 @@ pub fn write_fit_report(
             if o.residuals.is_none() {
                 if let Some(meas) = &measured {
                     let (vlo, vhi) = m.validity_band_hz();
-                    let f = &meas.frequency_hz;
+                    let f = &meas.frequency_hz();
                     let band = (vlo.max(f[0]), vhi.min(f[f.len() - 1]));
                     if band.0 <= band.1 {
-                        o.residuals = Some(residuals::compute(f, &meas.values, y, band));
+                        o.residuals = Some(residuals::compute(f, meas.values(), y, band));
                         o.notes.push(format!(
                             "residuals computed by the report over the model's validity band clipped to the data, {:.6}–{:.6} Hz",
                             band.0, band.1
@@ -266,11 +262,7 @@ pub fn write_fit_report(
         .map(|o| FitDocument::new(o, source.clone()))
         .collect();
     let json = fit_json_text(docs, source, skipped, best.clone());
-    let csv = curves_csv(
-        &grid,
-        measured.as_ref().map(|m| m.values.as_slice()),
-        &model_curves,
-    );
+    let csv = curves_csv(&grid, measured.as_ref().map(|m| m.values()), &model_curves);
     let page = html::ReportPage {
         source,
         measured: measured.as_ref(),

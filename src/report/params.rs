@@ -23,12 +23,12 @@ fn from_object(v: &Value, where_: &str) -> Result<ModelParameters> {
     let model: ModelKind = v
         .get("model")
         .and_then(Value::as_str)
-        .ok_or_else(|| Error::Input(format!("{where_}: no `model` name")))?
+        .ok_or_else(|| Error::Data(format!("{where_}: no `model` name")))?
         .parse()?;
     let obj = v
         .get("parameters")
         .and_then(Value::as_object)
-        .ok_or_else(|| Error::Input(format!("{where_}: no `parameters` object")))?;
+        .ok_or_else(|| Error::Data(format!("{where_}: no `parameters` object")))?;
     let mut parameters = Parameters::new();
     for (k, x) in obj {
         let x = x.as_f64().ok_or_else(|| {
@@ -36,6 +36,13 @@ fn from_object(v: &Value, where_: &str) -> Result<ModelParameters> {
         })?;
         parameters.insert(k.clone(), x);
     }
+    // the keys are checked here, where the document is read, so that a
+    // misspelt one is named with the file it is in
+    crate::params::check_known_keys(&parameters, model).map_err(|e| Error::Parse {
+        path: where_.to_string(),
+        line: None,
+        message: e.to_string(),
+    })?;
     Ok(ModelParameters { model, parameters })
 }
 
@@ -59,18 +66,24 @@ pub fn model_parameters(
                 .find(|f| f.get("model").and_then(Value::as_str) == Some(m.name())),
             None if fits.len() == 1 => fits.first(),
             None => {
-                return Err(Error::Usage(format!(
-                    "{where_} holds several fits ({}): choose one with --model",
-                    names.join(", ")
-                )))
+                return Err(Error::InvalidOption {
+                    option: "model",
+                    value: None,
+                    why: format!(
+                        "{where_} holds several fits ({}): choose one",
+                        names.join(", ")
+                    ),
+                })
             }
         };
         return chosen
-            .ok_or_else(|| {
-                Error::Usage(format!(
+            .ok_or_else(|| Error::InvalidOption {
+                option: "model",
+                value: model.map(|m| m.to_string()),
+                why: format!(
                     "{where_} has no fit of that model (it has {})",
                     names.join(", ")
-                ))
+                ),
             })
             .and_then(|f| from_object(f, where_));
     }
@@ -89,7 +102,7 @@ pub fn model_parameters(
                         .iter()
                         .filter_map(|r| r.get("output_dir").and_then(Value::as_str))
                         .collect();
-                    return Err(Error::Usage(format!(
+                    return Err(Error::Data(format!(
                         "{where_}: {} rows have the label `{l}`; choose one by its output directory{}",
                         by_label.len(),
                         if dirs.is_empty() {
@@ -107,19 +120,23 @@ pub fn model_parameters(
             }
             None if rows.len() == 1 => rows.first(),
             None => {
-                return Err(Error::Usage(format!(
-                    "{where_} is a batch summary with {} rows: choose one by label ({})",
-                    rows.len(),
-                    labels.join(", ")
-                )))
+                return Err(Error::InvalidOption {
+                    option: "label",
+                    value: None,
+                    why: format!(
+                        "{where_} is a batch summary with {} rows: choose one by label ({})",
+                        rows.len(),
+                        labels.join(", ")
+                    ),
+                })
             }
         }
         .ok_or_else(|| {
-            Error::Usage(format!(
-                "{where_}: no row `{}` (labels: {})",
-                label.unwrap_or(""),
-                labels.join(", ")
-            ))
+            Error::InvalidOption {
+                option: "label",
+                value: label.map(str::to_string),
+                why: format!("{where_} has no such row (labels: {})", labels.join(", ")),
+            }
         })?;
         return row_parameters(row, where_);
     }
@@ -134,14 +151,14 @@ fn row_parameters(row: &Value, where_: &str) -> Result<ModelParameters> {
     if status == Some("not converged") {
         let label = row.get("label").and_then(Value::as_str).unwrap_or("?");
         let err = row.get("error").and_then(Value::as_str).unwrap_or("");
-        return Err(Error::Input(format!(
+        return Err(Error::Data(format!(
             "{where_}: row `{label}` did not converge in the batch ({err}); its parameters are an optimiser's last iterate, not an identification: copy them into a {{\"model\", \"parameters\"}} file to simulate them anyway"
         )));
     }
     if status != Some("ok") {
         let label = row.get("label").and_then(Value::as_str).unwrap_or("?");
         let err = row.get("error").and_then(Value::as_str).unwrap_or("");
-        return Err(Error::Input(format!(
+        return Err(Error::Data(format!(
             "{where_}: row `{label}` failed in the batch ({err}); it has no parameters"
         )));
     }

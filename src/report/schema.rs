@@ -325,10 +325,11 @@ pub fn schema(name: &str) -> Result<Value> {
         "fit" => Ok(fit_schema()),
         "params" => Ok(params_schema()),
         "summary" => Ok(summary_schema()),
-        other => Err(Error::Usage(format!(
-            "unknown schema `{other}` (expected {})",
-            SCHEMA_NAMES.join(", ")
-        ))),
+        other => Err(Error::option(
+            "schema",
+            other,
+            format!("unknown schema (expected {})", SCHEMA_NAMES.join(", ")),
+        )),
     }
 }
 
