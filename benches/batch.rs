@@ -4,7 +4,7 @@
 //! (kr = 6.2e5 + 2.6e5 p, kθ = 5.5e5 + 2.0e5 p N/m², η = 0.05, the
 //! `measurements/pressure-series` tyre), 10–809.75 Hz in 0.25 Hz lines, 1 %
 //! complex noise, as canonical CSV named `tyreNNN_<p>bar.csv`. Timed:
-//! `tyrefit::batch::run` (progress bar off) — load, fit, every per-file
+//! `tyrefit::batch::run` (no progress reported) — load, fit, every per-file
 //! report, summary, trend and index written.
 
 use std::f64::consts::PI;
@@ -78,7 +78,6 @@ fn bench_batch(c: &mut Criterion) {
         out: tmp.path().join("out"),
         fit: FitOptions::default(),
         load: LoadOptions::default(),
-        progress: false,
     };
     let s = run(&settings).expect("batch runs");
     assert_eq!(

@@ -29,7 +29,12 @@ pub mod io;
 pub mod model;
 pub mod params;
 pub mod report;
+pub mod session;
 pub mod tyre;
 
 pub use error::{Error, Result};
 pub use frf::{Frf, Quantity};
+pub use identify::{FitOptions, FitOutcome};
+pub use params::{ModelKind, Parameters};
+pub use session::{FitRequest, FitResult, Input, Models};
+pub use tyre::TyreDescription;

@@ -547,19 +547,22 @@ fn fit_all_on_shipped_data() {
     .unwrap();
     let tyre =
         tyrefit::tyre::TyreDescription::load(&root.join("measurements/165-70R13.toml")).unwrap();
-    let (fits, skipped) =
-        tyrefit::report::compare::fit_all(Some(&frf), &tyre, &Default::default()).unwrap();
-    assert_eq!(fits.len() + skipped.len(), 4);
+    let result = tyrefit::session::FitRequest::frf(frf)
+        .tyre(tyre)
+        .models(tyrefit::session::Models::All)
+        .run()
+        .unwrap();
+    assert_eq!(result.fits.len() + result.skipped.len(), 4);
     assert!(
-        fits.iter().any(|(o, _)| o.model == ModelKind::Ring),
-        "{skipped:?}"
+        result.fit_of(ModelKind::Ring).is_some(),
+        "{:?}",
+        result.skipped
     );
-    for (_, why) in &skipped {
-        assert!(!why.is_empty() && !why.contains('\n'));
+    for s in &result.skipped {
+        assert!(!s.reason.is_empty() && !s.reason.contains('\n'));
     }
     let dir = tempfile::tempdir().unwrap();
-    let src = SourceInfo::from_frf(&frf).unwrap();
-    write_fit_report(dir.path(), Some(&frf), &fits, &src, &skipped).unwrap();
+    result.write_report(dir.path()).unwrap();
     let v: Value = serde_json::from_str(&read(&dir.path().join("fit.json"))).unwrap();
     let errs = validate(&fit_schema(), &v);
     assert!(errs.is_empty(), "{errs:?}");
@@ -577,7 +580,7 @@ fn fit_all_on_shipped_data() {
     };
     broken["parameters"].as_object_mut().unwrap().remove(key);
     assert!(!validate(&params_schema(), &broken).is_empty());
-    if fits.len() > 1 {
+    if result.fits.len() > 1 {
         let coll: FitCollection = serde_json::from_value(v).unwrap();
         for w in coll
             .best_by_band
@@ -657,6 +660,6 @@ fn best_by_band_chooses_among_valid_models_only() {
         runs.iter().skip(1).all(|r| r.0 == ModelKind::Plate),
         "{runs:?}"
     );
-    let text = tyrefit::cli::fit::best_by_band_table(&table);
+    let text = tyrefit::report::text::best_by_band_table(&table);
     assert!(text.contains("plate (ring)"), "{text}");
 }

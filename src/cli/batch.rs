@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use super::{CliError, Result};
 use crate::batch::{run_entries, BatchSettings, BatchSummary};
 use crate::frf::parse_band;
-use crate::identify::FitOptions;
+use crate::identify::{parse_free, parse_orders, FitOptions};
 use crate::io::LoadOptions;
 use crate::model::ModelKind;
 
@@ -56,36 +56,16 @@ pub struct Args {
 /// Run `tyrefit batch`: all outputs are written; the status is an error
 /// (exit 2) when any file failed.
 pub fn run(args: &Args) -> Result<()> {
-    let mut fit = FitOptions::default();
-    if let Some(b) = &args.band {
-        fit.band_hz = Some(parse_band(b)?);
-    }
-    if let Some(f) = &args.free {
-        fit.free = Some(
-            f.split(',')
-                .map(|s| s.trim().to_string())
-                .filter(|s| !s.is_empty())
-                .collect(),
-        );
-    }
-    fit.refine = !args.no_refine;
-    if !(args.prominence_db.is_finite() && args.prominence_db >= 0.0) {
-        return Err(CliError::Usage(format!(
-            "--prominence-db {}: must be a finite number of dB ≥ 0",
-            args.prominence_db
-        )));
-    }
-    fit.prominence_db = args.prominence_db;
-    if let Some(o) = &args.orders {
-        fit.orders = Some(super::fit::parse_orders(o)?);
-    }
-    if !(0.0..=1.0).contains(&args.radial_share_threshold) {
-        return Err(CliError::Usage(format!(
-            "--radial-share-threshold {}: must be in [0, 1]",
-            args.radial_share_threshold
-        )));
-    }
-    fit.radial_share_threshold = args.radial_share_threshold;
+    let fit = FitOptions {
+        band_hz: args.band.as_deref().map(parse_band).transpose()?,
+        free: args.free.as_deref().map(parse_free).transpose()?,
+        refine: !args.no_refine,
+        prominence_db: args.prominence_db,
+        orders: args.orders.as_deref().map(parse_orders).transpose()?,
+        radial_share_threshold: args.radial_share_threshold,
+        ..FitOptions::default()
+    };
+    fit.check()?;
     let settings = BatchSettings {
         model: args.model,
         tyre: args.tyre.clone(),
@@ -97,13 +77,16 @@ pub fn run(args: &Args) -> Result<()> {
             quantity: args.quantity,
             unit: args.unit.clone(),
         },
-        progress: true,
     };
     let (entries, warnings) = crate::batch::entries(&settings)?;
     for w in &warnings {
         eprintln!("tyrefit: warning: {w}");
     }
-    let summary = run_entries(&settings, &entries)?;
+    let bar = progress_bar(entries.len());
+    let summary = run_entries(&settings, &entries, &|done, _| {
+        bar.set_position(done as u64)
+    })?;
+    bar.finish_and_clear();
     let n = summary.rows.len();
     let mut text = String::new();
     for t in &summary.trends {
@@ -144,6 +127,21 @@ pub fn run(args: &Args) -> Result<()> {
         )));
     }
     Ok(())
+}
+
+/// An indicatif bar on stderr when it is a terminal, else a hidden one.
+fn progress_bar(files: usize) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new(files as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg}",
+    ) {
+        b.set_style(style);
+    }
+    b
 }
 
 /// Most failed files listed one per line on stderr.

@@ -41,7 +41,7 @@ pub struct Args {
 }
 
 /// Highest `--max-order` accepted.
-pub const MAX_ORDER: usize = 10_000;
+pub const MAX_ORDER: usize = crate::model::MAX_ORDER;
 
 /// The modes table as text.
 pub fn table(modes: &[Mode]) -> String {

@@ -74,6 +74,99 @@ impl Default for FitOptions {
     }
 }
 
+impl FitOptions {
+    /// Check the options' values (in the library's terms: `prominence_db`,
+    /// `radial_share_threshold`, `bx_by_ratio`, `free`, `orders`):
+    /// [`Error::InvalidOption`] naming the first wrong one.
+    pub fn check(&self) -> Result<()> {
+        if !(self.prominence_db.is_finite() && self.prominence_db >= 0.0) {
+            return Err(Error::option(
+                "prominence_db",
+                self.prominence_db,
+                "must be a finite number of dB ≥ 0",
+            ));
+        }
+        if !(self.radial_share_threshold >= 0.0 && self.radial_share_threshold <= 1.0) {
+            return Err(Error::option(
+                "radial_share_threshold",
+                self.radial_share_threshold,
+                "must be in [0, 1]",
+            ));
+        }
+        if !(self.bx_by_ratio.is_finite() && self.bx_by_ratio > 0.0) {
+            return Err(Error::option(
+                "bx_by_ratio",
+                self.bx_by_ratio,
+                "must be a positive number",
+            ));
+        }
+        if self.free.as_ref().is_some_and(|f| f.is_empty()) {
+            return Err(Error::InvalidOption {
+                option: "free",
+                value: None,
+                why: "no parameters given".into(),
+            });
+        }
+        if let Some(orders) = &self.orders {
+            check_orders(orders)?;
+        }
+        Ok(())
+    }
+}
+
+/// Check circumferential orders: at least one, each |n| ≤ [`crate::model::MAX_ORDER`].
+fn check_orders(orders: &[i64]) -> Result<()> {
+    let max = crate::model::MAX_ORDER as u64;
+    if orders.is_empty() {
+        return Err(Error::InvalidOption {
+            option: "orders",
+            value: None,
+            why: "no orders given".into(),
+        });
+    }
+    if let Some(n) = orders.iter().find(|n| n.unsigned_abs() > max) {
+        return Err(Error::InvalidOption {
+            option: "orders",
+            value: None,
+            why: format!("order {n} is out of range (|n| ≤ {max})"),
+        });
+    }
+    Ok(())
+}
+
+/// Parse circumferential orders `1,2,3` (integers, |n| ≤ [`crate::model::MAX_ORDER`]),
+/// as the option `orders` takes them.
+pub fn parse_orders(text: &str) -> Result<Vec<i64>> {
+    let mut v = Vec::new();
+    for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        v.push(item.parse::<i64>().map_err(|_| Error::InvalidOption {
+            option: "orders",
+            value: None,
+            why: format!("`{item}` is not an integer order"),
+        })?);
+    }
+    check_orders(&v)?;
+    Ok(v)
+}
+
+/// Parse a comma-separated list of parameter names (`kr_n_m2,ktheta_n_m2`),
+/// as the option `free` takes them (checked against the model by the fit).
+pub fn parse_free(text: &str) -> Result<Vec<String>> {
+    let v: Vec<String> = text
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .collect();
+    if v.is_empty() {
+        return Err(Error::InvalidOption {
+            option: "free",
+            value: None,
+            why: "no parameters given".into(),
+        });
+    }
+    Ok(v)
+}
+
 /// A measured resonance matched to a model mode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MatchedResonance {

@@ -39,6 +39,9 @@ pub struct Mode {
     pub loss_factor: Option<f64>,
 }
 
+/// Highest circumferential order the tools list or accept (`orders`, `max_order`).
+pub const MAX_ORDER: usize = 10_000;
+
 /// How the Timoshenko beam's mobility is computed (`docs/timoshenko.md` §3);
 /// the other models have one method each. Serialised as `harmonic`,
 /// `fd-modal`, `fd-direct`.

@@ -11,6 +11,7 @@ pub mod html;
 pub mod params;
 pub mod schema;
 pub mod svg;
+pub mod text;
 
 use std::fmt::Write;
 use std::path::Path;
