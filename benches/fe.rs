@@ -19,7 +19,6 @@ fn config() -> FeConfig {
 }
 
 fn bench(c: &mut Criterion) {
-    faer::set_global_parallelism(faer::Par::Seq);
     let cfg = config();
     let mesh = cfg.mesh(false).expect("mesh");
     let (drive, rec) = cfg.patches();

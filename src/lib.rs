@@ -13,14 +13,15 @@
 //! writers), [`tyre`] (tyre description files), [`model`] (forward models),
 //! [`identify`] (resonances, least squares, per-model identification),
 //! [`report`] (JSON, CSV, HTML/SVG outputs), [`batch`], [`fe`] (periodic 3D
-//! finite elements) and [`cli`] (the command-line front end).
+//! finite elements); [`session`] is the one entry point of a fit. The
+//! command-line tool (`src/main.rs`, `src/cli/`) is a thin caller of the
+//! library, built with the `cli` feature (on by default).
 
 // `!(a < b)` is used on purpose: it is also true when a value is NaN, which
 // is how invalid inputs are rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod batch;
-pub mod cli;
 pub mod error;
 pub mod fe;
 pub mod frf;

@@ -10,6 +10,7 @@ use tyrefit::fe::{Damping, Material, Mesh2d, Patch, SolveOptions, Solver};
 const DIRECT: SolveOptions = SolveOptions {
     solver: Solver::Direct,
     cutoff_factor: 2.5,
+    parallelism: faer::Par::Seq,
 };
 
 fn rubber() -> Material {
@@ -184,7 +185,7 @@ fn modal_superposition_matches_direct_solves() {
     let f: Vec<f64> = (0..12).map(|i| 50.0 + 330.0 * i as f64).collect();
     let modal = SolveOptions {
         solver: Solver::Modal,
-        cutoff_factor: 2.5,
+        ..SolveOptions::default()
     };
     let p = PeriodicModel::new(&mesh, 10, 2).unwrap();
     let a = p.receptance(&f, &drive, &[drive, rec], &d, &modal).unwrap();

@@ -1,14 +1,14 @@
 //! `tyrefit batch`: fit one model to a series of files (e.g. one tyre across
-//! inflation pressures) in parallel; see [`crate::batch`] for the outputs.
+//! inflation pressures) in parallel; see [`tyrefit::batch`] for the outputs.
 
 use std::path::{Path, PathBuf};
 
 use super::{CliError, Result};
-use crate::batch::{run_entries, BatchSettings, BatchSummary};
-use crate::frf::parse_band;
-use crate::identify::{parse_free, parse_orders, FitOptions};
-use crate::io::LoadOptions;
-use crate::model::ModelKind;
+use tyrefit::batch::{run_entries, BatchSettings, BatchSummary};
+use tyrefit::frf::parse_band;
+use tyrefit::identify::{parse_free, parse_orders, FitOptions};
+use tyrefit::io::LoadOptions;
+use tyrefit::model::ModelKind;
 
 /// Arguments of `tyrefit batch`.
 #[derive(Debug, clap::Args)]
@@ -45,7 +45,7 @@ pub struct Args {
     pub radial_share_threshold: f64,
     /// Quantity to assume when a file does not say (mobility, accelerance, receptance).
     #[arg(long)]
-    pub quantity: Option<crate::frf::Quantity>,
+    pub quantity: Option<tyrefit::frf::Quantity>,
     /// Unit to assume when a file does not say, e.g. g/N.
     #[arg(long)]
     pub unit: Option<String>,
@@ -78,7 +78,7 @@ pub fn run(args: &Args) -> Result<()> {
             unit: args.unit.clone(),
         },
     };
-    let (entries, warnings) = crate::batch::entries(&settings)?;
+    let (entries, warnings) = tyrefit::batch::entries(&settings)?;
     for w in &warnings {
         eprintln!("tyrefit: warning: {w}");
     }
@@ -94,7 +94,7 @@ pub fn run(args: &Args) -> Result<()> {
             text.push_str(&format!(
                 "{}: slope {} per bar over {} files (R² {})\n",
                 t.parameter,
-                crate::batch::with_unit(format!("{:.6e}", t.slope_per_bar), &t.parameter),
+                tyrefit::batch::with_unit(format!("{:.6e}", t.slope_per_bar), &t.parameter),
                 t.points,
                 if t.r_squared.is_finite() {
                     format!("{:.4}", t.r_squared)
@@ -153,7 +153,7 @@ pub fn failure_lines(summary: &BatchSummary, max: usize, summary_csv: &Path) -> 
     let failed: Vec<_> = summary
         .rows
         .iter()
-        .filter(|r| r.status != crate::batch::BatchStatus::Ok)
+        .filter(|r| r.status != tyrefit::batch::BatchStatus::Ok)
         .collect();
     let mut lines: Vec<String> = failed
         .iter()

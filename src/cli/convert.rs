@@ -6,9 +6,9 @@
 use std::path::{Path, PathBuf};
 
 use super::{CliError, Result};
-use crate::error::Error;
-use crate::frf::{Frf, Quantity};
-use crate::io::{self, LoadOptions};
+use tyrefit::error::Error;
+use tyrefit::frf::{Frf, Quantity};
+use tyrefit::io::{self, LoadOptions};
 
 /// Arguments of `tyrefit convert`.
 #[derive(Debug, clap::Args)]
@@ -100,7 +100,7 @@ pub fn convert(args: &Args) -> Result<Vec<Frf>> {
         Some(q) => selected
             .iter()
             .map(|f| f.to_quantity(q))
-            .collect::<crate::error::Result<_>>()?,
+            .collect::<tyrefit::error::Result<_>>()?,
         None => selected,
     };
     match format {

@@ -10,11 +10,11 @@ use num_complex::Complex64;
 
 use super::convert::OutputFormat;
 use super::{CliError, Result};
-use crate::error::Error;
-use crate::fe::{self, FeConfig, Method};
-use crate::frf::parse_grid;
-use crate::io::write_atomic;
-use crate::tyre::TyreDescription;
+use tyrefit::error::Error;
+use tyrefit::fe::{self, FeConfig, Method};
+use tyrefit::frf::parse_grid;
+use tyrefit::io::write_atomic;
+use tyrefit::tyre::TyreDescription;
 
 /// Arguments of `tyrefit fe`.
 #[derive(Debug, clap::Args)]
@@ -27,7 +27,7 @@ pub struct Args {
     /// minutes to hours (it solves all N sectors at once; use it with small N as the
     /// check of `periodic`).
     #[arg(long, value_enum, default_value = "periodic")]
-    pub method: Method,
+    pub method: MethodArg,
     /// Number of sectors N (periodic, full); overrides `[fe] sectors`.
     #[arg(long, allow_hyphen_values = true)]
     pub sectors: Option<usize>,
@@ -42,7 +42,7 @@ pub struct Args {
     pub grooved: bool,
     /// Per-harmonic solver (periodic, harmonic): modal (default) or direct.
     #[arg(long, value_enum)]
-    pub solver: Option<crate::fe::Solver>,
+    pub solver: Option<SolverArg>,
     /// Output mobility CSV.
     #[arg(long)]
     pub out: PathBuf,
@@ -58,8 +58,48 @@ pub struct Args {
     pub modes_count: usize,
 }
 
+/// `--method`: the FE method ([`Method`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// One sector with the Bloch condition, summed over harmonics.
+    Periodic,
+    /// Semi-analytical: exact `e^{inθ}` dependence (the N → ∞ limit).
+    Harmonic,
+    /// All N sectors assembled and solved directly (the check).
+    Full,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Self {
+        match m {
+            MethodArg::Periodic => Method::Periodic,
+            MethodArg::Harmonic => Method::Harmonic,
+            MethodArg::Full => Method::Full,
+        }
+    }
+}
+
+/// `--solver`: the per-harmonic solver ([`tyrefit::fe::Solver`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverArg {
+    /// One sparse LU per harmonic and frequency.
+    Direct,
+    /// Lanczos modes of one sparse Cholesky per harmonic, with a static residual.
+    Modal,
+}
+
+impl From<SolverArg> for tyrefit::fe::Solver {
+    fn from(s: SolverArg) -> Self {
+        match s {
+            SolverArg::Direct => tyrefit::fe::Solver::Direct,
+            SolverArg::Modal => tyrefit::fe::Solver::Modal,
+        }
+    }
+}
+
 /// Run `tyrefit fe`.
 pub fn run(args: &Args) -> Result<()> {
+    let method = Method::from(args.method);
     if args.modes_max_order > crate::cli::modes::MAX_ORDER {
         return Err(CliError::Usage(format!(
             "--modes-max-order {}: at most {}",
@@ -72,9 +112,6 @@ pub fn run(args: &Args) -> Result<()> {
             "--modes-count 0: the dispersion table needs at least one frequency per order".into(),
         ));
     }
-    // the FE solvers parallelise over harmonics/frequencies with rayon; keep
-    // faer's own kernels sequential inside them (nested parallelism thrashes)
-    faer::set_global_parallelism(faer::Par::Seq);
     let format = super::convert::output_format(&args.out)?;
     let tyre = TyreDescription::load(&args.tyre)?;
     let mut config = FeConfig::from_tyre(&tyre)?;
@@ -90,7 +127,7 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     if let Some(n) = args.sectors {
-        if args.method == Method::Harmonic {
+        if method == Method::Harmonic {
             eprintln!("note: --sectors {n} has no effect with --method harmonic (the N → ∞ limit)");
         }
         config.sectors = n;
@@ -104,12 +141,12 @@ pub fn run(args: &Args) -> Result<()> {
         config.patch_radius_m = r;
     }
     if let Some(s) = args.solver {
-        if args.method == Method::Full {
+        if method == Method::Full {
             eprintln!(
                 "note: --solver has no effect with --method full (one sparse LU per frequency)"
             );
         }
-        config.solve.solver = s;
+        config.solve.solver = s.into();
     }
     let freqs = parse_grid(&args.freq)?;
     let (mesh, mesh_notes) = config.mesh_with_notes(args.grooved)?;
@@ -118,7 +155,7 @@ pub fn run(args: &Args) -> Result<()> {
     }
     let command = command_line();
     let started = std::time::Instant::now();
-    let resp = fe::config::compute(&config, &mesh, args.method, &freqs)?;
+    let resp = fe::config::compute(&config, &mesh, method, &freqs)?;
     let seconds = started.elapsed().as_secs_f64();
     let (_, mass) = mesh.area_and_ring_mass();
     let mut labels = vec![
@@ -128,7 +165,7 @@ pub fn run(args: &Args) -> Result<()> {
         ),
         ("command", command.clone()),
         ("tyre", args.tyre.display().to_string()),
-        ("method", args.method.name().to_string()),
+        ("method", method.name().to_string()),
         (
             "tread",
             if args.grooved { "grooved" } else { "smooth" }.to_string(),
@@ -156,18 +193,18 @@ pub fn run(args: &Args) -> Result<()> {
             mesh_notes.join("; ").replace(['\n', '\r'], " "),
         ));
     }
-    if args.method != Method::Harmonic {
+    if method != Method::Harmonic {
         labels.push(("sectors", config.sectors.to_string()));
     }
-    if args.method != Method::Full {
+    if method != Method::Full {
         labels.push((
             "solver",
             match config.solve.solver {
-                crate::fe::Solver::Modal => format!(
+                tyrefit::fe::Solver::Modal => format!(
                     "modal (Lanczos, cut-off {} × f_max, second-order residual)",
                     config.solve.cutoff_factor
                 ),
-                crate::fe::Solver::Direct => "direct sparse LU per frequency".into(),
+                tyrefit::fe::Solver::Direct => "direct sparse LU per frequency".into(),
             },
         ));
     }
@@ -185,7 +222,7 @@ pub fn run(args: &Args) -> Result<()> {
         let what = format!("receiver (θ = {} rad, z = {} m)", r.theta_rad, r.z_m);
         write_mobility(&p, format, &freqs, &resp.mobility(1), &labels, &what)?;
     }
-    if args.modes && args.method != Method::Harmonic && args.modes_max_order > config.sectors / 2 {
+    if args.modes && method != Method::Harmonic && args.modes_max_order > config.sectors / 2 {
         eprintln!(
             "note: --modes-max-order {}: the periodic model with N = {} sectors has orders 0..={} only",
             args.modes_max_order,
@@ -197,15 +234,15 @@ pub fn run(args: &Args) -> Result<()> {
         let modes = fe::config::modes(
             &config,
             &mesh,
-            args.method,
+            method,
             args.modes_max_order,
             args.modes_count,
         )?;
         let doc = serde_json::json!({
             "source": "computed by tyrefit (finite-element model)",
             "command": command,
-            "method": match args.method { Method::Harmonic => "harmonic", _ => "periodic" },
-            "sectors": if args.method == Method::Harmonic { None } else { Some(config.sectors) },
+            "method": match method { Method::Harmonic => "harmonic", _ => "periodic" },
+            "sectors": if method == Method::Harmonic { None } else { Some(config.sectors) },
             "modes": modes,
         });
         let json =
@@ -233,7 +270,7 @@ pub fn run(args: &Args) -> Result<()> {
         "wrote {} ({} frequencies, {} method, {seconds:.1} s)\n",
         written.join(", "),
         freqs.len(),
-        args.method.name()
+        method.name()
     ))
 }
 
@@ -275,15 +312,18 @@ fn write_mobility(
     match format {
         OutputFormat::Csv => write_mobility_csv(path, freqs, y, labels, what),
         OutputFormat::Uff58 => {
-            let mut frf =
-                crate::frf::Frf::new(freqs.to_vec(), y.to_vec(), crate::frf::Quantity::Mobility)?;
+            let mut frf = tyrefit::frf::Frf::new(
+                freqs.to_vec(),
+                y.to_vec(),
+                tyrefit::frf::Quantity::Mobility,
+            )?;
             frf.metadata_mut()
                 .labels
                 .insert("response".into(), what.to_string());
             for (k, v) in labels {
                 frf.metadata_mut().labels.insert(k.to_string(), v.clone());
             }
-            Ok(crate::io::uff::write_uff58(
+            Ok(tyrefit::io::uff::write_uff58(
                 path,
                 std::slice::from_ref(&frf),
             )?)
@@ -292,7 +332,7 @@ fn write_mobility(
 }
 
 /// Mobility CSV: `# key: value` provenance lines, then the canonical CSV
-/// (`crate::io::csv::to_canonical_string`: `# quantity=mobility unit=m/(N s)`,
+/// (`tyrefit::io::csv::to_canonical_string`: `# quantity=mobility unit=m/(N s)`,
 /// `frequency_hz,re,im`).
 pub fn write_mobility_csv(
     path: &Path,
@@ -301,12 +341,12 @@ pub fn write_mobility_csv(
     labels: &[(&str, String)],
     what: &str,
 ) -> Result<()> {
-    let frf = crate::frf::Frf::new(freqs.to_vec(), y.to_vec(), crate::frf::Quantity::Mobility)?;
+    let frf = tyrefit::frf::Frf::new(freqs.to_vec(), y.to_vec(), tyrefit::frf::Quantity::Mobility)?;
     let mut s = String::new();
     let _ = writeln!(s, "# response: {what}");
     for (k, v) in labels {
         let _ = writeln!(s, "# {k}: {v}");
     }
-    s.push_str(&crate::io::csv::to_canonical_string(&frf));
+    s.push_str(&tyrefit::io::csv::to_canonical_string(&frf));
     Ok(write_atomic(path, s.as_bytes())?)
 }

@@ -1,18 +1,18 @@
 //! `tyrefit fit`: identify a model's parameters from a mobility file (or a list of
 //! natural frequencies), write the `tyrefit.fit/1` JSON and print a summary.
-//! The work is one library call, [`crate::session::fit`]; this module turns
+//! The work is one library call, [`tyrefit::session::fit`]; this module turns
 //! the arguments into its request and prints and writes what it returns.
 
 use std::path::PathBuf;
 
 use super::{CliError, Result};
-use crate::error::Error;
-use crate::frf::{parse_band, parse_band_named};
-use crate::identify::{parse_free, parse_orders, parse_resonance_list, FitOptions};
-use crate::model::ModelKind;
-use crate::report::text::{best_by_band_table, summary};
-use crate::session::{FitRequest, FitResult, Input, Models};
-use crate::tyre::TyreDescription;
+use tyrefit::error::Error;
+use tyrefit::frf::{parse_band, parse_band_named};
+use tyrefit::identify::{parse_free, parse_orders, parse_resonance_list, FitOptions};
+use tyrefit::model::ModelKind;
+use tyrefit::report::text::{best_by_band_table, summary};
+use tyrefit::session::{FitRequest, FitResult, Input, Models};
+use tyrefit::tyre::TyreDescription;
 
 /// Arguments of `tyrefit fit`.
 #[derive(Debug, clap::Args)]
@@ -150,7 +150,7 @@ fn request(args: &Args) -> Result<FitRequest> {
 /// `--tyre` was given says so.
 pub fn run_fit(args: &Args) -> Result<FitResult> {
     let request = request(args)?;
-    crate::session::fit(&request).map_err(|e| match (&e, &request.models) {
+    tyrefit::session::fit(&request).map_err(|e| match (&e, &request.models) {
         (Error::NotInTyre { model, .. }, Models::One(_))
             if args.tyre.is_none() && *model != ModelKind::Sdof =>
         {
@@ -190,7 +190,7 @@ fn printed(result: &FitResult, out: Option<&std::path::Path>) -> String {
 /// iterate, useful to look at, not an identification to rely on.
 pub fn run(args: &Args) -> Result<()> {
     if let Some(dir) = &args.out {
-        crate::report::check_out_dir(dir)?;
+        tyrefit::report::check_out_dir(dir)?;
     }
     for n in unused_option_notes(args) {
         eprintln!("note: {n}");
@@ -202,7 +202,7 @@ pub fn run(args: &Args) -> Result<()> {
         Some(path) => {
             let mut text = result.to_json();
             text.push('\n');
-            crate::io::write_atomic(std::path::Path::new(path), text.as_bytes())?;
+            tyrefit::io::write_atomic(std::path::Path::new(path), text.as_bytes())?;
         }
         None => {}
     }

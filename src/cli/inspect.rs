@@ -7,9 +7,9 @@ use std::path::PathBuf;
 use serde::Serialize;
 
 use super::Result;
-use crate::error::Error;
-use crate::frf::{Frf, Quantity};
-use crate::io::{self, LoadOptions};
+use tyrefit::error::Error;
+use tyrefit::frf::{Frf, Quantity};
+use tyrefit::io::{self, LoadOptions};
 
 /// Arguments of `tyrefit inspect`.
 #[derive(Debug, clap::Args)]

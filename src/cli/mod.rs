@@ -1,7 +1,7 @@
 //! Command-line front end: one module per subcommand, each with a clap
 //! `Args` struct and a `run` function. `main.rs` only parses and calls [`run`].
 //!
-//! Errors: the library's [`crate::Error`] speaks the library's terms
+//! Errors: the library's [`tyrefit::Error`] speaks the library's terms
 //! (`band`, `orders`); [`CliError`] wraps it and renders it with the flag to
 //! change (`--band`, `--orders`) — the one place that knows the flags — and
 //! adds the command line's own usage errors.
@@ -10,7 +10,7 @@ use std::fmt;
 
 use clap::{Parser, Subcommand};
 
-use crate::error::Error;
+use tyrefit::error::Error;
 
 /// What a command reports when it fails; `main` prints it and exits with
 /// [`CliError::exit_code`].
@@ -155,16 +155,20 @@ pub struct InputArgs {
 
 impl InputArgs {
     /// The loader options these arguments give.
-    pub fn load_options(&self) -> Result<crate::io::LoadOptions> {
-        Ok(crate::io::LoadOptions {
+    pub fn load_options(&self) -> Result<tyrefit::io::LoadOptions> {
+        Ok(tyrefit::io::LoadOptions {
             quantity: self.quantity.as_deref().map(str::parse).transpose()?,
             unit: self.unit.clone(),
         })
     }
 
     /// Load the chosen dataset of `path` with these options.
-    pub fn load(&self, path: &std::path::Path) -> Result<crate::frf::Frf> {
-        Ok(crate::io::load(path, self.dataset, &self.load_options()?)?)
+    pub fn load(&self, path: &std::path::Path) -> Result<tyrefit::frf::Frf> {
+        Ok(tyrefit::io::load(
+            path,
+            self.dataset,
+            &self.load_options()?,
+        )?)
     }
 }
 

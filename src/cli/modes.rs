@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use super::Result;
 use crate::cli::simulate::read_model_parameters;
-use crate::model::timoshenko::TimoshenkoModel;
-use crate::model::{build_model, Mode, ModelKind, ModelOptions};
+use tyrefit::model::timoshenko::TimoshenkoModel;
+use tyrefit::model::{build_model, Mode, ModelKind, ModelOptions};
 
 /// Arguments of `tyrefit modes`.
 #[derive(Debug, clap::Args)]
@@ -41,7 +41,7 @@ pub struct Args {
 }
 
 /// Highest `--max-order` accepted.
-pub const MAX_ORDER: usize = crate::model::MAX_ORDER;
+pub const MAX_ORDER: usize = tyrefit::model::MAX_ORDER;
 
 /// The modes table as text.
 pub fn table(modes: &[Mode]) -> String {
@@ -88,7 +88,7 @@ pub fn run(args: &Args) -> Result<()> {
                     "--max-lateral-order {n}: between 1 and 100"
                 )));
             }
-            crate::model::plate::PlateModel::from_parameters(&params, &options)?
+            tyrefit::model::plate::PlateModel::from_parameters(&params, &options)?
                 .modes_with_lateral(args.max_order, n)
         }
         (_, Some(_)) => {
@@ -99,7 +99,7 @@ pub fn run(args: &Args) -> Result<()> {
     };
     // The FD beam's resolved harmonic range and its odd–even (Nyquist) modes.
     let resolution =
-        if kind == ModelKind::Timoshenko && options.method != crate::model::Method::Harmonic {
+        if kind == ModelKind::Timoshenko && options.method != tyrefit::model::Method::Harmonic {
             let beam = TimoshenkoModel::from_parameters(&params, &options)?;
             Some(beam.fd_resolution(options.nodes, 0.01))
         } else {

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use super::{CliError, Result};
-use crate::frf::parse_band;
-use crate::identify::resonances::{find_peaks, PeakSettings, Resonance};
+use tyrefit::frf::parse_band;
+use tyrefit::identify::resonances::{find_peaks, PeakSettings, Resonance};
 
 /// Arguments of `tyrefit resonances`.
 #[derive(Debug, clap::Args)]

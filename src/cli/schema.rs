@@ -2,7 +2,7 @@
 //! 2020-12) of an output document; without a name, an object holding all three.
 
 use super::Result;
-use crate::report::schema::{schema, SCHEMA_NAMES};
+use tyrefit::report::schema::{schema, SCHEMA_NAMES};
 
 /// Arguments of `tyrefit schema`.
 #[derive(Debug, clap::Args)]

@@ -9,10 +9,10 @@ use serde_json::Value;
 
 use super::convert::OutputFormat;
 use super::{CliError, Result};
-use crate::error::Error;
-use crate::frf::{parse_grid, Frf, Quantity};
-use crate::model::{build_model, ModelKind, ModelOptions, Parameters};
-use crate::report::params::model_parameters;
+use tyrefit::error::Error;
+use tyrefit::frf::{parse_grid, Frf, Quantity};
+use tyrefit::model::{build_model, ModelKind, ModelOptions, Parameters};
+use tyrefit::report::params::model_parameters;
 
 /// Arguments of `tyrefit simulate`.
 #[derive(Debug, clap::Args)]
@@ -150,15 +150,15 @@ pub fn set_method(
     method: &str,
     nodes: usize,
 ) -> Result<()> {
-    let m = crate::model::timoshenko::Method::parse(method)?;
-    if kind != ModelKind::Timoshenko && m != crate::model::timoshenko::Method::Harmonic {
+    let m = tyrefit::model::timoshenko::Method::parse(method)?;
+    if kind != ModelKind::Timoshenko && m != tyrefit::model::timoshenko::Method::Harmonic {
         return Err(CliError::Usage(format!(
             "--method {method}: only the timoshenko model has finite-difference methods"
         )));
     }
     options.method = m;
     options.nodes = nodes;
-    if m != crate::model::timoshenko::Method::Harmonic && nodes < 6 {
+    if m != tyrefit::model::timoshenko::Method::Harmonic && nodes < 6 {
         return Err(CliError::Usage(format!(
             "--nodes {nodes}: the finite-difference beam needs at least 6 nodes"
         )));
@@ -168,7 +168,7 @@ pub fn set_method(
 
 /// `--nodes` for the dense FD solvers of `simulate` (`modes` has no upper limit).
 fn check_dense_nodes(method: &str, nodes: usize) -> Result<()> {
-    use crate::model::timoshenko::{fd_nodes_problem, Method};
+    use tyrefit::model::timoshenko::{fd_nodes_problem, Method};
     let m = Method::parse(method)?;
     if matches!(m, Method::FdModal | Method::FdDirect) {
         if let Some(why) = fd_nodes_problem(nodes, m) {
@@ -243,8 +243,10 @@ pub fn run(args: &Args) -> Result<()> {
         }
     }
     match format {
-        OutputFormat::Csv => crate::io::csv::write_canonical(&args.out, &frf)?,
-        OutputFormat::Uff58 => crate::io::uff::write_uff58(&args.out, std::slice::from_ref(&frf))?,
+        OutputFormat::Csv => tyrefit::io::csv::write_canonical(&args.out, &frf)?,
+        OutputFormat::Uff58 => {
+            tyrefit::io::uff::write_uff58(&args.out, std::slice::from_ref(&frf))?
+        }
     }
     super::print_stdout(&format!(
         "wrote {} ({} frequencies, {} of the {kind} model)\n",

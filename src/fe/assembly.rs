@@ -4,11 +4,19 @@
 //! Matrices are assembled into a fixed compressed-column pattern (duplicates
 //! summed), so that one symbolic LU factorisation (faer `SymbolicLu`) serves
 //! every frequency and every circumferential harmonic.
+//!
+//! Parallelism: every factorisation and solve runs with the [`Par`] the
+//! caller gave the pattern ([`Pattern::with_parallelism`]; default
+//! sequential, the solvers parallelising over harmonics and frequencies
+//! with rayon). faer's global setting is neither read nor set.
 
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, Lu, SymbolicLlt, SymbolicLu};
+use std::sync::Arc;
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky as sp_chol;
+use faer::sparse::linalg::lu as sp_lu;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::Mat;
+use faer::{Conj, Mat, Par};
 use num_complex::Complex64;
 
 use crate::error::{Error, Result};
@@ -51,6 +59,31 @@ pub struct Pattern {
     /// Dimension.
     pub n: usize,
     symbolic: SymbolicSparseColMat<usize>,
+    par: Par,
+}
+
+/// The symbolic LU of a pattern, shared by every numeric factorisation on it.
+#[derive(Debug, Clone)]
+pub struct SymbolicLu(Arc<sp_lu::SymbolicLu<usize>>);
+
+/// A numeric sparse LU with the parallelism its solves use.
+#[derive(Debug)]
+pub struct SparseLu {
+    symbolic: Arc<sp_lu::SymbolicLu<usize>>,
+    numeric: sp_lu::NumericLu<usize, Complex64>,
+    par: Par,
+}
+
+/// The symbolic Cholesky of a pattern (lower triangle, AMD ordering).
+#[derive(Debug, Clone)]
+pub struct SymbolicLlt(Arc<sp_chol::SymbolicCholesky<usize>>);
+
+/// A numeric sparse Cholesky `LLᴴ` with the parallelism its solves use.
+#[derive(Debug)]
+pub struct SparseLlt {
+    symbolic: Arc<sp_chol::SymbolicCholesky<usize>>,
+    values: Vec<Complex64>,
+    par: Par,
 }
 
 impl Pattern {
@@ -68,7 +101,22 @@ impl Pattern {
         }
         let row_idx: Vec<usize> = pairs.iter().map(|&(r, _)| r).collect();
         let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-        Ok(Pattern { n, symbolic })
+        Ok(Pattern {
+            n,
+            symbolic,
+            par: Par::Seq,
+        })
+    }
+
+    /// The same pattern, its factorisations and solves run with `par`.
+    pub fn with_parallelism(mut self, par: Par) -> Self {
+        self.par = par;
+        self
+    }
+
+    /// The parallelism of the factorisations and solves on this pattern.
+    pub fn parallelism(&self) -> Par {
+        self.par
     }
 
     /// Number of stored entries.
@@ -88,8 +136,9 @@ impl Pattern {
     }
 
     /// The symbolic LU of this pattern (computed once, reused).
-    pub fn symbolic_lu(&self) -> Result<SymbolicLu<usize>> {
-        SymbolicLu::try_new(self.symbolic.as_ref())
+    pub fn symbolic_lu(&self) -> Result<SymbolicLu> {
+        sp_lu::factorize_symbolic_lu(self.symbolic.as_ref(), Default::default())
+            .map(|s| SymbolicLu(Arc::new(s)))
             .map_err(|e| Error::fe_solver(format!("sparse LU (symbolic) failed: {e:?}")))
     }
 
@@ -134,68 +183,123 @@ impl Pattern {
     }
 
     /// The symbolic Cholesky of this pattern (lower triangle, AMD ordering).
-    pub fn symbolic_llt(&self) -> Result<SymbolicLlt<usize>> {
-        SymbolicLlt::try_new(self.symbolic.as_ref(), faer::Side::Lower)
-            .map_err(|e| Error::fe_solver(format!("sparse Cholesky (symbolic) failed: {e:?}")))
+    pub fn symbolic_llt(&self) -> Result<SymbolicLlt> {
+        sp_chol::factorize_symbolic_cholesky(
+            self.symbolic.as_ref(),
+            faer::Side::Lower,
+            Default::default(),
+            Default::default(),
+        )
+        .map(|s| SymbolicLlt(Arc::new(s)))
+        .map_err(|e| Error::fe_solver(format!("sparse Cholesky (symbolic) failed: {e:?}")))
     }
 
     /// Cholesky `LLᴴ` of Hermitian positive definite `values` on this pattern.
-    pub fn factor_llt(
-        &self,
-        sym: &SymbolicLlt<usize>,
-        values: &[Complex64],
-    ) -> Result<Llt<usize, Complex64>> {
+    pub fn factor_llt(&self, sym: &SymbolicLlt, values: &[Complex64]) -> Result<SparseLlt> {
+        let symbolic = sym.0.clone();
         let a = SparseColMatRef::new(self.symbolic.as_ref(), values);
-        Llt::try_new_with_symbolic(sym.clone(), a, faer::Side::Lower).map_err(|e| {
-            Error::fe_solver(format!(
-                "stiffness not positive definite (is the tyre clamped at the beads?): {e:?}"
-            ))
+        let mut l = vec![Complex64::new(0.0, 0.0); symbolic.len_val()];
+        let scratch =
+            symbolic.factorize_numeric_llt_scratch::<Complex64>(self.par, Default::default());
+        symbolic
+            .factorize_numeric_llt(
+                &mut l,
+                a,
+                faer::Side::Lower,
+                Default::default(),
+                self.par,
+                MemStack::new(&mut MemBuffer::new(scratch)),
+                Default::default(),
+            )
+            .map_err(|e| {
+                Error::fe_solver(format!(
+                    "stiffness not positive definite (is the tyre clamped at the beads?): {e:?}"
+                ))
+            })?;
+        Ok(SparseLlt {
+            symbolic,
+            values: l,
+            par: self.par,
         })
     }
 
     /// Factorise `values` (on this pattern) with the given symbolic LU.
-    pub fn factor(
-        &self,
-        sym: &SymbolicLu<usize>,
-        values: &[Complex64],
-    ) -> Result<Lu<usize, Complex64>> {
+    pub fn factor(&self, sym: &SymbolicLu, values: &[Complex64]) -> Result<SparseLu> {
+        let symbolic = sym.0.clone();
         let a = SparseColMatRef::new(self.symbolic.as_ref(), values);
-        Lu::try_new_with_symbolic(sym.clone(), a).map_err(|e| {
-            Error::fe_solver(format!(
-                "sparse LU failed (singular dynamic stiffness?): {e:?}"
-            ))
+        let mut numeric = sp_lu::NumericLu::new();
+        let scratch =
+            symbolic.factorize_numeric_lu_scratch::<Complex64>(self.par, Default::default());
+        symbolic
+            .factorize_numeric_lu(
+                &mut numeric,
+                a,
+                self.par,
+                MemStack::new(&mut MemBuffer::new(scratch)),
+                Default::default(),
+            )
+            .map_err(|e| {
+                Error::fe_solver(format!(
+                    "sparse LU failed (singular dynamic stiffness?): {e:?}"
+                ))
+            })?;
+        Ok(SparseLu {
+            symbolic,
+            numeric,
+            par: self.par,
         })
     }
 }
 
-/// Solve `A x = b` with a factorisation (b overwritten by x).
-pub fn solve(lu: &Lu<usize, Complex64>, b: &mut [Complex64]) {
+/// `b` as a one-column matrix, `f` applied to it, the result copied back.
+fn in_column(b: &mut [Complex64], f: impl FnOnce(faer::MatMut<'_, Complex64>)) {
     let n = b.len();
     let mut m = Mat::<Complex64>::from_fn(n, 1, |i, _| b[i]);
-    lu.solve_in_place(m.as_mut());
+    f(m.as_mut());
     for (i, v) in b.iter_mut().enumerate() {
         *v = m[(i, 0)];
     }
+}
+
+/// Solve `A x = b` with a factorisation (b overwritten by x).
+pub fn solve(lu: &SparseLu, b: &mut [Complex64]) {
+    let scratch = lu.symbolic.solve_in_place_scratch::<Complex64>(1, lu.par);
+    in_column(b, |m| {
+        sp_lu::LuRef::new_unchecked(&lu.symbolic, &lu.numeric).solve_in_place_with_conj(
+            Conj::No,
+            m,
+            lu.par,
+            MemStack::new(&mut MemBuffer::new(scratch)),
+        )
+    });
 }
 
 /// Solve `A x = b` with a Cholesky factorisation (b overwritten by x).
-pub fn solve_llt(llt: &Llt<usize, Complex64>, b: &mut [Complex64]) {
-    let n = b.len();
-    let mut m = Mat::<Complex64>::from_fn(n, 1, |i, _| b[i]);
-    llt.solve_in_place(m.as_mut());
-    for (i, v) in b.iter_mut().enumerate() {
-        *v = m[(i, 0)];
-    }
+pub fn solve_llt(llt: &SparseLlt, b: &mut [Complex64]) {
+    let scratch = llt.symbolic.solve_in_place_scratch::<Complex64>(1, llt.par);
+    in_column(b, |m| {
+        sp_chol::LltRef::new(&llt.symbolic, &llt.values).solve_in_place_with_conj(
+            Conj::No,
+            m,
+            llt.par,
+            MemStack::new(&mut MemBuffer::new(scratch)),
+        )
+    });
 }
 
 /// Solve `Aᵀ x = b` with a factorisation (b overwritten by x).
-pub fn solve_transpose(lu: &Lu<usize, Complex64>, b: &mut [Complex64]) {
-    let n = b.len();
-    let mut m = Mat::<Complex64>::from_fn(n, 1, |i, _| b[i]);
-    lu.solve_transpose_in_place(m.as_mut());
-    for (i, v) in b.iter_mut().enumerate() {
-        *v = m[(i, 0)];
-    }
+pub fn solve_transpose(lu: &SparseLu, b: &mut [Complex64]) {
+    let scratch = lu
+        .symbolic
+        .solve_transpose_in_place_scratch::<Complex64>(1, lu.par);
+    in_column(b, |m| {
+        sp_lu::LuRef::new_unchecked(&lu.symbolic, &lu.numeric).solve_transpose_in_place_with_conj(
+            Conj::No,
+            m,
+            lu.par,
+            MemStack::new(&mut MemBuffer::new(scratch)),
+        )
+    });
 }
 
 /// Proportional damping and structural loss factor.
@@ -233,36 +337,86 @@ impl Damping {
     }
 }
 
+/// The Cholesky factor `L` (lower, strictly upper part zero) of a dense
+/// Hermitian positive definite matrix, computed with `par`.
+fn dense_llt<T: faer::traits::ComplexField>(a: Mat<T>, par: Par) -> Result<Mat<T>> {
+    use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
+    let n = a.nrows();
+    let mut l = a;
+    let req = cholesky_in_place_scratch::<T>(n, par, Default::default());
+    cholesky_in_place(
+        l.as_mut(),
+        Default::default(),
+        par,
+        MemStack::new(&mut MemBuffer::new(req)),
+        Default::default(),
+    )
+    .map_err(|e| Error::fe_solver(format!("mass matrix not positive definite: {e:?}")))?;
+    for j in 1..n {
+        for i in 0..j {
+            l[(i, j)] = faer::traits::math_utils::zero::<T>();
+        }
+    }
+    Ok(l)
+}
+
+/// Eigenvalues (ascending) and eigenvectors of a dense self-adjoint matrix
+/// (its lower triangle), computed with `par`.
+fn dense_evd<T: faer::traits::ComplexField>(
+    a: faer::MatRef<'_, T>,
+    par: Par,
+) -> Result<(Vec<T::Real>, Mat<T>)> {
+    use faer::linalg::evd::{self_adjoint_evd, self_adjoint_evd_scratch, ComputeEigenvectors};
+    let n = a.nrows();
+    let mut u = Mat::<T>::zeros(n, n);
+    let mut s = faer::diag::Diag::<T>::zeros(n);
+    let req = self_adjoint_evd_scratch::<T>(n, ComputeEigenvectors::Yes, par, Default::default());
+    self_adjoint_evd(
+        a,
+        s.as_mut(),
+        Some(u.as_mut()),
+        par,
+        MemStack::new(&mut MemBuffer::new(req)),
+        Default::default(),
+    )
+    .map_err(|e| Error::fe_solver(format!("eigen-solver failed: {e:?}")))?;
+    let vals = s
+        .column_vector()
+        .iter()
+        .map(|v| faer::traits::math_utils::real(v))
+        .collect();
+    Ok((vals, u))
+}
+
 /// Generalised symmetric eigenproblem `K φ = λ M φ` (dense, real, row-major
 /// inputs of size n × n, M positive definite): `M = L Lᵀ`,
 /// `C = L⁻¹ K L⁻ᵀ`, `φ = L⁻ᵀ y`. Eigenvalues ascending, eigenvectors
-/// column-major `n × n` (M-normalised).
-pub fn generalized_eigen_real(k: &[f64], m: &[f64], n: usize) -> Result<(Vec<f64>, Vec<f64>)> {
+/// column-major `n × n` (M-normalised). Computed with `par`.
+pub fn generalized_eigen_real(
+    k: &[f64],
+    m: &[f64],
+    n: usize,
+    par: Par,
+) -> Result<(Vec<f64>, Vec<f64>)> {
     use faer::linalg::triangular_solve::{
         solve_lower_triangular_in_place, solve_upper_triangular_in_place,
     };
-    use faer::{Par, Side};
     let km = Mat::<f64>::from_fn(n, n, |i, j| k[i * n + j]);
     let mm = Mat::<f64>::from_fn(n, n, |i, j| m[i * n + j]);
-    let llt = mm
-        .llt(Side::Lower)
-        .map_err(|e| Error::fe_solver(format!("mass matrix not positive definite: {e:?}")))?;
-    let l = llt.L();
+    let lm = dense_llt(mm, par)?;
+    let l = lm.as_ref();
     let mut x = km;
-    solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq);
+    solve_lower_triangular_in_place(l, x.as_mut(), par);
     let mut c = x.transpose().to_owned();
-    solve_lower_triangular_in_place(l, c.as_mut(), Par::Seq);
+    solve_lower_triangular_in_place(l, c.as_mut(), par);
     // faer 0.24's self_adjoint_eigen (with vectors) loses accuracy on
     // matrices of large norm (measured: 2e-4 relative reconstruction error
     // at ‖C‖ ≈ 1e13, exact after scaling), so solve the scaled problem.
     let scale = c.norm_max().max(f64::MIN_POSITIVE);
     let cs = Mat::<f64>::from_fn(n, n, |i, j| c[(i, j)] / scale);
-    let evd = cs
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|e| Error::fe_solver(format!("eigen-solver failed: {e:?}")))?;
-    let vals: Vec<f64> = evd.S().column_vector().iter().map(|v| v * scale).collect();
-    let mut phi = evd.U().to_owned();
-    solve_upper_triangular_in_place(l.transpose(), phi.as_mut(), Par::Seq);
+    let (s, mut phi) = dense_evd(cs.as_ref(), par)?;
+    let vals: Vec<f64> = s.iter().map(|v| v * scale).collect();
+    solve_upper_triangular_in_place(l.transpose(), phi.as_mut(), par);
     let mut vecs = vec![0.0; n * n];
     for j in 0..n {
         for i in 0..n {
@@ -274,40 +428,30 @@ pub fn generalized_eigen_real(k: &[f64], m: &[f64], n: usize) -> Result<(Vec<f64
 
 /// Generalised Hermitian eigenproblem `K φ = λ M φ` (dense complex,
 /// row-major, M Hermitian positive definite); as [`generalized_eigen_real`]
-/// with `C = L⁻¹ K L⁻ᴴ`, `φ = L⁻ᴴ y`.
+/// with `C = L⁻¹ K L⁻ᴴ`, `φ = L⁻ᴴ y`. Computed with `par`.
 pub fn generalized_eigen_complex(
     k: &[Complex64],
     m: &[Complex64],
     n: usize,
+    par: Par,
 ) -> Result<(Vec<f64>, Vec<Complex64>)> {
     use faer::linalg::triangular_solve::{
         solve_lower_triangular_in_place, solve_upper_triangular_in_place,
     };
-    use faer::{Par, Side};
     let km = Mat::<Complex64>::from_fn(n, n, |i, j| k[i * n + j]);
     let mm = Mat::<Complex64>::from_fn(n, n, |i, j| m[i * n + j]);
-    let llt = mm
-        .llt(Side::Lower)
-        .map_err(|e| Error::fe_solver(format!("mass matrix not positive definite: {e:?}")))?;
-    let l = llt.L();
+    let lm = dense_llt(mm, par)?;
+    let l = lm.as_ref();
     let mut x = km;
-    solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq);
+    solve_lower_triangular_in_place(l, x.as_mut(), par);
     let mut c = x.adjoint().to_owned();
-    solve_lower_triangular_in_place(l, c.as_mut(), Par::Seq);
+    solve_lower_triangular_in_place(l, c.as_mut(), par);
     // scaled, as in the real case
     let scale = c.norm_max().max(f64::MIN_POSITIVE);
     let cs = Mat::<Complex64>::from_fn(n, n, |i, j| c[(i, j)] / scale);
-    let evd = cs
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|e| Error::fe_solver(format!("eigen-solver failed: {e:?}")))?;
-    let vals: Vec<f64> = evd
-        .S()
-        .column_vector()
-        .iter()
-        .map(|v| v.re * scale)
-        .collect();
-    let mut phi = evd.U().to_owned();
-    solve_upper_triangular_in_place(l.adjoint(), phi.as_mut(), Par::Seq);
+    let (s, mut phi) = dense_evd(cs.as_ref(), par)?;
+    let vals: Vec<f64> = s.iter().map(|v| v * scale).collect();
+    solve_upper_triangular_in_place(l.adjoint(), phi.as_mut(), par);
     let mut vecs = vec![Complex64::new(0.0, 0.0); n * n];
     for j in 0..n {
         for i in 0..n {

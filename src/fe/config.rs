@@ -35,7 +35,7 @@ use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 /// Which FE solver.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
     /// One sector with the Bloch condition, summed over harmonics.
     Periodic,
@@ -462,15 +462,18 @@ pub fn compute(
 ) -> Result<Response> {
     let (drive, receivers) = config.patches();
     match method {
-        Method::Harmonic => HarmonicModel::new(mesh)?.receptance(
-            frequency_hz,
-            &drive,
-            &receivers,
-            &config.damping,
-            &config.harmonic,
-            &config.solve,
-        ),
+        Method::Harmonic => HarmonicModel::new(mesh)?
+            .with_parallelism(config.solve.parallelism)
+            .receptance(
+                frequency_hz,
+                &drive,
+                &receivers,
+                &config.damping,
+                &config.harmonic,
+                &config.solve,
+            ),
         Method::Periodic => PeriodicModel::new(mesh, config.sectors, config.theta_order)?
+            .with_parallelism(config.solve.parallelism)
             .receptance(
                 frequency_hz,
                 &drive,
@@ -481,6 +484,7 @@ pub fn compute(
         Method::Full => {
             check_full_size(mesh, config.sectors, config.theta_order)?;
             FullModel::new(mesh, config.sectors, config.theta_order)?
+                .with_parallelism(config.solve.parallelism)
         }
         .receptance(frequency_hz, &drive, &receivers, &config.damping),
     }
@@ -497,13 +501,14 @@ pub fn modes(
     let mut out = Vec::new();
     match method {
         Method::Harmonic => {
-            let m = HarmonicModel::new(mesh)?;
+            let m = HarmonicModel::new(mesh)?.with_parallelism(config.solve.parallelism);
             for n in 0..=max_order {
                 out.extend(m.modes(n, count)?);
             }
         }
         Method::Periodic | Method::Full => {
-            let m = PeriodicModel::new(mesh, config.sectors, config.theta_order)?;
+            let m = PeriodicModel::new(mesh, config.sectors, config.theta_order)?
+                .with_parallelism(config.solve.parallelism);
             for k in 0..=max_order.min(config.sectors / 2) {
                 out.extend(m.modes(k, count)?);
             }

@@ -28,6 +28,13 @@ pub struct FullModel<'a> {
 }
 
 impl<'a> FullModel<'a> {
+    /// The same model, its factorisations and solves run with `par`
+    /// (default sequential; see [`crate::fe::SolveOptions::parallelism`]).
+    pub fn with_parallelism(mut self, par: faer::Par) -> Self {
+        self.pattern = self.pattern.with_parallelism(par);
+        self
+    }
+
     /// Assemble N sectors.
     pub fn new(mesh: &'a Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
         let sector = Sector::new(mesh, sectors, theta_order)?;

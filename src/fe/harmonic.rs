@@ -60,6 +60,13 @@ pub struct HarmonicModel<'a> {
 }
 
 impl<'a> HarmonicModel<'a> {
+    /// The same model, its factorisations and solves run with `par`
+    /// (default sequential; see [`crate::fe::SolveOptions::parallelism`]).
+    pub fn with_parallelism(mut self, par: faer::Par) -> Self {
+        self.pattern = self.pattern.with_parallelism(par);
+        self
+    }
+
     /// Number the DOFs and build the sparsity pattern.
     pub fn new(mesh: &'a Mesh2d) -> Result<Self> {
         mesh.validate()?;
@@ -153,7 +160,7 @@ impl<'a> HarmonicModel<'a> {
         let nd = self.dofs.count;
         let kd = self.pattern.to_dense(&k);
         let md = self.pattern.to_dense(&m);
-        let (vals, vecs) = generalized_eigen_real(&kd, &md, nd)?;
+        let (vals, vecs) = generalized_eigen_real(&kd, &md, nd, self.pattern.parallelism())?;
         let comp = component_of(&self.dofs);
         Ok(vals
             .iter()

@@ -36,7 +36,7 @@ pub use excitation::Patch;
 pub use mesh::{Grooves, Mesh2d, TyreSection};
 
 /// How each harmonic is solved.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Solver {
     /// One sparse LU per harmonic and frequency (exact for the mesh).
     Direct,
@@ -45,13 +45,20 @@ pub enum Solver {
     Modal,
 }
 
-/// Solver choice and the modal cut-off.
+/// Solver choice, the modal cut-off and the parallelism of each
+/// factorisation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveOptions {
     /// Direct or modal.
     pub solver: Solver,
     /// Modal cut-off as a multiple of the highest frequency computed.
     pub cutoff_factor: f64,
+    /// Parallelism inside each sparse factorisation, solve and dense
+    /// eigen-solve (faer's `Par`). The solvers already run harmonics and
+    /// frequencies in parallel with rayon, so the default is sequential
+    /// (nested parallelism thrashes); the library never reads or sets
+    /// faer's global parallelism.
+    pub parallelism: faer::Par,
 }
 
 impl Default for SolveOptions {
@@ -59,6 +66,7 @@ impl Default for SolveOptions {
         SolveOptions {
             solver: Solver::Modal,
             cutoff_factor: 2.5,
+            parallelism: faer::Par::Seq,
         }
     }
 }

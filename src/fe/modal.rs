@@ -17,7 +17,7 @@
 //! converged (or the Krylov space is invariant, which makes the result exact).
 //! One sparse Cholesky of K per harmonic replaces one LU per frequency.
 
-use faer::sparse::linalg::solvers::SymbolicLlt;
+use crate::fe::assembly::SymbolicLlt;
 use faer::{Col, ColRef, MatRef};
 use num_complex::Complex64;
 
@@ -65,7 +65,7 @@ fn dot(a: &[Complex64], b: &[Complex64]) -> Complex64 {
 #[allow(clippy::too_many_arguments)]
 pub fn modal_terms(
     pattern: &Pattern,
-    sym: &SymbolicLlt<usize>,
+    sym: &SymbolicLlt,
     k: &[Complex64],
     m: &[Complex64],
     drive: &[Complex64],
@@ -161,7 +161,7 @@ pub fn modal_terms(
                 t[(i + 1) * mlen + i] = beta[i];
             }
         }
-        let (theta, s) = generalized_eigen_real(&t, &id, mlen)?;
+        let (theta, s) = generalized_eigen_real(&t, &id, mlen, pattern.parallelism())?;
         let blast = *beta.last().unwrap_or(&0.0);
         let invariant = blast == 0.0;
         let tmax = theta.iter().cloned().fold(0.0, f64::max);

@@ -139,6 +139,13 @@ pub struct PeriodicModel<'a> {
 }
 
 impl<'a> PeriodicModel<'a> {
+    /// The same model, its factorisations and solves run with `par`
+    /// (default sequential; see [`crate::fe::SolveOptions::parallelism`]).
+    pub fn with_parallelism(mut self, par: faer::Par) -> Self {
+        self.pattern = self.pattern.with_parallelism(par);
+        self
+    }
+
     /// Build the reduced pattern and the phase-split matrices.
     pub fn new(mesh: &'a Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
         let sector = Sector::new(mesh, sectors, theta_order)?;
@@ -217,7 +224,7 @@ impl<'a> PeriodicModel<'a> {
         let zero = Complex64::new(0.0, 0.0);
         let kd = self.pattern.to_dense_complex(&self.values(k, one, zero));
         let md = self.pattern.to_dense_complex(&self.values(k, zero, one));
-        let (vals, vecs) = generalized_eigen_complex(&kd, &md, n)?;
+        let (vals, vecs) = generalized_eigen_complex(&kd, &md, n, self.pattern.parallelism())?;
         let comp2 = component_of(&self.sector.dofs);
         let nf = self.sector.dofs.count;
         Ok(vals
