@@ -56,7 +56,10 @@ pub struct TyreDescription {
 }
 
 impl TyreDescription {
-    /// Read a TOML (`.toml`) or JSON (`.json`) tyre file.
+    /// Read a TOML (`.toml`) or JSON (`.json`) tyre file: parse it
+    /// ([`read_document`]), then check its sections ([`check_sections`]),
+    /// the keys of the shared and model sections ([`check_keys`]) and the
+    /// ranges of the shared values, each error located in the file.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         let ext = path
@@ -64,110 +67,22 @@ impl TyreDescription {
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
-        let document: BTreeMap<String, Value> = match ext.as_str() {
-            "toml" => {
-                let v: toml::Table = toml::from_str(&text).map_err(|e| {
-                    let line = e
-                        .span()
-                        .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
-                    Error::parse(path, line, format!("invalid TOML: {}", e.message()))
-                })?;
-                // JSON has no NaN or infinity (they would turn into `null`): refuse them
-                // here, where the TOML value still says what the file wrote
-                if let Some((section, key, x)) = non_finite_float(&v) {
-                    let shown = if x.is_nan() {
-                        "nan".to_string()
-                    } else {
-                        format!("{x}")
-                    };
-                    let name = if section.is_empty() {
-                        key.clone()
-                    } else {
-                        format!("[{section}] {key}")
-                    };
-                    return Err(Error::parse(
-                        path,
-                        toml_key_line(&text, &section, &key),
-                        format!("{name}: expected a finite number, got {shown}"),
-                    ));
-                }
-                let json =
-                    serde_json::to_value(v).map_err(|e| Error::parse(path, None, e.to_string()))?;
-                match json {
-                    Value::Object(m) => m.into_iter().collect(),
-                    _ => return Err(Error::parse(path, None, "expected a table at top level")),
-                }
-            }
-            "json" => {
-                let v: Value = serde_json::from_str(&text).map_err(|e| {
-                    Error::parse(path, Some(e.line()), format!("invalid JSON: {e}"))
-                })?;
-                match v {
-                    Value::Object(m) => m.into_iter().collect(),
-                    _ => return Err(Error::parse(path, None, "expected an object at top level")),
-                }
-            }
-            _ => {
-                return Err(Error::parse(
-                    path,
-                    None,
-                    "tyre files must end in .toml or .json",
-                ))
-            }
-        };
-        for k in document.keys() {
-            if !KNOWN_SECTIONS.contains(&k.as_str()) {
-                return Err(Error::parse(
-                    path,
-                    None,
-                    format!(
-                        "unknown section `{k}` (known: {})",
-                        KNOWN_SECTIONS.join(", ")
-                    ),
-                ));
-            }
-        }
+        let document = read_document(path, &text, &ext)?;
+        check_sections(path, &document)?;
         let toml_text = (ext == "toml").then_some(text.as_str());
-        // The shared sections have a fixed set of keys: a misspelt one (say
-        // `rim_mas_kg`) would otherwise be ignored and its default used.
-        for (section, known) in SHARED_KEYS {
-            if let Some(Value::Object(map)) = document.get(section) {
-                for k in map.keys() {
-                    if !known.contains(&k.as_str()) {
-                        return Err(Error::parse(
-                            path,
-                            toml_text.and_then(|t| toml_key_line(t, section, k)),
-                            format!("[{section}] {k}: unknown key (known: {})", known.join(", ")),
-                        ));
-                    }
-                }
-            }
-        }
-        // The model sections hold the model's parameters by key: a misspelt
-        // one is refused here, with its line, whichever model is fitted.
-        for kind in ModelKind::ALL {
-            if let Some(Value::Object(map)) = document.get(kind.name()) {
-                if let Some(k) = map.keys().find(|k| !kind.keys().contains(&k.as_str())) {
-                    return Err(Error::TyreValue {
-                        path: path.display().to_string(),
-                        line: toml_text.and_then(|t| toml_key_line(t, kind.name(), k)),
-                        section: kind.name().into(),
-                        key: k.clone(),
-                        why: format!("not a {kind} parameter (known: {})", kind.keys().join(", ")),
-                    });
-                }
-            }
-        }
+        check_keys(path, &document, toml_text)?;
         let tyre = TyreDescription {
             path: Some(path.to_path_buf()),
             document,
         };
-        if let Some((section, key, message)) = tyre.out_of_range() {
-            return Err(Error::parse(
-                path,
-                toml_text.and_then(|t| toml_key_line(t, section, key)),
-                format!("[{section}] {key}: {message}"),
-            ));
+        if let Some((section, key, why)) = tyre.out_of_range() {
+            return Err(Error::TyreValue {
+                path: path.display().to_string(),
+                line: toml_text.and_then(|t| toml_key_line(t, section, key)),
+                section: section.into(),
+                key: key.into(),
+                why,
+            });
         }
         Ok(tyre)
     }
@@ -323,6 +238,125 @@ impl TyreDescription {
             why,
         }
     }
+}
+
+/// The document of a tyre file's text, as JSON (TOML converted; a NaN or
+/// infinite TOML float refused where the file wrote it).
+fn read_document(path: &Path, text: &str, ext: &str) -> Result<BTreeMap<String, Value>> {
+    let document: BTreeMap<String, Value> = match ext {
+        "toml" => {
+            let v: toml::Table = toml::from_str(text).map_err(|e| {
+                let line = e
+                    .span()
+                    .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+                Error::parse(path, line, format!("invalid TOML: {}", e.message()))
+            })?;
+            // JSON has no NaN or infinity (they would turn into `null`): refuse them
+            // here, where the TOML value still says what the file wrote
+            if let Some((section, key, x)) = non_finite_float(&v) {
+                let shown = if x.is_nan() {
+                    "nan".to_string()
+                } else {
+                    format!("{x}")
+                };
+                let name = if section.is_empty() {
+                    key.clone()
+                } else {
+                    format!("[{section}] {key}")
+                };
+                return Err(Error::parse(
+                    path,
+                    toml_key_line(text, &section, &key),
+                    format!("{name}: expected a finite number, got {shown}"),
+                ));
+            }
+            let json =
+                serde_json::to_value(v).map_err(|e| Error::parse(path, None, e.to_string()))?;
+            match json {
+                Value::Object(m) => m.into_iter().collect(),
+                _ => return Err(Error::parse(path, None, "expected a table at top level")),
+            }
+        }
+        "json" => {
+            let v: Value = serde_json::from_str(text)
+                .map_err(|e| Error::parse(path, Some(e.line()), format!("invalid JSON: {e}")))?;
+            match v {
+                Value::Object(m) => m.into_iter().collect(),
+                _ => return Err(Error::parse(path, None, "expected an object at top level")),
+            }
+        }
+        _ => {
+            return Err(Error::parse(
+                path,
+                None,
+                "tyre files must end in .toml or .json",
+            ))
+        }
+    };
+    Ok(document)
+}
+
+/// Every top-level key is a known section.
+fn check_sections(path: &Path, document: &BTreeMap<String, Value>) -> Result<()> {
+    match document
+        .keys()
+        .find(|k| !KNOWN_SECTIONS.contains(&k.as_str()))
+    {
+        Some(k) => Err(Error::parse(
+            path,
+            None,
+            format!(
+                "unknown section `{k}` (known: {})",
+                KNOWN_SECTIONS.join(", ")
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The shared sections have a fixed set of keys (a misspelt one, say
+/// `rim_mas_kg`, would otherwise be ignored and its default used), and the
+/// model sections hold their model's parameters by key: an unknown key is
+/// refused here, with its line, whichever model is fitted.
+fn check_keys(
+    path: &Path,
+    document: &BTreeMap<String, Value>,
+    toml_text: Option<&str>,
+) -> Result<()> {
+    let unknown = |section: &str, key: &str, known: &[&str], what: String| Error::TyreValue {
+        path: path.display().to_string(),
+        line: toml_text.and_then(|t| toml_key_line(t, section, key)),
+        section: section.into(),
+        key: key.into(),
+        why: format!("{what} (known: {})", known.join(", ")),
+    };
+    let keys_of = |section: &str| match document.get(section) {
+        Some(Value::Object(map)) => map.keys().cloned().collect(),
+        _ => Vec::new(),
+    };
+    for (section, known) in SHARED_KEYS {
+        if let Some(k) = keys_of(section)
+            .iter()
+            .find(|k| !known.contains(&k.as_str()))
+        {
+            return Err(unknown(section, k, known, "unknown key".into()));
+        }
+    }
+    for kind in ModelKind::ALL {
+        let known = kind.keys();
+        if let Some(k) = keys_of(kind.name())
+            .iter()
+            .find(|k| !known.contains(&k.as_str()))
+        {
+            return Err(unknown(
+                kind.name(),
+                k,
+                known,
+                format!("not a {kind} parameter"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The first NaN or infinite float in a TOML document: (section, key, value).

@@ -97,22 +97,9 @@ impl From<SolverArg> for tyrefit::fe::Solver {
     }
 }
 
-/// Run `tyrefit fe`.
-pub fn run(args: &Args) -> Result<()> {
-    let method = Method::from(args.method);
-    if args.modes_max_order > crate::cli::modes::MAX_ORDER {
-        return Err(CliError::Usage(format!(
-            "--modes-max-order {}: at most {}",
-            args.modes_max_order,
-            crate::cli::modes::MAX_ORDER
-        )));
-    }
-    if args.modes && args.modes_count == 0 {
-        return Err(CliError::Usage(
-            "--modes-count 0: the dispersion table needs at least one frequency per order".into(),
-        ));
-    }
-    let format = super::convert::output_format(&args.out)?;
+/// The FE configuration of the tyre file with the command line's
+/// overrides, and the built-in values it had to use (warned).
+fn configure(args: &Args, method: Method) -> Result<(FeConfig, Vec<String>)> {
     let tyre = TyreDescription::load(&args.tyre)?;
     let mut config = FeConfig::from_tyre(&tyre)?;
     // The section's dimensions and material not in the tyre file are the
@@ -148,6 +135,144 @@ pub fn run(args: &Args) -> Result<()> {
         }
         config.solve.solver = s.into();
     }
+    Ok((config, defaults))
+}
+
+/// What the mobility files say about how they were computed (`# key: value`
+/// lines / UFF labels).
+struct Provenance<'a> {
+    args: &'a Args,
+    method: Method,
+    config: &'a FeConfig,
+    mesh: &'a tyrefit::fe::Mesh2d,
+    mesh_notes: &'a [String],
+    defaults: &'a [String],
+    command: &'a str,
+    harmonics: usize,
+    seconds: f64,
+}
+
+impl Provenance<'_> {
+    fn labels(&self) -> Vec<(&'static str, String)> {
+        let (config, mesh) = (self.config, self.mesh);
+        let (_, mass) = mesh.area_and_ring_mass();
+        let mut labels = vec![
+            (
+                "source",
+                "computed by tyrefit (finite-element model)".to_string(),
+            ),
+            ("command", self.command.to_string()),
+            ("tyre", self.args.tyre.display().to_string()),
+            ("method", self.method.name().to_string()),
+            (
+                "tread",
+                if self.args.grooved {
+                    "grooved"
+                } else {
+                    "smooth"
+                }
+                .to_string(),
+            ),
+            ("elements", mesh.elements.len().to_string()),
+            ("nodes_2d", mesh.node_count().to_string()),
+            ("tyre_mass_kg", format!("{mass:.4}")),
+            ("patch_radius_m", config.patch_radius_m.to_string()),
+            (
+                "damping",
+                format!(
+                    "alpha {} 1/s, beta {} s, loss factor {}",
+                    config.damping.alpha_per_s, config.damping.beta_s, config.damping.loss_factor
+                ),
+            ),
+            ("harmonics_summed", self.harmonics.to_string()),
+            ("compute_seconds", format!("{:.2}", self.seconds)),
+        ];
+        if !self.defaults.is_empty() {
+            labels.push(("builtin_defaults", self.defaults.join("; ")));
+        }
+        if !self.mesh_notes.is_empty() {
+            labels.push((
+                "mesh_notes",
+                self.mesh_notes.join("; ").replace(['\n', '\r'], " "),
+            ));
+        }
+        if self.method != Method::Harmonic {
+            labels.push(("sectors", config.sectors.to_string()));
+        }
+        if self.method != Method::Full {
+            labels.push((
+                "solver",
+                match config.solve.solver {
+                    tyrefit::fe::Solver::Modal => format!(
+                        "modal (Lanczos, cut-off {} × f_max, second-order residual)",
+                        config.solve.cutoff_factor
+                    ),
+                    tyrefit::fe::Solver::Direct => "direct sparse LU per frequency".into(),
+                },
+            ));
+        }
+        labels
+    }
+}
+
+/// The dispersion table `<out stem>.modes.json` and `.modes.csv`.
+fn write_modes(
+    args: &Args,
+    method: Method,
+    config: &FeConfig,
+    mesh: &tyrefit::fe::Mesh2d,
+    command: &str,
+) -> Result<()> {
+    if method != Method::Harmonic && args.modes_max_order > config.sectors / 2 {
+        eprintln!(
+            "note: --modes-max-order {}: the periodic model with N = {} sectors has orders 0..={} only",
+            args.modes_max_order,
+            config.sectors,
+            config.sectors / 2
+        );
+    }
+    let modes = fe::config::modes(config, mesh, method, args.modes_max_order, args.modes_count)?;
+    let doc = serde_json::json!({
+        "source": "computed by tyrefit (finite-element model)",
+        "command": command,
+        "method": match method { Method::Harmonic => "harmonic", _ => "periodic" },
+        "sectors": if method == Method::Harmonic { None } else { Some(config.sectors) },
+        "modes": modes,
+    });
+    let json = serde_json::to_string_pretty(&doc).map_err(|e| Error::Data(format!("JSON: {e}")))?;
+    write_atomic(&sibling(&args.out, "modes.json"), json.as_bytes())?;
+    let mut csv = String::from("order,index,frequency_hz,share_r,share_theta,share_z\n");
+    for m in &modes {
+        let _ = writeln!(
+            csv,
+            "{},{},{:.6},{:.4},{:.4},{:.4}",
+            m.order, m.index, m.frequency_hz, m.share_r, m.share_theta, m.share_z
+        );
+    }
+    Ok(write_atomic(
+        &sibling(&args.out, "modes.csv"),
+        csv.as_bytes(),
+    )?)
+}
+
+/// Run `tyrefit fe`: configure, mesh, compute, write the mobility (and the
+/// receiver's, and the dispersion table), print what was written.
+pub fn run(args: &Args) -> Result<()> {
+    let method = Method::from(args.method);
+    if args.modes_max_order > crate::cli::modes::MAX_ORDER {
+        return Err(CliError::Usage(format!(
+            "--modes-max-order {}: at most {}",
+            args.modes_max_order,
+            crate::cli::modes::MAX_ORDER
+        )));
+    }
+    if args.modes && args.modes_count == 0 {
+        return Err(CliError::Usage(
+            "--modes-count 0: the dispersion table needs at least one frequency per order".into(),
+        ));
+    }
+    let format = super::convert::output_format(&args.out)?;
+    let (config, defaults) = configure(args, method)?;
     let freqs = parse_grid(&args.freq)?;
     let (mesh, mesh_notes) = config.mesh_with_notes(args.grooved)?;
     for n in &mesh_notes {
@@ -157,57 +282,18 @@ pub fn run(args: &Args) -> Result<()> {
     let started = std::time::Instant::now();
     let resp = fe::config::compute(&config, &mesh, method, &freqs)?;
     let seconds = started.elapsed().as_secs_f64();
-    let (_, mass) = mesh.area_and_ring_mass();
-    let mut labels = vec![
-        (
-            "source",
-            "computed by tyrefit (finite-element model)".to_string(),
-        ),
-        ("command", command.clone()),
-        ("tyre", args.tyre.display().to_string()),
-        ("method", method.name().to_string()),
-        (
-            "tread",
-            if args.grooved { "grooved" } else { "smooth" }.to_string(),
-        ),
-        ("elements", mesh.elements.len().to_string()),
-        ("nodes_2d", mesh.node_count().to_string()),
-        ("tyre_mass_kg", format!("{mass:.4}")),
-        ("patch_radius_m", config.patch_radius_m.to_string()),
-        (
-            "damping",
-            format!(
-                "alpha {} 1/s, beta {} s, loss factor {}",
-                config.damping.alpha_per_s, config.damping.beta_s, config.damping.loss_factor
-            ),
-        ),
-        ("harmonics_summed", resp.harmonics.to_string()),
-        ("compute_seconds", format!("{seconds:.2}")),
-    ];
-    if !defaults.is_empty() {
-        labels.push(("builtin_defaults", defaults.join("; ")));
+    let labels = Provenance {
+        args,
+        method,
+        config: &config,
+        mesh: &mesh,
+        mesh_notes: &mesh_notes,
+        defaults: &defaults,
+        command: &command,
+        harmonics: resp.harmonics,
+        seconds,
     }
-    if !mesh_notes.is_empty() {
-        labels.push((
-            "mesh_notes",
-            mesh_notes.join("; ").replace(['\n', '\r'], " "),
-        ));
-    }
-    if method != Method::Harmonic {
-        labels.push(("sectors", config.sectors.to_string()));
-    }
-    if method != Method::Full {
-        labels.push((
-            "solver",
-            match config.solve.solver {
-                tyrefit::fe::Solver::Modal => format!(
-                    "modal (Lanczos, cut-off {} × f_max, second-order residual)",
-                    config.solve.cutoff_factor
-                ),
-                tyrefit::fe::Solver::Direct => "direct sparse LU per frequency".into(),
-            },
-        ));
-    }
+    .labels();
     let y = resp.mobility(0);
     write_mobility(
         &args.out,
@@ -222,41 +308,8 @@ pub fn run(args: &Args) -> Result<()> {
         let what = format!("receiver (θ = {} rad, z = {} m)", r.theta_rad, r.z_m);
         write_mobility(&p, format, &freqs, &resp.mobility(1), &labels, &what)?;
     }
-    if args.modes && method != Method::Harmonic && args.modes_max_order > config.sectors / 2 {
-        eprintln!(
-            "note: --modes-max-order {}: the periodic model with N = {} sectors has orders 0..={} only",
-            args.modes_max_order,
-            config.sectors,
-            config.sectors / 2
-        );
-    }
     if args.modes {
-        let modes = fe::config::modes(
-            &config,
-            &mesh,
-            method,
-            args.modes_max_order,
-            args.modes_count,
-        )?;
-        let doc = serde_json::json!({
-            "source": "computed by tyrefit (finite-element model)",
-            "command": command,
-            "method": match method { Method::Harmonic => "harmonic", _ => "periodic" },
-            "sectors": if method == Method::Harmonic { None } else { Some(config.sectors) },
-            "modes": modes,
-        });
-        let json =
-            serde_json::to_string_pretty(&doc).map_err(|e| Error::Data(format!("JSON: {e}")))?;
-        write_atomic(&sibling(&args.out, "modes.json"), json.as_bytes())?;
-        let mut csv = String::from("order,index,frequency_hz,share_r,share_theta,share_z\n");
-        for m in &modes {
-            let _ = writeln!(
-                csv,
-                "{},{},{:.6},{:.4},{:.4},{:.4}",
-                m.order, m.index, m.frequency_hz, m.share_r, m.share_theta, m.share_z
-            );
-        }
-        write_atomic(&sibling(&args.out, "modes.csv"), csv.as_bytes())?;
+        write_modes(args, method, &config, &mesh, &command)?;
     }
     let mut written = vec![args.out.display().to_string()];
     if config.receiver.is_some() {

@@ -290,6 +290,24 @@ impl<'a> ReportPage<'a> {
     /// The whole page.
     pub fn to_html(&self) -> String {
         let mut h = String::new();
+        self.head(&mut h);
+        self.source_section(&mut h);
+        self.plots_section(&mut h);
+        self.comparison_section(&mut h);
+        self.skipped_section(&mut h);
+        for (o, (name, model)) in self.outcomes.iter().zip(self.names.iter().zip(self.models)) {
+            model_heading(&mut h, o, name, *model);
+            parameter_table(&mut h, o);
+            resonance_table(&mut h, o);
+            residual_section(&mut h, o);
+            notes_list(&mut h, o);
+        }
+        footer(&mut h);
+        h
+    }
+
+    /// The document head and the title.
+    fn head(&self, h: &mut String) {
         let title = format!("tyrefit report — {}", self.label());
         let _ = write!(
             h,
@@ -301,7 +319,10 @@ impl<'a> ReportPage<'a> {
             esc(&title),
             esc(&title)
         );
-        // Source.
+    }
+
+    /// `Source`: the file, its format, hash, dataset, lines, unit, labels and loader warnings.
+    fn source_section(&self, h: &mut String) {
         h.push_str("<h2>Source</h2>\n<table>\n");
         let row = |h: &mut String, k: &str, v: &str| {
             let _ = writeln!(
@@ -311,23 +332,15 @@ impl<'a> ReportPage<'a> {
                 esc(v)
             );
         };
-        row(&mut h, "file", self.source.path.as_deref().unwrap_or("–"));
-        row(
-            &mut h,
-            "format",
-            self.source.format.as_deref().unwrap_or("–"),
-        );
-        row(
-            &mut h,
-            "sha256",
-            self.source.sha256.as_deref().unwrap_or("–"),
-        );
+        row(h, "file", self.source.path.as_deref().unwrap_or("–"));
+        row(h, "format", self.source.format.as_deref().unwrap_or("–"));
+        row(h, "sha256", self.source.sha256.as_deref().unwrap_or("–"));
         if let Some(d) = self.source.dataset {
-            row(&mut h, "dataset", &d.to_string());
+            row(h, "dataset", &d.to_string());
         }
         if let Some(m) = self.measured {
             row(
-                &mut h,
+                h,
                 "lines",
                 &format!(
                     "{} from {} to {} Hz",
@@ -337,17 +350,20 @@ impl<'a> ReportPage<'a> {
                 ),
             );
             if let Some(u) = &m.metadata().original_unit {
-                row(&mut h, "unit in file", u);
+                row(h, "unit in file", u);
             }
             for (k, v) in &m.metadata().labels {
-                row(&mut h, k, v);
+                row(h, k, v);
             }
             for w in &m.metadata().warnings {
-                row(&mut h, "loader warning", w);
+                row(h, "loader warning", w);
             }
         }
         h.push_str("</table>\n");
-        // Plots.
+    }
+
+    /// `Level`, `Phase` and `Residual` plots.
+    fn plots_section(&self, h: &mut String) {
         h.push_str("<h2>Level</h2>\n");
         h.push_str(&self.level_plot().to_svg(false));
         h.push_str("<p class=\"small\">Shaded: each model's validity band. Solid grey lines: measured resonances; dashed coloured lines: the fitted model's natural frequencies of the assigned modes (hover for values).</p>\n");
@@ -357,7 +373,10 @@ impl<'a> ReportPage<'a> {
             h.push_str("<h2>Residual</h2>\n");
             h.push_str(&p.to_svg(false));
         }
-        // Comparison.
+    }
+
+    /// The best model per one-third-octave band, when several were fitted.
+    fn comparison_section(&self, h: &mut String) {
         if !self.best_by_band.is_empty() {
             h.push_str("<h2>Which model fits best, per one-third-octave band</h2>\n");
             let runs = winner_runs(self.best_by_band);
@@ -407,6 +426,10 @@ impl<'a> ReportPage<'a> {
             }
             h.push_str("</table>\n");
         }
+    }
+
+    /// The models not fitted, with the reason.
+    fn skipped_section(&self, h: &mut String) {
         if !self.skipped.is_empty() {
             h.push_str("<h2>Models not fitted</h2>\n<ul>\n");
             for (m, r) in self.skipped {
@@ -414,133 +437,153 @@ impl<'a> ReportPage<'a> {
             }
             h.push_str("</ul>\n");
         }
-        // Per model.
-        for (o, (name, model)) in self.outcomes.iter().zip(self.names.iter().zip(self.models)) {
-            let _ = writeln!(h, "<h2>Model: {}</h2>", esc(name));
-            let (vlo, vhi) = model.validity_band_hz();
+    }
+}
+
+/// A model's heading and its optimiser line.
+fn model_heading(h: &mut String, o: &FitOutcome, name: &str, model: &dyn MobilityModel) {
+    let _ = writeln!(h, "<h2>Model: {}</h2>", esc(name));
+    let (vlo, vhi) = model.validity_band_hz();
+    let _ = writeln!(
+        h,
+        "<p class=\"small\">Validity band {}–{} Hz. Optimiser: {} after {} iterations ({}), cost {}.{}</p>",
+        fmt_num(vlo),
+        fmt_num(vhi),
+        if o.convergence.converged { "converged" } else { "not converged" },
+        o.convergence.iterations,
+        esc(&o.convergence.reason),
+        fmt_num(o.convergence.cost),
+        o.condition_number
+            .map(|c| format!(" Condition number of the scaled Jacobian {}.", fmt_num(c)))
+            .unwrap_or_default()
+    );
+}
+
+/// The parameters with unit, standard error, status and the estimate before refinement.
+fn parameter_table(h: &mut String, o: &FitOutcome) {
+    h.push_str("<table>\n<tr><th class=\"l\">parameter</th><th>value</th><th class=\"l\">unit</th><th>std error</th><th>rel. %</th><th class=\"l\">status</th>");
+    if o.estimate.is_some() {
+        h.push_str("<th>estimate before refinement</th>");
+    }
+    h.push_str("</tr>\n");
+    for (k, v) in &o.parameters {
+        let se = o.std_error.get(k).copied();
+        let status = o.parameter_status(k);
+        let _ = write!(
+            h,
+            "<tr><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td>",
+            esc(k),
+            fmt_num(*v),
+            crate::model::parameter_unit(k),
+            se.map(fmt_num).unwrap_or_else(|| "–".into()),
+            se.filter(|s| s.is_finite() && *v != 0.0)
+                .map(|s| format!("{:.2}", 100.0 * s / v.abs()))
+                .unwrap_or_else(|| "–".into()),
+            esc(status)
+        );
+        if let Some(e) = &o.estimate {
+            let _ = write!(
+                h,
+                "<td>{}</td>",
+                e.parameters
+                    .get(k)
+                    .map(|x| fmt_num(*x))
+                    .unwrap_or_else(|| "–".into())
+            );
+        }
+        h.push_str("</tr>\n");
+    }
+    h.push_str("</table>\n<p class=\"small\">Status: <i>fitted</i> (identified, with its standard error); <i>from step</i>: identified by a procedure step and not refined (the plate's s and η_s from the rim anti-resonance, or with --no-refine); <i>fitted, σ &gt; 100 %</i>: its standard error exceeds the value; <i>undetermined</i>: free, but the data do not determine it (its value is wherever the optimiser left it, not an identification); <i>given</i> in the tyre file's model section; <i>derived</i> from other parameters; <i>held</i>: from the tyre's geometry and material or a model default (the notes name skipped steps).</p>\n");
+}
+
+/// Measured against model resonances.
+fn resonance_table(h: &mut String, o: &FitOutcome) {
+    if !o.resonances.is_empty() {
+        h.push_str("<table>\n<tr><th>order</th><th class=\"l\">branch</th><th>measured (Hz)</th><th>model (Hz)</th><th>difference %</th><th>loss factor</th></tr>\n");
+        for r in &o.resonances {
             let _ = writeln!(
                 h,
-                "<p class=\"small\">Validity band {}–{} Hz. Optimiser: {} after {} iterations ({}), cost {}.{}</p>",
-                fmt_num(vlo),
-                fmt_num(vhi),
-                if o.convergence.converged { "converged" } else { "not converged" },
-                o.convergence.iterations,
-                esc(&o.convergence.reason),
-                fmt_num(o.convergence.cost),
-                o.condition_number
-                    .map(|c| format!(" Condition number of the scaled Jacobian {}.", fmt_num(c)))
-                    .unwrap_or_default()
+                "<tr><td>{}{}</td><td class=\"l\">{}</td><td>{:.2}</td><td>{:.2}</td><td>{:+.2}</td><td>{}</td></tr>",
+                r.order,
+                r.lateral_order.map(|l| format!(",{l}")).unwrap_or_default(),
+                esc(&r.branch),
+                r.measured_hz,
+                r.model_hz,
+                (1e4 * (r.model_hz - r.measured_hz) / r.measured_hz).round() / 1e2 + 0.0,
+                r.loss_factor.map(fmt_num).unwrap_or_else(|| "–".into())
             );
-            h.push_str("<table>\n<tr><th class=\"l\">parameter</th><th>value</th><th class=\"l\">unit</th><th>std error</th><th>rel. %</th><th class=\"l\">status</th>");
-            if o.estimate.is_some() {
-                h.push_str("<th>estimate before refinement</th>");
-            }
-            h.push_str("</tr>\n");
-            for (k, v) in &o.parameters {
-                let se = o.std_error.get(k).copied();
-                let status = o.parameter_status(k);
-                let _ = write!(
-                    h,
-                    "<tr><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td>",
-                    esc(k),
-                    fmt_num(*v),
-                    crate::model::parameter_unit(k),
-                    se.map(fmt_num).unwrap_or_else(|| "–".into()),
-                    se.filter(|s| s.is_finite() && *v != 0.0)
-                        .map(|s| format!("{:.2}", 100.0 * s / v.abs()))
-                        .unwrap_or_else(|| "–".into()),
-                    esc(status)
-                );
-                if let Some(e) = &o.estimate {
-                    let _ = write!(
-                        h,
-                        "<td>{}</td>",
-                        e.parameters
-                            .get(k)
-                            .map(|x| fmt_num(*x))
-                            .unwrap_or_else(|| "–".into())
-                    );
-                }
-                h.push_str("</tr>\n");
-            }
-            h.push_str("</table>\n<p class=\"small\">Status: <i>fitted</i> (identified, with its standard error); <i>from step</i>: identified by a procedure step and not refined (the plate's s and η_s from the rim anti-resonance, or with --no-refine); <i>fitted, σ &gt; 100 %</i>: its standard error exceeds the value; <i>undetermined</i>: free, but the data do not determine it (its value is wherever the optimiser left it, not an identification); <i>given</i> in the tyre file's model section; <i>derived</i> from other parameters; <i>held</i>: from the tyre's geometry and material or a model default (the notes name skipped steps).</p>\n");
-            if !o.resonances.is_empty() {
-                h.push_str("<table>\n<tr><th>order</th><th class=\"l\">branch</th><th>measured (Hz)</th><th>model (Hz)</th><th>difference %</th><th>loss factor</th></tr>\n");
-                for r in &o.resonances {
-                    let _ = writeln!(
-                        h,
-                        "<tr><td>{}{}</td><td class=\"l\">{}</td><td>{:.2}</td><td>{:.2}</td><td>{:+.2}</td><td>{}</td></tr>",
-                        r.order,
-                        r.lateral_order.map(|l| format!(",{l}")).unwrap_or_default(),
-                        esc(&r.branch),
-                        r.measured_hz,
-                        r.model_hz,
-                        (1e4 * (r.model_hz - r.measured_hz) / r.measured_hz).round() / 1e2 + 0.0,
-                        r.loss_factor.map(fmt_num).unwrap_or_else(|| "–".into())
-                    );
-                }
-                h.push_str("</table>\n");
-            }
-            if let Some(r) = &o.residuals {
-                let _ = writeln!(
-                    h,
-                    "<p>Residuals over {}–{} Hz ({} lines): RMS {:.2} dB, max |ΔL| {:.2} dB, FRAC {:.4}.</p>",
-                    fmt_num(r.band_hz.0),
-                    fmt_num(r.band_hz.1),
-                    r.points,
-                    r.rms_db,
-                    r.max_abs_db,
-                    r.frac
-                );
-                if !r.third_octave.is_empty() {
-                    h.push_str("<table>\n<tr><th>band (Hz)</th><th>lo</th><th>hi</th><th>lines</th><th>RMS dB</th><th>max |ΔL| dB</th><th>mean ΔL dB</th><th>FRAC</th></tr>\n");
-                    let mut cut = false;
-                    for b in &r.third_octave {
-                        // Bands cut by the fit band's edges count only the lines
-                        // inside it: show the edges of what was counted.
-                        let lo = b.lo_hz.max(r.band_hz.0);
-                        let hi = b.hi_hz.min(r.band_hz.1);
-                        let mark = if lo > b.lo_hz || hi < b.hi_hz {
-                            cut = true;
-                            "*"
-                        } else {
-                            ""
-                        };
-                        let _ = writeln!(
-                            h,
-                            "<tr><td>{}{mark}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:+.2}</td><td>{:.4}</td></tr>",
-                            fmt_num(third_octave_nominal(third_octave_index(b.centre_hz))),
-                            lo,
-                            hi,
-                            b.points,
-                            b.rms_db,
-                            b.max_abs_db,
-                            b.mean_db,
-                            b.frac
-                        );
-                    }
-                    h.push_str("</table>\n");
-                    if cut {
-                        h.push_str("<p class=\"small\">* band cut by the fit band's edge: lo/hi are the part inside the fit band, the only lines counted (nominal edges in fit.json).</p>\n");
-                    }
-                }
-            }
-            if !o.notes.is_empty() {
-                h.push_str("<ul class=\"small\">\n");
-                for n in &o.notes {
-                    let _ = writeln!(h, "<li>{}</li>", esc(n));
-                }
-                h.push_str("</ul>\n");
-            }
         }
+        h.push_str("</table>\n");
+    }
+}
+
+/// Residuals over the fit band and per one-third-octave band.
+fn residual_section(h: &mut String, o: &FitOutcome) {
+    if let Some(r) = &o.residuals {
         let _ = writeln!(
             h,
-            "<p class=\"small\">Written by {} {}. Levels in dB re 1 m/(N s); SI units throughout.</p>\n</body>\n</html>",
-            env!("CARGO_PKG_NAME"),
-            env!("CARGO_PKG_VERSION")
+            "<p>Residuals over {}–{} Hz ({} lines): RMS {:.2} dB, max |ΔL| {:.2} dB, FRAC {:.4}.</p>",
+            fmt_num(r.band_hz.0),
+            fmt_num(r.band_hz.1),
+            r.points,
+            r.rms_db,
+            r.max_abs_db,
+            r.frac
         );
-        h
+        if !r.third_octave.is_empty() {
+            h.push_str("<table>\n<tr><th>band (Hz)</th><th>lo</th><th>hi</th><th>lines</th><th>RMS dB</th><th>max |ΔL| dB</th><th>mean ΔL dB</th><th>FRAC</th></tr>\n");
+            let mut cut = false;
+            for b in &r.third_octave {
+                // Bands cut by the fit band's edges count only the lines
+                // inside it: show the edges of what was counted.
+                let lo = b.lo_hz.max(r.band_hz.0);
+                let hi = b.hi_hz.min(r.band_hz.1);
+                let mark = if lo > b.lo_hz || hi < b.hi_hz {
+                    cut = true;
+                    "*"
+                } else {
+                    ""
+                };
+                let _ = writeln!(
+                    h,
+                    "<tr><td>{}{mark}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:+.2}</td><td>{:.4}</td></tr>",
+                    fmt_num(third_octave_nominal(third_octave_index(b.centre_hz))),
+                    lo,
+                    hi,
+                    b.points,
+                    b.rms_db,
+                    b.max_abs_db,
+                    b.mean_db,
+                    b.frac
+                );
+            }
+            h.push_str("</table>\n");
+            if cut {
+                h.push_str("<p class=\"small\">* band cut by the fit band's edge: lo/hi are the part inside the fit band, the only lines counted (nominal edges in fit.json).</p>\n");
+            }
+        }
     }
+}
+
+/// The fit's notes.
+fn notes_list(h: &mut String, o: &FitOutcome) {
+    if !o.notes.is_empty() {
+        h.push_str("<ul class=\"small\">\n");
+        for n in &o.notes {
+            let _ = writeln!(h, "<li>{}</li>", esc(n));
+        }
+        h.push_str("</ul>\n");
+    }
+}
+
+/// The writer line and the end of the document.
+fn footer(h: &mut String) {
+    let _ = writeln!(
+        h,
+        "<p class=\"small\">Written by {} {}. Levels in dB re 1 m/(N s); SI units throughout.</p>\n</body>\n</html>",
+        env!("CARGO_PKG_NAME"),
+        env!("CARGO_PKG_VERSION")
+    );
 }
 
 #[cfg(test)]

@@ -175,6 +175,53 @@ pub fn fit_json_text(
     }
 }
 
+/// A target of the report that cannot be replaced by a file (a directory in
+/// its place) fails before anything is written, so that a failed report
+/// leaves no half of itself behind.
+fn check_targets(dir: &Path) -> Result<()> {
+    for name in REPORT_FILES {
+        let p = dir.join(name);
+        if p.is_dir() {
+            return Err(Error::Data(format!(
+                "{}: is a directory, not a file; nothing of the report was written",
+                p.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The outcome with its residuals: as fitted, or (a fit without residuals,
+/// a measurement given) computed over the model's validity band clipped to
+/// the data, from the model's curve `y` on the measured grid, with a note.
+fn with_residuals(
+    o: &FitOutcome,
+    model: &dyn MobilityModel,
+    measured: Option<&Frf>,
+    y: &[num_complex::Complex64],
+) -> FitOutcome {
+    let mut o = o.clone();
+    let Some(meas) = measured.filter(|_| o.residuals.is_none()) else {
+        return o;
+    };
+    let (vlo, vhi) = model.validity_band_hz();
+    let (f0, f1) = meas.range_hz();
+    let band = (vlo.max(f0), vhi.min(f1));
+    if band.0 <= band.1 {
+        o.residuals = Some(residuals::compute(
+            meas.frequency_hz(),
+            meas.values(),
+            y,
+            band,
+        ));
+        o.notes.push(format!(
+            "residuals computed by the report over the model's validity band clipped to the data, {:.6}–{:.6} Hz",
+            band.0, band.1
+        ));
+    }
+    o
+}
+
 /// Write the report of one fit (or of several models fitted to the same
 /// data) into `dir` (created when missing), every file atomically:
 ///
@@ -203,18 +250,7 @@ pub fn write_fit_report(
             skipped: skipped.to_vec(),
         });
     }
-    // A target that cannot be replaced by a file (a directory in its place)
-    // fails before anything is written, so that a failed report leaves no
-    // half of itself behind.
-    for name in REPORT_FILES {
-        let p = dir.join(name);
-        if p.is_dir() {
-            return Err(Error::Data(format!(
-                "{}: is a directory, not a file; nothing of the report was written",
-                p.display()
-            )));
-        }
-    }
+    check_targets(dir)?;
     let measured = match measured {
         Some(m) => Some(m.mobility()?),
         None => None,
@@ -226,28 +262,10 @@ pub fn write_fit_report(
         .zip(&names)
         .map(|((_, m), n)| (n.clone(), m.mobility(&grid)))
         .collect();
-    // Outcomes with residuals filled in where possible.
     let outcomes: Vec<FitOutcome> = fits
         .iter()
         .zip(&model_curves)
-        .map(|((o, m), (_, y))| {
-            let mut o = o.clone();
-            if o.residuals.is_none() {
-                if let Some(meas) = &measured {
-                    let (vlo, vhi) = m.validity_band_hz();
-                    let f = &meas.frequency_hz();
-                    let band = (vlo.max(f[0]), vhi.min(f[f.len() - 1]));
-                    if band.0 <= band.1 {
-                        o.residuals = Some(residuals::compute(f, meas.values(), y, band));
-                        o.notes.push(format!(
-                            "residuals computed by the report over the model's validity band clipped to the data, {:.6}–{:.6} Hz",
-                            band.0, band.1
-                        ));
-                    }
-                }
-            }
-            o
-        })
+        .map(|((o, m), (_, y))| with_residuals(o, m.as_ref(), measured.as_ref(), y))
         .collect();
     let models: Vec<&dyn MobilityModel> = fits.iter().map(|(_, m)| m.as_ref()).collect();
     let best = match &measured {
