@@ -2,7 +2,7 @@
 //! document uses, the [`ModelKind`] that names a model, the key of every
 //! parameter as a named constant ([`keys`]), each model's key list, and the
 //! checked look-ups that turn a missing or unknown key into an
-//! [`Error`](crate::Error) instead of a panic.
+//! [`crate::Error`] instead of a panic.
 //!
 //! This module depends on nothing else in the crate but the error type:
 //! the tyre description ([`crate::tyre`]), the models ([`crate::model`])

@@ -46,19 +46,21 @@ pub const SHARED_KEYS: [(&str, &[&str]); 3] = [
     ("material", &[YOUNG_PA, POISSON, DENSITY_KG_M3]),
 ];
 
-/// A parsed tyre description.
+/// A parsed tyre description: its sections are known ones, the keys of its
+/// shared and model sections are checked (the fields are private so that
+/// this holds; build one with [`TyreDescription::load`],
+/// [`TyreDescription::from_json`] or [`TyreDescription::from_sections`]).
 #[derive(Debug, Clone, Default)]
 pub struct TyreDescription {
     /// File it was read from (empty for an in-memory description).
-    pub path: Option<PathBuf>,
+    path: Option<PathBuf>,
     /// The whole document as JSON (TOML is converted).
-    pub document: BTreeMap<String, Value>,
+    document: BTreeMap<String, Value>,
 }
 
 impl TyreDescription {
-    /// Read a TOML (`.toml`) or JSON (`.json`) tyre file: parse it
-    /// ([`read_document`]), then check its sections ([`check_sections`]),
-    /// the keys of the shared and model sections ([`check_keys`]) and the
+    /// Read a TOML (`.toml`) or JSON (`.json`) tyre file: parse it, then
+    /// check its sections, the keys of the shared and model sections and the
     /// ranges of the shared values, each error located in the file.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
@@ -127,6 +129,32 @@ impl TyreDescription {
             }
         }
         None
+    }
+
+    /// An in-memory description from a JSON object of sections, checked as
+    /// a file is (messages name it `tyre description`).
+    pub fn from_json(value: Value) -> Result<Self> {
+        let label = Path::new("tyre description");
+        let Value::Object(map) = value else {
+            return Err(Error::parse(label, None, "expected an object of sections"));
+        };
+        let document: BTreeMap<String, Value> = map.into_iter().collect();
+        check_sections(label, &document)?;
+        check_keys(label, &document, None)?;
+        Ok(TyreDescription {
+            path: None,
+            document,
+        })
+    }
+
+    /// The file it was read from (None for an in-memory description).
+    pub fn path(&self) -> Option<&Path> {
+        self.path.as_deref()
+    }
+
+    /// Remove a section (e.g. to see what a model derives without it).
+    pub fn remove_section(&mut self, section: &str) -> Option<Value> {
+        self.document.remove(section)
     }
 
     /// An in-memory description from sections of numbers (tests, batch).

@@ -239,14 +239,10 @@ fn tyre_file_errors_name_the_group_and_key() {
     let e = c.unwrap_err().to_string();
     assert!(e.contains("young_pa") && e.contains("finite number"), "{e}");
     // without a Gmsh mesh the tables have nothing to name
-    let t = TyreDescription {
-        path: None,
-        document: [(
-            "fe".to_string(),
-            serde_json::json!({"materials": {"hard": {"young_pa": 1e8}}}),
-        )]
-        .into(),
-    };
+    let t = TyreDescription::from_json(
+        serde_json::json!({"fe": {"materials": {"hard": {"young_pa": 1e8}}}}),
+    )
+    .unwrap();
     let e = FeConfig::from_tyre(&t)
         .unwrap()
         .mesh(false)

@@ -413,7 +413,7 @@ fn ring_from_tyre_geometry_and_material() {
     let (direct, _) = RingModel::from_tyre(&tyre).unwrap();
     assert_eq!(direct["kr_n_m2"], 1.244e6);
     let mut derived_only = tyre.clone();
-    derived_only.document.remove("ring");
+    derived_only.remove_section("ring");
     let (p, notes) = RingModel::from_tyre(&derived_only).unwrap();
     assert!(rel(p["radius_m"], 0.1651 + 0.1155 - 0.005) < 1e-12);
     assert!(rel(p["ea_n"], direct["ea_n"]) < 1e-12, "{p:?}");
@@ -425,7 +425,7 @@ fn ring_from_tyre_geometry_and_material() {
     assert!(notes.iter().any(|n| n.contains("radius_m")));
     // a missing derivation input is named
     let mut broken = derived_only.clone();
-    broken.document.remove("material");
+    broken.remove_section("material");
     let e = RingModel::from_tyre(&broken).unwrap_err().to_string();
     assert!(e.contains("density_kg_m3") || e.contains("young_pa"), "{e}");
 }

@@ -137,7 +137,7 @@ fn check_pressure(p: f64, where_: &str) -> Result<f64> {
 /// (naming the manifest line; its pressure NaN): a failed row, the others are
 /// still fitted. Errors: an unreadable manifest, a header without `file` and
 /// `pressure_bar`, invalid CSV, no rows. Also returns the warnings of
-/// [`uniquify`] (repeated labels).
+/// `uniquify` (repeated labels).
 pub fn read_manifest(path: &Path) -> Result<(Vec<BatchEntry>, Vec<String>)> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let mut rd = csv::ReaderBuilder::new()
@@ -233,7 +233,7 @@ pub fn read_manifest(path: &Path) -> Result<(Vec<BatchEntry>, Vec<String>)> {
 /// Entries from file names carrying the pressure (`*_2.0bar.*`); labelled by
 /// file stem. A name without a pressure, or with one out of range, gives an
 /// entry with `error` set (a failed row: the other files are still fitted).
-/// Errors: no file given. Also returns the warnings of [`uniquify`] (two
+/// Errors: no file given. Also returns the warnings of `uniquify` (two
 /// files with the same stem).
 pub fn entries_from_names(files: &[PathBuf]) -> Result<(Vec<BatchEntry>, Vec<String>)> {
     if files.is_empty() {

@@ -29,8 +29,8 @@ use std::path::PathBuf;
 pub use manifest::{entries_from_names, pressure_from_name, read_manifest, safe_label, BatchEntry};
 pub use run::{fit_file, run_batch, tyre_at_pressure, Fitter, Progress};
 pub use summary::{
-    index_html, least_squares_line, summary_csv, trend_plots, trend_svg, trends, with_unit,
-    BatchRow, BatchStatus, BatchSummary, Trend,
+    index_html, least_squares_line, summary_csv, trend_svg, trends, with_unit, BatchRow,
+    BatchStatus, BatchSummary, Trend,
 };
 
 use crate::error::{Error, Result};

@@ -37,7 +37,7 @@ pub fn tyre_at_pressure(
     let mut t = tyre.clone();
     t.set_number("rig", PRESSURE_PA, pressure_pa);
     let has = matches!(
-        t.document.get(kind.name()),
+        t.raw_section(kind.name()),
         Some(serde_json::Value::Object(m)) if m.contains_key(PRESSURE_PA)
     );
     if matches!(kind, ModelKind::Ring | ModelKind::Timoshenko) || has {

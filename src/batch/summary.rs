@@ -86,7 +86,7 @@ pub struct BatchRow {
     #[serde(with = "crate::identify::residuals::nan_as_null")]
     pub frac: f64,
     /// Report directory relative to the batch directory: the label made safe
-    /// for a directory name ([`BatchEntry::dir`]); None when no report was written.
+    /// for a directory name ([`crate::batch::BatchEntry::dir`]); None when no report was written.
     pub output_dir: Option<String>,
 }
 
@@ -114,7 +114,7 @@ pub struct Trend {
 /// `summary.json` (schema `tyrefit.summary/1`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BatchSummary {
-    /// Always [`SUMMARY_SCHEMA`].
+    /// Always [`crate::report::schema::SUMMARY_SCHEMA`].
     pub schema: String,
     /// Writer.
     pub tool: ToolInfo,
@@ -287,7 +287,7 @@ pub fn with_unit(value: String, key: &str) -> String {
 
 /// One panel per fitted parameter: values of the successful files against
 /// pressure (dots) and the least-squares line (dashed).
-pub fn trend_plots(s: &BatchSummary) -> Vec<Plot> {
+pub(crate) fn trend_plots(s: &BatchSummary) -> Vec<Plot> {
     s.trends
         .iter()
         .enumerate()
@@ -328,7 +328,8 @@ pub fn trend_plots(s: &BatchSummary) -> Vec<Plot> {
         .collect()
 }
 
-/// `trend.svg`: the panels of [`trend_plots`] stacked in one SVG document.
+/// `trend.svg`: one panel per fitted parameter (its values against pressure and the
+/// least-squares line), stacked in one SVG document.
 pub fn trend_svg(s: &BatchSummary) -> String {
     let plots = trend_plots(s);
     let h: f64 = plots.iter().map(|p| p.size.1).sum::<f64>().max(40.0);

@@ -180,11 +180,7 @@ impl FeConfig {
                 *field(&mut c.section) = v;
             }
         }
-        let where_ = tyre
-            .path
-            .as_ref()
-            .map(|p| p.display().to_string())
-            .unwrap_or_else(|| "tyre description".into());
+        let where_ = tyre.label();
         let Some(fe) = tyre.raw_section("fe") else {
             return Ok(c);
         };
@@ -358,8 +354,7 @@ impl FeConfig {
                         Error::parse(&where_, None, "[fe] mesh: expected a file path (string)")
                     })?;
                     let base = tyre
-                        .path
-                        .as_ref()
+                        .path()
                         .and_then(|p| p.parent())
                         .map(|d| d.to_path_buf())
                         .unwrap_or_default();

@@ -1,16 +1,16 @@
 //! Outputs of a fit: the `tyrefit.fit/1` JSON document ([`document`],
 //! [`compare::FitCollection`] for several models), `curves.csv`, the
-//! self-contained `report.html` ([`html`]) and `level.svg` ([`svg`]), all
+//! self-contained `report.html` (`html`) and `level.svg` (`svg`), all
 //! written by [`write_fit_report`]; JSON Schemas of every document and a
 //! small validator ([`schema`]); reading parameters back ([`params`]).
 
 pub mod compare;
 pub mod document;
 pub mod escape;
-pub mod html;
+pub(crate) mod html;
 pub mod params;
 pub mod schema;
-pub mod svg;
+pub(crate) mod svg;
 pub mod text;
 
 use std::fmt::Write;
@@ -30,7 +30,7 @@ use crate::model::{MobilityModel, ModelKind};
 pub const REPORT_FILES: [&str; 4] = ["fit.json", "curves.csv", "report.html", "level.svg"];
 
 /// Most points drawn per curve in the SVG plots; longer curves are thinned to
-/// each bucket's extremes ([`html::plot_indices`]; the CSV always holds every line).
+/// each bucket's extremes (`html::plot_indices`; the CSV always holds every line).
 pub const MAX_PLOT_POINTS: usize = 2000;
 
 /// Check an output directory (of a fit report or a batch) before any
@@ -230,7 +230,7 @@ fn with_residuals(
 ///   `fits`, `skipped`, `best_by_band`). Both carry `"schema": "tyrefit.fit/1"`;
 ///   see `tyrefit schema fit`.
 /// - `curves.csv`: see [`curves_csv`].
-/// - `report.html`: one self-contained page, see [`html::ReportPage::to_html`].
+/// - `report.html`: one self-contained page, (source, level, phase and residual plots, the best model per band, per model its parameters, resonances, residuals and notes).
 /// - `level.svg`: the level plot alone.
 ///
 /// `measured` is the data the models were fitted to (any quantity; converted
