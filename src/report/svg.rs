@@ -188,23 +188,47 @@ impl Plot {
     /// The plot as SVG text. `standalone` adds the XML declaration (for a
     /// `.svg` file); inline SVG in HTML does not need it.
     pub fn to_svg(&self, standalone: bool) -> String {
+        let f = self.frame();
+        let mut s = String::new();
+        self.svg_open(&f, &mut s, standalone);
+        self.svg_shades(&f, &mut s);
+        self.svg_axes(&f, &mut s);
+        self.svg_contents(&f, &mut s);
+        self.svg_legend(&f, &mut s);
+        s.push_str("</svg>\n");
+        s
+    }
+
+    /// The drawing frame: size, margins, data ranges and axis type.
+    fn frame(&self) -> Frame {
         let (w, h) = self.size;
         let (ml, mr, mt, mb) = (78.0, 20.0, 34.0, 52.0);
-        let (pw, ph) = (w - ml - mr, h - mt - mb);
         let xr = self.data_x_range();
-        let yr = self.data_y_range(xr);
-        let log_x = self.log_x;
-        let tx = |x: f64| -> f64 {
-            let t = if log_x {
-                (x.ln() - xr.0.ln()) / (xr.1.ln() - xr.0.ln())
-            } else {
-                (x - xr.0) / (xr.1 - xr.0)
-            };
-            ml + t * pw
-        };
-        let ty = |y: f64| -> f64 { mt + (1.0 - (y - yr.0) / (yr.1 - yr.0)) * ph };
+        Frame {
+            w,
+            h,
+            ml,
+            mt,
+            pw: w - ml - mr,
+            ph: h - mt - mb,
+            xr,
+            yr: self.data_y_range(xr),
+            log_x: self.log_x,
+        }
+    }
+
+    /// The `<svg>` element, its clip path, background and title.
+    fn svg_open(&self, f: &Frame, s: &mut String, standalone: bool) {
+        let Frame {
+            w,
+            h,
+            ml,
+            mt,
+            pw,
+            ph,
+            ..
+        } = *f;
         let id = html_escape(&self.id);
-        let mut s = String::new();
         if standalone {
             s.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
         }
@@ -223,7 +247,12 @@ impl Plot {
             ml + pw / 2.0,
             html_escape(&self.title)
         );
-        // Shaded bands.
+    }
+
+    /// The shaded bands (validity bands).
+    fn svg_shades(&self, f: &Frame, s: &mut String) {
+        let Frame { mt, ph, xr, .. } = *f;
+        let tx = |x: f64| f.tx(x);
         for sh in &self.shades {
             let lo = sh.lo.max(xr.0);
             let hi = sh.hi.min(xr.1);
@@ -239,7 +268,23 @@ impl Plot {
                 html_escape(&sh.label)
             );
         }
-        // Grid and ticks.
+    }
+
+    /// Grid, frame, tick labels and axis labels.
+    fn svg_axes(&self, f: &Frame, s: &mut String) {
+        let Frame {
+            h,
+            ml,
+            mt,
+            pw,
+            ph,
+            xr,
+            yr,
+            log_x,
+            ..
+        } = *f;
+        let tx = |x: f64| f.tx(x);
+        let ty = |y: f64| f.ty(y);
         let _ = writeln!(
             s,
             "<g class=\"axes\" stroke=\"#cccccc\" stroke-width=\"0.5\">"
@@ -321,7 +366,16 @@ impl Plot {
             html_escape(&self.y_label)
         );
         let _ = writeln!(s, "</g>");
-        // Plot area contents, clipped.
+    }
+
+    /// Markers, trend lines and series, clipped to the plot area.
+    fn svg_contents(&self, f: &Frame, s: &mut String) {
+        let id = html_escape(&self.id);
+        let Frame {
+            mt, ph, xr, log_x, ..
+        } = *f;
+        let tx = |x: f64| f.tx(x);
+        let ty = |y: f64| f.ty(y);
         let _ = writeln!(s, "<g clip-path=\"url(#{id}-clip)\">");
         for m in &self.markers {
             if !(m.x >= xr.0 && m.x <= xr.1) {
@@ -415,7 +469,11 @@ impl Plot {
             );
         }
         let _ = writeln!(s, "</g>");
-        // Legend.
+    }
+
+    /// The legend, with more than one series.
+    fn svg_legend(&self, f: &Frame, s: &mut String) {
+        let Frame { ml, mt, pw, .. } = *f;
         let entries: Vec<(&str, &str, bool)> = self
             .series
             .iter()
@@ -448,8 +506,38 @@ impl Plot {
             }
             let _ = writeln!(s, "</g>");
         }
-        s.push_str("</svg>\n");
-        s
+    }
+}
+
+/// Where a plot is drawn: the SVG size, the plot area (left and top margin,
+/// width, height), the data ranges and whether x is logarithmic.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    w: f64,
+    h: f64,
+    ml: f64,
+    mt: f64,
+    pw: f64,
+    ph: f64,
+    xr: (f64, f64),
+    yr: (f64, f64),
+    log_x: bool,
+}
+
+impl Frame {
+    /// Horizontal pixel of data x.
+    fn tx(&self, x: f64) -> f64 {
+        let t = if self.log_x {
+            (x.ln() - self.xr.0.ln()) / (self.xr.1.ln() - self.xr.0.ln())
+        } else {
+            (x - self.xr.0) / (self.xr.1 - self.xr.0)
+        };
+        self.ml + t * self.pw
+    }
+
+    /// Vertical pixel of data y.
+    fn ty(&self, y: f64) -> f64 {
+        self.mt + (1.0 - (y - self.yr.0) / (self.yr.1 - self.yr.0)) * self.ph
     }
 }
 
