@@ -56,94 +56,103 @@ pub fn model_parameters(
     where_: &str,
 ) -> Result<ModelParameters> {
     if let Some(fits) = doc.get("fits").and_then(Value::as_array) {
-        let names: Vec<&str> = fits
-            .iter()
-            .filter_map(|f| f.get("model").and_then(Value::as_str))
-            .collect();
-        let chosen = match model {
-            Some(m) => fits
-                .iter()
-                .find(|f| f.get("model").and_then(Value::as_str) == Some(m.name())),
-            None if fits.len() == 1 => fits.first(),
-            None => {
-                return Err(Error::InvalidOption {
-                    option: "model",
-                    value: None,
-                    why: format!(
-                        "{where_} holds several fits ({}): choose one",
-                        names.join(", ")
-                    ),
-                })
-            }
-        };
-        return chosen
-            .ok_or_else(|| Error::InvalidOption {
-                option: "model",
-                value: model.map(|m| m.to_string()),
-                why: format!(
-                    "{where_} has no fit of that model (it has {})",
-                    names.join(", ")
-                ),
-            })
-            .and_then(|f| from_object(f, where_));
+        return pick_fit(fits, model, where_);
     }
     if let Some(rows) = doc.get("rows").and_then(Value::as_array) {
-        let labels: Vec<&str> = rows
-            .iter()
-            .filter_map(|r| r.get("label").and_then(Value::as_str))
-            .collect();
-        let row = match label {
-            // the label as written, else the output directory (unique), else the file
-            Some(l) => {
-                let is = |r: &&Value, key: &str| r.get(key).and_then(Value::as_str) == Some(l);
-                let by_label: Vec<&Value> = rows.iter().filter(|r| is(r, "label")).collect();
-                if by_label.len() > 1 {
-                    let dirs: Vec<&str> = by_label
-                        .iter()
-                        .filter_map(|r| r.get("output_dir").and_then(Value::as_str))
-                        .collect();
-                    return Err(Error::Data(format!(
-                        "{where_}: {} rows have the label `{l}`; choose one by its output directory{}",
-                        by_label.len(),
-                        if dirs.is_empty() {
-                            String::new()
-                        } else {
-                            format!(" ({})", dirs.join(", "))
-                        }
-                    )));
-                }
-                by_label
-                    .first()
-                    .copied()
-                    .or_else(|| rows.iter().find(|r| is(r, "output_dir")))
-                    .or_else(|| rows.iter().find(|r| is(r, "file")))
-            }
-            None if rows.len() == 1 => rows.first(),
-            None => {
-                return Err(Error::InvalidOption {
-                    option: "label",
-                    value: None,
-                    why: format!(
-                        "{where_} is a batch summary with {} rows: choose one by label ({})",
-                        rows.len(),
-                        labels.join(", ")
-                    ),
-                })
-            }
-        }
-        .ok_or_else(|| {
-            Error::InvalidOption {
-                option: "label",
-                value: label.map(str::to_string),
-                why: format!("{where_} has no such row (labels: {})", labels.join(", ")),
-            }
-        })?;
-        return row_parameters(row, where_);
+        return pick_row(rows, label, where_);
     }
     if doc.get("status").is_some() {
         return row_parameters(doc, where_);
     }
     from_object(doc, where_)
+}
+
+/// The fit of `model` among a collection's `fits` (the only one when `model` is None).
+fn pick_fit(fits: &[Value], model: Option<ModelKind>, where_: &str) -> Result<ModelParameters> {
+    let names: Vec<&str> = fits
+        .iter()
+        .filter_map(|f| f.get("model").and_then(Value::as_str))
+        .collect();
+    let chosen = match model {
+        Some(m) => fits
+            .iter()
+            .find(|f| f.get("model").and_then(Value::as_str) == Some(m.name())),
+        None if fits.len() == 1 => fits.first(),
+        None => {
+            return Err(Error::InvalidOption {
+                option: "model",
+                value: None,
+                why: format!(
+                    "{where_} holds several fits ({}): choose one",
+                    names.join(", ")
+                ),
+            })
+        }
+    };
+    return chosen
+        .ok_or_else(|| Error::InvalidOption {
+            option: "model",
+            value: model.map(|m| m.to_string()),
+            why: format!(
+                "{where_} has no fit of that model (it has {})",
+                names.join(", ")
+            ),
+        })
+        .and_then(|f| from_object(f, where_));
+}
+
+/// The row of a batch summary chosen by `label` (the label as written, else
+/// the output directory, else the file; the only row when `label` is None).
+fn pick_row(rows: &[Value], label: Option<&str>, where_: &str) -> Result<ModelParameters> {
+    let labels: Vec<&str> = rows
+        .iter()
+        .filter_map(|r| r.get("label").and_then(Value::as_str))
+        .collect();
+    let row = match label {
+        // the label as written, else the output directory (unique), else the file
+        Some(l) => {
+            let is = |r: &&Value, key: &str| r.get(key).and_then(Value::as_str) == Some(l);
+            let by_label: Vec<&Value> = rows.iter().filter(|r| is(r, "label")).collect();
+            if by_label.len() > 1 {
+                let dirs: Vec<&str> = by_label
+                    .iter()
+                    .filter_map(|r| r.get("output_dir").and_then(Value::as_str))
+                    .collect();
+                return Err(Error::Data(format!(
+                    "{where_}: {} rows have the label `{l}`; choose one by its output directory{}",
+                    by_label.len(),
+                    if dirs.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" ({})", dirs.join(", "))
+                    }
+                )));
+            }
+            by_label
+                .first()
+                .copied()
+                .or_else(|| rows.iter().find(|r| is(r, "output_dir")))
+                .or_else(|| rows.iter().find(|r| is(r, "file")))
+        }
+        None if rows.len() == 1 => rows.first(),
+        None => {
+            return Err(Error::InvalidOption {
+                option: "label",
+                value: None,
+                why: format!(
+                    "{where_} is a batch summary with {} rows: choose one by label ({})",
+                    rows.len(),
+                    labels.join(", ")
+                ),
+            })
+        }
+    }
+    .ok_or_else(|| Error::InvalidOption {
+        option: "label",
+        value: label.map(str::to_string),
+        why: format!("{where_} has no such row (labels: {})", labels.join(", ")),
+    })?;
+    return row_parameters(row, where_);
 }
 
 fn row_parameters(row: &Value, where_: &str) -> Result<ModelParameters> {
