@@ -5,7 +5,9 @@
 //! implements one (Marquardt's diagonal scaling, Nielsen's damping update):
 //! each iteration solves `(JᵀJ + λ diag(JᵀJ)) δ = −Jᵀr`, accepts the step when
 //! the cost `½‖r‖²` falls (λ ← λ/3) and otherwise raises λ (×4) and retries.
-//! The Jacobian is by central finite differences.
+//! The Jacobian is by central finite differences, or forward differences
+//! ([`LsqSettings::forward_differences`], half the evaluations, for the global
+//! search's screening runs); the statistics at the solution always use central ones.
 //!
 //! Standard errors follow from the Jacobian at the solution:
 //! `cov = s² (JᵀJ)⁻¹`, `s² = ‖r‖²/(m − n)`, computed through the SVD of the
@@ -34,6 +36,9 @@ pub struct LsqSettings {
     pub xtol: f64,
     /// Finite-difference step for the Jacobian (absolute, in the solver's variables).
     pub fd_step: f64,
+    /// Forward instead of central differences in the iterations (n instead of
+    /// 2n evaluations per Jacobian); the statistics at the solution stay central.
+    pub forward_differences: bool,
 }
 
 impl Default for LsqSettings {
@@ -43,6 +48,7 @@ impl Default for LsqSettings {
             ftol: 1e-12,
             xtol: 1e-10,
             fd_step: 1e-6,
+            forward_differences: false,
         }
     }
 }
@@ -71,6 +77,7 @@ type ResidualFn<'a> = dyn Fn(&[f64]) -> Result<Vec<f64>> + Sync + 'a;
 struct LsqProblem<'a> {
     residual: &'a ResidualFn<'a>,
     fd_step: f64,
+    forward: bool,
 }
 
 impl LsqProblem<'_> {
@@ -85,6 +92,17 @@ impl LsqProblem<'_> {
     fn jacobian_fd(&self, x: &DVector<f64>) -> Result<DMatrix<f64>> {
         let n = x.len();
         let mut cols: Vec<DVector<f64>> = Vec::with_capacity(n);
+        if self.forward {
+            let r0 = self.eval(x)?;
+            for j in 0..n {
+                let h = self.fd_step * (1.0 + x[j].abs());
+                let mut xp = x.clone();
+                xp[j] += h;
+                let rp = self.eval(&xp)?;
+                cols.push((rp - &r0) / h);
+            }
+            return Ok(DMatrix::from_columns(&cols));
+        }
         for j in 0..n {
             let h = self.fd_step * (1.0 + x[j].abs());
             let mut xp = x.clone();
@@ -232,11 +250,25 @@ where
     }
 }
 
+/// The end of a least-squares run without statistics ([`solve_core`]).
+#[derive(Debug, Clone)]
+pub struct LsqPoint {
+    /// Solution.
+    pub x: Vec<f64>,
+    /// Residuals at the solution.
+    pub residuals: Vec<f64>,
+    /// How it ended.
+    pub convergence: Convergence,
+}
+
 /// Minimise `½ Σ r_i(x)²` from `x0` with [`LevenbergMarquardt`] under argmin's
-/// `Executor`, Jacobian by central finite differences. `residual` returns an
-/// error for an invalid `x`, which the solver treats as a rejected step; an
-/// error at `x0` is returned as is.
-pub fn solve(residual: &ResidualFn<'_>, x0: &[f64], settings: &LsqSettings) -> Result<LsqResult> {
+/// `Executor`, without the statistics at the end (what the global search's
+/// screening runs need). Errors as [`solve`].
+pub fn solve_core(
+    residual: &ResidualFn<'_>,
+    x0: &[f64],
+    settings: &LsqSettings,
+) -> Result<LsqPoint> {
     if x0.is_empty() {
         return Err(Error::Fit("no free parameters to fit".into()));
     }
@@ -246,6 +278,7 @@ pub fn solve(residual: &ResidualFn<'_>, x0: &[f64], settings: &LsqSettings) -> R
     let problem = LsqProblem {
         residual,
         fd_step: settings.fd_step,
+        forward: settings.forward_differences,
     };
     let r0 = problem.eval(&DVector::from_column_slice(x0))?;
     if r0.len() < x0.len() {
@@ -285,23 +318,52 @@ pub fn solve(residual: &ResidualFn<'_>, x0: &[f64], settings: &LsqSettings) -> R
     let problem = LsqProblem {
         residual,
         fd_step: settings.fd_step,
+        forward: false,
     };
     let r = problem.eval(&x)?;
-    let j = problem.jacobian_fd(&x)?;
-    let stats = statistics(&j, &r);
-    Ok(LsqResult {
+    let cost = 0.5 * r.norm_squared();
+    Ok(LsqPoint {
         x: x.as_slice().to_vec(),
         residuals: r.as_slice().to_vec(),
-        std_error: stats.0,
-        condition_number: stats.1,
-        undetermined: stats.2,
         convergence: Convergence {
             converged,
             iterations,
             reason,
-            cost: 0.5 * r.norm_squared(),
+            cost,
         },
     })
+}
+
+/// Standard errors, condition number and undetermined parameters of `x`
+/// (the end of a run), from the central-difference Jacobian there.
+pub fn finish(residual: &ResidualFn<'_>, point: LsqPoint, fd_step: f64) -> Result<LsqResult> {
+    let problem = LsqProblem {
+        residual,
+        fd_step,
+        forward: false,
+    };
+    let x = DVector::from_column_slice(&point.x);
+    let j = problem.jacobian_fd(&x)?;
+    let r = DVector::from_column_slice(&point.residuals);
+    let stats = statistics(&j, &r);
+    Ok(LsqResult {
+        x: point.x,
+        residuals: point.residuals,
+        std_error: stats.0,
+        condition_number: stats.1,
+        undetermined: stats.2,
+        convergence: point.convergence,
+    })
+}
+
+/// Minimise `½ Σ r_i(x)²` from `x0` with [`LevenbergMarquardt`] under argmin's
+/// `Executor`, Jacobian by finite differences, then the statistics at the
+/// solution ([`statistics`]). `residual` returns an
+/// error for an invalid `x`, which the solver treats as a rejected step; an
+/// error at `x0` is returned as is.
+pub fn solve(residual: &ResidualFn<'_>, x0: &[f64], settings: &LsqSettings) -> Result<LsqResult> {
+    let point = solve_core(residual, x0, settings)?;
+    finish(residual, point, settings.fd_step)
 }
 
 /// Standard errors, condition number and undetermined parameters from the

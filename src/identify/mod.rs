@@ -25,6 +25,7 @@ pub mod residuals;
 pub mod resonances;
 pub mod ring;
 pub mod sdof;
+pub mod search;
 pub mod timoshenko;
 
 pub use residuals::Residuals;
