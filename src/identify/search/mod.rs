@@ -851,7 +851,7 @@ mod tests {
             free: &free,
             screen: &screen,
             fine: &fine,
-            noise_floor_db: None,
+            noise_floor_db: noise::noise_floor_db(&fine.level_db),
         };
         let named = [NamedStart {
             label: "wrong".into(),
