@@ -39,6 +39,9 @@ pub struct LsqSettings {
     /// Forward instead of central differences in the iterations (n instead of
     /// 2n evaluations per Jacobian); the statistics at the solution stay central.
     pub forward_differences: bool,
+    /// Largest step (max-norm, solver's variables) an iteration may take; a longer
+    /// one is treated as rejected (the damping rises). None: no limit.
+    pub max_step: Option<f64>,
 }
 
 impl Default for LsqSettings {
@@ -49,6 +52,7 @@ impl Default for LsqSettings {
             xtol: 1e-10,
             fd_step: 1e-6,
             forward_differences: false,
+            max_step: None,
         }
     }
 }
@@ -145,6 +149,7 @@ pub struct LevenbergMarquardt {
     lambda: f64,
     ftol: f64,
     xtol: f64,
+    max_step: Option<f64>,
     stop: Option<String>,
 }
 
@@ -155,8 +160,15 @@ impl LevenbergMarquardt {
             lambda: 1e-3,
             ftol,
             xtol,
+            max_step: None,
             stop: None,
         }
+    }
+
+    /// Reject steps longer than `max_step` (max-norm) as if they raised the cost.
+    pub fn with_max_step(mut self, max_step: Option<f64>) -> Self {
+        self.max_step = max_step;
+        self
     }
 }
 
@@ -215,6 +227,7 @@ where
                 .cholesky()
                 .map(|c| c.solve(&(-&g)))
                 .or_else(|| a.lu().solve(&(-&g)));
+            let step = step.filter(|d| self.max_step.is_none_or(|m| d.amax() <= m));
             if let Some(delta) = step {
                 let x_new = &x + &delta;
                 if let Ok(r_new) = problem.apply(&x_new) {
@@ -288,7 +301,8 @@ pub fn solve_core(
             x0.len()
         )));
     }
-    let solver = LevenbergMarquardt::new(settings.ftol, settings.xtol);
+    let solver =
+        LevenbergMarquardt::new(settings.ftol, settings.xtol).with_max_step(settings.max_step);
     let res = Executor::new(problem, solver)
         .configure(|s| {
             s.param(DVector::from_column_slice(x0))

@@ -75,6 +75,9 @@ pub const POLISHED_MINIMA: usize = 4;
 pub const POLISH_MARGIN_DB: f64 = 0.1;
 /// Further screened minima polished while the best is far above the noise floor.
 pub const EXTRA_POLISHED: usize = 4;
+/// Largest LM step in the optimiser's variables (a factor e³ ≈ 20 in a log
+/// parameter); a longer one is rejected and the damping raised.
+pub const MAX_STEP: f64 = 3.0;
 /// Max-norm distance in log space (≈ 1 %) under which two points are one minimum.
 pub const CLUSTER_TOLERANCE: f64 = 0.01;
 
@@ -283,6 +286,15 @@ impl Problem<'_> {
     }
 
     fn residuals(&self, data: &LevelData, x: &[f64]) -> Result<Vec<f64>> {
+        for (p, xi) in self.free.iter().zip(x) {
+            if !p.inside_wall(p.transform.to_p(*xi)) {
+                return Err(Error::Fit(format!(
+                    "{} = {:e} is far outside its physical range",
+                    p.key,
+                    p.transform.to_p(*xi)
+                )));
+            }
+        }
         let m = self.apply(x)?;
         let r = data.residuals(m.as_ref());
         if r.iter().any(|v| !v.is_finite()) {
@@ -435,6 +447,7 @@ struct Candidate {
 fn screening_settings() -> LsqSettings {
     LsqSettings {
         max_iterations: SCREEN_ITERATIONS,
+        max_step: Some(MAX_STEP),
         ftol: 1e-6,
         xtol: 1e-6,
         forward_differences: true,
@@ -443,7 +456,10 @@ fn screening_settings() -> LsqSettings {
 }
 
 fn polish_settings() -> LsqSettings {
-    LsqSettings::default()
+    LsqSettings {
+        max_step: Some(MAX_STEP),
+        ..LsqSettings::default()
+    }
 }
 
 /// Run the global stage (see the module documentation). `named` must hold

@@ -19,6 +19,10 @@ const LOGISTIC_AT_BOUND: f64 = 9.21; // ln 1e4
 /// A log parameter this many times below (above) its physical range is at its bound 0 (∞).
 const LOG_AT_BOUND_FACTOR: f64 = 1e3;
 
+/// The search does not evaluate a log parameter this many times beyond its
+/// physical range (the wall; the model's series may not converge out there).
+const LOG_WALL_FACTOR: f64 = 1e4;
+
 /// How the optimiser's variable maps to the parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -185,6 +189,18 @@ impl FreeParameter {
         }
     }
 
+    /// True inside the wall the search evaluates within (a log parameter no
+    /// more than 1e4× beyond its physical range; loss factors always).
+    pub fn inside_wall(&self, value: f64) -> bool {
+        match self.transform {
+            Transform::Logistic { .. } => value.is_finite(),
+            Transform::Log => {
+                let (lo, hi) = self.physical_range;
+                value >= lo / LOG_WALL_FACTOR && value <= hi * LOG_WALL_FACTOR
+            }
+        }
+    }
+
     /// Floor of the value in the clustering's log space (a value driven to 0 is
     /// taken there).
     pub fn log_floor(&self) -> f64 {
@@ -228,6 +244,7 @@ mod tests {
         assert_eq!(t.design_range, (5e3, 3e5));
         assert_eq!(t.at_bound(0.5), Some(0.0));
         assert_eq!(t.at_bound(4e4), None);
+        assert!(t.inside_wall(0.5) && !t.inside_wall(0.05) && !t.inside_wall(4e9));
         assert!((t.design_value(0.0) - 5e3).abs() < 1e-6);
         // a key without a physical range: ×/÷ 10 around its value, or an error
         let x = FreeParameter::new("width_m", Some(0.2)).unwrap();
