@@ -39,7 +39,9 @@
 
 pub mod cluster;
 pub mod noise;
+pub mod orders;
 pub mod sobol;
+pub mod stage;
 pub mod transform;
 
 use num_complex::Complex64;
@@ -383,6 +385,8 @@ pub struct SearchSummary {
     pub ambiguous: Vec<Ambiguity>,
     /// Parameters at a bound of their map in the answer.
     pub at_bound: Vec<AtBound>,
+    /// The data's noise floor over the fit band, dB (when it could be estimated).
+    pub noise_floor_db: Option<f64>,
 }
 
 impl SearchSummary {
@@ -773,6 +777,7 @@ pub fn run(
             minima,
             ambiguous,
             at_bound,
+            noise_floor_db: problem.noise_floor_db,
         },
     })
 }
