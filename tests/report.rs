@@ -150,6 +150,7 @@ fn outcome(model: &Piecewise, residuals: bool, f: &Frf) -> FitOutcome {
         },
         steps: vec![serde_json::json!({"step": "test", "note": EVIL})],
         notes: vec![format!("note with {EVIL}")],
+        search: None,
     }
 }
 

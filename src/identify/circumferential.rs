@@ -12,9 +12,12 @@
 //!    `ln(f_model/f_meas)`, re-matched until stable ([`assign::fit_with_rematching`]);
 //!    a start that drives a free parameter to 0 or ∞ is rejected; the best start
 //!    (most peaks matched, then least cost) wins: the `resonance_estimate`;
-//! 4. loss factors from the median half-power bandwidth, then whole-curve
-//!    refinement ([`curve::refine`]) of the free parameters and the loss factors the
-//!    tyre does not give; residuals ([`residuals::compute`]).
+//! 4. loss factors from the median half-power bandwidth, then the global
+//!    whole-curve stage ([`search::stage::refine_globally`]: the resonance
+//!    estimate, every other start's frequency solution and a space-filling design,
+//!    each refined by least squares on the level curve) over the free parameters
+//!    and the loss factors the tyre does not give; residuals ([`residuals::compute`]),
+//!    and the `suspect minimum` note when they stay far above the data's noise floor.
 //!
 //! The models supply only what differs: their parameter keys, the values the tyre
 //! gives, the model builder and the number of lines the refinement uses.
@@ -27,7 +30,7 @@ use crate::identify::assign::{self, Target};
 use crate::identify::lsq::{LsqResult, LsqSettings};
 use crate::identify::resonances::{find_peaks, PeakSettings};
 use crate::identify::{
-    curve, residuals, ring, Convergence, FitOptions, FitOutcome, MatchedResonance, NamedEstimate,
+    residuals, ring, search, Convergence, FitOptions, FitOutcome, MatchedResonance, NamedEstimate,
 };
 use crate::model::ring::RING_KEYS;
 use crate::model::{MobilityModel, ModelKind, Parameters};
@@ -279,6 +282,9 @@ pub fn fit(
     let settings = LsqSettings::default();
     let mut best: Option<(usize, f64, String, assign::RematchOutcome)> = None;
     let mut failures = Vec::new();
+    // every start's frequency solution: the alternative assignments the
+    // whole-curve stage starts from as well
+    let mut alternatives: Vec<(String, Parameters)> = Vec::new();
     // A start seeds kr, kθ only where they are free (or not given at all): a
     // foundation stiffness left out of --free keeps the tyre file's value.
     let held_given =
@@ -321,6 +327,12 @@ pub fn fit(
                     ));
                     continue;
                 }
+                alternatives.push((
+                    what.clone(),
+                    free.iter()
+                        .map(|k| (k.clone(), fitted[k.as_str()]))
+                        .collect(),
+                ));
                 let matched = o.assignment.iter().filter(|a| a.is_some()).count();
                 let cost = o.lsq.convergence.cost;
                 let better = match &best {
@@ -454,6 +466,7 @@ pub fn fit(
     let estimate_params = final_model.parameters();
 
     // -- whole-curve refinement
+    let mut search_summary: Option<search::SearchSummary> = None;
     if let (Some(y), true) = (&mobility, options.refine) {
         let mut rfree = free.clone();
         for k in LOSS_KEYS {
@@ -463,33 +476,41 @@ pub fn fit(
         }
         // The level fit uses at most `refine_lines` lines of the band (every k-th line):
         // the curve is smooth on that scale and it keeps a fit of a long file fast.
+        // Global stage (docs/identification.md): the resonance estimate, every other
+        // start's frequency solution, and the space-filling design.
         let yb = y.band(band.0, band.1)?;
-        let step = yb.len().div_ceil(refine_lines).max(1);
-        let keep: Vec<usize> = (0..yb.len()).step_by(step).collect();
-        let thin = yb.select(&keep);
-        match curve::refine(final_model.as_ref(), &thin, band, &rfree, &settings) {
-            Ok((m, res)) => {
-                std_error = std_errors(&rfree, &res);
-                condition = Some(res.condition_number).filter(|c| c.is_finite());
-                undetermined = res.undetermined.iter().map(|i| rfree[*i].clone()).collect();
+        match search::stage::refine_globally(
+            final_model.as_ref(),
+            &yb,
+            &rfree,
+            &alternatives,
+            refine_lines,
+            &options.search,
+        ) {
+            Ok(st) => {
+                std_error = st.std_error;
+                condition = st.condition_number;
+                undetermined = st.undetermined;
                 steps.push(json!({
                     "step": "curve_refinement",
                     "band_hz": [band.0, band.1],
                     "free": rfree,
-                    "lines": thin.len(),
-                    "rms_db": rms(&res.residuals),
-                    "condition_number": finite_or_null(res.condition_number),
-                    "convergence": res.convergence,
+                    "lines": st.lines,
+                    "rms_db": st.rms_db,
+                    "condition_number": finite_or_null(condition.unwrap_or(f64::INFINITY)),
+                    "convergence": st.convergence,
                 }));
-                if !res.convergence.converged {
+                if !st.convergence.converged {
                     notes.push(format!(
                         "curve refinement did not converge: {}",
-                        res.convergence.reason
+                        st.convergence.reason
                     ));
                 }
-                convergence = res.convergence;
-                final_model = m;
+                notes.extend(st.notes);
+                convergence = st.convergence;
+                final_model = st.model;
                 all_free = rfree;
+                search_summary = Some(st.summary);
             }
             Err(e) => {
                 notes.push(format!(
@@ -570,6 +591,9 @@ pub fn fit(
             band,
         ))
     });
+    if let (Some(r), Some(s)) = (&residuals, &search_summary) {
+        notes.extend(search::stage::suspect_note(r.rms_db, s.noise_floor_db));
+    }
     if frf.is_some() && options.resonances_hz.is_some() {
         notes.push("--resonances given: the mobility file was not used".into());
     }
@@ -590,5 +614,6 @@ pub fn fit(
         convergence,
         steps,
         notes,
+        search: search_summary,
     })
 }

@@ -53,6 +53,10 @@ pub struct FitOptions {
     pub radial_share_threshold: f64,
     /// Solver settings for the model.
     pub model_options: ModelOptions,
+    /// The global stage: space-filling starts, seed, ambiguity threshold
+    /// (`--starts`, `--seed`, `--ambiguity-db`; [`search`]).
+    #[serde(default)]
+    pub search: search::SearchOptions,
 }
 
 impl Default for FitOptions {
@@ -68,6 +72,7 @@ impl Default for FitOptions {
             prominence_db: 1.0,
             radial_share_threshold: 0.3,
             model_options: ModelOptions::default(),
+            search: search::SearchOptions::default(),
         }
     }
 }
@@ -139,6 +144,10 @@ pub struct FitOutcome {
     pub steps: Vec<serde_json::Value>,
     /// Remarks: validity limits, skipped steps, assumptions.
     pub notes: Vec<String>,
+    /// The global stage's record (starts, seed, the distinct minima best
+    /// first, ambiguous parameters); None when no whole-curve stage ran.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub search: Option<search::SearchSummary>,
 }
 
 impl FitOutcome {
@@ -149,6 +158,8 @@ impl FitOutcome {
     /// procedure step without a standard error: the plate's s and η_s from the
     /// rim anti-resonance, held in the refinement, or any step's value with
     /// `--no-refine`),
+    /// `ambiguous` (free, but another minimum within the ambiguity threshold
+    /// puts it more than 10 % away: [`FitOutcome::search`] has its range),
     /// `given` (the tyre file's model section), `derived` (the plate's
     /// `bxy_n_m = √(Bx By)` when not given) or `held` (from the geometry and
     /// material, or a model default; the notes say which steps were skipped).
@@ -156,6 +167,12 @@ impl FitOutcome {
         let has = |v: &[String]| v.iter().any(|k| k == key);
         if has(&self.undetermined) {
             "undetermined"
+        } else if self
+            .search
+            .as_ref()
+            .is_some_and(|s| s.ambiguity(key).is_some())
+        {
+            "ambiguous"
         } else if has(&self.free) {
             let v = self.parameters.get(key).copied().unwrap_or(f64::NAN);
             match self.std_error.get(key).copied().filter(|e| e.is_finite()) {

@@ -34,10 +34,8 @@ use serde_json::json;
 
 use crate::error::{Error, Result};
 use crate::frf::Frf;
-use crate::identify::curve;
-use crate::identify::lsq::LsqSettings;
-use crate::identify::residuals;
 use crate::identify::resonances::{find_antiresonances, find_peaks, PeakSettings, Resonance};
+use crate::identify::{residuals, search};
 use crate::identify::{Convergence, FitOptions, FitOutcome, MatchedResonance, NamedEstimate};
 use crate::model::mass_spring::foundation_from_antiresonance;
 use crate::model::plate::PlateModel;
@@ -177,23 +175,52 @@ fn d_parts(p: &Parameters, m: i64) -> (f64, f64, f64) {
     (tens, bend, g("s_n_m3"))
 }
 
-/// Keep every k-th line so that at most `max_lines` remain.
-fn decimate(frf: &Frf, max_lines: usize) -> Frf {
-    if frf.len() <= max_lines {
-        return frf.clone();
-    }
-    let step = frf.len().div_ceil(max_lines);
-    let idx: Vec<usize> = (0..frf.len()).step_by(step).collect();
-    Frf {
-        frequency_hz: idx.iter().map(|&i| frf.frequency_hz[i]).collect(),
-        values: idx.iter().map(|&i| frf.values[i]).collect(),
-        quantity: frf.quantity,
-        coherence: frf
-            .coherence
-            .as_ref()
-            .map(|c| idx.iter().map(|&i| c[i]).collect()),
-        metadata: frf.metadata.clone(),
-    }
+/// Step 3's rows `(kx²/S, ky₁²/S, (S − bending − s)/S)`, `S = m″(2πf_j)²`, for
+/// resonances `(f_j, m_j)` taken as lateral order 1 (scaled so that each row
+/// weighs its resonance alike).
+fn tension_rows(est: &Parameters, peaks: &[(f64, i64)]) -> Vec<(f64, f64, f64)> {
+    let (lx, ly, mpp) = (est["lx_m"], est["ly_m"], est["mass_per_area_kg_m2"]);
+    let ky = PI / ly;
+    peaks
+        .iter()
+        .map(|(f, m)| {
+            let w = 2.0 * PI * f;
+            let scale = mpp * w * w;
+            let kx = 2.0 * PI * *m as f64 / lx;
+            let (_, bend, s) = d_parts(est, *m);
+            (
+                (kx * kx) / scale,
+                (ky * ky) / scale,
+                (scale - bend - s) / scale,
+            )
+        })
+        .collect()
+}
+
+/// Starts of the global stage under alternative order assignments
+/// ([`search::orders::variants`] of the orders used by step 3): the tensions of
+/// step 3 solved again for each (T0x = T0y when they are not separated).
+fn assignment_alternatives(est: &Parameters, peaks: &[(f64, i64)]) -> Vec<(String, Parameters)> {
+    let orders: Vec<i64> = peaks.iter().map(|p| p.1).collect();
+    search::orders::variants(&orders)
+        .into_iter()
+        .map(|v| {
+            let alt: Vec<(f64, i64)> = peaks.iter().zip(&v).map(|(p, m)| (p.0, *m)).collect();
+            let (t0x, t0y, rank) = nnls_tensions(&tension_rows(est, &alt), -1.0);
+            let t0x = if rank == 1 { t0y } else { t0x };
+            let label = format!(
+                "orders {}",
+                v.iter()
+                    .map(|m| m.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            let p: Parameters = [("t0x_n_m".to_string(), t0x), ("t0y_n_m".to_string(), t0y)]
+                .into_iter()
+                .collect();
+            (label, p)
+        })
+        .collect()
 }
 
 /// The plate parameters a fit starts from ([`PlateModel::from_tyre`]), with
@@ -558,25 +585,12 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         notes.push("tension step skipped: no resonance found in the fit band".into());
         steps.push(json!({"step": "tensions", "done": false, "band_hz": [band.0, band.1], "reason": "no resonance"}));
     } else {
-        let ky = PI / ly;
         let t0x_start = est
             .get("t0x_n_m")
             .copied()
             .or_else(|| est.get("t0y_n_m").copied());
-        let rows: Vec<(f64, f64, f64)> = used
-            .iter()
-            .map(|(r, m)| {
-                let w = 2.0 * PI * r.frequency_hz;
-                let scale = mpp * w * w;
-                let kx = 2.0 * PI * *m as f64 / lx;
-                let (_, bend, s) = d_parts(&est, *m);
-                (
-                    (kx * kx) / scale,
-                    (ky * ky) / scale,
-                    (scale - bend - s) / scale,
-                )
-            })
-            .collect();
+        let peaks: Vec<(f64, i64)> = used.iter().map(|(r, m)| (r.frequency_hz, *m)).collect();
+        let rows = tension_rows(&est, &peaks);
         // Rank-1 fallback for T0x: the given value, else isotropic tension (T0x = T0y).
         let (mut t0x, t0y, rank) = nnls_tensions(&rows, t0x_start.unwrap_or(-1.0));
         if rank == 1 && t0x_start.is_none() {
@@ -677,6 +691,7 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
     };
 
     // ---- Step 5: whole-curve refinement.
+    let mut search_summary: Option<search::SearchSummary> = None;
     let mut std_error = Parameters::new();
     let mut condition_number = None;
     let mut undetermined = Vec::new();
@@ -706,7 +721,6 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                 }
             }
             let data = y.band(band.0, band.1)?;
-            let coarse = decimate(&data, MAX_REFINE_LINES);
             // s and η_s from the rim anti-resonance (below the fit band, where the
             // foundation acts alone) are held in the refinement: the band carries almost
             // no information on them, and a log-space s left free there can drift to 0
@@ -738,34 +752,67 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
                 .filter(|k| !held.contains(&k.as_str()))
                 .cloned()
                 .collect();
-            match curve::refine(&model, &coarse, band, &rfree, &LsqSettings::default()) {
-                Ok((refined, res)) => {
-                    let p = refined.parameters();
+            // Global stage (docs/identification.md): the procedure estimate, the
+            // estimates under alternative order assignments, the space-filling design.
+            let peaks: Vec<(f64, i64)> = used.iter().map(|(r, m)| (r.frequency_hz, *m)).collect();
+            let alternatives = if rfree.iter().any(|k| k == "t0x_n_m" || k == "t0y_n_m") {
+                assignment_alternatives(&model.parameters(), &peaks)
+            } else {
+                Vec::new()
+            };
+            match search::stage::refine_globally(
+                &model,
+                &data,
+                &rfree,
+                &alternatives,
+                MAX_REFINE_LINES,
+                &options.search,
+            ) {
+                Ok(st) => {
+                    let p = st.model.parameters();
                     model = PlateModel::from_parameters(&p, &options.model_options)?;
-                    for (i, k) in rfree.iter().enumerate() {
-                        std_error.insert(k.clone(), res.std_error[i]);
+                    if !is_fixed("bxy_n_m") && !rfree.iter().any(|k| k == "bxy_n_m") {
+                        model.bxy_n_m = None;
                     }
-                    condition_number = Some(res.condition_number);
-                    undetermined = res.undetermined.iter().map(|&i| rfree[i].clone()).collect();
-                    convergence = res.convergence.clone();
+                    std_error = st.std_error;
+                    condition_number = st.condition_number;
+                    undetermined = st.undetermined;
+                    convergence = st.convergence.clone();
                     steps.push(json!({
                         "step": "refinement", "done": true,
                         "band_hz": [band.0, band.1],
-                        "lines": coarse.len(),
+                        "lines": st.lines,
                         "lines_in_band": data.len(),
                         "free": rfree,
                         "held_from_steps": held,
-                        "iterations": res.convergence.iterations,
-                        "converged": res.convergence.converged,
-                        "cost": res.convergence.cost,
-                        "condition_number": res.condition_number
+                        "iterations": st.convergence.iterations,
+                        "converged": st.convergence.converged,
+                        "cost": st.convergence.cost,
+                        "condition_number": condition_number,
+                        "best_start": st.summary.best_start,
                     }));
+                    notes.extend(st.notes);
                     if !undetermined.is_empty() {
                         notes.push(format!(
                             "the data do not determine: {}",
                             undetermined.join(", ")
                         ));
                     }
+                    // the orders of the start that won, when it was another assignment
+                    if let Some(orders) = st.summary.best_start.strip_prefix("orders ") {
+                        let o: Vec<i64> =
+                            orders.split(", ").filter_map(|x| x.parse().ok()).collect();
+                        if o.len() == used.len() {
+                            notes.push(format!(
+                                "the best minimum came from the order assignment {orders} (the procedure's was {}): merged peaks hid orders",
+                                used.iter().map(|u| u.1.to_string()).collect::<Vec<_>>().join(", ")
+                            ));
+                            for (u, m) in used.iter_mut().zip(o) {
+                                u.1 = m;
+                            }
+                        }
+                    }
+                    search_summary = Some(st.summary);
                 }
                 Err(e) => {
                     notes.push(format!(
@@ -830,6 +877,9 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
             band,
         ))
     });
+    if let (Some(r), Some(s)) = (&residuals, &search_summary) {
+        notes.extend(search::stage::suspect_note(r.rms_db, s.noise_floor_db));
+    }
     let (vlo, vhi) = model.validity_band_hz();
     if band.0 < vlo || band.1 > vhi {
         notes.push(format!(
@@ -852,5 +902,6 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         convergence,
         steps,
         notes,
+        search: search_summary,
     })
 }

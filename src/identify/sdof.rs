@@ -17,10 +17,8 @@ use serde_json::json;
 
 use crate::error::{Error, Result};
 use crate::frf::Frf;
-use crate::identify::curve;
-use crate::identify::lsq::LsqSettings;
-use crate::identify::residuals;
 use crate::identify::resonances::{find_peaks, PeakSettings};
+use crate::identify::{residuals, search};
 use crate::identify::{Convergence, FitOptions, FitOutcome, MatchedResonance, NamedEstimate};
 use crate::model::sdof::SdofModel;
 use crate::model::{MobilityModel, ModelKind, Parameters};
@@ -213,33 +211,36 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         .filter(|n| start.parameters()[n.as_str()] > 0.0)
         .cloned()
         .collect();
+    let mut search_summary = None;
     if options.refine && !refine_free.is_empty() {
-        match curve::refine(
-            &start,
-            &data,
-            fit_band,
-            &refine_free,
-            &LsqSettings::default(),
-        ) {
-            Ok((refined, result)) => {
-                for (i, name) in refine_free.iter().enumerate() {
-                    std_error.insert(name.clone(), result.std_error[i]);
-                }
-                undetermined = result
-                    .undetermined
-                    .iter()
-                    .map(|&i| refine_free[i].clone())
-                    .collect();
-                condition_number = Some(result.condition_number);
-                convergence = result.convergence.clone();
+        // Global stage (docs/identification.md): the closed-form estimate and a
+        // space-filling design around it, every line of the local band.
+        let stage = data.band(fit_band.0, fit_band.1).and_then(|b| {
+            search::stage::refine_globally(
+                &start,
+                &b,
+                &refine_free,
+                &[],
+                usize::MAX,
+                &options.search,
+            )
+        });
+        match stage {
+            Ok(st) => {
+                std_error = st.std_error;
+                undetermined = st.undetermined;
+                condition_number = st.condition_number;
+                convergence = st.convergence.clone();
                 steps.push(json!({
                     "step": "curve_refinement",
                     "band_hz": [fit_band.0, fit_band.1],
                     "free": refine_free,
-                    "iterations": result.convergence.iterations,
-                    "converged": result.convergence.converged,
+                    "iterations": st.convergence.iterations,
+                    "converged": st.convergence.converged,
                 }));
-                model = refined;
+                notes.extend(st.notes);
+                model = st.model;
+                search_summary = Some(st.summary);
             }
             Err(e) => {
                 notes.push(format!(
@@ -276,6 +277,9 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         &model.mobility(&fit_data.frequency_hz),
         fit_band,
     );
+    if let Some(s) = &search_summary {
+        notes.extend(search::stage::suspect_note(res.rms_db, s.noise_floor_db));
+    }
 
     Ok(FitOutcome {
         given: Vec::new(),
@@ -301,6 +305,7 @@ pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> R
         convergence,
         steps,
         notes,
+        search: search_summary,
     })
 }
 
@@ -352,6 +357,7 @@ fn fit_from_frequency(given_mass: Option<f64>, options: &FitOptions) -> Result<F
             reason: "closed form K = M (2π f0)²".into(),
             cost: f64::NAN,
         },
+        search: None,
         steps: vec![json!({
             "step": "closed_form",
             "frequency_hz": f0,
