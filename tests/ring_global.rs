@@ -18,6 +18,126 @@ const RING_GIVEN: [&str; 6] = [
 ];
 const LOSS: [&str; 3] = ["eta_r", "eta_theta", "eta_belt"];
 
+/// Per case of [`run_cases`]: worst relative errors (stiffnesses/masses, loss
+/// factors), rms (dB), and the ambiguous keys with whether the truth lies in
+/// their reported ranges.
+struct CaseResult {
+    stiff: f64,
+    loss: f64,
+    rms: f64,
+    ambiguous: Vec<(String, bool)>,
+    notes: Vec<String>,
+}
+
+fn fit_ring(
+    truth: &tyrefit::model::Parameters,
+    free: &[&str],
+    noise: f64,
+    seed: u64,
+) -> CaseResult {
+    let data = mobility_with_noise(&ring_model(truth), &ring_grid(), noise, seed);
+    let tyre = TyreDescription::from_sections(&[("ring", &subset(truth, &RING_GIVEN))]);
+    let opts = FitOptions {
+        free: Some(free.iter().map(|s| s.to_string()).collect()),
+        band_hz: Some((5.0, 600.0)),
+        ..FitOptions::default()
+    };
+    let out = tyrefit::identify::fit(ModelKind::Ring, Some(&data), &tyre, &opts).unwrap();
+    let (mut stiff, mut loss) = (0.0f64, 0.0f64);
+    for k in free.iter().chain(LOSS.iter()) {
+        let e = rel(out.parameters[*k], truth[*k]);
+        if k.starts_with("eta") {
+            loss = loss.max(e);
+        } else {
+            stiff = stiff.max(e);
+        }
+    }
+    let s = out.search.as_ref().expect("search record");
+    let ambiguous = s
+        .ambiguous
+        .iter()
+        .map(|a| {
+            let t = truth[&a.key];
+            (
+                a.key.clone(),
+                a.range.0 * 0.99 <= t && t <= a.range.1 * 1.01,
+            )
+        })
+        .collect();
+    CaseResult {
+        stiff,
+        loss,
+        rms: out.residuals.as_ref().unwrap().rms_db,
+        ambiguous,
+        notes: out.notes,
+    }
+}
+
+const KR_KT: [&str; 2] = ["kr_n_m2", "ktheta_n_m2"];
+const FOUR: [&str; 4] = ["kr_n_m2", "ktheta_n_m2", "mass_per_length_kg_m", "ei_n_m2"];
+
+/// Issue 10's acceptance for the ring: 30 seeded rings, kr, kθ and the three
+/// loss factors free, noise-free (1 %, 5 %, rms < 0.05 dB) and with 2 % complex
+/// noise (5 %, 20 %).
+#[test]
+fn random_rings_kr_ktheta_eta_are_recovered() {
+    for (noise, tol_s, tol_l) in [(0.0, 0.01, 0.05), (0.02, 0.05, 0.2)] {
+        let mut rng = SplitMix(11);
+        let (mut ws, mut wl) = (0.0f64, 0.0f64);
+        for case in 0..30 {
+            let truth = random_ring(&mut rng);
+            let r = fit_ring(&truth, &KR_KT, noise, 500 + case);
+            assert!(
+                r.stiff < tol_s && r.loss < tol_l && (noise > 0.0 || r.rms < 0.05),
+                "noise {noise}, case {case}: {:.2e} {:.2e} rms {:.3}\n{:?}",
+                r.stiff,
+                r.loss,
+                r.rms,
+                r.notes
+            );
+            assert!(r.ambiguous.is_empty(), "case {case}: {:?}", r.ambiguous);
+            (ws, wl) = (ws.max(r.stiff), wl.max(r.loss));
+        }
+        println!("rings kr, kθ, η, noise {noise}: worst stiffness {ws:.2e}, loss factor {wl:.2e}");
+    }
+}
+
+/// With ρA and EI free as well: every case is recovered within the tolerances
+/// or flagged ambiguous with the true value inside the reported range — never
+/// silently wrong. Prints how often it is ambiguous.
+#[test]
+fn random_rings_with_mass_and_bending_free_are_recovered_or_flagged() {
+    for (noise, tol_s, tol_l) in [(0.0, 0.01, 0.05), (0.02, 0.05, 0.2)] {
+        let mut rng = SplitMix(12);
+        let (mut ws, mut wl, mut amb) = (0.0f64, 0.0f64, 0);
+        for case in 0..30 {
+            let truth = random_ring(&mut rng);
+            let r = fit_ring(&truth, &FOUR, noise, 900 + case);
+            if !r.ambiguous.is_empty() {
+                amb += 1;
+                assert!(
+                    r.ambiguous.iter().all(|(_, inside)| *inside),
+                    "noise {noise}, case {case}: truth outside the ambiguity range {:?}",
+                    r.ambiguous
+                );
+                continue;
+            }
+            assert!(
+                r.stiff < tol_s && r.loss < tol_l && (noise > 0.0 || r.rms < 0.05),
+                "noise {noise}, case {case}: {:.2e} {:.2e} rms {:.3}, not flagged\n{:?}",
+                r.stiff,
+                r.loss,
+                r.rms,
+                r.notes
+            );
+            (ws, wl) = (ws.max(r.stiff), wl.max(r.loss));
+        }
+        println!(
+            "rings kr, kθ, ρA, EI, η, noise {noise}: {amb} of 30 ambiguous; the others: worst stiffness/mass {ws:.2e}, loss factor {wl:.2e}"
+        );
+    }
+}
+
 fn run_cases(free: &[&str], noise: f64, n: usize, seed: u64) {
     let mut rng = SplitMix(seed);
     let f = ring_grid();
@@ -93,191 +213,4 @@ fn reproduce_ring() {
         n,
         12,
     );
-}
-
-/// Prototype of the ring's global stage: `cargo test --release --test ring_global prototype -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn prototype_ring() {
-    use tyrefit::identify::search::{
-        self, FreeParameter, LevelData, NamedStart, Problem, SearchOptions,
-    };
-    let n: usize = std::env::var("CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(30);
-    let noise: f64 = std::env::var("NOISE")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0.0);
-    let starts: usize = std::env::var("STARTS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(32);
-    let five = std::env::var("FIVE").is_ok();
-    let mut rng = SplitMix(if five { 12 } else { 11 });
-    let f = ring_grid();
-    let mut free_keys: Vec<&str> = vec!["kr_n_m2", "ktheta_n_m2"];
-    if five {
-        free_keys.extend(["mass_per_length_kg_m", "ei_n_m2"]);
-    }
-    free_keys.extend(LOSS);
-    let (mut bad, mut amb, mut total) = (0, 0, 0.0);
-    for case in 0..n {
-        let truth = random_ring(&mut rng);
-        let data = mobility_with_noise(&ring_model(&truth), &f, noise, 500 + case as u64);
-        let given = subset(&truth, &RING_GIVEN);
-        let tyre = TyreDescription::from_sections(&[("ring", &given)]);
-        let t0 = std::time::Instant::now();
-        let opts = FitOptions {
-            free: Some(
-                free_keys
-                    .iter()
-                    .filter(|k| !k.starts_with("eta"))
-                    .map(|s| s.to_string())
-                    .collect(),
-            ),
-            band_hz: Some((5.0, 600.0)),
-            refine: false,
-            ..FitOptions::default()
-        };
-        let est = tyrefit::identify::fit(ModelKind::Ring, Some(&data), &tyre, &opts)
-            .ok()
-            .map(|o| o.estimate.unwrap().parameters);
-        let t_est = t0.elapsed().as_secs_f64();
-        let mut base = truth.clone();
-        for k in &free_keys {
-            base.insert(
-                k.to_string(),
-                est.as_ref()
-                    .map_or(given.get(*k).copied().unwrap_or(1e6), |e| e[*k]),
-            );
-        }
-        if est.is_none() {
-            base.insert("kr_n_m2".into(), 1e6);
-            base.insert("ktheta_n_m2".into(), 5e5);
-            for k in LOSS {
-                base.insert(k.into(), 0.05);
-            }
-        }
-        let all = LevelData::new(&data.frequency_hz, &data.values, None);
-        let fine = all.uniform(400);
-        let screen = all.logarithmic(search::SCREEN_LINES);
-        let free: Vec<FreeParameter> = free_keys
-            .iter()
-            .map(|k| {
-                FreeParameter::new(k, Some(base[*k]))
-                    .unwrap()
-                    .around(base[*k], 10.0)
-            })
-            .collect();
-        let named: Vec<NamedStart> = est
-            .iter()
-            .map(|_| NamedStart {
-                label: "resonance estimate".into(),
-                values: free_keys.iter().map(|k| base[*k]).collect(),
-            })
-            .collect();
-        let model = ring_model(&base);
-        let floor = search::noise::noise_floor_db(&all.level_db);
-        let problem = Problem {
-            model: &model,
-            free: &free,
-            screen: &screen,
-            fine: &fine,
-            noise_floor_db: floor,
-        };
-        let res = search::run(
-            &problem,
-            &named,
-            &SearchOptions {
-                starts,
-                seed: 1,
-                ambiguity_db: 0.1,
-            },
-        )
-        .unwrap();
-        let dt = t0.elapsed().as_secs_f64();
-        total += dt;
-        let p = res.model.parameters();
-        let worst = free_keys
-            .iter()
-            .map(|k| rel(p[*k], truth[*k]) / if k.starts_with("eta") { 5.0 } else { 1.0 })
-            .fold(0.0, f64::max);
-        let rms = res.summary.minima[0].rms_db;
-        let ok = if noise == 0.0 {
-            rms < 0.05 && worst < 0.01
-        } else {
-            worst < 0.05
-        };
-        if !ok {
-            bad += 1;
-        }
-        if !res.summary.ambiguous.is_empty() {
-            amb += 1;
-        }
-        println!(
-            "case {case:2}: {} rms {rms:.4} floor {:.4} worst {:.2e} t {dt:.2}s (est {t_est:.2}s) refined {} polished {} best `{}` minima {:?} amb {:?}",
-            if ok { "ok " } else { "BAD" },
-            floor.unwrap_or(f64::NAN),
-            worst,
-            res.summary.refined,
-            res.summary.polished,
-            res.summary.best_start,
-            res.summary.minima.iter().map(|m| (m.rms_db * 1000.0).round() / 1000.0).collect::<Vec<_>>(),
-            res.summary.ambiguous.iter().map(|a| a.key.as_str()).collect::<Vec<_>>()
-        );
-    }
-    println!(
-        "{bad} of {n} bad, {amb} ambiguous, mean time {:.3}s",
-        total / n as f64
-    );
-}
-
-#[test]
-#[ignore]
-fn probe_slow_ring() {
-    use tyrefit::identify::search::{sobol, FreeParameter};
-    use tyrefit::model::MobilityModel;
-    let mut rng = SplitMix(12);
-    let mut truth = random_ring(&mut rng);
-    for _ in 0..7 {
-        truth = random_ring(&mut rng);
-    }
-    let f: Vec<f64> = ring_grid().into_iter().step_by(3).collect();
-    let keys = [
-        "kr_n_m2",
-        "ktheta_n_m2",
-        "mass_per_length_kg_m",
-        "ei_n_m2",
-        "eta_r",
-        "eta_theta",
-        "eta_belt",
-    ];
-    let free: Vec<FreeParameter> = keys
-        .iter()
-        .map(|k| {
-            FreeParameter::new(k, Some(truth[*k]))
-                .unwrap()
-                .around(truth[*k], 10.0)
-        })
-        .collect();
-    for (i, u) in sobol::sobol_points(7, 32, 1).unwrap().iter().enumerate() {
-        let mut p = truth.clone();
-        for (fp, u) in free.iter().zip(u) {
-            p.insert(fp.key.clone(), fp.design_value(*u));
-        }
-        let m = ring_model(&p);
-        let t = std::time::Instant::now();
-        let y = m.mobility(&f);
-        let cf = m.receptance_closed_form(&f).is_some();
-        println!(
-            "{i:2}: {:.1} ms closed form {cf} finite {} {:?}",
-            t.elapsed().as_secs_f64() * 1e3,
-            y.iter().all(|v| v.norm().is_finite()),
-            keys.iter()
-                .map(|k| format!("{:.3e}", p[*k]))
-                .collect::<Vec<_>>()
-        );
-    }
 }

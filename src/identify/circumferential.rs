@@ -280,11 +280,6 @@ pub fn fit(
 
     // -- assignment + frequency least squares from each start
     let settings = LsqSettings::default();
-    let mut best: Option<(usize, f64, String, assign::RematchOutcome)> = None;
-    let mut failures = Vec::new();
-    // every start's frequency solution: the alternative assignments the
-    // whole-curve stage starts from as well
-    let mut alternatives: Vec<(String, Parameters)> = Vec::new();
     // A start seeds kr, kθ only where they are free (or not given at all): a
     // foundation stiffness left out of --free keeps the tyre file's value.
     let held_given =
@@ -296,58 +291,100 @@ pub fn fit(
             ));
         }
     }
-    for (what, kr, kt) in &starts {
-        let mut p = given.clone();
-        for (k, v) in [("kr_n_m2", *kr), ("ktheta_n_m2", *kt)] {
-            if !held_given(k) {
-                p.insert(k.into(), v);
+    type Best = Option<(usize, f64, String, assign::RematchOutcome)>;
+    let run_starts = |free: &[String]| -> (Best, Vec<String>, Vec<(String, Parameters)>) {
+        let mut best: Option<(usize, f64, String, assign::RematchOutcome)> = None;
+        let mut failures = Vec::new();
+        // every start's frequency solution: the alternative assignments the
+        // whole-curve stage starts from as well
+        let mut alternatives: Vec<(String, Parameters)> = Vec::new();
+        for (what, kr, kt) in &starts {
+            let mut p = given.clone();
+            for (k, v) in [("kr_n_m2", *kr), ("ktheta_n_m2", *kt)] {
+                if !held_given(k) {
+                    p.insert(k.into(), v);
+                }
             }
-        }
-        let start = build(&p)?;
-        match assign::fit_with_rematching(
-            start.as_ref(),
-            &free,
-            &targets,
-            band.1,
-            options.radial_share_threshold,
-            &settings,
-            MAX_ROUNDS,
-        ) {
-            Ok(o) => {
-                // a free parameter driven to 0 or ∞ is not a solution
-                let fitted = o.model.parameters();
-                let start_p = start.parameters();
-                if let Some(k) = free.iter().find(|k| {
-                    let (a, b) = (fitted[k.as_str()], start_p[k.as_str()]);
-                    !(a.is_finite() && a > 1e-6 * b && a < 1e6 * b)
-                }) {
-                    failures.push(format!(
-                        "{what}: diverged ({k} → {:.3e})",
-                        fitted[k.as_str()]
-                    ));
+            let start = match build(&p) {
+                Ok(m) => m,
+                Err(e) => {
+                    failures.push(format!("{what}: {e}"));
                     continue;
                 }
-                alternatives.push((
-                    what.clone(),
-                    free.iter()
-                        .map(|k| (k.clone(), fitted[k.as_str()]))
-                        .collect(),
-                ));
-                let matched = o.assignment.iter().filter(|a| a.is_some()).count();
-                let cost = o.lsq.convergence.cost;
-                let better = match &best {
-                    None => true,
-                    // earlier hypotheses (the paper's n = 1, 2 first) win ties
-                    Some((bm, bc, _, _)) => {
-                        matched > *bm || (matched == *bm && cost < 0.5 * *bc - 1e-12)
+            };
+            match assign::fit_with_rematching(
+                start.as_ref(),
+                &free,
+                &targets,
+                band.1,
+                options.radial_share_threshold,
+                &settings,
+                MAX_ROUNDS,
+            ) {
+                Ok(o) => {
+                    // a free parameter driven to 0 or ∞ is not a solution
+                    let fitted = o.model.parameters();
+                    let start_p = start.parameters();
+                    if let Some(k) = free.iter().find(|k| {
+                        let (a, b) = (fitted[k.as_str()], start_p[k.as_str()]);
+                        !(a.is_finite() && a > 1e-6 * b && a < 1e6 * b)
+                    }) {
+                        failures.push(format!(
+                            "{what}: diverged ({k} → {:.3e})",
+                            fitted[k.as_str()]
+                        ));
+                        continue;
                     }
-                };
-                if better {
-                    best = Some((matched, cost, what.clone(), o));
+                    alternatives.push((
+                        what.clone(),
+                        free.iter()
+                            .map(|k| (k.clone(), fitted[k.as_str()]))
+                            .collect(),
+                    ));
+                    let matched = o.assignment.iter().filter(|a| a.is_some()).count();
+                    let cost = o.lsq.convergence.cost;
+                    let better = match &best {
+                        None => true,
+                        // earlier hypotheses (the paper's n = 1, 2 first) win ties
+                        Some((bm, bc, _, _)) => {
+                            matched > *bm || (matched == *bm && cost < 0.5 * *bc - 1e-12)
+                        }
+                    };
+                    if better {
+                        best = Some((matched, cost, what.clone(), o));
+                    }
                 }
+                Err(Error::Fit(msg)) => failures.push(format!("{what}: {msg}")),
+                Err(e) => failures.push(format!("{what}: {e}")),
             }
-            Err(Error::Fit(msg)) => failures.push(format!("{what}: {msg}")),
-            Err(e) => failures.push(format!("{what}: {e}")),
+        }
+        (best, failures, alternatives)
+    };
+    let (mut best, mut failures, mut alternatives) = run_starts(&free);
+    // With more than kr, kθ free, the resonances alone may not fix a start; the
+    // estimate is then made with kr, kθ only (the rest at the tyre's values) and
+    // the whole-curve stage frees them all.
+    let mut freq_free = free.clone();
+    if best.is_none() && mobility.is_some() && options.refine {
+        let reduced: Vec<String> = free
+            .iter()
+            .filter(|k| *k == "kr_n_m2" || *k == "ktheta_n_m2")
+            .cloned()
+            .collect();
+        if !reduced.is_empty() && reduced.len() < free.len() {
+            let (b, f, a) = run_starts(&reduced);
+            if b.is_some() {
+                notes.push(format!(
+                    "resonance estimate with only {} free (the others at the tyre's values): with {} free no start fitted the resonances ({})",
+                    reduced.join(", "),
+                    free.join(", "),
+                    failures.join("; ")
+                ));
+                freq_free = reduced;
+                best = b;
+                alternatives = a;
+            }
+            failures.extend(f);
         }
     }
     let Some((matched, _, start_name, outcome)) = best else {
@@ -409,13 +446,13 @@ pub fn fit(
         "convergence": outcome.lsq.convergence,
     }));
 
-    let mut std_error = std_errors(&free, &outcome.lsq);
+    let mut std_error = std_errors(&freq_free, &outcome.lsq);
     let mut condition = Some(outcome.lsq.condition_number).filter(|c| c.is_finite());
     let mut undetermined: Vec<String> = outcome
         .lsq
         .undetermined
         .iter()
-        .map(|i| free[*i].clone())
+        .map(|i| freq_free[*i].clone())
         .collect();
     let mut convergence: Convergence = outcome.lsq.convergence.clone();
     let mut all_free = free.clone();
