@@ -314,7 +314,7 @@ pub fn fit(
             };
             match assign::fit_with_rematching(
                 start.as_ref(),
-                &free,
+                free,
                 &targets,
                 band.1,
                 options.radial_share_threshold,
