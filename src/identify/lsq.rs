@@ -88,7 +88,7 @@ impl LsqProblem<'_> {
     fn eval(&self, x: &DVector<f64>) -> Result<DVector<f64>> {
         let r = (self.residual)(x.as_slice())?;
         if r.iter().any(|v| !v.is_finite()) {
-            return Err(Error::Fit("residual is not finite".into()));
+            return Err(Error::fit(None, "residual is not finite"));
         }
         Ok(DVector::from_vec(r))
     }
@@ -283,10 +283,13 @@ pub fn solve_core(
     settings: &LsqSettings,
 ) -> Result<LsqPoint> {
     if x0.is_empty() {
-        return Err(Error::Fit("no free parameters to fit".into()));
+        return Err(Error::fit(None, "no free parameters to fit"));
     }
     if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
-        return Err(Error::Fit(format!("starting value {i} is not finite")));
+        return Err(Error::fit(
+            None,
+            format!("starting value {i} is not finite"),
+        ));
     }
     let problem = LsqProblem {
         residual,
@@ -295,11 +298,14 @@ pub fn solve_core(
     };
     let r0 = problem.eval(&DVector::from_column_slice(x0))?;
     if r0.len() < x0.len() {
-        return Err(Error::Fit(format!(
-            "{} data for {} free parameters: the problem is under-determined",
-            r0.len(),
-            x0.len()
-        )));
+        return Err(Error::fit(
+            None,
+            format!(
+                "{} data for {} free parameters: the problem is under-determined",
+                r0.len(),
+                x0.len()
+            ),
+        ));
     }
     let solver =
         LevenbergMarquardt::new(settings.ftol, settings.xtol).with_max_step(settings.max_step);
@@ -309,7 +315,7 @@ pub fn solve_core(
                 .max_iters(settings.max_iterations)
         })
         .run()
-        .map_err(|e| Error::Fit(format!("optimiser failed: {e}")))?;
+        .map_err(|e| Error::fit(None, format!("optimiser failed: {e}")))?;
     let reason =
         res.solver()
             .stop
@@ -328,7 +334,7 @@ pub fn solve_core(
         .get_best_param()
         .or(state.get_param())
         .cloned()
-        .ok_or_else(|| Error::Fit("optimiser returned no solution".into()))?;
+        .ok_or_else(|| Error::fit(None, "optimiser returned no solution"))?;
     let problem = LsqProblem {
         residual,
         fd_step: settings.fd_step,

@@ -111,10 +111,11 @@ impl SearchOptions {
     /// Check the values (finite, non-negative threshold).
     pub fn validate(&self) -> Result<()> {
         if !(self.ambiguity_db.is_finite() && self.ambiguity_db >= 0.0) {
-            return Err(Error::Usage(format!(
-                "--ambiguity-db must be a non-negative number of dB (got {})",
-                self.ambiguity_db
-            )));
+            return Err(Error::option(
+                "ambiguity_db",
+                self.ambiguity_db,
+                "must be a non-negative number of dB",
+            ));
         }
         Ok(())
     }
@@ -290,17 +291,20 @@ impl Problem<'_> {
     fn residuals(&self, data: &LevelData, x: &[f64]) -> Result<Vec<f64>> {
         for (p, xi) in self.free.iter().zip(x) {
             if !p.inside_wall(p.transform.to_p(*xi)) {
-                return Err(Error::Fit(format!(
-                    "{} = {:e} is far outside its physical range",
-                    p.key,
-                    p.transform.to_p(*xi)
-                )));
+                return Err(Error::fit(
+                    None,
+                    format!(
+                        "{} = {:e} is far outside its physical range",
+                        p.key,
+                        p.transform.to_p(*xi)
+                    ),
+                ));
             }
         }
         let m = self.apply(x)?;
         let r = data.residuals(m.as_ref());
         if r.iter().any(|v| !v.is_finite()) {
-            return Err(Error::Fit("residual is not finite".into()));
+            return Err(Error::fit(None, "residual is not finite"));
         }
         Ok(r)
     }
@@ -477,13 +481,14 @@ pub fn run(
     options.validate()?;
     let n = problem.free.len();
     if n == 0 {
-        return Err(Error::Fit("no free parameters to fit".into()));
+        return Err(Error::fit(None, "no free parameters to fit"));
     }
     let fine_usable = problem.fine.usable();
     if fine_usable <= n {
-        return Err(Error::Fit(format!(
-            "{fine_usable} lines with a level for {n} free parameters"
-        )));
+        return Err(Error::fit(
+            None,
+            format!("{fine_usable} lines with a level for {n} free parameters"),
+        ));
     }
     let screen = if problem.screen.usable() > n {
         problem.screen
@@ -494,11 +499,14 @@ pub fn run(
     let mut candidates: Vec<Candidate> = Vec::new();
     for s in named {
         if s.values.len() != n {
-            return Err(Error::Fit(format!(
-                "start `{}` has {} values for {n} free parameters",
-                s.label,
-                s.values.len()
-            )));
+            return Err(Error::fit(
+                None,
+                format!(
+                    "start `{}` has {} values for {n} free parameters",
+                    s.label,
+                    s.values.len()
+                ),
+            ));
         }
         if s.values.iter().all(|v| v.is_finite()) {
             candidates.push(Candidate {
@@ -524,7 +532,7 @@ pub fn run(
         }
     }
     if candidates.is_empty() {
-        return Err(Error::Fit("the search has no start".into()));
+        return Err(Error::fit(None, "the search has no start"));
     }
     // 2. scoring (merged duplicates keep the earliest)
     let floors = problem.floors();
@@ -571,8 +579,9 @@ pub fn run(
         }
     }
     if chosen.is_empty() {
-        return Err(Error::Fit(
-            "no start gives a finite model response on the data".into(),
+        return Err(Error::fit(
+            None,
+            "no start gives a finite model response on the data",
         ));
     }
     // 3. screening runs, in rounds: the better half goes on after each round
@@ -631,10 +640,10 @@ pub fn run(
         .filter_map(|(&i, p)| p.map(|p| (i, p)))
         .collect();
     if ok.is_empty() {
-        return Err(Error::Fit(format!(
-            "every refinement failed ({} starts)",
-            chosen.len()
-        )));
+        return Err(Error::fit(
+            None,
+            format!("every refinement failed ({} starts)", chosen.len()),
+        ));
     }
     let pts: Vec<Vec<f64>> = ok.iter().map(|(_, p)| problem.values(&p.x)).collect();
     let costs: Vec<f64> = ok.iter().map(|(_, p)| p.convergence.cost).collect();
@@ -686,8 +695,9 @@ pub fn run(
         }
     }
     if done.is_empty() {
-        return Err(Error::Fit(
-            "the refinement of every screened minimum failed".into(),
+        return Err(Error::fit(
+            None,
+            "the refinement of every screened minimum failed",
         ));
     }
     let pts: Vec<Vec<f64>> = done.iter().map(|(_, p)| problem.values(&p.x)).collect();

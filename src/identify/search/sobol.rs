@@ -92,12 +92,12 @@ impl SplitMix64 {
 /// the plain sequence starting at the origin).
 pub fn sobol_points(dimensions: usize, count: usize, seed: u64) -> Result<Vec<Vec<f64>>> {
     if dimensions == 0 || dimensions > MAX_DIMENSIONS {
-        return Err(Error::Fit(format!(
+        return Err(Error::fit(None, format!(
             "the space-filling design supports 1 to {MAX_DIMENSIONS} free parameters (got {dimensions})"
         )));
     }
     if count as u64 > u32::MAX as u64 {
-        return Err(Error::Fit(format!("{count} starts: too many")));
+        return Err(Error::fit(None, format!("{count} starts: too many")));
     }
     let dirs: Vec<[u32; BITS as usize]> = (0..dimensions).map(direction_numbers).collect();
     let mut rng = SplitMix64(seed);

@@ -43,7 +43,7 @@ pub struct CurveStage {
 
 /// Levels of a mobility `frf` (all its lines) for the search.
 pub fn level_data(frf: &Frf) -> LevelData {
-    LevelData::new(&frf.frequency_hz, &frf.values, frf.coherence.as_deref())
+    LevelData::new(frf.frequency_hz(), frf.values(), frf.coherence())
 }
 
 /// Refine `free` parameters of `start` (the model's estimate, every parameter
