@@ -429,6 +429,10 @@ pub struct BatchRow {
     /// Identified parameter names.
     #[serde(default)]
     pub free: Vec<String>,
+    /// Parameters the global stage found ambiguous (equally good minima more
+    /// than 10 % apart; their ranges are in the row's fit.json).
+    #[serde(default)]
+    pub ambiguous: Vec<String>,
     /// RMS level difference over the fit band, dB.
     #[serde(with = "crate::identify::residuals::nan_as_null")]
     pub rms_db: f64,
@@ -572,6 +576,7 @@ fn process(
         parameters: Parameters::new(),
         std_error: Parameters::new(),
         free: Vec::new(),
+        ambiguous: Vec::new(),
         rms_db: f64::NAN,
         max_abs_db: f64::NAN,
         frac: f64::NAN,
@@ -611,6 +616,12 @@ fn process(
             row.parameters = fit.outcome.parameters.clone();
             row.std_error = fit.outcome.std_error.clone();
             row.free = fit.outcome.free.clone();
+            row.ambiguous = fit
+                .outcome
+                .search
+                .as_ref()
+                .map(|s| s.ambiguous.iter().map(|a| a.key.clone()).collect())
+                .unwrap_or_default();
             if let Some(r) = &fit.outcome.residuals {
                 row.rms_db = r.rms_db;
                 row.max_abs_db = r.max_abs_db;
@@ -715,8 +726,8 @@ fn parameter_columns(s: &BatchSummary) -> (Vec<String>, Vec<String>) {
     (fitted, given.into_iter().collect())
 }
 
-/// `summary.csv`: `label,file,output_dir,pressure_bar,status,rms_db,max_abs_db,frac`,
-/// then each fitted parameter and its `_std_error`, then the given
+/// `summary.csv`: `label,file,output_dir,pressure_bar,status,rms_db,max_abs_db,frac,ambiguous`
+/// (the ambiguous keys, `;`-separated), then each fitted parameter and its `_std_error`, then the given
 /// parameters, then `error`. Empty cells for missing values; a cell with a
 /// comma, quote or line break is quoted (RFC 4180).
 pub fn summary_csv(s: &BatchSummary) -> Result<String> {
@@ -731,6 +742,7 @@ pub fn summary_csv(s: &BatchSummary) -> Result<String> {
         "rms_db",
         "max_abs_db",
         "frac",
+        "ambiguous",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -758,6 +770,7 @@ pub fn summary_csv(s: &BatchSummary) -> Result<String> {
             num(Some(r.rms_db)),
             num(Some(r.max_abs_db)),
             num(Some(r.frac)),
+            r.ambiguous.join(";"),
         ];
         for k in &fitted {
             rec.push(num(r.parameters.get(k).copied()));

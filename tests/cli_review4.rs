@@ -236,8 +236,10 @@ fn clearer_messages_and_no_partial_report() {
     assert!(!tmp.path().join("curves.csv").exists());
 }
 
-/// Batch takes the peak options of `fit`, and a fit that stops at the
-/// iteration limit is a `not converged` row (counted failed, out of the trends).
+/// Batch takes the peak options of `fit`. Wrong `--orders` (2, 1) used to leave
+/// the refinement at its iteration limit (a `not converged` row); the global
+/// stage (issue 10) now starts from the other assignments and the design as
+/// well, so both rows converge to the fit with the right orders.
 #[test]
 fn batch_peak_options_and_not_converged_rows() {
     let tmp = tempfile::tempdir().unwrap();
@@ -246,7 +248,6 @@ fn batch_peak_options_and_not_converged_rows() {
     std::fs::copy(MEAS, &a).unwrap();
     std::fs::copy(MEAS, &b).unwrap();
     let out = tmp.path().join("out");
-    // wrong orders leave the refinement unconverged (as `fit` shows)
     tyrefit()
         .args([
             "batch", "--model", "ring", "--tyre", TYRE, "--orders", "2,1", "--out",
@@ -255,13 +256,25 @@ fn batch_peak_options_and_not_converged_rows() {
         .arg(&a)
         .arg(&b)
         .assert()
-        .code(2);
+        .success();
+    let right = tmp.path().join("right");
+    tyrefit()
+        .args(["batch", "--model", "ring", "--tyre", TYRE, "--out"])
+        .arg(&right)
+        .arg(&a)
+        .assert()
+        .success();
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(right.join("summary.json")).unwrap())
+            .unwrap();
+    let kr = r["rows"][0]["parameters"]["kr_n_m2"].as_f64().unwrap();
     for row in s["rows"].as_array().unwrap() {
-        assert_eq!(row["status"], "not converged", "{row}");
-        assert!(row["error"].as_str().unwrap().contains("did not converge"));
-        assert!(row["parameters"]["kr_n_m2"].is_number());
+        assert_eq!(row["status"], "ok", "{row}");
+        let k = row["parameters"]["kr_n_m2"].as_f64().unwrap();
+        assert!((k / kr - 1.0).abs() < 1e-6, "{k} vs {kr}");
+        assert_eq!(row["ambiguous"], serde_json::json!([]));
     }
     let a = tyrefit()
         .args([

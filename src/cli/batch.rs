@@ -49,6 +49,9 @@ pub struct Args {
     /// Unit to assume when a file does not say, e.g. g/N.
     #[arg(long)]
     pub unit: Option<String>,
+    /// The global stage: starts, seed, ambiguity threshold (the same for every row).
+    #[command(flatten)]
+    pub search: crate::cli::SearchArgs,
     /// Files whose names carry the pressure, e.g. tyre_2.0bar.csv (instead of --manifest).
     pub files: Vec<PathBuf>,
 }
@@ -69,6 +72,7 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     fit.refine = !args.no_refine;
+    fit.search = args.search.options()?;
     if !(args.prominence_db.is_finite() && args.prominence_db >= 0.0) {
         return Err(CliError::Usage(format!(
             "--prominence-db {}: must be a finite number of dB ≥ 0",

@@ -55,6 +55,9 @@ pub struct Args {
     /// Radial share above which a mode is taken as visible in a radial mobility.
     #[arg(long, default_value_t = 0.3)]
     pub radial_share_threshold: f64,
+    /// The global stage: starts, seed, ambiguity threshold.
+    #[command(flatten)]
+    pub search: crate::cli::SearchArgs,
     /// Which dataset, and how to read a file that does not say.
     #[command(flatten)]
     pub input: crate::cli::InputArgs,
@@ -117,6 +120,7 @@ pub fn fit_options(args: &Args) -> Result<FitOptions> {
         radial_share_threshold: args.radial_share_threshold,
         high_band_hz: args.high_band.as_deref().map(parse_band).transpose()?,
         bx_by_ratio: args.bx_by_ratio,
+        search: args.search.options()?,
         ..FitOptions::default()
     };
     if let Some(text) = &args.orders {
@@ -374,6 +378,29 @@ pub fn summary(outcome: &FitOutcome) -> String {
         s.push_str(&format!(
             "  NOT DETERMINED by the data: {}\n",
             outcome.undetermined.join(", ")
+        ));
+    }
+    if let Some(search) = &outcome.search {
+        for a in &search.ambiguous {
+            s.push_str(&format!(
+                "  AMBIGUOUS: {} between {:.6e} and {:.6e} {} ({} minima within {} dB rms)\n",
+                a.key,
+                a.range.0,
+                a.range.1,
+                crate::model::parameter_unit(&a.key),
+                a.minima,
+                search.ambiguity_db
+            ));
+        }
+        s.push_str(&format!(
+            "  search: {} starts ({} of the model's own, {} space-filling, seed {}), {} distinct minim{}, best from {}\n",
+            search.scored,
+            search.named_starts,
+            search.starts,
+            search.seed,
+            search.minima.len(),
+            if search.minima.len() == 1 { "um" } else { "a" },
+            search.best_start
         ));
     }
     s.push_str(&format!(

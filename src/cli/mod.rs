@@ -137,6 +137,40 @@ pub enum Command {
     Fe(fe::Args),
 }
 
+/// The global stage's options, shared by `fit` and `batch` (docs/identification.md).
+#[derive(Debug, Clone, clap::Args)]
+pub struct SearchArgs {
+    /// Space-filling starts of the global stage, added to the model's own
+    /// (procedure estimate, alternative order assignments); 0: those only.
+    #[arg(long, default_value_t = crate::identify::search::DEFAULT_STARTS)]
+    pub starts: usize,
+    /// Seed of the space-filling design (the same seed gives the same result).
+    #[arg(long, default_value_t = crate::identify::search::DEFAULT_SEED)]
+    pub seed: u64,
+    /// Minima within this rms (dB) of the best that differ by more than 10 % in a
+    /// parameter make it `ambiguous`.
+    #[arg(long, default_value_t = crate::identify::search::DEFAULT_AMBIGUITY_DB, allow_hyphen_values = true)]
+    pub ambiguity_db: f64,
+}
+
+impl SearchArgs {
+    /// The library's options, checked.
+    pub fn options(&self) -> Result<crate::identify::search::SearchOptions> {
+        let o = crate::identify::search::SearchOptions {
+            starts: self.starts,
+            seed: self.seed,
+            ambiguity_db: self.ambiguity_db,
+        };
+        if !(o.ambiguity_db.is_finite() && o.ambiguity_db >= 0.0) {
+            return Err(CliError::Usage(format!(
+                "--ambiguity-db {}: must be a finite number of dB ≥ 0",
+                o.ambiguity_db
+            )));
+        }
+        Ok(o)
+    }
+}
+
 /// Options shared by the commands that read one measurement.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct InputArgs {

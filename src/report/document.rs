@@ -115,6 +115,10 @@ pub struct FitDocument {
     pub steps: Vec<crate::identify::Step>,
     /// Remarks.
     pub notes: Vec<String>,
+    /// The global stage: starts, seed and the distinct minima, best first
+    /// (absent when no whole-curve stage ran).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub search: Option<crate::identify::search::SearchSummary>,
     /// Input provenance.
     pub source: SourceInfo,
     /// Writer.
@@ -148,6 +152,7 @@ impl FitDocument {
             convergence: outcome.convergence.clone(),
             steps: outcome.steps.clone(),
             notes: outcome.notes.clone(),
+            search: outcome.search.clone(),
             source,
             tool: ToolInfo::default(),
         }

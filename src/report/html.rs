@@ -463,7 +463,46 @@ impl<'a> ReportPage<'a> {
                 }
                 h.push_str("</tr>\n");
             }
-            h.push_str("</table>\n<p class=\"small\">Status: <i>fitted</i> (identified, with its standard error); <i>from step</i>: identified by a procedure step and not refined (the plate's s and η_s from the rim anti-resonance, or with --no-refine); <i>fitted, σ &gt; 100 %</i>: its standard error exceeds the value; <i>undetermined</i>: free, but the data do not determine it (its value is wherever the optimiser left it, not an identification); <i>given</i> in the tyre file's model section; <i>derived</i> from other parameters; <i>held</i>: from the tyre's geometry and material or a model default (the notes name skipped steps).</p>\n");
+            h.push_str("</table>\n<p class=\"small\">Status: <i>fitted</i> (identified, with its standard error); <i>from step</i>: identified by a procedure step and not refined (the plate's s and η_s from the rim anti-resonance, or with --no-refine); <i>fitted, σ &gt; 100 %</i>: its standard error exceeds the value; <i>undetermined</i>: free, but the data do not determine it (its value is wherever the optimiser left it, not an identification); <i>ambiguous</i>: another minimum of the global search fits within the ambiguity threshold and puts it more than 10 % away (the range is in the notes and below); <i>given</i> in the tyre file's model section; <i>derived</i> from other parameters; <i>held</i>: from the tyre's geometry and material or a model default (the notes name skipped steps).</p>\n");
+            if let Some(sr) = o.search.as_ref().filter(|sr| !sr.minima.is_empty()) {
+                let keys: Vec<&String> = sr.minima[0].parameters.keys().collect();
+                let _ = writeln!(
+                    h,
+                    "<p class=\"small\">Global search: {} starts scored ({} of the model's own, {} space-filling, seed {}), {} refined, {} polished; noise floor of the data {} dB. Distinct minima, best first:</p>",
+                    sr.scored,
+                    sr.named_starts,
+                    sr.starts,
+                    sr.seed,
+                    sr.refined,
+                    sr.polished,
+                    sr.noise_floor_db.map(fmt_num).unwrap_or_else(|| "–".into())
+                );
+                h.push_str("<table>\n<tr><th>rms dB</th><th class=\"l\">from</th>");
+                for k in &keys {
+                    let _ = write!(h, "<th>{}</th>", esc(k));
+                }
+                h.push_str("</tr>\n");
+                for m in &sr.minima {
+                    let _ = write!(
+                        h,
+                        "<tr><td>{}</td><td class=\"l\">{}</td>",
+                        fmt_num(m.rms_db),
+                        esc(&m.from)
+                    );
+                    for k in &keys {
+                        let _ = write!(
+                            h,
+                            "<td>{}</td>",
+                            m.parameters
+                                .get(*k)
+                                .map(|v| fmt_num(*v))
+                                .unwrap_or_default()
+                        );
+                    }
+                    h.push_str("</tr>\n");
+                }
+                h.push_str("</table>\n");
+            }
             if !o.resonances.is_empty() {
                 h.push_str("<table>\n<tr><th>order</th><th class=\"l\">branch</th><th>measured (Hz)</th><th>model (Hz)</th><th>difference %</th><th>loss factor</th></tr>\n");
                 for r in &o.resonances {

@@ -143,8 +143,59 @@ pub fn fit_schema() -> Value {
                 },
                 "steps": {"type": "array"},
                 "notes": {"type": "array", "items": {"type": "string"}},
+                "search": {"$ref": "#/$defs/search"},
                 "source": {"$ref": "#/$defs/source"},
                 "tool": {"$ref": "#/$defs/tool"}
+            }
+        }),
+    );
+    d.insert(
+        "search".into(),
+        json!({
+            "type": "object",
+            "description": "The global stage (docs/identification.md): the model's own starts and a seeded space-filling design, each refined by least squares; the distinct minima (clustered in log-parameter space) best first; parameters that equally good minima (within ambiguity_db rms) put more than 10 % apart are ambiguous.",
+            "required": ["starts", "seed", "ambiguity_db", "named_starts", "scored", "refined", "polished",
+                         "best_start", "minima", "ambiguous", "at_bound", "noise_floor_db"],
+            "properties": {
+                "starts": {"type": "integer", "minimum": 0, "description": "space-filling starts (--starts)"},
+                "seed": {"type": "integer", "minimum": 0, "description": "seed of the design (--seed)"},
+                "ambiguity_db": {"type": "number", "minimum": 0, "description": "ambiguity threshold, dB rms (--ambiguity-db)"},
+                "named_starts": {"type": "integer", "minimum": 0, "description": "the model's own starts: its estimate, alternative order assignments"},
+                "scored": {"type": "integer", "minimum": 0},
+                "refined": {"type": "integer", "minimum": 0},
+                "polished": {"type": "integer", "minimum": 0},
+                "best_start": {"type": "string"},
+                "minima": {"type": "array", "items": {
+                    "type": "object",
+                    "required": ["rms_db", "cost", "parameters", "starts", "from", "converged"],
+                    "properties": {
+                        "rms_db": {"type": "number", "description": "rms of the level residuals on the refinement lines, dB"},
+                        "cost": {"type": "number", "description": "½ Σ r² on the refinement lines"},
+                        "parameters": {"$ref": "#/$defs/parameters"},
+                        "starts": {"type": "integer", "minimum": 0},
+                        "from": {"type": "string"},
+                        "converged": {"type": "boolean"}
+                    }
+                }},
+                "ambiguous": {"type": "array", "items": {
+                    "type": "object",
+                    "required": ["key", "range", "minima"],
+                    "properties": {
+                        "key": {"type": "string"},
+                        "range": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2},
+                        "minima": {"type": "integer", "minimum": 2}
+                    }
+                }},
+                "at_bound": {"type": "array", "items": {
+                    "type": "object",
+                    "required": ["key", "value", "bound"],
+                    "properties": {
+                        "key": {"type": "string"},
+                        "value": {"type": "number"},
+                        "bound": {"type": ["number", "null"], "description": "0, the loss factors' 2, or null for ∞"}
+                    }
+                }},
+                "noise_floor_db": num_or_null()
             }
         }),
     );
@@ -274,6 +325,7 @@ pub fn summary_schema() -> Value {
                 "parameters": {"$ref": "#/$defs/parameters"},
                 "std_error": {"$ref": "#/$defs/parameters"},
                 "free": {"type": "array", "items": {"type": "string"}},
+                "ambiguous": {"type": "array", "items": {"type": "string"}, "description": "parameters the global stage found ambiguous (equally good minima more than 10 % apart; ranges in the row's fit.json)"},
                 "rms_db": num_or_null(),
                 "max_abs_db": num_or_null(),
                 "frac": num_or_null(),
