@@ -409,3 +409,161 @@ fn full_fit_uses_the_rim_antiresonance_for_s() {
         );
     }
 }
+
+/// Orders (n = 1) whose model frequency is nearest to each peak of `peaks_hz`.
+fn nearest_orders(model: &PlateModel, peaks_hz: &[f64]) -> Vec<i64> {
+    peaks_hz
+        .iter()
+        .map(|f| {
+            (0..40usize)
+                .min_by(|a, b| {
+                    (model.eigenfrequency(*a, 1).0 - f)
+                        .abs()
+                        .total_cmp(&(model.eigenfrequency(*b, 1).0 - f).abs())
+                })
+                .unwrap() as i64
+        })
+        .collect()
+}
+
+fn tension_orders(out: &tyrefit::identify::FitOutcome) -> (Vec<f64>, Vec<i64>) {
+    let t = step(out, "tensions");
+    let f = t["resonances_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let o = t["orders"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_i64().unwrap())
+        .collect();
+    (f, o)
+}
+
+/// Issue 16: the automatic assignment (frequency order, m = 0, 1, 2, …) is
+/// right when every n = 1 mode has its own peak: a lightly damped plate on
+/// 0.1 Hz lines, where each peak's nearest mode has the order assigned to it
+/// and the tension step alone gives T0x, T0y within 1 %.
+#[test]
+fn automatic_assignment_is_right_when_the_peaks_are_separate() {
+    let mut t = truth();
+    t.insert("eta_b".into(), 0.004);
+    t.insert("eta_t".into(), 0.001);
+    t.insert("eta_s".into(), 0.001);
+    let model = PlateModel::from_parameters(&t, &ModelOptions::default()).unwrap();
+    let f: Vec<f64> = (0..=24500).map(|i| 50.0 + 0.1 * i as f64).collect();
+    let data = Frf::new(f.clone(), model.mobility(&f), Quantity::Mobility).unwrap();
+    let plate = known(&[
+        "lx_m",
+        "ly_m",
+        "mass_per_area_kg_m2",
+        "s_n_m3",
+        "eta_s",
+        "bx_n_m",
+        "by_n_m",
+    ]);
+    let tyre = TyreDescription::from_sections(&[("plate", &plate)]);
+    let opts = FitOptions {
+        refine: false,
+        ..FitOptions::default()
+    };
+    let out = tyrefit::identify::plate::fit(Some(&data), &tyre, &opts).unwrap();
+    let (peaks, orders) = tension_orders(&out);
+    assert!(peaks.len() >= 4, "{peaks:?}");
+    assert_eq!(orders, (0..peaks.len() as i64).collect::<Vec<_>>());
+    assert_eq!(nearest_orders(&model, &peaks), orders, "{peaks:?}");
+    for k in ["t0x_n_m", "t0y_n_m"] {
+        assert!(
+            rel(out.parameters[k], t[k]) < 0.01,
+            "{k}: {} vs {}",
+            out.parameters[k],
+            t[k]
+        );
+    }
+}
+
+/// Issue 16: where modes closer than their bandwidth merge, the automatic
+/// assignment is wrong (a random plate of issue 10's ranges: its first peak
+/// holds m = 0 and 1); the global stage recovers — the parameters exactly, the
+/// resonance table with the orders of the winning assignment — and says so.
+#[test]
+fn merged_peaks_make_the_assignment_wrong_and_the_search_recovers() {
+    let t: Parameters = [
+        ("lx_m", 1.7849566131906396),
+        ("ly_m", 0.18),
+        ("mass_per_area_kg_m2", 9.0),
+        ("bx_n_m", 6.0),
+        ("by_n_m", 3.0),
+        ("t0x_n_m", 4e4),
+        ("t0y_n_m", 7e4),
+        ("s_n_m3", 5e4),
+        ("eta_b", 0.15),
+        ("eta_t", 0.05),
+        ("eta_s", 0.02),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    let model = PlateModel::from_parameters(&t, &ModelOptions::default()).unwrap();
+    let f: Vec<f64> = (20..=3000).map(|i| i as f64).collect();
+    let data = Frf::new(f.clone(), model.mobility(&f), Quantity::Mobility).unwrap();
+    let mut plate = Parameters::new();
+    plate.insert("lx_m".into(), t["lx_m"]);
+    plate.insert("ly_m".into(), t["ly_m"]);
+    plate.insert("mass_per_area_kg_m2".into(), t["mass_per_area_kg_m2"]);
+    plate.insert("s_n_m3".into(), t["s_n_m3"]);
+    plate.insert("eta_s".into(), t["eta_s"]);
+    let tyre = TyreDescription::from_sections(&[("plate", &plate)]);
+    let free: Vec<String> = IDENTIFIED.iter().map(|s| s.to_string()).collect();
+    // the procedure alone: a wrong assignment
+    let proc = tyrefit::identify::plate::fit(
+        Some(&data),
+        &tyre,
+        &FitOptions {
+            free: Some(free.clone()),
+            refine: false,
+            ..FitOptions::default()
+        },
+    )
+    .unwrap();
+    let (peaks, orders) = tension_orders(&proc);
+    let truth_orders = nearest_orders(&model, &peaks);
+    assert_ne!(orders, truth_orders, "{peaks:?}");
+    // the global stage: exact, and the resonance table carries the true orders
+    let out = tyrefit::identify::plate::fit(
+        Some(&data),
+        &tyre,
+        &FitOptions {
+            free: Some(free),
+            ..FitOptions::default()
+        },
+    )
+    .unwrap();
+    for k in IDENTIFIED {
+        assert!(
+            rel(out.parameters[k], t[k]) < 1e-6,
+            "{k}: {} vs {}",
+            out.parameters[k],
+            t[k]
+        );
+    }
+    assert!(
+        out.notes
+            .iter()
+            .any(|n| n.starts_with("the best minimum came from the order assignment")),
+        "{:?}",
+        out.notes
+    );
+    // after the merged first peak every peak has its own order; the merged one
+    // may carry any order of its group, each within the peak
+    let table: Vec<i64> = out.resonances.iter().map(|r| r.order).collect();
+    assert_eq!(table[1..], truth_orders[1..]);
+    for r in &out.resonances {
+        assert!(rel(r.model_hz, r.measured_hz) < 0.03, "{r:?}");
+    }
+    assert!(!out.notes.iter().any(|n| n.starts_with("suspect minimum")));
+    assert!(out.search.as_ref().unwrap().ambiguous.is_empty());
+}
