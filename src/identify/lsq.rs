@@ -40,7 +40,7 @@ pub struct LsqSettings {
     /// 2n evaluations per Jacobian); the statistics at the solution stay central.
     pub forward_differences: bool,
     /// Largest step (max-norm, solver's variables) an iteration may take; a longer
-    /// one is treated as rejected (the damping rises). None: no limit.
+    /// one is shortened to it. None: no limit.
     pub max_step: Option<f64>,
 }
 
@@ -165,7 +165,7 @@ impl LevenbergMarquardt {
         }
     }
 
-    /// Reject steps longer than `max_step` (max-norm) as if they raised the cost.
+    /// Shorten steps longer than `max_step` (max-norm) to that length.
     pub fn with_max_step(mut self, max_step: Option<f64>) -> Self {
         self.max_step = max_step;
         self
@@ -227,7 +227,11 @@ where
                 .cholesky()
                 .map(|c| c.solve(&(-&g)))
                 .or_else(|| a.lu().solve(&(-&g)));
-            let step = step.filter(|d| self.max_step.is_none_or(|m| d.amax() <= m));
+            // a step longer than `max_step` is shortened to it (a trust-region clip)
+            let step = step.map(|d| match self.max_step {
+                Some(m) if d.amax() > m => d.scale(m / d.amax()),
+                _ => d,
+            });
             if let Some(delta) = step {
                 let x_new = &x + &delta;
                 if let Ok(r_new) = problem.apply(&x_new) {

@@ -78,7 +78,7 @@ pub const POLISH_MARGIN_DB: f64 = 0.1;
 /// Further screened minima polished while the best is far above the noise floor.
 pub const EXTRA_POLISHED: usize = 4;
 /// Largest LM step in the optimiser's variables (a factor e³ ≈ 20 in a log
-/// parameter); a longer one is rejected and the damping raised.
+/// parameter); a longer one is shortened to it.
 pub const MAX_STEP: f64 = 3.0;
 /// Max-norm distance in log space (≈ 1 %) under which two points are one minimum.
 pub const CLUSTER_TOLERANCE: f64 = 0.01;
@@ -265,17 +265,17 @@ impl Problem<'_> {
     pub fn apply(&self, x: &[f64]) -> Result<Box<dyn MobilityModel>> {
         let mut m = self.model.clone_box();
         for (p, xi) in self.free.iter().zip(x) {
-            m.set_parameter(&p.key, p.transform.to_p(*xi))?;
+            m.set_parameter(&p.key, p.clamp_to_wall(p.transform.to_p(*xi)))?;
         }
         Ok(m)
     }
 
-    /// Physical values of `x`.
+    /// Physical values of `x` (as evaluated: inside the wall).
     pub fn values(&self, x: &[f64]) -> Vec<f64> {
         self.free
             .iter()
             .zip(x)
-            .map(|(p, xi)| p.transform.to_p(*xi))
+            .map(|(p, xi)| p.clamp_to_wall(p.transform.to_p(*xi)))
             .collect()
     }
 
@@ -289,18 +289,6 @@ impl Problem<'_> {
     }
 
     fn residuals(&self, data: &LevelData, x: &[f64]) -> Result<Vec<f64>> {
-        for (p, xi) in self.free.iter().zip(x) {
-            if !p.inside_wall(p.transform.to_p(*xi)) {
-                return Err(Error::fit(
-                    None,
-                    format!(
-                        "{} = {:e} is far outside its physical range",
-                        p.key,
-                        p.transform.to_p(*xi)
-                    ),
-                ));
-            }
-        }
         let m = self.apply(x)?;
         let r = data.residuals(m.as_ref());
         if r.iter().any(|v| !v.is_finite()) {
@@ -656,9 +644,21 @@ pub fn run(
     let fine_residual = |x: &[f64]| problem.residuals(problem.fine, x);
     let rms = |c: f64| (2.0 * c / fine_usable as f64).sqrt();
     let settings = polish_settings();
+    let last_error = std::sync::Mutex::new(None::<String>);
     let polish = |gs: &[&cluster::Cluster]| -> Vec<Option<LsqPoint>> {
-        gs.par_iter()
-            .map(|g| lsq::solve_core(&fine_residual, &ok[g.leader].1.x, &settings).ok())
+        let out: Vec<Result<LsqPoint>> = gs
+            .par_iter()
+            .map(|g| lsq::solve_core(&fine_residual, &ok[g.leader].1.x, &settings))
+            .collect();
+        out.into_iter()
+            .map(|r| {
+                r.map_err(|e| {
+                    if let Ok(mut l) = last_error.lock() {
+                        l.get_or_insert(e.to_string());
+                    }
+                })
+                .ok()
+            })
             .collect()
     };
     let first: Vec<&cluster::Cluster> = groups
@@ -694,10 +694,27 @@ pub fn run(
             }
         }
     }
+    // a polish can fail where the screening did not (a line of the refinement set
+    // where the model has no finite response): the next screened minima then
+    for g in groups.iter() {
+        if !done.is_empty() {
+            break;
+        }
+        if first.iter().any(|f| f.leader == g.leader) {
+            continue;
+        }
+        if let Some(p) = polish(&[g]).pop().flatten() {
+            done.push((g, p));
+        }
+    }
     if done.is_empty() {
+        let why = last_error.lock().ok().and_then(|l| l.clone());
         return Err(Error::fit(
             None,
-            "the refinement of every screened minimum failed",
+            format!(
+                "the refinement of every screened minimum failed ({})",
+                why.unwrap_or_default()
+            ),
         ));
     }
     let pts: Vec<Vec<f64>> = done.iter().map(|(_, p)| problem.values(&p.x)).collect();

@@ -189,14 +189,15 @@ impl FreeParameter {
         }
     }
 
-    /// True inside the wall the search evaluates within (a log parameter no
-    /// more than 1e4× beyond its physical range; loss factors always).
-    pub fn inside_wall(&self, value: f64) -> bool {
+    /// The value the search evaluates the model at: a log parameter no more than
+    /// 1e4× beyond its physical range (beyond that wall the model's series may
+    /// not converge, and the level is taken as flat); loss factors as they are.
+    pub fn clamp_to_wall(&self, value: f64) -> f64 {
         match self.transform {
-            Transform::Logistic { .. } => value.is_finite(),
+            Transform::Logistic { .. } => value,
             Transform::Log => {
                 let (lo, hi) = self.physical_range;
-                value >= lo / LOG_WALL_FACTOR && value <= hi * LOG_WALL_FACTOR
+                value.clamp(lo / LOG_WALL_FACTOR, hi * LOG_WALL_FACTOR)
             }
         }
     }
@@ -244,7 +245,9 @@ mod tests {
         assert_eq!(t.design_range, (5e3, 3e5));
         assert_eq!(t.at_bound(0.5), Some(0.0));
         assert_eq!(t.at_bound(4e4), None);
-        assert!(t.inside_wall(0.5) && !t.inside_wall(0.05) && !t.inside_wall(4e9));
+        assert_eq!(t.clamp_to_wall(0.5), 0.5);
+        assert_eq!(t.clamp_to_wall(0.05), 0.1);
+        assert_eq!(t.clamp_to_wall(4e9), 3e9);
         assert!((t.design_value(0.0) - 5e3).abs() < 1e-6);
         // a key without a physical range: ×/÷ 10 around its value, or an error
         let x = FreeParameter::new("width_m", Some(0.2)).unwrap();
