@@ -5,7 +5,7 @@
 //! 1. resonance peaks in the band with half-power loss factors ([`find_peaks`]), or a
 //!    given list of natural frequencies; `--orders` assigned in frequency order;
 //! 2. start values from the ring's two-resonance closed form
-//!    ([`ring::physical_two_resonance_roots`]; for the beam its shear-rigid limit) on
+//!    ([`two_resonance::physical_two_resonance_roots`]; for the beam its shear-rigid limit) on
 //!    the first two peaks, for the given orders or each of [`START_ORDERS`], plus the
 //!    tyre's kr, kθ when it gives them;
 //! 3. for each start: assignment to the visible modes and least squares on
@@ -32,7 +32,8 @@ use crate::identify::steps::{
     StartStep, Step,
 };
 use crate::identify::{
-    residuals, ring, search, Convergence, FitOptions, FitOutcome, MatchedResonance, NamedEstimate,
+    residuals, search, two_resonance, Convergence, FitOptions, FitOutcome, MatchedResonance,
+    NamedEstimate,
 };
 use crate::model::ring::RING_KEYS;
 use crate::model::{MobilityModel, ModelKind, Parameters};
@@ -247,7 +248,7 @@ pub fn fit(
         if n1 < 0 || n2 < 0 || n1 == n2 {
             continue;
         }
-        if let Ok(roots) = ring::physical_two_resonance_roots(
+        if let Ok(roots) = two_resonance::physical_two_resonance_roots(
             &ring_given,
             (n1, t1.frequency_hz),
             (n2, t2.frequency_hz),

@@ -29,6 +29,7 @@ pub mod sdof;
 pub mod search;
 pub mod steps;
 pub mod timoshenko;
+pub mod two_resonance;
 
 pub use residuals::Residuals;
 pub use steps::Step;
