@@ -178,9 +178,10 @@ fn wrong_orders_are_reported_against_the_final_table() {
         .args(["fit", "--tyre", TYRE, MEAS, "--orders", "2,1", "--json"])
         .arg(&json)
         .assert()
-        // the wrong orders leave the refinement unconverged: written, then exit 2
-        .code(2)
-        .stderr(predicate::str::contains("did not converge for ring"));
+        // the wrong orders used to leave the refinement unconverged (exit 2); the
+        // global stage (issue 10) now converges from its other starts, but the
+        // resonance table keeps the orders given and the note must name its worst row
+        .success();
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     // the worst row of the reported table ...
