@@ -101,14 +101,14 @@ fn every_fit_function_gives_the_given_list_and_the_loader_notes() {
 
 #[test]
 fn non_convergence_is_a_status_and_an_error_on_request() {
-    // wrong orders leave the ring's refinement at its iteration limit
-    let r = FitRequest::file(root(MEAS))
+    // Wrong orders used to leave the ring's refinement at its iteration limit;
+    // the global stage (issue 10) now converges from its other starts. The FE
+    // curve of the grooved tyre with the 2-bar description still stops there
+    // (reports/fe-165-70R13: `ring_grooved_2bar-toml`, not converged).
+    let r = FitRequest::file(root("measurements/fe_165-70R13_grooved.csv"))
         .tyre_file(root(TYRE))
         .unwrap()
-        .options(FitOptions {
-            orders: Some(vec![2, 1]),
-            ..FitOptions::default()
-        })
+        .options(FitOptions::default())
         .run()
         .unwrap();
     let SessionStatus::NotConverged(bad) = r.status() else {
@@ -119,7 +119,7 @@ fn non_convergence_is_a_status_and_an_error_on_request() {
     match r.require_converged() {
         Err(Error::NotConverged { input, fits }) => {
             assert_eq!(fits, bad);
-            assert!(input.unwrap().ends_with("ring_2.0bar_synthetic.csv"));
+            assert!(input.unwrap().ends_with("fe_165-70R13_grooved.csv"));
         }
         other => panic!("{other:?}"),
     }
