@@ -154,6 +154,7 @@ fn outcome(model: &Piecewise, residuals: bool, f: &Frf) -> FitOutcome {
             serde_json::json!({"step": "test", "note": EVIL}),
         )],
         notes: vec![format!("note with {EVIL}")],
+        search: None,
     }
 }
 

@@ -91,6 +91,7 @@ fn empty_row(entry: &BatchEntry, kind: ModelKind) -> BatchRow {
         parameters: Parameters::new(),
         std_error: Parameters::new(),
         free: Vec::new(),
+        ambiguous: Vec::new(),
         rms_db: f64::NAN,
         max_abs_db: f64::NAN,
         frac: f64::NAN,
@@ -120,6 +121,11 @@ fn fitted_row(mut row: BatchRow, entry: &BatchEntry, fit: &FitResult) -> BatchRo
     row.parameters = o.parameters.clone();
     row.std_error = o.std_error.clone();
     row.free = o.free.clone();
+    row.ambiguous = o
+        .search
+        .as_ref()
+        .map(|s| s.ambiguous.iter().map(|a| a.key.clone()).collect())
+        .unwrap_or_default();
     if let Some(r) = &o.residuals {
         row.rms_db = r.rms_db;
         row.max_abs_db = r.max_abs_db;

@@ -76,6 +76,10 @@ pub struct BatchRow {
     /// Identified parameter names.
     #[serde(default)]
     pub free: Vec<String>,
+    /// Parameters the global stage found ambiguous (equally good minima more
+    /// than 10 % apart; their ranges are in the row's fit.json).
+    #[serde(default)]
+    pub ambiguous: Vec<String>,
     /// RMS level difference over the fit band, dB.
     #[serde(with = "crate::identify::residuals::nan_as_null")]
     pub rms_db: f64,
@@ -216,7 +220,8 @@ pub(crate) fn parameter_columns(s: &BatchSummary) -> (Vec<String>, Vec<String>) 
     (fitted, given.into_iter().collect())
 }
 
-/// `summary.csv`: `label,file,output_dir,pressure_bar,status,rms_db,max_abs_db,frac`,
+/// `summary.csv`: `label,file,output_dir,pressure_bar,status,rms_db,max_abs_db,frac,ambiguous`
+/// (the ambiguous keys, `;`-separated),
 /// then each fitted parameter and its `_std_error`, then the given
 /// parameters, then `error`. Empty cells for missing values; a cell with a
 /// comma, quote or line break is quoted (RFC 4180).
@@ -232,6 +237,7 @@ pub fn summary_csv(s: &BatchSummary) -> Result<String> {
         "rms_db",
         "max_abs_db",
         "frac",
+        "ambiguous",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -259,6 +265,7 @@ pub fn summary_csv(s: &BatchSummary) -> Result<String> {
             num(Some(r.rms_db)),
             num(Some(r.max_abs_db)),
             num(Some(r.frac)),
+            r.ambiguous.join(";"),
         ];
         for k in &fitted {
             rec.push(num(r.parameters.get(k).copied()));

@@ -49,6 +49,9 @@ pub struct Args {
     /// Unit to assume when a file does not say, e.g. g/N.
     #[arg(long)]
     pub unit: Option<String>,
+    /// The global stage: starts, seed, ambiguity threshold (the same for every row).
+    #[command(flatten)]
+    pub search: crate::cli::SearchArgs,
     /// Files whose names carry the pressure, e.g. tyre_2.0bar.csv (instead of --manifest).
     pub files: Vec<PathBuf>,
 }
@@ -63,6 +66,7 @@ pub fn run(args: &Args) -> Result<()> {
         prominence_db: args.prominence_db,
         orders: args.orders.as_deref().map(parse_orders).transpose()?,
         radial_share_threshold: args.radial_share_threshold,
+        search: args.search.options()?,
         ..FitOptions::default()
     };
     fit.check()?;

@@ -57,6 +57,9 @@ pub struct Args {
     /// Radial share above which a mode is taken as visible in a radial mobility.
     #[arg(long, default_value_t = 0.3)]
     pub radial_share_threshold: f64,
+    /// The global stage: starts, seed, ambiguity threshold.
+    #[command(flatten)]
+    pub search: crate::cli::SearchArgs,
     /// Which dataset, and how to read a file that does not say.
     #[command(flatten)]
     pub input: crate::cli::InputArgs,
@@ -83,6 +86,7 @@ pub fn fit_options(args: &Args) -> Result<FitOptions> {
         bx_by_ratio: args.bx_by_ratio,
         prominence_db: args.prominence_db,
         radial_share_threshold: args.radial_share_threshold,
+        search: args.search.options()?,
         ..FitOptions::default()
     };
     options.check()?;

@@ -5,16 +5,19 @@
 //! 1. resonance peaks in the band with half-power loss factors ([`find_peaks`]), or a
 //!    given list of natural frequencies; `--orders` assigned in frequency order;
 //! 2. start values from the ring's two-resonance closed form
-//!    ([`ring::physical_two_resonance_roots`]; for the beam its shear-rigid limit) on
+//!    ([`two_resonance::physical_two_resonance_roots`]; for the beam its shear-rigid limit) on
 //!    the first two peaks, for the given orders or each of [`START_ORDERS`], plus the
 //!    tyre's kr, kθ when it gives them;
 //! 3. for each start: assignment to the visible modes and least squares on
 //!    `ln(f_model/f_meas)`, re-matched until stable ([`assign::fit_with_rematching`]);
 //!    a start that drives a free parameter to 0 or ∞ is rejected; the best start
 //!    (most peaks matched, then least cost) wins: the `resonance_estimate`;
-//! 4. loss factors from the median half-power bandwidth, then whole-curve
-//!    refinement ([`curve::refine`]) of the free parameters and the loss factors the
-//!    tyre does not give; residuals ([`residuals::compute`]).
+//! 4. loss factors from the median half-power bandwidth, then the global
+//!    whole-curve stage ([`search::stage::refine_globally`]: the resonance
+//!    estimate, every other start's frequency solution and a space-filling design,
+//!    each refined by least squares on the level curve) over the free parameters
+//!    and the loss factors the tyre does not give; residuals ([`residuals::compute`]),
+//!    and the `suspect minimum` note when they stay far above the data's noise floor.
 //!
 //! The models supply only what differs: their parameter keys, the values the tyre
 //! gives, the model builder and the number of lines the refinement uses.
@@ -29,7 +32,8 @@ use crate::identify::steps::{
     StartStep, Step,
 };
 use crate::identify::{
-    curve, residuals, ring, Convergence, FitOptions, FitOutcome, MatchedResonance, NamedEstimate,
+    residuals, search, two_resonance, Convergence, FitOptions, FitOutcome, MatchedResonance,
+    NamedEstimate,
 };
 use crate::model::ring::RING_KEYS;
 use crate::model::{MobilityModel, ModelKind, Parameters};
@@ -244,7 +248,7 @@ pub fn fit(
         if n1 < 0 || n2 < 0 || n1 == n2 {
             continue;
         }
-        if let Ok(roots) = ring::physical_two_resonance_roots(
+        if let Ok(roots) = two_resonance::physical_two_resonance_roots(
             &ring_given,
             (n1, t1.frequency_hz),
             (n2, t2.frequency_hz),
@@ -278,8 +282,6 @@ pub fn fit(
 
     // -- assignment + frequency least squares from each start
     let settings = LsqSettings::default();
-    let mut best: Option<(usize, f64, String, assign::RematchOutcome)> = None;
-    let mut failures = Vec::new();
     // A start seeds kr, kθ only where they are free (or not given at all): a
     // foundation stiffness left out of --free keeps the tyre file's value.
     let held_given =
@@ -291,52 +293,100 @@ pub fn fit(
             ));
         }
     }
-    for (what, kr, kt) in &starts {
-        let mut p = given.clone();
-        for (k, v) in [(KR_N_M2, *kr), (KTHETA_N_M2, *kt)] {
-            if !held_given(k) {
-                p.insert(k.into(), v);
+    type Best = Option<(usize, f64, String, assign::RematchOutcome)>;
+    let run_starts = |free: &[String]| -> (Best, Vec<String>, Vec<(String, Parameters)>) {
+        let mut best: Option<(usize, f64, String, assign::RematchOutcome)> = None;
+        let mut failures = Vec::new();
+        // every start's frequency solution: the alternative assignments the
+        // whole-curve stage starts from as well
+        let mut alternatives: Vec<(String, Parameters)> = Vec::new();
+        for (what, kr, kt) in &starts {
+            let mut p = given.clone();
+            for (k, v) in [(KR_N_M2, *kr), (KTHETA_N_M2, *kt)] {
+                if !held_given(k) {
+                    p.insert(k.into(), v);
+                }
             }
-        }
-        let start = build(&p)?;
-        match assign::fit_with_rematching(
-            start.as_ref(),
-            &free,
-            &targets,
-            band.1,
-            options.radial_share_threshold,
-            &settings,
-            MAX_ROUNDS,
-        ) {
-            Ok(o) => {
-                // a free parameter driven to 0 or ∞ is not a solution
-                let fitted = o.model.parameters();
-                let start_p = start.parameters();
-                if let Some(k) = free.iter().find(|k| {
-                    let (a, b) = (fitted[k.as_str()], start_p[k.as_str()]);
-                    !(a.is_finite() && a > 1e-6 * b && a < 1e6 * b)
-                }) {
-                    failures.push(format!(
-                        "{what}: diverged ({k} → {:.3e})",
-                        fitted[k.as_str()]
-                    ));
+            let start = match build(&p) {
+                Ok(m) => m,
+                Err(e) => {
+                    failures.push(format!("{what}: {e}"));
                     continue;
                 }
-                let matched = o.assignment.iter().filter(|a| a.is_some()).count();
-                let cost = o.lsq.convergence.cost;
-                let better = match &best {
-                    None => true,
-                    // earlier hypotheses (the paper's n = 1, 2 first) win ties
-                    Some((bm, bc, _, _)) => {
-                        matched > *bm || (matched == *bm && cost < 0.5 * *bc - 1e-12)
+            };
+            match assign::fit_with_rematching(
+                start.as_ref(),
+                free,
+                &targets,
+                band.1,
+                options.radial_share_threshold,
+                &settings,
+                MAX_ROUNDS,
+            ) {
+                Ok(o) => {
+                    // a free parameter driven to 0 or ∞ is not a solution
+                    let fitted = o.model.parameters();
+                    let start_p = start.parameters();
+                    if let Some(k) = free.iter().find(|k| {
+                        let (a, b) = (fitted[k.as_str()], start_p[k.as_str()]);
+                        !(a.is_finite() && a > 1e-6 * b && a < 1e6 * b)
+                    }) {
+                        failures.push(format!(
+                            "{what}: diverged ({k} → {:.3e})",
+                            fitted[k.as_str()]
+                        ));
+                        continue;
                     }
-                };
-                if better {
-                    best = Some((matched, cost, what.clone(), o));
+                    alternatives.push((
+                        what.clone(),
+                        free.iter()
+                            .map(|k| (k.clone(), fitted[k.as_str()]))
+                            .collect(),
+                    ));
+                    let matched = o.assignment.iter().filter(|a| a.is_some()).count();
+                    let cost = o.lsq.convergence.cost;
+                    let better = match &best {
+                        None => true,
+                        // earlier hypotheses (the paper's n = 1, 2 first) win ties
+                        Some((bm, bc, _, _)) => {
+                            matched > *bm || (matched == *bm && cost < 0.5 * *bc - 1e-12)
+                        }
+                    };
+                    if better {
+                        best = Some((matched, cost, what.clone(), o));
+                    }
                 }
+                Err(Error::Fit { message, .. }) => failures.push(format!("{what}: {message}")),
+                Err(e) => failures.push(format!("{what}: {e}")),
             }
-            Err(Error::Fit { message, .. }) => failures.push(format!("{what}: {message}")),
-            Err(e) => failures.push(format!("{what}: {e}")),
+        }
+        (best, failures, alternatives)
+    };
+    let (mut best, mut failures, mut alternatives) = run_starts(&free);
+    // With more than kr, kθ free, the resonances alone may not fix a start; the
+    // estimate is then made with kr, kθ only (the rest at the tyre's values) and
+    // the whole-curve stage frees them all.
+    let mut freq_free = free.clone();
+    if best.is_none() && mobility.is_some() && options.refine {
+        let reduced: Vec<String> = free
+            .iter()
+            .filter(|k| *k == KR_N_M2 || *k == KTHETA_N_M2)
+            .cloned()
+            .collect();
+        if !reduced.is_empty() && reduced.len() < free.len() {
+            let (b, f, a) = run_starts(&reduced);
+            if b.is_some() {
+                notes.push(format!(
+                    "resonance estimate with only {} free (the others at the tyre's values): with {} free no start fitted the resonances ({})",
+                    reduced.join(", "),
+                    free.join(", "),
+                    failures.join("; ")
+                ));
+                freq_free = reduced;
+                best = b;
+                alternatives = a;
+            }
+            failures.extend(f);
         }
     }
     let Some((matched, _, start_name, outcome)) = best else {
@@ -397,13 +447,13 @@ pub fn fit(
         convergence: outcome.lsq.convergence.clone(),
     }));
 
-    let mut std_error = std_errors(&free, &outcome.lsq);
+    let mut std_error = std_errors(&freq_free, &outcome.lsq);
     let mut condition = Some(outcome.lsq.condition_number).filter(|c| c.is_finite());
     let mut undetermined: Vec<String> = outcome
         .lsq
         .undetermined
         .iter()
-        .map(|i| free[*i].clone())
+        .map(|i| freq_free[*i].clone())
         .collect();
     let mut convergence: Convergence = outcome.lsq.convergence.clone();
     let mut all_free = free.clone();
@@ -453,6 +503,7 @@ pub fn fit(
     let estimate_params = final_model.parameters();
 
     // -- whole-curve refinement
+    let mut search_summary: Option<search::SearchSummary> = None;
     if let (Some(y), true) = (&mobility, options.refine) {
         let mut rfree = free.clone();
         for k in LOSS_KEYS {
@@ -462,29 +513,40 @@ pub fn fit(
         }
         // The level fit uses at most `refine_lines` lines of the band (every k-th line):
         // the curve is smooth on that scale and it keeps a fit of a long file fast.
-        let thin = y.band(band.0, band.1)?.thin(refine_lines);
-        match curve::refine(final_model.as_ref(), &thin, band, &rfree, &settings) {
-            Ok((m, res)) => {
-                std_error = std_errors(&rfree, &res);
-                condition = Some(res.condition_number).filter(|c| c.is_finite());
-                undetermined = res.undetermined.iter().map(|i| rfree[*i].clone()).collect();
+        // Global stage (docs/identification.md): the resonance estimate, every other
+        // start's frequency solution, and the space-filling design.
+        let yb = y.band(band.0, band.1)?;
+        match search::stage::refine_globally(
+            final_model.as_ref(),
+            &yb,
+            &rfree,
+            &alternatives,
+            refine_lines,
+            &options.search,
+        ) {
+            Ok(st) => {
+                std_error = st.std_error;
+                condition = st.condition_number;
+                undetermined = st.undetermined;
                 steps.push(Step::CurveRefinement(CurveRefinementStep {
                     band_hz: band,
                     free: rfree.clone(),
-                    lines: thin.len(),
-                    rms_db: rms(&res.residuals),
-                    condition_number: finite(res.condition_number),
-                    convergence: res.convergence.clone(),
+                    lines: st.lines,
+                    rms_db: st.rms_db,
+                    condition_number: condition,
+                    convergence: st.convergence.clone(),
                 }));
-                if !res.convergence.converged {
+                if !st.convergence.converged {
                     notes.push(format!(
                         "curve refinement did not converge: {}",
-                        res.convergence.reason
+                        st.convergence.reason
                     ));
                 }
-                convergence = res.convergence;
-                final_model = m;
+                notes.extend(st.notes);
+                convergence = st.convergence;
+                final_model = st.model;
                 all_free = rfree;
+                search_summary = Some(st.summary);
             }
             Err(e) => {
                 notes.push(format!(
@@ -565,6 +627,9 @@ pub fn fit(
             band,
         ))
     });
+    if let (Some(r), Some(s)) = (&residuals, &search_summary) {
+        notes.extend(search::stage::suspect_note(r.rms_db, s.noise_floor_db));
+    }
     if frf.is_some() && options.resonances_hz.is_some() {
         notes.push("--resonances given: the mobility file was not used".into());
     }
@@ -585,5 +650,6 @@ pub fn fit(
         convergence,
         steps,
         notes,
+        search: search_summary,
     })
 }

@@ -97,6 +97,29 @@ pub fn summary(outcome: &FitOutcome) -> String {
             outcome.undetermined.join(", ")
         ));
     }
+    if let Some(search) = &outcome.search {
+        for a in &search.ambiguous {
+            s.push_str(&format!(
+                "  AMBIGUOUS: {} between {:.6e} and {:.6e} {} ({} minima within {} dB rms)\n",
+                a.key,
+                a.range.0,
+                a.range.1,
+                crate::model::parameter_unit(&a.key),
+                a.minima,
+                search.ambiguity_db
+            ));
+        }
+        s.push_str(&format!(
+            "  search: {} starts ({} of the model's own, {} space-filling, seed {}), {} distinct minim{}, best from {}\n",
+            search.scored,
+            search.named_starts,
+            search.starts,
+            search.seed,
+            search.minima.len(),
+            if search.minima.len() == 1 { "um" } else { "a" },
+            search.best_start
+        ));
+    }
     s.push_str(&format!(
         "  convergence: {} after {} iterations ({})\n",
         if outcome.convergence.converged {
