@@ -42,30 +42,176 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
 }
 
-#[test]
-fn reference_forced_response_three_cases() {
+/// The reference's truncation N (|n| ≤ N) of a case: its note's `harmonics n = -N..N`
+/// (the transfer cases, N = 8000), else the file description's `n=-400..400`.
+fn case_harmonics(case: &Value) -> usize {
     let r = reference();
-    for case in r["cases"].as_array().unwrap() {
-        let p = params(&case["parameters"]);
-        let m = RingModel::from_parameters(&p, &fixed(400)).unwrap();
-        let f: Vec<f64> = case["frequency_hz"]
-            .as_array()
+    let text = case["note"]
+        .as_str()
+        .or(r["description"].as_str())
+        .unwrap()
+        .replace(' ', "");
+    let at = text.find("n=-").expect("a truncation n=-N..N") + 3;
+    let digits: String = text[at..]
+        .chars()
+        .take_while(char::is_ascii_digit)
+        .collect();
+    digits.parse().unwrap()
+}
+
+/// One forced-response case of the reference: parameters, receiver angle, frequencies
+/// and mobility.
+fn case_data(case: &Value) -> (Parameters, f64, Vec<f64>, Vec<Complex64>) {
+    let f = case["frequency_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let y = case["mobility"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| Complex64::new(w[0].as_f64().unwrap(), w[1].as_f64().unwrap()))
+        .collect();
+    let theta = case["receiver_theta_rad"].as_f64().unwrap_or(0.0);
+    (params(&case["parameters"]), theta, f, y)
+}
+
+/// The reference's two rotating transfer cases (receiver at θ = π/6 and 1.1 rad).
+fn transfer_cases() -> Vec<Value> {
+    let cases: Vec<Value> = reference()["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["receiver_theta_rad"].as_f64().is_some_and(|t| t != 0.0))
+        .cloned()
+        .collect();
+    assert_eq!(cases.len(), 2);
+    cases
+}
+
+/// Every forced-response case of the reference (driving point at rest, with loss
+/// factors and proportional damping, rotating; and the two rotating transfer cases,
+/// receiver at θ = π/6 and 1.1 rad, where +Ω and −Ω differ by 2–3×) to 1e-6
+/// relative, with the reference's truncation |n| ≤ N (plain sum; N = 400 at the
+/// driving point, 8000 for the transfer cases). The default evaluation (closed form
+/// at rest, Kummer-accelerated sum rotating) sums every harmonic: it must equal the
+/// reference plus the reference's missing tail, which at large n is
+/// `T_n ≈ R⁴ρA/(EI_c n⁴)` (EI_c = EI(1+iη_belt)(1+iωβ)), so
+/// `ΔY = iω R³/(2π EI_c) Σ_{|n|>N} e^{inθ}/n⁴` (8e-6 of |Y| at 20 Hz at the driving
+/// point), to 1e-6 too.
+#[test]
+fn reference_forced_response_all_cases() {
+    let r = reference();
+    let cases = r["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 5);
+    for case in cases {
+        let (p, theta, f, want) = case_data(case);
+        let nmax = case_harmonics(case);
+        assert_eq!(nmax, if theta == 0.0 { 400 } else { 8000 });
+        let truncated = RingModel::from_parameters(&p, &fixed(nmax))
             .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
-        let y = m.mobility(&f);
-        for (i, want) in case["mobility"].as_array().unwrap().iter().enumerate() {
-            let w = Complex64::new(want[0].as_f64().unwrap(), want[1].as_f64().unwrap());
-            let err = (y[i] - w).norm() / w.norm();
+            .with_receiver_angle(theta)
+            .mobility(&f);
+        let full = RingModel::from_parameters(&p, &ModelOptions::default())
+            .unwrap()
+            .with_receiver_angle(theta)
+            .mobility(&f);
+        let lattice_tail: f64 = (nmax + 1..400_000)
+            .map(|n| 2.0 * (n as f64 * theta).cos() / (n as f64).powi(4))
+            .sum();
+        for i in 0..f.len() {
+            let err = (truncated[i] - want[i]).norm() / want[i].norm();
             assert!(
                 err < 1e-6,
-                "case {} at {} Hz: got {}, want {w}, rel err {err:e}",
+                "case {} at {} Hz: got {}, want {}, rel err {err:e}",
                 case["name"],
                 f[i],
-                y[i]
+                truncated[i],
+                want[i]
+            );
+            let om = 2.0 * PI * f[i];
+            let ei = Complex64::new(p["ei_n_m2"], 0.0)
+                * Complex64::new(1.0, p["eta_belt"])
+                * Complex64::new(1.0, om * p["beta_s"]);
+            let tail =
+                Complex64::new(0.0, om) * p["radius_m"].powi(3) * lattice_tail / (2.0 * PI * ei);
+            let err = (full[i] - want[i] - tail).norm() / want[i].norm();
+            assert!(
+                err < 1e-6,
+                "case {} at {} Hz, all harmonics: got {}, want {} + tail {tail}, rel err {err:e}",
+                case["name"],
+                f[i],
+                full[i],
+                want[i]
             );
         }
+    }
+}
+
+/// Reversing the rotation (Ω → −Ω) leaves the driving-point mobility unchanged (the ±n
+/// harmonics swap), so only a transfer mobility can pin the sign of the Coriolis
+/// coupling: at the reference's receivers the reversed ring is 2–3× off the reference.
+#[test]
+fn reversing_rotation_changes_the_transfer_not_the_driving_point() {
+    for case in transfer_cases() {
+        let (p, theta, f, want) = case_data(&case);
+        let omega = p["rotation_rad_s"];
+        assert!(omega > 0.0);
+        let mut q = p.clone();
+        q.insert("rotation_rad_s".into(), -omega);
+        let fwd = RingModel::from_parameters(&p, &ModelOptions::default()).unwrap();
+        let rev = RingModel::from_parameters(&q, &ModelOptions::default()).unwrap();
+        // driving point: the same to rounding
+        let (a, b) = (fwd.mobility(&f), rev.mobility(&f));
+        for i in 0..f.len() {
+            assert!((a[i] - b[i]).norm() <= 1e-12 * a[i].norm(), "{} Hz", f[i]);
+        }
+        // transfer: the reversed ring misses the reference by a factor
+        let y = rev.with_receiver_angle(theta).mobility(&f);
+        let ratios: Vec<f64> = (0..f.len())
+            .map(|i| (y[i] - want[i]).norm() / want[i].norm())
+            .collect();
+        let worst = ratios.iter().copied().fold(0.0, f64::max);
+        let off = ratios.iter().filter(|r| **r > 0.2).count();
+        assert!(
+            worst > 1.0 && off >= 5,
+            "θ = {theta}: reversed rotation too close to the reference: {ratios:?}"
+        );
+    }
+}
+
+/// Bryan's effect (Bryan 1890), a classical result independent of SPEC's algebra: on
+/// a free, inextensible ring rotating slowly at Ω, the two waves of order n split in
+/// the rotating frame by `ω(n) − ω(−n) = 4nΩ/(n² + 1)` (the pattern precesses against
+/// the rotation at 2Ω/(n² + 1)); n > 0 (travelling towards −θ for Ω > 0, the backward
+/// wave) is the higher one. A flipped Coriolis sign flips the splitting.
+#[test]
+fn bryan_precession_of_a_slowly_rotating_free_ring() {
+    let mut p = spec();
+    for k in ["kr_n_m2", "ktheta_n_m2", "pressure_pa"] {
+        p.insert(k.into(), 0.0);
+    }
+    p.insert("ea_n".into(), 1e12); // inextensible
+    let omega = 0.05;
+    p.insert("rotation_rad_s".into(), omega);
+    let m = RingModel::from_parameters(&p, &ModelOptions::default()).unwrap();
+    for n in 2..6i64 {
+        let lowest_positive = |k: i64| {
+            m.params
+                .natural_frequencies_rad_s(k)
+                .into_iter()
+                .filter(|w| *w > 0.0)
+                .fold(f64::INFINITY, f64::min)
+        };
+        let split = lowest_positive(n) - lowest_positive(-n);
+        let nf = n as f64;
+        let bryan = 4.0 * nf * omega / (nf * nf + 1.0);
+        assert!(
+            (split - bryan).abs() < 1e-3 * bryan,
+            "n = {n}: splitting {split} rad/s, Bryan {bryan}"
+        );
     }
 }
 
@@ -239,24 +385,28 @@ fn coriolis_splitting_symmetric_in_n() {
 
 /// Reciprocity: the transfer receptance from 0 to θ equals that from θ to 0, which for
 /// the ring is H_Ω(θ) = H_−Ω(−θ) (reversing the motion with the path); at rest H(θ) = H(−θ).
+/// Checked for the plain truncated sum and for the default evaluation (closed form at
+/// rest, Kummer-accelerated sum rotating), at the reference's receivers too.
 #[test]
 fn reciprocity() {
     let mut p = params(&reference()["cases"][2]["parameters"]);
     let f = [60.0, 130.0, 210.0, 350.0];
-    for omega in [0.0, 60.0] {
-        p.insert("rotation_rad_s".into(), omega);
-        let fwd = RingModel::from_parameters(&p, &fixed(300)).unwrap();
-        let mut q = p.clone();
-        q.insert("rotation_rad_s".into(), -omega);
-        let back = RingModel::from_parameters(&q, &fixed(300)).unwrap();
-        for theta in [0.3, 1.7, 2.9] {
-            let a = fwd.clone().with_receiver_angle(theta).receptance(&f);
-            let b = back.clone().with_receiver_angle(-theta).receptance(&f);
-            for (x, y) in a.iter().zip(&b) {
-                assert!(
-                    (x - y).norm() <= 1e-12 * x.norm(),
-                    "Ω={omega} θ={theta}: {x} vs {y}"
-                );
+    for options in [fixed(300), ModelOptions::default()] {
+        for omega in [0.0, 60.0] {
+            p.insert("rotation_rad_s".into(), omega);
+            let fwd = RingModel::from_parameters(&p, &options).unwrap();
+            let mut q = p.clone();
+            q.insert("rotation_rad_s".into(), -omega);
+            let back = RingModel::from_parameters(&q, &options).unwrap();
+            for theta in [0.3, PI / 6.0, 1.1, 1.7, 2.9] {
+                let a = fwd.clone().with_receiver_angle(theta).receptance(&f);
+                let b = back.clone().with_receiver_angle(-theta).receptance(&f);
+                for (x, y) in a.iter().zip(&b) {
+                    assert!(
+                        (x - y).norm() <= 1e-12 * x.norm(),
+                        "{options:?} Ω={omega} θ={theta}: {x} vs {y}"
+                    );
+                }
             }
         }
     }
