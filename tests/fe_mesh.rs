@@ -139,9 +139,16 @@ fn gmsh_errors_name_the_problem() {
     assert!(gmsh::parse(&text, Path::new("x.msh"), rubber(), &BTreeMap::new(), 2).is_err());
 }
 
+/// The patch mobility under mesh refinement (element size h, h/2, h/4 in both
+/// directions) against its Richardson-extrapolated limit. With the three meshes,
+/// `ρ = (Y₂ − Y₁)/(Y₃ − Y₂)` must be close to a positive real number 2^p (the
+/// asymptotic regime: each refinement corrects in the same direction, by a fixed
+/// factor), the observed order p must be the expected one — about 1, not the h²…h⁴
+/// of a smooth load on quadratic elements: the clamped/free corners of the section
+/// carry a stress singularity and the patch's pressure edge cuts elements — and the
+/// finest mesh must be within 6e-3 of the limit `Y∞ = Y₃ + (Y₃ − Y₂)/(2^p − 1)`.
 #[test]
 fn patch_mobility_converges_under_mesh_refinement() {
-    // same patch (radius 20 mm), refined cross-section: differences shrink
     let p = Patch::drive(0.02);
     let d = Damping::default();
     let f = [400.0, 1500.0];
@@ -161,15 +168,27 @@ fn patch_mobility_converges_under_mesh_refinement() {
         })
         .collect();
     for i in 0..f.len() {
-        let d1 = (y[1][i] - y[0][i]).norm() / y[2][i].norm();
-        let d2 = (y[2][i] - y[1][i]).norm() / y[2][i].norm();
-        let rate = (d1 / d2).log2();
+        let d1 = y[1][i] - y[0][i];
+        let d2 = y[2][i] - y[1][i];
+        let ratio = d1 / d2;
+        let order = ratio.norm().log2();
+        let limit = y[2][i] + d2 / (2f64.powf(order) - 1.0);
+        let error = (y[2][i] - limit).norm() / limit.norm();
         println!(
-            "{} Hz: successive relative changes {d1:.3e}, {d2:.3e}, observed rate {rate:.2}",
+            "{} Hz: Y(h) = {:.6e}, {:.6e}, {:.6e}; ratio {ratio:.3}, order {order:.2}, \
+             limit {limit:.6e}, finest mesh off by {error:.2e}",
+            f[i], y[0][i], y[1][i], y[2][i]
+        );
+        assert!(
+            ratio.arg().abs() < 0.15,
+            "{} Hz: refinements do not correct in one direction (ratio {ratio})",
             f[i]
         );
-        // the clamped-edge corners and the patch's pressure jump make the
-        // convergence slow (observed rate ≈ 1), but it is monotone
-        assert!(d2 < 0.8 * d1 && d2 < 5e-3, "{} Hz: {d1} then {d2}", f[i]);
+        assert!(
+            (0.6..=1.2).contains(&order),
+            "{} Hz: observed order {order}",
+            f[i]
+        );
+        assert!(error < 6e-3, "{} Hz: finest mesh {error:e} off", f[i]);
     }
 }
