@@ -322,31 +322,46 @@ fn procedure_helpers() {
     assert!((y - 2.0).abs() < 1e-12);
 }
 
+/// Foreign data: a single-degree-of-freedom mobility has no resonance in the plate's
+/// band, so the plate fit must fail with an error that names the file, the band, the
+/// reason and the way out (give the tensions) — not return a model, not panic. The
+/// shipped ring data do have resonances: the plate fit runs and says how well it
+/// matches (finite parameters, residuals over the plate's band, a level misfit of
+/// more than 1 dB — the plate's modes are not the ring's).
 #[test]
 fn fit_on_foreign_data_reports_instead_of_panicking() {
-    // A single-degree-of-freedom mobility (shipped synthetic file): the plate
-    // steps run on what they find and the outcome says how well it matches.
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/measurements/sdof_mobility_canonical.csv"
-    );
-    let frf = tyrefit::io::load(
-        std::path::Path::new(path),
-        None,
-        &tyrefit::io::LoadOptions::default(),
-    )
-    .unwrap();
+    let load = |name: &str| {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("measurements")
+            .join(name);
+        tyrefit::io::load(&path, None, &tyrefit::io::LoadOptions::default()).unwrap()
+    };
     let plate = known(&["lx_m", "ly_m", "mass_per_area_kg_m2"]);
     let mut rig = Parameters::new();
     rig.insert("rim_mass_kg".into(), 8.0);
     let tyre = TyreDescription::from_sections(&[("plate", &plate), ("rig", &rig)]);
-    match tyrefit::identify::plate::fit(Some(&frf), &tyre, &FitOptions::default()) {
-        Ok(out) => {
-            assert!(out.residuals.is_some());
-            assert!(out.parameters.values().all(|v| v.is_finite()));
-        }
-        Err(e) => assert!(!e.to_string().is_empty()),
+    let sdof = load("sdof_mobility_canonical.csv");
+    let e = match tyrefit::identify::plate::fit(Some(&sdof), &tyre, &FitOptions::default()) {
+        Ok(out) => panic!(
+            "a plate fitted to an SDOF mobility without resonances: {:?}",
+            out.parameters
+        ),
+        Err(e) => e.to_string(),
+    };
+    for want in [
+        "sdof_mobility_canonical.csv",
+        "no resonance found in 50.0–2000.0 Hz",
+        "t0x_n_m",
+        "t0y_n_m",
+    ] {
+        assert!(e.contains(want), "`{want}` not in: {e}");
     }
+    let ring = load("ring_2.0bar_synthetic.csv");
+    let out = tyrefit::identify::plate::fit(Some(&ring), &tyre, &FitOptions::default()).unwrap();
+    assert!(out.parameters.values().all(|v| v.is_finite()), "{out:?}");
+    let r = out.residuals.as_ref().expect("residuals of the fitted plate");
+    assert!(r.band_hz.0 >= 50.0 && r.band_hz.1 <= ring.frequency_hz[ring.len() - 1]);
+    assert!(r.rms_db.is_finite() && r.rms_db > 1.0, "{}", r.rms_db);
 }
 
 #[test]
