@@ -400,9 +400,82 @@ fn parameter_errors_name_their_file() {
     }
 }
 
+/// `simulate --noise σ` multiplies each line by `1 + ε`, ε complex normal with
+/// `E|ε|² = σ²` (real and imaginary parts σ/√2 each), independent of the level: over
+/// 3801 lines the sample RMS of `Y_noisy/Y − 1` is σ within 5 % (3σ of its sampling
+/// error), its mean is zero, the real and imaginary parts share the variance, and the
+/// deviation is the same on the loudest and quietest halves of the curve (relative,
+/// not absolute, noise). The seed reproduces the noise; `--noise 0` adds none. Values
+/// outside [0, 1] are refused and nothing is written.
 #[test]
 fn simulate_noise_is_a_relative_deviation() {
     let dir = tempfile::tempdir().unwrap();
+    let read = |p: &std::path::Path| -> Vec<(f64, num_complex::Complex64)> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .filter(|l| l.starts_with(|c: char| c.is_ascii_digit()))
+            .map(|l| {
+                let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+                (v[0], num_complex::Complex64::new(v[1], v[2]))
+            })
+            .collect()
+    };
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        tyrefit()
+            .args(["simulate", "--params", TRUTH, "--freq", "20:400:0.1"])
+            .args(extra)
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .success();
+        read(&out)
+    };
+    let clean = run("clean.csv", &[]);
+    assert_eq!(clean.len(), 3801);
+    let sigma = 0.02;
+    let noisy = run("noisy.csv", &["--noise", "0.02", "--seed", "7"]);
+    assert_eq!(noisy.len(), clean.len());
+    let eps: Vec<num_complex::Complex64> = clean
+        .iter()
+        .zip(&noisy)
+        .map(|(a, b)| {
+            assert_eq!(a.0, b.0);
+            b.1 / a.1 - 1.0
+        })
+        .collect();
+    let n = eps.len() as f64;
+    let rms = (eps.iter().map(|e| e.norm_sqr()).sum::<f64>() / n).sqrt();
+    assert!(
+        (rms / sigma - 1.0).abs() < 0.05,
+        "RMS {rms} for σ = {sigma}"
+    );
+    let mean = eps.iter().sum::<num_complex::Complex64>() / n;
+    assert!(mean.norm() < 4.0 * sigma / n.sqrt(), "mean {mean}");
+    let var_re = eps.iter().map(|e| e.re * e.re).sum::<f64>() / n;
+    let var_im = eps.iter().map(|e| e.im * e.im).sum::<f64>() / n;
+    assert!((var_re / var_im - 1.0).abs() < 0.15, "{var_re} vs {var_im}");
+    // relative: the same deviation where |Y| is large and where it is small
+    let mut by_level: Vec<(f64, f64)> = clean
+        .iter()
+        .zip(&eps)
+        .map(|(c, e)| (c.1.norm(), e.norm_sqr()))
+        .collect();
+    by_level.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let half = by_level.len() / 2;
+    let rms_of = |s: &[(f64, f64)]| (s.iter().map(|x| x.1).sum::<f64>() / s.len() as f64).sqrt();
+    let (quiet, loud) = (rms_of(&by_level[..half]), rms_of(&by_level[half..]));
+    assert!(by_level[by_level.len() - 1].0 > 10.0 * by_level[0].0);
+    assert!(
+        (quiet / loud - 1.0).abs() < 0.1,
+        "quiet {quiet}, loud {loud}"
+    );
+    // reproducible with its seed, different with another, none at σ = 0
+    assert_eq!(run("again.csv", &["--noise", "0.02", "--seed", "7"]), noisy);
+    assert_ne!(run("other.csv", &["--noise", "0.02", "--seed", "8"]), noisy);
+    assert_eq!(run("zero.csv", &["--noise", "0"]), clean);
+
     let out = dir.path().join("x.csv");
     for bad in ["1e300", "-1", "2"] {
         tyrefit()
