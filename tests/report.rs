@@ -529,7 +529,7 @@ fn schema_command_prints_each_schema() {
 /// `fit --model all` on the shipped 2-bar synthetic ring data with the shipped
 /// tyre file: every model the file can parametrise is fitted or skipped with a
 /// reason, the report validates, and the ring (the model that made the data)
-/// wins the bands below 400 Hz.
+/// wins every band below 400 Hz, where it is valid.
 #[test]
 fn fit_all_on_shipped_data() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -573,15 +573,20 @@ fn fit_all_on_shipped_data() {
     };
     broken["parameters"].as_object_mut().unwrap().remove(key);
     assert!(!validate(&params_schema(), &broken).is_empty());
-    if fits.len() > 1 {
-        let coll: FitCollection = serde_json::from_value(v).unwrap();
-        for w in coll
-            .best_by_band
-            .iter()
-            .filter(|w| w.hi_hz < 400.0 && w.lo_hz > 100.0)
-        {
-            assert_eq!(w.best, Some(ModelKind::Ring), "{w:?}");
-        }
+    // the shipped tyre file parametrises all four models, and the ring (the model
+    // that made the data, plus 1 % noise) wins every band inside its validity
+    let coll: FitCollection = serde_json::from_value(v).unwrap();
+    assert_eq!(coll.fits.len(), 4, "{skipped:?}");
+    assert!(coll.skipped.is_empty(), "{skipped:?}");
+    let inside: Vec<_> = coll
+        .best_by_band
+        .iter()
+        .filter(|w| w.hi_hz <= 400.0)
+        .collect();
+    assert!(inside.len() >= 15, "{} bands below 400 Hz", inside.len());
+    for w in inside {
+        assert_eq!(w.best, Some(ModelKind::Ring), "{w:?}");
+        assert!(w.rms_db["ring"] < 0.1, "{w:?}");
     }
 }
 
