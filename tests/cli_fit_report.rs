@@ -107,22 +107,87 @@ fn model_all_skips_what_the_tyre_file_cannot_parametrise() {
     std::fs::remove_dir_all(&out).unwrap();
 }
 
+/// `fit --model ring --out DIR` writes one fit document and a report whose contents
+/// are that fit: the document's kr, kθ are the data's (truth 1.244e6, 9.455e5 N/m²,
+/// within 1 %), curves.csv holds the measured values of every line and the fitted
+/// ring's mobility and levels computed from the document's parameters, and the HTML
+/// shows the fitted kr and the residual RMS.
 #[test]
 fn single_model_out_writes_one_document() {
+    use tyrefit::model::{build_model, ModelKind, ModelOptions, Parameters};
     let out = tmpdir("one");
+    let meas = root("measurements/ring_2.0bar_synthetic.csv");
     Command::cargo_bin("tyrefit")
         .unwrap()
         .args(["fit", "--model", "ring", "--tyre"])
         .arg(root("measurements/165-70R13.toml"))
-        .arg(root("measurements/ring_2.0bar_synthetic.csv"))
+        .arg(&meas)
         .arg("--out")
         .arg(&out)
         .assert()
         .success();
     let doc: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("fit.json")).unwrap()).unwrap();
+    assert_eq!(doc["schema"], "tyrefit.fit/1");
     assert_eq!(doc["model"], "ring");
     assert!(doc["resonance_estimate"].is_object());
+    let p: Parameters = doc["parameters"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, v)| (k.clone(), v.as_f64().unwrap()))
+        .collect();
+    assert!((p["kr_n_m2"] / 1.244e6 - 1.0).abs() < 0.01, "{p:?}");
+    assert!((p["ktheta_n_m2"] / 9.455e5 - 1.0).abs() < 0.01, "{p:?}");
+    let rms = doc["residuals"]["rms_db"].as_f64().unwrap();
+    assert!(rms < 0.2, "{rms}");
+
+    let measured = tyrefit::io::load(&meas, None, &Default::default()).unwrap();
+    let model = build_model(ModelKind::Ring, &p, &ModelOptions::default()).unwrap();
+    let fitted = model.mobility(&measured.frequency_hz);
+    let mut rd = csv::Reader::from_path(out.join("curves.csv")).unwrap();
+    let header: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(
+        header,
+        [
+            "frequency_hz",
+            "measured_re",
+            "measured_im",
+            "measured_level_db",
+            "ring_re",
+            "ring_im",
+            "ring_level_db"
+        ]
+    );
+    let records: Vec<Vec<f64>> = rd
+        .records()
+        .map(|r| r.unwrap().iter().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(records.len(), measured.len());
+    let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol * b.abs().max(1e-300);
+    for (i, r) in records.iter().enumerate() {
+        let (y, m) = (measured.values[i], fitted[i]);
+        assert_eq!(r[0], measured.frequency_hz[i]);
+        assert!(
+            close(r[1], y.re, 1e-14) && close(r[2], y.im, 1e-14),
+            "{r:?}"
+        );
+        assert!(close(r[3], 20.0 * y.norm().log10(), 1e-12), "{r:?}");
+        assert!(
+            close(r[4], m.re, 1e-12) && close(r[5], m.im, 1e-12),
+            "{r:?} vs {m}"
+        );
+        assert!(close(r[6], 20.0 * m.norm().log10(), 1e-12), "{r:?}");
+    }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let kr = format!("{:.4e}", p["kr_n_m2"]);
+    assert!(html.contains(&kr), "{kr} not in the report");
+    assert!(
+        html.contains(&format!("{rms:.2} dB")),
+        "RMS {rms:.2} dB not in the report"
+    );
+    let svg = std::fs::read_to_string(out.join("level.svg")).unwrap();
+    assert!(svg.starts_with("<svg") || svg.contains("<svg"));
     std::fs::remove_dir_all(&out).unwrap();
 }
 
