@@ -496,6 +496,53 @@ fn truncation_convergence() {
     }
 }
 
+/// Off the driving point the terms oscillate and the remainder is far below the terms'
+/// scale: the automatic plain sum (remainder of the fitted asymptotic terms through the
+/// lattice sums Σ_{k>N} e^{ikθ}/k^s) must still reach its tolerance against a
+/// brute-force 100 000-harmonic sum, from θ near 0 to near 2π, at rest and rotating,
+/// with fewer harmonics than the driving point needs. (A stop rule on |T_N| alone
+/// stopped where cos(Nθ) ≈ 0: 1.6e-2 off at θ = π/6 for a 1e-6 tolerance.)
+#[test]
+fn automatic_truncation_off_the_driving_point() {
+    let mut p = spec();
+    for k in ["eta_r", "eta_theta", "eta_belt"] {
+        p.insert(k.into(), 0.05);
+    }
+    let f = [50.0, 150.0, 300.0, 1000.0];
+    for omega in [0.0, 60.0] {
+        p.insert("rotation_rad_s".into(), omega);
+        for theta in [1e-6, 0.01, 0.1, PI / 6.0, 1.1, 3.0, -0.7, 6.27] {
+            let long = RingModel::from_parameters(&p, &fixed(100_000))
+                .unwrap()
+                .with_receiver_angle(theta)
+                .receptance(&f);
+            for tol in [1e-6, 1e-8] {
+                let m = RingModel::from_parameters(
+                    &p,
+                    &ModelOptions {
+                        tolerance: tol,
+                        method: "sum".into(),
+                        ..ModelOptions::default()
+                    },
+                )
+                .unwrap()
+                .with_receiver_angle(theta);
+                let (h, used) = m.receptance_with_harmonics(&f);
+                for i in 0..f.len() {
+                    let e = (h[i] - long[i]).norm() / long[i].norm();
+                    assert!(
+                        e < 2.0 * tol,
+                        "Ω={omega} θ={theta} tol {tol} at {} Hz: err {e:e} with N = {}",
+                        f[i],
+                        used[i]
+                    );
+                    assert!(used[i] < 1000, "θ={theta}: N = {}", used[i]);
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn bad_parameters_are_named() {
     let mut p = spec();
@@ -590,7 +637,7 @@ fn rotating_accelerated_sum_equals_long_sum() {
     let f: Vec<f64> = (1..=60).map(|i| i as f64 * 10.0).collect();
     for omega in [60.0, -25.0] {
         p.insert("rotation_rad_s".into(), omega);
-        for theta in [0.0, 1.1] {
+        for theta in [0.0, PI / 6.0, 1.1, 3.0, -0.7] {
             let long = RingModel::from_parameters(&p, &fixed(60_000))
                 .unwrap()
                 .with_receiver_angle(theta)

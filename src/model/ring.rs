@@ -298,6 +298,198 @@ fn tail_two_terms(n: usize, t_n: Complex64, t_prev: Complex64) -> Complex64 {
     c4 / (3.0 * x.powi(3)) + c6 / (5.0 * x.powi(5))
 }
 
+/// Coefficients `(c_s, c_{s+2})` of `T_k ≈ c_s/k^s + c_{s+2}/k^{s+2}` fitted to the
+/// last two terms `T_N`, `T_{N−1}`.
+fn fit_two_terms(n: usize, s: i32, t_n: Complex64, t_prev: Complex64) -> (Complex64, Complex64) {
+    let nf = n as f64;
+    let mf = nf - 1.0;
+    let a = t_n * nf.powi(s);
+    let b = t_prev * mf.powi(s);
+    let c2 = (b - a) / (1.0 / (mf * mf) - 1.0 / (nf * nf));
+    (a - c2 / (nf * nf), c2)
+}
+
+/// The remainder of the receptance sum off the driving point (receiver at θ ≠ 0).
+///
+/// The ±k terms of order k split into an even part `E_k = (T_k + T_−k)/2 ≈ a4/k⁴ + a6/k⁶`
+/// and an odd part `O_k = (T_k − T_−k)/2 ≈ a5/k⁵ + a7/k⁷` (zero at rest), and the pair
+/// with the receiver phase is `2 cos(kθ) E_k + 2i sin(kθ) O_k`. With the coefficients
+/// fitted to the last two orders, the remainder is
+/// `2 Σ_s a_s C_s + 2i Σ_s a_s S_s`, `C_s = Σ_{k>N} cos(kθ)/k^s`, `S_s = Σ_{k>N} sin(kθ)/k^s`,
+/// each the closed form of the lattice sum over k ≥ 1 (Bernoulli polynomials, for
+/// 0 ≤ θ ≤ 2π: e.g. `Σ cos(kθ)/k⁴ = π⁴/90 − π²θ²/12 + πθ³/12 − θ⁴/48`) minus the
+/// partial sum accumulated along the summation.
+#[derive(Debug, Clone, Copy)]
+struct PhasedTail {
+    /// θ reduced to [0, 2π).
+    x: f64,
+    /// `Σ_{k≤N} cos(kθ)/k⁴`, `cos(kθ)/k⁶`, `sin(kθ)/k⁵`, `sin(kθ)/k⁷`, compensated
+    /// (Kahan–Babuška: sum and running correction).
+    partial: [(f64, f64); 4],
+    /// Taylor coefficients `g_j` of `1/(1 − e^{iθ} e^t)` (see [`PhasedTail::boole_rest`]).
+    g: [Complex64; BOOLE_TERMS + 1],
+}
+
+/// Most terms of Boole's series in [`PhasedTail::boole_rest`].
+const BOOLE_TERMS: usize = 40;
+
+impl PhasedTail {
+    fn new(theta: f64) -> Self {
+        let x = theta.rem_euclid(2.0 * PI);
+        let z = Complex64::from_polar(1.0, x);
+        let one = Complex64::new(1.0, 0.0);
+        let q = z / (one - z);
+        let mut inv_fact = [1.0f64; BOOLE_TERMS + 1];
+        for k in 1..=BOOLE_TERMS {
+            inv_fact[k] = inv_fact[k - 1] / k as f64;
+        }
+        let mut g = [Complex64::new(0.0, 0.0); BOOLE_TERMS + 1];
+        g[0] = one / (one - z);
+        for j in 1..=BOOLE_TERMS {
+            g[j] = q * (1..=j).map(|k| g[j - k] * inv_fact[k]).sum::<Complex64>();
+        }
+        PhasedTail {
+            x,
+            partial: [(0.0, 0.0); 4],
+            g,
+        }
+    }
+
+    /// `[Σ_{k≥1} cos(kθ)/k⁴, cos/k⁶, sin/k⁵, sin/k⁷]` in closed form, with the sum of
+    /// the magnitudes of each polynomial's terms (its rounding scale). Beyond π the
+    /// mirror angle 2π − θ is used (the cosine sums are even, the sine sums odd in it),
+    /// so that the polynomials are evaluated where their terms cancel least.
+    fn lattice(x: f64) -> ([f64; 4], [f64; 4]) {
+        let (x, sign) = if x > PI {
+            (2.0 * PI - x, -1.0)
+        } else {
+            (x, 1.0)
+        };
+        let (p2, p4, p6) = (PI * PI, PI.powi(4), PI.powi(6));
+        let (x2, x3) = (x * x, x * x * x);
+        let (x4, x5) = (x2 * x2, x2 * x3);
+        let (x6, x7) = (x3 * x3, x3 * x4);
+        let terms: [Vec<f64>; 4] = [
+            vec![p4 / 90.0, -p2 * x2 / 12.0, PI * x3 / 12.0, -x4 / 48.0],
+            vec![
+                p6 / 945.0,
+                -p4 * x2 / 180.0,
+                p2 * x4 / 144.0,
+                -PI * x5 / 240.0,
+                x6 / 1440.0,
+            ],
+            vec![p4 * x / 90.0, -p2 * x3 / 36.0, PI * x4 / 48.0, -x5 / 240.0],
+            vec![
+                p6 * x / 945.0,
+                -p4 * x3 / 540.0,
+                p2 * x5 / 720.0,
+                -PI * x6 / 1440.0,
+                x7 / 10080.0,
+            ],
+        ];
+        let mut value = [0.0; 4];
+        let mut scale = [0.0; 4];
+        for (i, t) in terms.iter().enumerate() {
+            value[i] = t.iter().sum::<f64>() * if i >= 2 { sign } else { 1.0 };
+            scale[i] = t.iter().map(|v| v.abs()).sum();
+        }
+        (value, scale)
+    }
+
+    /// Add order k to the partial sums.
+    fn add(&mut self, k: usize) {
+        let kf = k as f64;
+        let (s, c) = (kf * self.x).sin_cos();
+        let k2 = kf * kf;
+        let k4 = k2 * k2;
+        for (slot, v) in
+            self.partial
+                .iter_mut()
+                .zip([c / k4, c / (k4 * k2), s / (k4 * kf), s / (k4 * k2 * kf)])
+        {
+            let t = slot.0 + v;
+            slot.1 += if slot.0.abs() >= v.abs() {
+                (slot.0 - t) + v
+            } else {
+                (v - t) + slot.0
+            };
+            slot.0 = t;
+        }
+    }
+
+    /// `Σ_{k>N} e^{ikθ}/k^s` from its operator form (Boole summation):
+    /// `Σ_{k≥0} z^{M+k} f(M+k) = z^M (1 − z e^D)⁻¹ f(M) = z^M Σ_j g_j f^{(j)}(M)`,
+    /// z = e^{iθ}, M = N + 1, f(k) = k^{−s}, `f^{(j)}(M) = (−1)^j (s)_j M^{−s−j}`, and
+    /// `g_j` the Taylor coefficients of `1/(1 − z e^t)`: `g_0 = 1/(1 − z)`,
+    /// `g_j = z/(1 − z) Σ_{m=1..j} g_{j−m}/m!`. The series is asymptotic: with φ the
+    /// distance of θ from 0 mod 2π (the radius of the Taylor series) its terms fall by
+    /// about `(s + j)/(M φ)` down to the smallest, ~`e^{−Mφ}` relative, where it is cut
+    /// (returned as the error estimate, with the rounding). Every term is relative to
+    /// the remainder itself, so it keeps full precision where `closed form − partial sum`
+    /// cancels (far from the driving point the remainder is many orders of magnitude below
+    /// the terms' scale).
+    fn boole_rest(&self, n: usize, s: i32) -> (Complex64, f64) {
+        let g = &self.g;
+        let m = (n + 1) as f64;
+        let mut deriv = m.powi(-s);
+        let mut sum = g[0] * deriv;
+        let mut last = sum.norm();
+        let mut error = last;
+        for (j, gj) in g.iter().enumerate().skip(1) {
+            deriv *= -(s as f64 + j as f64 - 1.0) / m;
+            let term = gj * deriv;
+            error = term.norm();
+            // asymptotic: stop at the smallest term (its size is the error)
+            if error >= last || error <= 1e-17 * sum.norm() {
+                break;
+            }
+            last = error;
+            sum += term;
+        }
+        (
+            Complex64::from_polar(1.0, (m * self.x).rem_euclid(2.0 * PI)) * sum,
+            error.min(last) + 4.0 * f64::EPSILON * sum.norm(),
+        )
+    }
+
+    /// The remainder after order N from the even and odd parts of orders N and N − 1.
+    fn tail(
+        &self,
+        n: usize,
+        (even, even_prev): (Complex64, Complex64),
+        (odd, odd_prev): (Complex64, Complex64),
+    ) -> Complex64 {
+        let phi = self.x.min(2.0 * PI - self.x);
+        let (all, all_scale) = Self::lattice(self.x);
+        let rest: Vec<f64> = [(4, false), (6, false), (5, true), (7, true)]
+            .iter()
+            .enumerate()
+            .map(|(i, &(s, odd))| {
+                // Boole's series where (4×) its cut-off error is below the rounding error
+                // of closed form − partial sum (near the driving point the remainder
+                // is not far below the terms' scale and the difference is accurate)
+                let (sum, comp) = self.partial[i];
+                let difference = all[i] - sum - comp;
+                let rounding = 8.0 * f64::EPSILON * (all_scale[i] + sum.abs());
+                let (boole, cut) = if (n + 1) as f64 * phi >= 4.0 {
+                    self.boole_rest(n, s)
+                } else {
+                    (Complex64::new(0.0, 0.0), f64::INFINITY)
+                };
+                match (4.0 * cut < rounding, odd) {
+                    (true, true) => boole.im,
+                    (true, false) => boole.re,
+                    (false, _) => difference,
+                }
+            })
+            .collect();
+        let (a4, a6) = fit_two_terms(n, 4, even, even_prev);
+        let (a5, a7) = fit_two_terms(n, 5, odd, odd_prev);
+        let i = Complex64::new(0.0, 1.0);
+        (a4 * rest[0] + a6 * rest[1]) * 2.0 + i * (a5 * rest[2] + a7 * rest[3]) * 2.0
+    }
+}
+
 /// `Σ_{n∈ℤ} e^{inθ}/(n² − z) = −π cos((π − θ)s)/(s sin(πs))`, s = √z taken with Im s ≥ 0
 /// (the sum is even in s) and written with decaying exponentials only:
 /// `−(π/s) · i (e^{i(2π−θ)s} + e^{iθs}) / (e^{2iπs} − 1)`, 0 ≤ θ < 2π.
@@ -595,8 +787,24 @@ impl RingModel {
     /// `Σ_{k>N} k⁻ˢ ≈ 1/((s−1)(N+½)^{s−1})`) and added; the sum stops when N times the
     /// change of that estimate from one order to the next is below `tolerance · |H|`
     /// (measured: the error is then 5–10× below the tolerance, N ≈ 120–260 for 1e-6–1e-8
-    /// on the paper's tyre). For θ ≠ 0, where the terms oscillate, no remainder is added
-    /// and the sum stops when the bound `|T_N| N/3 ≤ tolerance · |H|` holds.
+    /// on the paper's tyre).
+    ///
+    /// Off the driving point (θ ≠ 0) the pair of orders ±n is
+    /// `2 cos(nθ) E_n + 2i sin(nθ) O_n` (E, O the even and odd parts of the ±n terms;
+    /// O ≠ 0 only when rotating), and the terms oscillate: a bound on |T_N| alone stops
+    /// wherever cos(nθ) ≈ 0 (it did: 1.6e-2 off at θ = π/6 for a 1e-6 tolerance), and the
+    /// remainder after N decays like the driving point's near θ = 0 but is many orders of
+    /// magnitude below the terms' scale far from it. So the remainder of the fitted
+    /// asymptotic terms `E ≈ a4/n⁴ + a6/n⁶`, `O ≈ a5/n⁵ + a7/n⁷` is added with the lattice
+    /// sums `Σ_{k>N} e^{ikθ}/k^s` (`PhasedTail`: closed form minus a compensated
+    /// partial sum near the driving point, Boole's asymptotic series far from it, each
+    /// where it is the more accurate), the estimate is formed at every order, and the
+    /// sum stops when twice the largest change over the last four orders times
+    /// `min(N, 1/|e^{iθ} − 1|)` is below `tolerance · |H|`. Measured against a
+    /// 100 000-harmonic sum (θ from 1e-6 to 2π − 0.013, Ω = 0 and 60 rad/s, 50–1000 Hz):
+    /// at most 0.6× the tolerance for 1e-6 and 1.2× for 1e-8 with N = 28–380, fewer
+    /// harmonics than at θ = 0; at 1e-10 the error stalls near the sum's rounding floor
+    /// (up to 2e-9 close to the driving point at 1 kHz).
     pub fn receptance_with_harmonics(&self, frequency_hz: &[f64]) -> (Vec<Complex64>, Vec<usize>) {
         let mut table = self.harmonic_table(64);
         let mut out = Vec::with_capacity(frequency_hz.len());
@@ -802,14 +1010,18 @@ impl RingModel {
             let c = d1 - cor;
             x2 / (x3 * x2 - c * c)
         };
-        // Sum of the ±n pair at order n ≥ 1 (with the receiver phase).
-        let pair = |h: &Harmonic, n: usize| -> Complex64 {
+        // The terms of orders +n and −n (n ≥ 1).
+        let halves = |h: &Harmonic| -> (Complex64, Complex64) {
             let tp = term(h.d[0], h.d[1], h.d[2]);
             let tm = if rotating {
                 term(h.dm1, h.d[1], h.d[2])
             } else {
                 tp
             };
+            (tp, tm)
+        };
+        // Sum of the ±n pair at order n ≥ 1 (with the receiver phase).
+        let with_phase = |(tp, tm): (Complex64, Complex64), n: usize| -> Complex64 {
             if driving {
                 tp + tm
             } else {
@@ -817,6 +1029,7 @@ impl RingModel {
                 e * tp + e.conj() * tm
             }
         };
+        let pair = |h: &Harmonic, n: usize| with_phase(halves(h), n);
         let h0 = &table[0];
         let mut sum = term(h0.d[0], h0.d[1], h0.d[2]);
         if let Some(nmax) = self.options.max_harmonic {
@@ -831,6 +1044,11 @@ impl RingModel {
         let mut prev_tail = Complex64::new(0.0, 0.0);
         let mut prev_t = Complex64::new(0.0, 0.0);
         let mut since_check = Complex64::new(0.0, 0.0);
+        let mut phased = PhasedTail::new(theta);
+        let (mut prev_even, mut prev_odd) = (Complex64::new(0.0, 0.0), Complex64::new(0.0, 0.0));
+        let mut prev_estimate = Complex64::new(0.0, 0.0);
+        // (orders in the window, largest change in it)
+        let mut window = (0usize, 0.0f64);
         loop {
             if n >= table.len() {
                 let next = table.len();
@@ -838,7 +1056,8 @@ impl RingModel {
                 table.extend((next..next + extra).map(|k| self.harmonic(k)));
             }
             let h = table[n];
-            let t = pair(&h, n);
+            let (tp, tm) = halves(&h);
+            let t = with_phase((tp, tm), n);
             sum += t;
             let past_resonances = n >= 8 && h.lower_w2 > 4.0 * w2;
             if driving {
@@ -856,8 +1075,38 @@ impl RingModel {
                     since_check += t;
                 }
                 prev_t = t;
-            } else if past_resonances && t.norm() * n as f64 / 3.0 <= tol * sum.norm() {
-                return (sum * scale, n);
+            } else {
+                // Off the driving point the remainder estimate (`PhasedTail`) is formed
+                // at every order. If the asymptotic fit misses the terms by δ_k (smooth in
+                // k), the estimate S_N + R_N changes from order to order by ~δ_N and is
+                // itself off by `Σ_{k>N} e^{ikθ} δ_k` ≲ δ_N·min(N, 1/|e^{iθ} − 1|) (a
+                // smooth sum near the driving point, an oscillating one far from it). So
+                // the largest change over the last CHECK_EVERY orders times that factor
+                // bounds the error (single steps: a longer stride is blind when it spans
+                // whole periods of e^{ikθ}).
+                phased.add(n);
+                let (even, odd) = ((tp + tm) * 0.5, (tp - tm) * 0.5);
+                if past_resonances {
+                    let estimate = sum + phased.tail(n, (even, prev_even), (odd, prev_odd));
+                    let change = (estimate - prev_estimate).norm();
+                    prev_estimate = estimate;
+                    window = if window.0 == 0 {
+                        (1, 0.0)
+                    } else {
+                        (window.0 + 1, window.1.max(change))
+                    };
+                    let nf = n as f64;
+                    let gap = (Complex64::from_polar(1.0, theta) - 1.0).norm();
+                    let bound = 2.0 * window.1 * nf.min(1.0 / gap);
+                    if window.0 > CHECK_EVERY && bound <= tol * estimate.norm() {
+                        return (estimate * scale, n);
+                    }
+                    if window.0 > CHECK_EVERY {
+                        // slide: keep only the last CHECK_EVERY changes' maximum (restart)
+                        window = (1, change);
+                    }
+                }
+                (prev_even, prev_odd) = (even, odd);
             }
             if n >= MAX_AUTO_HARMONIC {
                 return (sum * scale, n);
@@ -1069,6 +1318,56 @@ mod tests {
         }
         // x⁴ + 1 has no real roots.
         assert!(real_roots_quartic(0.0, 0.0, 1.0).is_empty());
+    }
+
+    /// The lattice sums' closed forms (Bernoulli polynomials, mirrored beyond π) and
+    /// Boole's series for their remainders against direct sums.
+    #[test]
+    fn lattice_sums_and_their_remainders() {
+        for x in [0.01, 0.52, 1.1, 3.0, 3.5, 5.9, 6.27] {
+            let tail = PhasedTail::new(x);
+            let (closed, _) = PhasedTail::lattice(tail.x);
+            let direct = |n0: usize, n1: usize| {
+                let mut d = [0.0; 4];
+                for k in n0..n1 {
+                    let kf = k as f64;
+                    let (s, c) = (kf * x).sin_cos();
+                    d[0] += c / kf.powi(4);
+                    d[1] += c / kf.powi(6);
+                    d[2] += s / kf.powi(5);
+                    d[3] += s / kf.powi(7);
+                }
+                d
+            };
+            let all = direct(1, 200_000);
+            for i in 0..4 {
+                assert!((closed[i] - all[i]).abs() < 1e-14, "x={x} i={i}");
+            }
+            // remainders after N: Boole's series within its own error estimate (the
+            // smallest term, ~ j^{s−1} e^{−j} at j ≈ Mφ), which is small for M φ ≥ 60
+            let phi = x.min(2.0 * PI - x);
+            for n in [(20.0 / phi) as usize + 1, (60.0 / phi) as usize + 1, 2000] {
+                // R(N) = Σ_{N<k<K} + R(K − 1), K = 400 000
+                let rest = direct(n + 1, 400_000);
+                for (i, s) in [4, 6, 5, 7].into_iter().enumerate() {
+                    let (b, err) = tail.boole_rest(n, s);
+                    let (far, _) = tail.boole_rest(399_999, s);
+                    let part = |z: Complex64| if i >= 2 { z.im } else { z.re };
+                    let got = part(b) - part(far);
+                    let scale = (n as f64).powi(-s) / phi;
+                    let m_phi = (n + 1) as f64 * phi;
+                    // (the direct sum of ~4e5 oscillating terms rounds to ~1e-11 · scale)
+                    assert!(
+                        (got - rest[i]).abs() <= 4.0 * err + 1e-11 * scale,
+                        "x={x} N={n} s={s}: {got} vs {}, error estimate {err:e}",
+                        rest[i]
+                    );
+                    if m_phi >= 60.0 {
+                        assert!(err <= 1e-13 * scale, "x={x} N={n} s={s}: {err:e}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
