@@ -359,7 +359,10 @@ fn fit_on_foreign_data_reports_instead_of_panicking() {
     let ring = load("ring_2.0bar_synthetic.csv");
     let out = tyrefit::identify::plate::fit(Some(&ring), &tyre, &FitOptions::default()).unwrap();
     assert!(out.parameters.values().all(|v| v.is_finite()), "{out:?}");
-    let r = out.residuals.as_ref().expect("residuals of the fitted plate");
+    let r = out
+        .residuals
+        .as_ref()
+        .expect("residuals of the fitted plate");
     assert!(r.band_hz.0 >= 50.0 && r.band_hz.1 <= ring.frequency_hz[ring.len() - 1]);
     assert!(r.rms_db.is_finite() && r.rms_db > 1.0, "{}", r.rms_db);
 }
