@@ -196,7 +196,7 @@ pub fn fit(
         if let Some(o) = orders.iter().find(|o| **o < 0).filter(|_| at_rest) {
             return Err(Error::Usage(format!(
                 "--orders: order {o} is negative, but the {noun} is at rest, where the ±n modes \
-                 coincide: give n ≥ 0 (negative orders name the backward waves of a rotating {noun})"
+                 coincide: give n ≥ 0 (negative orders name the forward waves of a {noun} rotating at Ω > 0)"
             )));
         }
         if orders.len() > targets.len() {

@@ -78,7 +78,9 @@ impl std::str::FromStr for ModelKind {
 /// One natural frequency of a model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Mode {
-    /// Circumferential order n (ring, beam) or m (plate); negative = backward wave.
+    /// Circumferential order n (ring, beam) or m (plate). For a rotating ring or
+    /// beam (`e^{i(nθ + ωt)}`, ω > 0) the wave of order n travels towards −θ: against
+    /// the rotation (backward) when nΩ > 0, with it (forward) when nΩ < 0.
     pub order: i64,
     /// Lateral order (plate `n ≥ 1`), absent for the one-dimensional models.
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -1589,8 +1589,8 @@ impl MobilityModel for TimoshenkoModel {
     }
 
     /// Natural frequencies for orders 0..=max_order (Ω = 0) or
-    /// −max_order..=max_order (Ω ≠ 0, positive roots; negative orders are
-    /// backward waves); three branches per order (`lower`, `upper`, `shear`;
+    /// −max_order..=max_order (Ω ≠ 0, positive roots; for Ω > 0 negative orders are
+    /// the forward waves, see [`Mode::order`]); three branches per order (`lower`, `upper`, `shear`;
     /// order 0: `breathing`, `rotation`, `shear`), radial share `a²/(a² + b²)`.
     /// The FD methods report the FD beam's own frequencies (orders ≤ N/2).
     fn modes(&self, max_order: usize) -> Vec<Mode> {
