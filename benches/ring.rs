@@ -1,5 +1,6 @@
-//! Ring benchmarks: forward mobility at 2 000 frequencies (target < 5 ms) and a full
-//! fit of a 3 200-line file (target < 100 ms).
+//! Ring benchmarks: forward mobility at 2 000 frequencies (target < 5 ms), at the
+//! driving point and at a receiver θ = π/6 away, and a full fit of a 3 200-line file
+//! (target < 100 ms).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -45,6 +46,33 @@ fn bench(c: &mut Criterion) {
     let rotating = RingModel::from_parameters(&rp, &ModelOptions::default()).unwrap();
     g.bench_function("mobility_2000_freqs_rotating_kummer_tol1e-8", |b| {
         b.iter(|| black_box(rotating.mobility(black_box(&f))))
+    });
+    // a transfer mobility (receiver at θ = π/6, the paper's position 2) against the
+    // driving point: the closed form at rest, the Kummer sum rotating, and the plain
+    // automatic sum (remainder through the lattice sums off the driving point)
+    let theta = std::f64::consts::FRAC_PI_6;
+    let static_transfer = model.clone().with_receiver_angle(theta);
+    g.bench_function("mobility_2000_freqs_static_closed_form_theta_pi6", |b| {
+        b.iter(|| black_box(static_transfer.mobility(black_box(&f))))
+    });
+    let rotating_transfer = rotating.clone().with_receiver_angle(theta);
+    g.bench_function("mobility_2000_freqs_rotating_kummer_tol1e-8_theta_pi6", |b| {
+        b.iter(|| black_box(rotating_transfer.mobility(black_box(&f))))
+    });
+    let plain = RingModel::from_parameters(
+        &params(),
+        &ModelOptions {
+            method: "sum".into(),
+            ..ModelOptions::default()
+        },
+    )
+    .unwrap();
+    g.bench_function("mobility_2000_freqs_plain_sum_tol1e-8_theta_0", |b| {
+        b.iter(|| black_box(plain.mobility(black_box(&f))))
+    });
+    let plain_transfer = plain.clone().with_receiver_angle(theta);
+    g.bench_function("mobility_2000_freqs_plain_sum_tol1e-8_theta_pi6", |b| {
+        b.iter(|| black_box(plain_transfer.mobility(black_box(&f))))
     });
     // fixed N = 400 harmonics (the reference's truncation)
     let fixed = RingModel::from_parameters(
