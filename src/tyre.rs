@@ -4,7 +4,9 @@
 //! JSON keys), `geometry` (`rim_radius_m`, `section_width_m`,
 //! `sidewall_height_m`, `tread_thickness_m`), `material` (`young_pa`,
 //! `poisson`, `density_kg_m3`), `rig` (`pressure_pa`, `rim_mass_kg`,
-//! `tyre_mass_kg`), and `fe` (finite-element settings). Each model module
+//! `tyre_mass_kg`, and the receiver of a transfer measurement, the paper's position 2:
+//! `receiver_theta_rad` from the drive, `receiver_z_m` across the tread from its
+//! centre), and `fe` (finite-element settings). Each model module
 //! derives what it needs from these (see `RingModel::from_tyre` etc.).
 
 use std::collections::BTreeMap;
@@ -32,7 +34,16 @@ pub const KNOWN_SECTIONS: [&str; 10] = [
 /// Keys of the shared sections (`[rig]`, `[geometry]`, `[material]`); any
 /// other key there is an error at load.
 pub const SHARED_KEYS: [(&str, &[&str]); 3] = [
-    ("rig", &["pressure_pa", "rim_mass_kg", "tyre_mass_kg"]),
+    (
+        "rig",
+        &[
+            "pressure_pa",
+            "rim_mass_kg",
+            "tyre_mass_kg",
+            "receiver_theta_rad",
+            "receiver_z_m",
+        ],
+    ),
     (
         "geometry",
         &[

@@ -470,7 +470,13 @@ fn from_tyre_derives_shear_and_rotary_inertia() {
 fn parameters_round_trip_and_bad_input_is_named() {
     let (p, f, _) = reference();
     let b = build_model(ModelKind::Timoshenko, &p, &ModelOptions::default()).unwrap();
-    assert_eq!(b.parameters(), p);
+    // every key comes back; the receiver angle defaults to 0 (the driving point)
+    let mut want = p.clone();
+    want.insert("receiver_theta_rad".into(), 0.0);
+    assert_eq!(b.parameters(), want);
+    want.insert("receiver_theta_rad".into(), 0.4);
+    let b = build_model(ModelKind::Timoshenko, &want, &ModelOptions::default()).unwrap();
+    assert_eq!(b.parameters(), want);
     let mut m = beam(&p, &ModelOptions::default());
     let y0 = m.mobility(&f);
     m.set_parameter("kr_n_m2", 2e6).unwrap();
@@ -584,17 +590,44 @@ fn shear_rigid_limit_matches_every_ring_reference_case() {
         env!("CARGO_MANIFEST_DIR"),
         "/tests/reference/ring.json"
     ));
+    // The two rotating transfer cases (receiver θ = π/6, 1.1 rad) fix the sign of the
+    // Coriolis term: the truncated sum and the default (closed form + Kummer) alike.
+    let mut transfer = 0;
     for case in d["cases"].as_array().unwrap() {
         let mut p = as_params(&case["parameters"]);
         p.insert("shear_stiffness_n".into(), 1e9);
         p.insert("rotary_inertia_kg_m".into(), 0.0);
+        if let Some(theta) = case["receiver_theta_rad"].as_f64() {
+            p.insert("receiver_theta_rad".into(), theta);
+            transfer += 1;
+        }
         let f = as_f64s(&case["frequency_hz"]);
         let y_ring = as_complex(&case["mobility"]);
         let y = beam(&p, &fixed(400)).mobility(&f);
+        // The default evaluation sums every harmonic: against the ring's own (closed
+        // form / Kummer, which ring_model checks against these references), nearer the
+        // shear-rigid limit so that the beam's 1/K_s difference (3.9e-5 at 1e9 N) is small.
+        let mut ring_p = as_params(&case["parameters"]);
+        if let Some(theta) = case["receiver_theta_rad"].as_f64() {
+            ring_p.insert("receiver_theta_rad".into(), theta);
+        }
+        let ring_all = build_model(ModelKind::Ring, &ring_p, &ModelOptions::default())
+            .unwrap()
+            .mobility(&f);
+        p.insert("shear_stiffness_n".into(), 1e11);
+        let y_auto = beam(&p, &ModelOptions::default()).mobility(&f);
         for i in 0..f.len() {
             assert!(rel(y[i], y_ring[i]) < 3e-5, "{}: {} Hz", case["name"], f[i]);
+            assert!(
+                rel(y_auto[i], ring_all[i]) < 1e-6,
+                "{}: {} Hz, default: {:e}",
+                case["name"],
+                f[i],
+                rel(y_auto[i], ring_all[i])
+            );
         }
     }
+    assert_eq!(transfer, 2);
     // Rotating natural frequencies (positive roots per order) of the ring reference.
     let r = &d["natural_frequencies_rotating"];
     let mut p = as_params(&r["parameters"]);
@@ -752,5 +785,116 @@ fn modal_loss_factors() {
             .unwrap_or_else(|| panic!("{r:?}"));
         let (eb, er) = (b.loss_factor.unwrap(), r.loss_factor.unwrap());
         assert!((eb - er).abs() < 1e-4 * er, "{r:?}: beam {eb}, ring {er}");
+    }
+}
+
+/// Off the driving point (receiver θ ≠ 0) the beam's terms oscillate and decay like
+/// n⁻²: the closed form at rest (partial fractions in n² and the ring's lattice sum)
+/// and the Kummer sum rotating must equal a brute-force 200 000-harmonic sum (itself
+/// accurate to ~1e-10 here: it differs from the 100 000-harmonic sum by that).
+#[test]
+fn transfer_receptance_equals_a_long_sum() {
+    let (mut p, _, _) = reference();
+    let f = [50.0, 150.0, 300.0, 600.0, 1000.0];
+    for omega in [0.0, 60.0, -35.0] {
+        p.insert("rotation_rad_s".into(), omega);
+        for theta in [0.3, PI / 6.0, 1.1, 3.0, -0.7] {
+            p.insert("receiver_theta_rad".into(), theta);
+            let h = beam(&p, &ModelOptions::default()).receptance_harmonic(&f);
+            let long = beam(&p, &fixed(200_000)).receptance_harmonic(&f);
+            for i in 0..f.len() {
+                assert!(
+                    rel(h[i], long[i]) < 5e-9,
+                    "Ω={omega} θ={theta} {} Hz: {} vs {}",
+                    f[i],
+                    h[i],
+                    long[i]
+                );
+            }
+        }
+    }
+}
+
+/// Reciprocity of the rotating beam, H_Ω(θ) = H_−Ω(−θ), and the transfer (not the
+/// driving point) changes when the rotation is reversed.
+#[test]
+fn rotating_beam_reciprocity_and_reversal() {
+    let (mut p, _, _) = reference();
+    let f = [80.0, 140.0, 260.0];
+    let at = |p: &Parameters, omega: f64, theta: f64| {
+        let mut q = p.clone();
+        q.insert("rotation_rad_s".into(), omega);
+        q.insert("receiver_theta_rad".into(), theta);
+        beam(&q, &ModelOptions::default()).receptance_harmonic(&f)
+    };
+    p.insert("eta_r".into(), 0.05);
+    for theta in [PI / 6.0, 1.1, 2.5] {
+        let a = at(&p, 60.0, theta);
+        let b = at(&p, -60.0, -theta);
+        let c = at(&p, -60.0, theta);
+        for i in 0..f.len() {
+            assert!(rel(a[i], b[i]) < 1e-10, "θ={theta} {} Hz", f[i]);
+        }
+        assert!(
+            (0..f.len()).any(|i| rel(c[i], a[i]) > 0.05),
+            "θ={theta}: reversing Ω changed nothing"
+        );
+    }
+    let (d, e) = (at(&p, 60.0, 0.0), at(&p, -60.0, 0.0));
+    for i in 0..f.len() {
+        assert!(rel(d[i], e[i]) < 1e-12);
+    }
+}
+
+/// The FD beam at a receiver: on a node, the direct solve, the modal superposition (at
+/// rest) and the circulant symbol agree to rounding; off a node the receiver is
+/// linearly interpolated; and the FD transfer converges to the harmonic one at second
+/// order at low frequency as N doubles.
+#[test]
+fn fd_transfer_receptance() {
+    let (mut p, _, _) = reference();
+    let f = [60.0, 110.0];
+    p.insert("receiver_theta_rad".into(), PI / 6.0); // node 30 of 360
+    let direct = beam(&p, &fd_options("fd-direct", 360))
+        .receptance(&f)
+        .unwrap();
+    let modal = beam(&p, &fd_options("fd-modal", 360))
+        .receptance(&f)
+        .unwrap();
+    let symbol = beam(&p, &ModelOptions::default()).receptance_fd_symbol(&f, 360);
+    for i in 0..f.len() {
+        assert!(rel(modal[i], direct[i]) < 1e-9, "{} Hz", f[i]);
+        assert!(rel(symbol[i], direct[i]) < 1e-9, "{} Hz", f[i]);
+    }
+    assert_eq!(
+        beam(&p, &ModelOptions::default()).fd_receiver(360),
+        [(30, 1.0), (31, 0.0)]
+    );
+    // off a node: the same linear interpolation in every evaluator
+    p.insert("receiver_theta_rad".into(), 0.61);
+    let m = beam(&p, &fd_options("fd-direct", 120));
+    let [(j, w0), (k, w1)] = m.fd_receiver(120);
+    assert_eq!((j, k), (11, 12));
+    assert!((w0 + w1 - 1.0).abs() < 1e-15 && w1 > 0.6 && w1 < 0.7);
+    let a = m.receptance(&f).unwrap();
+    let b = m.receptance_fd_symbol(&f, 120);
+    for i in 0..f.len() {
+        assert!(rel(a[i], b[i]) < 1e-9);
+    }
+    // second-order convergence to the harmonic transfer (θ on the nodes of every N)
+    p.insert("receiver_theta_rad".into(), PI / 3.0);
+    let exact = beam(&p, &ModelOptions::default()).receptance_harmonic(&f);
+    let err = |nodes: usize| -> Vec<f64> {
+        let h = beam(&p, &ModelOptions::default()).receptance_fd_symbol(&f, nodes);
+        (0..f.len()).map(|i| rel(h[i], exact[i])).collect()
+    };
+    let (e1, e2) = (err(1200), err(2400));
+    for i in 0..f.len() {
+        let rate = (e1[i] / e2[i]).log2();
+        assert!(
+            (rate - 2.0).abs() < 0.2,
+            "{} Hz: rate {rate} ({e1:?}, {e2:?})",
+            f[i]
+        );
     }
 }

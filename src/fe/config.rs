@@ -7,7 +7,8 @@
 //! `element_order`, `tread_element_m`, `sidewall_elements`,
 //! `thickness_elements`, `groove_positions_m` (array), `groove_width_m`,
 //! `groove_depth_m`, `sectors`, `theta_order`, `alpha_per_s`, `beta_s`,
-//! `loss_factor`, `patch_radius_m`, `receiver_theta_rad`, `receiver_z_m`,
+//! `loss_factor`, `patch_radius_m`, `receiver_theta_rad`, `receiver_z_m` (default:
+//! `[rig] receiver_theta_rad`, `receiver_z_m`; no receiver when neither gives one),
 //! `max_order`, `harmonic_tolerance`, `solver` (`"modal"` or `"direct"`),
 //! `modal_cutoff_factor`, `mesh` (path of a Gmsh `.msh`, relative
 //! to the tyre file), `materials` (tables `[fe.materials.<group>]`, one per
@@ -190,6 +191,21 @@ impl FeConfig {
             .as_ref()
             .map(|p| p.display().to_string())
             .unwrap_or_else(|| "tyre description".into());
+        // The receiver (the paper's position 2): [fe] receiver_theta_rad/receiver_z_m,
+        // else the rig's [rig] receiver_theta_rad/receiver_z_m (the FE reproduces the
+        // measured transfer unless its own section places the receiver elsewhere).
+        let rig_receiver = match (
+            tyre.number("rig", "receiver_theta_rad")?,
+            tyre.number("rig", "receiver_z_m")?,
+        ) {
+            (None, None) => None,
+            (theta, z) => Some(Patch {
+                theta_rad: theta.unwrap_or(0.0),
+                z_m: z.unwrap_or(0.0),
+                radius_m: 0.0,
+            }),
+        };
+        c.receiver = rig_receiver;
         let Some(fe) = tyre.raw_section("fe") else {
             return Ok(c);
         };
@@ -200,11 +216,11 @@ impl FeConfig {
                 "`fe` must be a section (table)",
             ));
         };
-        let mut receiver = Patch {
+        let mut receiver = rig_receiver.unwrap_or(Patch {
             theta_rad: 0.0,
             z_m: 0.0,
             radius_m: 0.0,
-        };
+        });
         let mut has_receiver = false;
         let mut grooves = default_grooves();
         let mut region_tables: Vec<(String, [Option<f64>; 3])> = Vec::new();

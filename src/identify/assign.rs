@@ -53,15 +53,19 @@ pub fn order_limit(model: &dyn MobilityModel, f_hi_hz: f64) -> usize {
     n
 }
 
-/// Modes of `model` below `f_hi_hz` with radial share ≥ `threshold` (modes without a
-/// share count as visible), sorted by frequency.
+/// Modes of `model` below `f_hi_hz` with radial share (times the receiver's
+/// visibility, [`MobilityModel::receiver_visibility`]: 1 at the driving point) ≥
+/// `threshold` (modes without a share count as visible), sorted by frequency.
 pub fn visible_modes(model: &dyn MobilityModel, f_hi_hz: f64, threshold: f64) -> Vec<Mode> {
     let n = order_limit(model, f_hi_hz);
     let mut v: Vec<Mode> = model
         .modes(n)
         .into_iter()
         .filter(|m| m.frequency_hz > 0.0 && m.frequency_hz <= f_hi_hz)
-        .filter(|m| m.radial_share.is_none_or(|s| s >= threshold))
+        .filter(|m| {
+            m.radial_share
+                .is_none_or(|s| s * model.receiver_visibility(m) >= threshold)
+        })
         .collect();
     v.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
     v

@@ -124,6 +124,13 @@ pub fn fit(
         .clone()
         .unwrap_or_else(|| vec!["kr_n_m2".into(), "ktheta_n_m2".into()]);
     for k in &free {
+        if k == "receiver_theta_rad" {
+            return Err(Error::parameter(
+                k.clone(),
+                "--free: the receiver angle is where the response was measured, not a property of the tyre: \
+                 it is held (give it as [rig] receiver_theta_rad), never fitted",
+            ));
+        }
         if !keys.contains(&k.as_str()) {
             return Err(Error::parameter(
                 k.clone(),

@@ -140,8 +140,19 @@ pub trait MobilityModel: Send + Sync {
     /// Frequency band (Hz) in which the model is physically meaningful.
     fn validity_band_hz(&self) -> (f64, f64);
 
-    /// Natural frequencies up to circumferential order `max_order`.
+    /// Natural frequencies up to circumferential order `max_order` (independent of the
+    /// receiver: a transfer mobility has the driving point's natural frequencies).
     fn modes(&self, max_order: usize) -> Vec<Mode>;
+
+    /// How much of `mode`'s driving-point amplitude the model's receiver sees, in
+    /// [0, 1]: 1 at the driving point; for the ring and the beam at rest `|cos nθ|`
+    /// (the ±n waves stand, with nodes where cos nθ = 0: the n = 3 mode is invisible
+    /// at θ = π/6), 1 when rotating (each wave travels: |e^{inθ}| = 1). The
+    /// identification's visible modes weigh the radial share by it.
+    fn receiver_visibility(&self, mode: &Mode) -> f64 {
+        let _ = mode;
+        1.0
+    }
 
     /// A boxed copy.
     fn clone_box(&self) -> Box<dyn MobilityModel>;
@@ -232,6 +243,7 @@ pub fn parameter_unit(key: &str) -> &'static str {
         "mass_per_area_kg_m2" => "kg/m²",
         "pressure_pa" => "Pa",
         "rotation_rad_s" => "rad/s",
+        "receiver_theta_rad" => "rad",
         "alpha_per_s" => "1/s",
         "beta_s" => "s",
         "radius_m" | "width_m" | "lx_m" | "ly_m" | "x0_m" | "y0_m" | "x_m" | "y_m" => "m",

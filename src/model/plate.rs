@@ -631,8 +631,10 @@ impl PlateModel {
     /// `ring` section (`lx = 2π radius_m`, `ly = width_m`,
     /// `m″ = mass_per_length_kg_m / width_m`) or else from `geometry`/`material`
     /// (`R = rim_radius_m + sidewall_height_m − h/2`, `ly = section_width_m`,
-    /// `m″ = density_kg_m3 · h`, h = `tread_thickness_m`). Returns the parameters
-    /// and one line per derived value saying from what it came.
+    /// `m″ = density_kg_m3 · h`, h = `tread_thickness_m`), and the receiver `x_m`,
+    /// `y_m` from `[rig] receiver_theta_rad`, `receiver_z_m` (a transfer measurement)
+    /// when the `plate` section does not give them. Returns the parameters and one line
+    /// per derived value saying from what it came.
     pub fn from_tyre(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
         let mut p = tyre.section_numbers("plate")?;
         check_known_keys(&p, &KEYS, ModelKind::Plate).map_err(|e| tyre.locate("plate", e))?;
@@ -679,6 +681,30 @@ impl PlateModel {
                 derived.push(format!(
                     "mass_per_area_kg_m2 = material.density_kg_m3 · geometry.tread_thickness_m = {}",
                     rho * h
+                ));
+            }
+        }
+        // The receiver of a transfer measurement (the paper's position 2), as for the
+        // ring and the beam: [rig] receiver_theta_rad along the unrolled circumference
+        // (x = x0 + θ lx/2π), [rig] receiver_z_m across the tread from the drive's y.
+        let rig = tyre.section_numbers("rig")?;
+        if !p.contains_key("x_m") {
+            if let (Some(theta), Some(lx)) = (rig.get("receiver_theta_rad"), p.get("lx_m")) {
+                let x0 = p.get("x0_m").copied().unwrap_or(0.0);
+                let x = x0 + theta * lx / (2.0 * PI);
+                p.insert("x_m".into(), x);
+                derived.push(format!(
+                    "x_m = x0_m + [rig] receiver_theta_rad · lx/2π = {x} (the receiver)"
+                ));
+            }
+        }
+        if !p.contains_key("y_m") {
+            if let (Some(z), Some(ly)) = (rig.get("receiver_z_m"), p.get("ly_m")) {
+                let y0 = p.get("y0_m").copied().unwrap_or(0.5 * ly);
+                p.insert("y_m".into(), y0 + z);
+                derived.push(format!(
+                    "y_m = y0_m + [rig] receiver_z_m = {} (the receiver)",
+                    y0 + z
                 ));
             }
         }

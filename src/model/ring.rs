@@ -38,7 +38,7 @@ use crate::model::{
 use crate::tyre::TyreDescription;
 
 /// Every ring parameter key (SI units in the name).
-pub const RING_KEYS: [&str; 14] = [
+pub const RING_KEYS: [&str; 15] = [
     "radius_m",
     "width_m",
     "mass_per_length_kg_m",
@@ -53,6 +53,7 @@ pub const RING_KEYS: [&str; 14] = [
     "eta_belt",
     "alpha_per_s",
     "beta_s",
+    "receiver_theta_rad",
 ];
 
 /// Keys that must be given; the others default to 0.
@@ -106,6 +107,10 @@ pub struct RingParameters {
     pub alpha_per_s: f64,
     /// Stiffness-proportional damping β, s.
     pub beta_s: f64,
+    /// Receiver angle θ from the driving point, rad (0: the driving-point mobility;
+    /// the paper's position 2 is a transfer mobility). Not a property of the ring: a
+    /// fit holds it (never fits it) and the natural frequencies ignore it.
+    pub receiver_theta_rad: f64,
 }
 
 impl RingParameters {
@@ -125,6 +130,7 @@ impl RingParameters {
             "eta_belt" => &mut self.eta_belt,
             "alpha_per_s" => &mut self.alpha_per_s,
             "beta_s" => &mut self.beta_s,
+            "receiver_theta_rad" => &mut self.receiver_theta_rad,
             _ => return None,
         })
     }
@@ -139,13 +145,14 @@ impl RingParameters {
     }
 
     /// Check one value for its key (finite; positive for geometry, mass and
-    /// belt stiffnesses; non-negative for foundation, pressure and damping).
+    /// belt stiffnesses; non-negative for foundation, pressure and damping; any sign
+    /// for the rotation speed and the receiver angle).
     pub fn check(key: &str, value: f64) -> Result<()> {
         match key {
             "radius_m" | "width_m" | "mass_per_length_kg_m" | "ea_n" | "ei_n_m2" => {
                 check_value(key, value, true, false)
             }
-            "rotation_rad_s" => check_value(key, value, false, false),
+            "rotation_rad_s" | "receiver_theta_rad" => check_value(key, value, false, false),
             _ => check_value(key, value, false, true),
         }
     }
@@ -493,7 +500,7 @@ impl PhasedTail {
 /// `Σ_{n∈ℤ} e^{inθ}/(n² − z) = −π cos((π − θ)s)/(s sin(πs))`, s = √z taken with Im s ≥ 0
 /// (the sum is even in s) and written with decaying exponentials only:
 /// `−(π/s) · i (e^{i(2π−θ)s} + e^{iθs}) / (e^{2iπs} − 1)`, 0 ≤ θ < 2π.
-fn lattice_sum(z: Complex64, theta: f64) -> Complex64 {
+pub(crate) fn lattice_sum(z: Complex64, theta: f64) -> Complex64 {
     let mut s = z.sqrt();
     if s.im < 0.0 {
         s = -s;
@@ -506,7 +513,12 @@ fn lattice_sum(z: Complex64, theta: f64) -> Complex64 {
 
 /// The three roots of `c3 m³ + c2 m² + c1 m + c0` (complex coefficients): Cardano on the
 /// depressed cubic, then Newton polishing.
-fn cubic_roots(c3: Complex64, c2: Complex64, c1: Complex64, c0: Complex64) -> [Complex64; 3] {
+pub(crate) fn cubic_roots(
+    c3: Complex64,
+    c2: Complex64,
+    c1: Complex64,
+    c0: Complex64,
+) -> [Complex64; 3] {
     let a = c2 / c3;
     let b = c1 / c3;
     let c = c0 / c3;
@@ -621,15 +633,14 @@ fn depressed_cubic_roots(p: f64, q: f64) -> Vec<f64> {
     }
 }
 
-/// The ring model with its solver settings and receiver angle.
+/// The ring model with its solver settings (the receiver angle is
+/// `params.receiver_theta_rad`).
 #[derive(Debug, Clone)]
 pub struct RingModel {
-    /// Physical parameters.
+    /// Physical parameters and the receiver angle.
     pub params: RingParameters,
     /// Truncation settings (`max_harmonic`: fixed N, else automatic to `tolerance`).
     pub options: ModelOptions,
-    /// Receiver angle θ from the driving point, rad (0: driving-point mobility).
-    pub receiver_angle_rad: f64,
 }
 
 /// Per-harmonic data of one order n, precomputed once per mobility call.
@@ -666,6 +677,7 @@ impl RingModel {
             eta_belt: 0.0,
             alpha_per_s: 0.0,
             beta_s: 0.0,
+            receiver_theta_rad: 0.0,
         };
         for (k, v) in parameters {
             RingParameters::check(k, *v)?;
@@ -675,7 +687,6 @@ impl RingModel {
         Ok(RingModel {
             params,
             options: options.clone(),
-            receiver_angle_rad: 0.0,
         })
     }
 
@@ -683,7 +694,9 @@ impl RingModel {
     /// used as given; missing ones are derived: `R = rim_radius + sidewall_height − h/2`,
     /// `A = b h`, `I = b h³/12`, `ρA = density·A`, `EA = E A`, `EI = E I` (h the tread
     /// thickness, b the section width, E `young_pa`), `width_m = b`, `pressure_pa` from
-    /// `[rig]`. kr, kθ are left out when not given (they are what a fit identifies).
+    /// `[rig]`, and `receiver_theta_rad` from `[rig]` when given there (a transfer
+    /// measurement; absent: the driving point). kr, kθ are left out when not given (they
+    /// are what a fit identifies).
     /// Returns the parameters and notes saying what was derived.
     pub fn from_tyre(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)> {
         let mut p = tyre.section_numbers("ring")?;
@@ -759,15 +772,26 @@ impl RingModel {
                 }
             }
         }
+        if !p.contains_key("receiver_theta_rad") {
+            if let Some(theta) = rig.get("receiver_theta_rad") {
+                RingParameters::check("receiver_theta_rad", *theta)
+                    .map_err(|e| tyre.locate("rig", e))?;
+                p.insert("receiver_theta_rad".into(), *theta);
+                notes.push(format!(
+                    "receiver_theta_rad = {theta} rad from [rig]: the transfer mobility to a receiver {theta} rad from the drive"
+                ));
+            }
+        }
         for (k, v) in &p {
             RingParameters::check(k, *v)?;
         }
         Ok((p, notes))
     }
 
-    /// The same model with another receiver angle θ (rad from the driving point).
+    /// The same model with another receiver angle θ (rad from the driving point,
+    /// the `receiver_theta_rad` parameter).
     pub fn with_receiver_angle(mut self, theta_rad: f64) -> Self {
-        self.receiver_angle_rad = theta_rad;
+        self.params.receiver_theta_rad = theta_rad;
         self
     }
 
@@ -856,7 +880,7 @@ impl RingModel {
         if p.rotation_rad_s != 0.0 {
             return None;
         }
-        let theta = self.receiver_angle_rad.rem_euclid(2.0 * PI);
+        let theta = self.params.receiver_theta_rad.rem_euclid(2.0 * PI);
         let scale = 1.0 / (2.0 * PI * p.radius_m * p.mass_per_length_kg_m);
         let out: Vec<Complex64> = frequency_hz
             .iter()
@@ -915,7 +939,7 @@ impl RingModel {
     pub fn receptance_rotating(&self, frequency_hz: &[f64]) -> (Vec<Complex64>, Vec<usize>) {
         let p = &self.params;
         let scale = 1.0 / (2.0 * PI * p.radius_m * p.mass_per_length_kg_m);
-        let theta = self.receiver_angle_rad;
+        let theta = self.params.receiver_theta_rad;
         let tol = self.options.tolerance;
         let mut table = self.harmonic_table(64);
         let mut out = Vec::with_capacity(frequency_hz.len());
@@ -996,7 +1020,7 @@ impl RingModel {
         let w = Complex64::new(omega * omega, -omega * p.alpha_per_s);
         let cor = 2.0 * p.rotation_rad_s * omega;
         let rotating = p.rotation_rad_s != 0.0;
-        let theta = self.receiver_angle_rad;
+        let theta = self.params.receiver_theta_rad;
         let driving = theta == 0.0;
         let proportional = p.beta_s != 0.0;
         let term = |d1: Complex64, d2: Complex64, d3: Complex64| -> Complex64 {
@@ -1263,6 +1287,16 @@ impl MobilityModel for RingModel {
 
     fn validity_band_hz(&self) -> (f64, f64) {
         (0.0, RING_VALIDITY_HI_HZ)
+    }
+
+    /// `|cos nθ|` at rest (standing ±n waves), 1 rotating or at the driving point.
+    fn receiver_visibility(&self, mode: &Mode) -> f64 {
+        let theta = self.params.receiver_theta_rad;
+        if theta == 0.0 || self.params.rotation_rad_s != 0.0 {
+            1.0
+        } else {
+            (mode.order as f64 * theta).cos().abs()
+        }
     }
 
     /// Positive natural frequencies for |n| ≤ `max_order` (n ≥ 0 only at Ω = 0, where

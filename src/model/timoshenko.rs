@@ -65,7 +65,7 @@ use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::model::ring::{RingModel, RingParameters, RING_KEYS};
+use crate::model::ring::{cubic_roots, lattice_sum, RingModel, RingParameters, RING_KEYS};
 use crate::model::{
     check_known_keys, check_value, require, MobilityModel, Mode, ModelKind, ModelOptions,
     Parameters,
@@ -74,26 +74,27 @@ use crate::tyre::TyreDescription;
 
 /// JSON keys of the Timoshenko beam parameters: the ring's ([`RING_KEYS`]) plus shear
 /// stiffness and rotary inertia.
-pub const KEYS: [&str; 16] = {
-    let mut keys = [""; 16];
+pub const KEYS: [&str; RING_KEYS.len() + 2] = {
+    let mut keys = [""; RING_KEYS.len() + 2];
     let mut i = 0;
     while i < RING_KEYS.len() {
         keys[i] = RING_KEYS[i];
         i += 1;
     }
-    keys[14] = "shear_stiffness_n";
-    keys[15] = "rotary_inertia_kg_m";
+    keys[RING_KEYS.len()] = "shear_stiffness_n";
+    keys[RING_KEYS.len() + 1] = "rotary_inertia_kg_m";
     keys
 };
 
 /// Keys that default to 0 when absent.
-pub const OPTIONAL_ZERO: [&str; 6] = [
+pub const OPTIONAL_ZERO: [&str; 7] = [
     "rotation_rad_s",
     "eta_r",
     "eta_theta",
     "eta_belt",
     "alpha_per_s",
     "beta_s",
+    "receiver_theta_rad",
 ];
 
 /// Shift σ (rad²/s², = (2π·50 Hz)²) of the shift-invert FD eigen-decomposition.
@@ -163,6 +164,8 @@ pub struct TimoshenkoModel {
     pub shear_stiffness_n: f64,
     /// Rotary inertia per unit length ρI, kg m.
     pub rotary_inertia_kg_m: f64,
+    /// Receiver angle θ from the driving point, rad (0: driving point).
+    pub receiver_theta_rad: f64,
     /// Solver settings (method, nodes, truncation).
     pub options: ModelOptions,
     method: Method,
@@ -392,6 +395,37 @@ impl Rational {
     fn pair(&self, x: f64) -> Complex64 {
         self.at(x * x) * 2.0
     }
+
+    /// `Σ_{n∈ℤ} e^{inθ} P(n²)/Q(n²)` in closed form, 0 ≤ θ < 2π: the partial fractions
+    /// `Σ_k r_k/(u − u_k)` over the roots u_k of Q (cubic; quadratic when EI = 0),
+    /// `r_k = P(u_k)/Q′(u_k)`, and `Σ_n e^{inθ}/(n² − z) = −π cos((π − θ)√z)/(√z sin π√z)`
+    /// (the ring's closed form, [`lattice_sum`]). Exact: no truncation.
+    fn lattice(&self, theta: f64) -> Complex64 {
+        let [q0, q1, q2, q3] = self.q;
+        let zero = Complex64::new(0.0, 0.0);
+        let roots: Vec<Complex64> = if q3 != zero {
+            cubic_roots(q3, q2, q1, q0).to_vec()
+        } else if q2 != zero {
+            // stable quadratic formula
+            let d = (q1 * q1 - q2 * q0 * 4.0).sqrt();
+            let t = if (q1.conj() * d).re >= 0.0 {
+                -(q1 + d) * 0.5
+            } else {
+                -(q1 - d) * 0.5
+            };
+            vec![t / q2, q0 / t]
+        } else {
+            vec![-q0 / q1]
+        };
+        roots
+            .into_iter()
+            .map(|u| {
+                let dq = (q3 * u * 3.0 + q2 * 2.0) * u + q1;
+                let num = self.p[0] + (self.p[1] + self.p[2] * u) * u;
+                num / dq * lattice_sum(u, theta)
+            })
+            .sum()
+    }
 }
 
 /// Gauss–Legendre nodes and weights on [0, 1] (16 points).
@@ -467,6 +501,9 @@ pub struct FdModalBasis {
     pub eigenvalues: Vec<f64>,
     /// `φ_m(u_r at node 0)²` of the mass-normalised modes, 1/kg·m.
     pub drive_point_sq: Vec<f64>,
+    /// `φ_m(u_r at node 0) · φ_m(u_r at the receiver)` (linear interpolation between the
+    /// two nodes around the receiver angle; `drive_point_sq` at θ = 0), 1/kg·m.
+    pub receiver_product: Vec<f64>,
     /// Modal loss stiffness `μ_m = φ_mᵀ K_η φ_m` (rad²/s²).
     pub modal_loss: Vec<f64>,
     /// Share of each mode's (mass-weighted) energy in the odd–even pattern `(−1)^i`.
@@ -607,6 +644,7 @@ impl TimoshenkoModel {
             beta_s: 0.0,
             shear_stiffness_n: 1.0,
             rotary_inertia_kg_m: 0.0,
+            receiver_theta_rad: 0.0,
             options: options.clone(),
             method: Method::Harmonic,
             fd_cache: OnceLock::new(),
@@ -877,6 +915,12 @@ impl TimoshenkoModel {
     /// the smallest N ≥ max(16, ½R√(K_s/EI)) such that the lowest natural
     /// frequency of every order n ≥ N is at least 2ω.
     fn truncation_orders(&self, omegas: &[f64]) -> Vec<usize> {
+        self.truncation_orders_with(omegas, true)
+    }
+
+    /// [`Self::truncation_orders`], optionally without the shear/bending bound (which
+    /// only keeps the transition's poles away from the tail quadrature).
+    fn truncation_orders_with(&self, omegas: &[f64], shear_bound: bool) -> Vec<usize> {
         const N_MIN: usize = 16;
         let w_max = omegas.iter().cloned().fold(0.0, f64::max);
         let mut table = Vec::new();
@@ -898,7 +942,7 @@ impl TimoshenkoModel {
         // n = ±i R √(K_s/EI); summing explicitly to |n| = ½R √(K_s/EI) keeps them
         // away from the tail quadrature (capped for a nearly shear-rigid beam,
         // whose tail is then negligible).
-        let n_shear = if self.ei_n_m2 > 0.0 {
+        let n_shear = if shear_bound && self.ei_n_m2 > 0.0 {
             (0.5 * self.radius_m * (self.shear_stiffness_n / self.ei_n_m2).sqrt()).ceil()
         } else {
             0.0
@@ -917,6 +961,9 @@ impl TimoshenkoModel {
     /// frequency, with the automatic truncation and tail correction, or a
     /// fixed `max_harmonic` (plain sum n = −N..N).
     pub fn receptance_harmonic(&self, frequency_hz: &[f64]) -> Vec<Complex64> {
+        if self.receiver_theta_rad != 0.0 {
+            return self.receptance_harmonic_transfer(frequency_hz);
+        }
         let omegas: Vec<f64> = frequency_hz.iter().map(|f| 2.0 * PI * f).collect();
         let scale = 1.0 / (2.0 * PI * self.radius_m);
         match self.options.max_harmonic {
@@ -959,6 +1006,71 @@ impl TimoshenkoModel {
         }
     }
 
+    /// Transfer receptance `H(θ) = 1/(2πR) Σ_n e^{inθ} [A(n)⁻¹]₁₁` to the receiver
+    /// θ = `receiver_theta_rad` ≠ 0, where the terms oscillate (`e^{inθ}`) and decay
+    /// only like n⁻² (shear), so neither a plain sum nor the driving point's
+    /// Euler–Maclaurin tail serves. At rest the sum is exact in closed form
+    /// ([`Rational::lattice`]: partial fractions in u = n² and the lattice sum of the
+    /// ring). Rotating, Kummer's transformation keeps that closed form for the terms
+    /// without the Coriolis coupling and sums the differences `e^{inθ}(T_n − T⁰_n)`
+    /// explicitly, from the dispersion-based order of the driving point on, until
+    /// their envelope `(|ΔT_N| + |ΔT_−N|) N/2` is below `tolerance · |H|` (the
+    /// differences decay like n⁻³ or faster, so this bounds the remainder). A fixed
+    /// `max_harmonic` gives the plain truncated sum `n = −N..N`.
+    fn receptance_harmonic_transfer(&self, frequency_hz: &[f64]) -> Vec<Complex64> {
+        let theta = self.receiver_theta_rad;
+        let x = theta.rem_euclid(2.0 * PI);
+        let scale = 1.0 / (2.0 * PI * self.radius_m);
+        let omegas: Vec<f64> = frequency_hz.iter().map(|f| 2.0 * PI * f).collect();
+        let phase = |n: usize| Complex64::from_polar(1.0, n as f64 * theta);
+        if let Some(nmax) = self.options.max_harmonic {
+            return omegas
+                .iter()
+                .map(|&w| {
+                    let c = self.coef(w, true);
+                    let mut s = c.g11(0.0, 0.0);
+                    for n in 1..=nmax {
+                        let (e, nf) = (phase(n), n as f64);
+                        s += e * c.g11(nf, nf * nf) + e.conj() * c.g11(-nf, nf * nf);
+                    }
+                    s * scale
+                })
+                .collect();
+        }
+        let orders = self.truncation_orders_with(&omegas, false);
+        let tol = self.options.tolerance;
+        omegas
+            .iter()
+            .zip(orders)
+            .map(|(&w, start)| {
+                let c = self.coef(w, true);
+                let mut c0 = c;
+                c0.cor = Complex64::new(0.0, 0.0);
+                let r0 = c0.rational().expect("no Coriolis term");
+                let base = r0.lattice(x);
+                if c.cor == Complex64::new(0.0, 0.0) {
+                    return base * scale;
+                }
+                let mut diff = c.g11(0.0, 0.0) - r0.at(0.0);
+                let mut n = 1usize;
+                loop {
+                    let nf = n as f64;
+                    let t0 = r0.at(nf * nf);
+                    let dp = c.g11(nf, nf * nf) - t0;
+                    let dm = c.g11(-nf, nf * nf) - t0;
+                    let e = phase(n);
+                    diff += e * dp + e.conj() * dm;
+                    let envelope = (dp.norm() + dm.norm()) * nf / 2.0;
+                    if (n >= start && envelope <= tol * (base + diff).norm()) || n >= 1_000_000 {
+                        break;
+                    }
+                    n += 1;
+                }
+                (base + diff) * scale
+            })
+            .collect()
+    }
+
     /// `g0 + Σ_{n=1}^{N} g(n)` plus the tail `Σ_{n>N} g(n) = ∫_{N+½}^∞ g dx + g′(N+½)/24 + O(g‴)`,
     /// the integral by Gauss–Legendre in `t = (N+½)/x`, `g′(N+½) ≈ g(N+1) − g(N)`.
     #[inline(always)]
@@ -993,29 +1105,62 @@ impl TimoshenkoModel {
     }
 
     /// Receptance of the N-node finite-difference beam evaluated exactly through
-    /// its circulant structure: `H = 1/(2πR) Σ_k [A_FD(k)⁻¹]₁₁` over N consecutive
-    /// harmonics k, with `n → sin(kh)/h` in the first-difference terms and
-    /// `n² → (2 sin(kh/2)/h)²` in the second-difference terms. Equals the FD
-    /// matrix solve to rounding (a test oracle and a fast FD evaluator).
+    /// its circulant structure: `H = 1/(2πR) Σ_k e^{ikθ_j} [A_FD(k)⁻¹]₁₁` over N
+    /// consecutive harmonics k, with `n → sin(kh)/h` in the first-difference terms and
+    /// `n² → (2 sin(kh/2)/h)²` in the second-difference terms, at the receiver node(s)
+    /// θ_j (see [`TimoshenkoModel::fd_receiver`]). Equals the FD matrix solve to rounding
+    /// (a test oracle and a fast FD evaluator).
     pub fn receptance_fd_symbol(&self, frequency_hz: &[f64], nodes: usize) -> Vec<Complex64> {
         let h = 2.0 * PI / nodes as f64;
         let scale = 1.0 / (2.0 * PI * self.radius_m);
         let ks: Vec<i64> = (0..nodes as i64)
             .map(|k| k - (nodes as i64 - 1) / 2)
             .collect();
+        let rec = self.fd_receiver(nodes);
+        let phases: Vec<Complex64> = ks
+            .iter()
+            .map(|&k| {
+                rec.iter()
+                    .map(|&(j, w)| Complex64::from_polar(w, (k * j as i64) as f64 * h))
+                    .sum()
+            })
+            .collect();
         frequency_hz
             .iter()
             .map(|&f| {
                 let c = self.coef(2.0 * PI * f, true);
                 let mut s = Complex64::new(0.0, 0.0);
-                for &k in &ks {
+                for (&k, e) in ks.iter().zip(&phases) {
                     let n1 = (k as f64 * h).sin() / h;
                     let n2 = (2.0 * (0.5 * k as f64 * h).sin() / h).powi(2);
-                    s += c.g11(n1, n2);
+                    s += if rec[1].1 == 0.0 && rec[0].0 == 0 {
+                        c.g11(n1, n2)
+                    } else {
+                        e * c.g11(n1, n2)
+                    };
                 }
                 s * scale
             })
             .collect()
+    }
+
+    /// The finite-difference nodes around the receiver angle θ = `receiver_theta_rad`
+    /// and their linear-interpolation weights: node `j = ⌊θ/h⌋` with `1 − t` and
+    /// `j + 1` with `t`, `t = θ/h − j` (θ reduced to [0, 2π), h = 2π/N); the driving
+    /// point is node 0 with weight 1, and an angle within 1e-9 h of a node is that node.
+    /// The interpolation error is O(h²), the FD scheme's own.
+    pub fn fd_receiver(&self, nodes: usize) -> [(usize, f64); 2] {
+        let h = 2.0 * PI / nodes as f64;
+        let at = self.receiver_theta_rad.rem_euclid(2.0 * PI) / h;
+        // on a node to rounding (θ = 2πj/N computed in floating point): that node
+        let nearest = at.round();
+        let (j, t) = if (at - nearest).abs() <= 1e-9 {
+            (nearest, 0.0)
+        } else {
+            (at.floor(), at - at.floor())
+        };
+        let j = (j as usize) % nodes;
+        [(j, 1.0 - t), ((j + 1) % nodes, t)]
     }
 
     /// Assemble the finite-difference matrices of SPEC §3 on `nodes` nodes:
@@ -1138,6 +1283,17 @@ impl TimoshenkoModel {
         let u = faer::Mat::<f64>::from_fn(n, n, |i, m| u_inv[(i, order[m])]);
         let eigenvalues: Vec<f64> = order.iter().map(|&m| 1.0 / mu_inv[m] - sigma).collect();
         let drive_point_sq: Vec<f64> = (0..n).map(|m| (u[(0, m)] * s[0]).powi(2)).collect();
+        let receiver_product: Vec<f64> = if self.receiver_theta_rad == 0.0 {
+            drive_point_sq.clone()
+        } else {
+            let rec = self.fd_receiver(nodes);
+            (0..n)
+                .map(|m| {
+                    let at: f64 = rec.iter().map(|&(j, w)| w * u[(3 * j, m)] * s[3 * j]).sum();
+                    u[(0, m)] * s[0] * at
+                })
+                .collect()
+        };
         // Loss stiffness K_η = η_b K_belt + η_r K_r + η_θ K_θ, scaled by M^{-1/2}.
         let mut loss: Vec<(usize, usize, f64)> = Vec::new();
         for &(i, j, v) in &fd.k_belt {
@@ -1181,6 +1337,7 @@ impl TimoshenkoModel {
             nodes,
             eigenvalues,
             drive_point_sq,
+            receiver_product,
             modal_loss,
             alternating_share,
             radial_share,
@@ -1188,7 +1345,8 @@ impl TimoshenkoModel {
     }
 
     /// FD receptance by modal superposition over every mode of `basis`:
-    /// `H = 1/(R h) Σ_m φ_m(0)² / [(1+iωβ)(λ_m + iμ_m) − ω² + iωα]`.
+    /// `H = 1/(R h) Σ_m φ_m(0) φ_m(θ) / [(1+iωβ)(λ_m + iμ_m) − ω² + iωα]`
+    /// (θ the receiver, `receiver_product`).
     pub fn receptance_fd_modal(
         &self,
         basis: &FdModalBasis,
@@ -1205,7 +1363,7 @@ impl TimoshenkoModel {
                 let mut s = Complex64::new(0.0, 0.0);
                 for m in 0..basis.eigenvalues.len() {
                     let d = sb * Complex64::new(basis.eigenvalues[m], basis.modal_loss[m]) + mw;
-                    s += basis.drive_point_sq[m] / d;
+                    s += basis.receiver_product[m] / d;
                 }
                 s * scale
             })
@@ -1245,7 +1403,12 @@ impl TimoshenkoModel {
             let mut rhs = faer::Mat::<faer::c64>::zeros(n, 1);
             rhs[(0, 0)] = Complex64::new(1.0 / (self.radius_m * h), 0.0);
             let x = z.partial_piv_lu().solve(&rhs);
-            out.push(x[(0, 0)]);
+            out.push(
+                self.fd_receiver(nodes)
+                    .iter()
+                    .map(|&(j, w)| x[(3 * j, 0)] * w)
+                    .sum(),
+            );
         }
         Ok(out)
     }
@@ -1525,6 +1688,7 @@ impl MobilityModel for TimoshenkoModel {
             self.eta_belt,
             self.alpha_per_s,
             self.beta_s,
+            self.receiver_theta_rad,
             self.shear_stiffness_n,
             self.rotary_inertia_kg_m,
         ];
@@ -1558,6 +1722,7 @@ impl MobilityModel for TimoshenkoModel {
             "alpha_per_s" => &mut self.alpha_per_s,
             "beta_s" => &mut self.beta_s,
             "shear_stiffness_n" => &mut self.shear_stiffness_n,
+            "receiver_theta_rad" => &mut self.receiver_theta_rad,
             _ => &mut self.rotary_inertia_kg_m,
         };
         let old = *slot;
@@ -1573,6 +1738,16 @@ impl MobilityModel for TimoshenkoModel {
         }
         self.fd_cache = OnceLock::new();
         Ok(())
+    }
+
+    /// `|cos nθ|` at rest (standing ±n waves), 1 rotating or at the driving point.
+    fn receiver_visibility(&self, mode: &Mode) -> f64 {
+        let theta = self.receiver_theta_rad;
+        if theta == 0.0 || self.rotation_rad_s != 0.0 {
+            1.0
+        } else {
+            (mode.order as f64 * theta).cos().abs()
+        }
     }
 
     /// Below 400 Hz (waves across the width cut on; paper §4.1), and for the
