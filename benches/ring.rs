@@ -56,9 +56,10 @@ fn bench(c: &mut Criterion) {
         b.iter(|| black_box(static_transfer.mobility(black_box(&f))))
     });
     let rotating_transfer = rotating.clone().with_receiver_angle(theta);
-    g.bench_function("mobility_2000_freqs_rotating_kummer_tol1e-8_theta_pi6", |b| {
-        b.iter(|| black_box(rotating_transfer.mobility(black_box(&f))))
-    });
+    g.bench_function(
+        "mobility_2000_freqs_rotating_kummer_tol1e-8_theta_pi6",
+        |b| b.iter(|| black_box(rotating_transfer.mobility(black_box(&f)))),
+    );
     let plain = RingModel::from_parameters(
         &params(),
         &ModelOptions {
