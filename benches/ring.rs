@@ -60,20 +60,14 @@ fn bench(c: &mut Criterion) {
         "mobility_2000_freqs_rotating_kummer_tol1e-8_theta_pi6",
         |b| b.iter(|| black_box(rotating_transfer.mobility(black_box(&f)))),
     );
-    let plain = RingModel::from_parameters(
-        &params(),
-        &ModelOptions {
-            method: "sum".into(),
-            ..ModelOptions::default()
-        },
-    )
-    .unwrap();
+    // the plain automatic sum (tolerance 1e-8), the check path
+    let plain = model.clone();
     g.bench_function("mobility_2000_freqs_plain_sum_tol1e-8_theta_0", |b| {
-        b.iter(|| black_box(plain.mobility(black_box(&f))))
+        b.iter(|| black_box(plain.receptance_with_harmonics(black_box(&f))))
     });
     let plain_transfer = plain.clone().with_receiver_angle(theta);
     g.bench_function("mobility_2000_freqs_plain_sum_tol1e-8_theta_pi6", |b| {
-        b.iter(|| black_box(plain_transfer.mobility(black_box(&f))))
+        b.iter(|| black_box(plain_transfer.receptance_with_harmonics(black_box(&f))))
     });
     // fixed N = 400 harmonics (the reference's truncation)
     let fixed = RingModel::from_parameters(

@@ -144,7 +144,7 @@ fn single_model_out_writes_one_document() {
 
     let measured = tyrefit::io::load(&meas, None, &Default::default()).unwrap();
     let model = build_model(ModelKind::Ring, &p, &ModelOptions::default()).unwrap();
-    let fitted = model.mobility(&measured.frequency_hz);
+    let fitted = model.mobility(measured.frequency_hz());
     let mut rd = csv::Reader::from_path(out.join("curves.csv")).unwrap();
     let header: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
     assert_eq!(
@@ -166,8 +166,8 @@ fn single_model_out_writes_one_document() {
     assert_eq!(records.len(), measured.len());
     let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol * b.abs().max(1e-300);
     for (i, r) in records.iter().enumerate() {
-        let (y, m) = (measured.values[i], fitted[i]);
-        assert_eq!(r[0], measured.frequency_hz[i]);
+        let (y, m) = (measured.values()[i], fitted[i]);
+        assert_eq!(r[0], measured.frequency_hz()[i]);
         assert!(
             close(r[1], y.re, 1e-14) && close(r[2], y.im, 1e-14),
             "{r:?}"
@@ -204,14 +204,14 @@ fn fit_out_that_is_a_file_is_refused_up_front() {
         (
             target.clone(),
             format!(
-                "{}: --out must be a directory (it is a file)",
+                "--out {}: must be a directory (it is a file)",
                 target.display()
             ),
         ),
         (
             target.join("sub"),
             format!(
-                "{}: --out must be a directory ({} is a file)",
+                "--out {}: must be a directory ({} is a file)",
                 target.join("sub").display(),
                 target.display()
             ),
@@ -295,7 +295,10 @@ fn simulate_reads_collections_and_summary_rows() {
         .arg(out.join("c.csv"))
         .assert()
         .code(2)
-        .stderr(predicates::str::contains("choose one with --model"));
+        .stderr(predicates::prelude::PredicateBooleanExt::and(
+            predicates::str::contains("--model: "),
+            predicates::str::contains("choose one"),
+        ));
     // A batch summary row by label.
     let summary = root("reports/pressure-series/summary.json");
     let row = sim(&summary, &["--label", "smooth_2.0bar"], "d.csv");

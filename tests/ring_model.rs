@@ -521,7 +521,6 @@ fn automatic_truncation_off_the_driving_point() {
                     &p,
                     &ModelOptions {
                         tolerance: tol,
-                        method: "sum".into(),
                         ..ModelOptions::default()
                     },
                 )
