@@ -61,6 +61,12 @@ pub struct Args {
     /// Seed of the noise generator (SplitMix64) [default: 1]; only with --noise.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Put the receiver at this angle from the drive, rad (0: the driving point),
+    /// overriding the parameter file: the ring's and beam's `receiver_theta_rad`, the
+    /// plate's `x_m = x0_m + θ lx/2π` (e.g. to predict a transfer mobility from a
+    /// driving-point fit).
+    #[arg(long, allow_hyphen_values = true)]
+    pub receiver_theta_rad: Option<f64>,
 }
 
 /// Read a model and its parameters from any of tyrefit's JSON documents: a fit
@@ -181,8 +187,36 @@ fn check_dense_nodes(method: &str, nodes: usize) -> Result<()> {
 /// Run `tyrefit simulate`.
 pub fn run(args: &Args) -> Result<()> {
     let format = super::convert::output_format(&args.out)?;
-    let (kind, params) =
+    let (kind, mut params) =
         read_model_parameters(&args.params, args.model.as_deref(), args.label.as_deref())?;
+    if let Some(theta) = args.receiver_theta_rad {
+        use crate::params::keys::{LX_M, RECEIVER_THETA_RAD, X0_M, X_M};
+        if !theta.is_finite() {
+            return Err(CliError::Usage(format!(
+                "--receiver-theta-rad {theta}: expected a finite angle in rad"
+            )));
+        }
+        match kind {
+            ModelKind::Ring | ModelKind::Timoshenko => {
+                params.insert(RECEIVER_THETA_RAD.into(), theta);
+            }
+            ModelKind::Plate => {
+                let lx = params.get(LX_M).copied().ok_or_else(|| {
+                    CliError::Usage(format!(
+                        "--receiver-theta-rad: {}: the plate has no lx_m to place the receiver on",
+                        args.params.display()
+                    ))
+                })?;
+                let x0 = params.get(X0_M).copied().unwrap_or(0.0);
+                params.insert(X_M.into(), x0 + theta * lx / (2.0 * std::f64::consts::PI));
+            }
+            ModelKind::Sdof => {
+                return Err(CliError::Usage(
+                    "--receiver-theta-rad: the sdof model has no receiver position".into(),
+                ))
+            }
+        }
+    }
     let grid = parse_grid(&args.freq)?;
     let quantity: Quantity = args.quantity.parse()?;
     let mut options = ModelOptions {

@@ -44,6 +44,10 @@ pub const START_ORDERS: [(i64, i64); 6] = [(1, 2), (2, 3), (1, 3), (3, 4), (2, 4
 /// The three loss factors, refined when the tyre does not give them.
 pub const LOSS_KEYS: [&str; 3] = [ETA_R, ETA_THETA, ETA_BELT];
 
+/// Peaks of a transfer mobility this far (dB) below its highest are not resonances
+/// the fit uses (see [`fit`]).
+pub const TRANSFER_PEAK_DROP_DB: f64 = 20.0;
+
 /// Rounds of assignment and least squares per start.
 const MAX_ROUNDS: usize = 10;
 
@@ -168,7 +172,21 @@ pub fn fit(
             prominence_db: options.prominence_db,
             peaks: peaks.clone(),
         }));
+        // A transfer mobility (receiver θ ≠ 0) dips into antiresonances between modes of
+        // opposite sign at the receiver, and the maxima between two dips need not be
+        // resonances: peaks more than TRANSFER_PEAK_DROP_DB below the highest one are
+        // not used (a mode that weak at the receiver is not a visible one either).
+        let transfer = given.get(RECEIVER_THETA_RAD).is_some_and(|t| *t != 0.0);
+        let top = peaks.iter().map(|p| p.level_db).fold(f64::NEG_INFINITY, f64::max);
         for p in &peaks {
+            if transfer && p.level_db < top - TRANSFER_PEAK_DROP_DB {
+                notes.push(format!(
+                    "peak at {:.2} Hz not used: {:.1} dB below the highest of this transfer mobility (a maximum between antiresonances)",
+                    p.frequency_hz,
+                    top - p.level_db
+                ));
+                continue;
+            }
             targets.push(Target {
                 frequency_hz: p.frequency_hz,
                 order: None,

@@ -40,9 +40,16 @@ pub enum DataResponse {
     Unknown,
 }
 
-/// The `response` provenance label of a file written by `tyrefit fe`.
+/// The `response` provenance of a file written by `tyrefit fe`: the `response`
+/// label (UFF) or the `response: …` line of a CSV's `#` preamble (kept in the
+/// `comment` label).
 pub fn data_response(frf: &Frf) -> DataResponse {
-    let Some(text) = frf.metadata().labels.get("response") else {
+    let labels = &frf.metadata().labels;
+    let from_comment = labels.get("comment").and_then(|c| {
+        c.lines()
+            .find_map(|l| l.trim().strip_prefix("response:").map(str::to_string))
+    });
+    let Some(text) = labels.get("response").cloned().or(from_comment) else {
         return DataResponse::Unknown;
     };
     let text = text.trim();
@@ -84,6 +91,12 @@ fn remove(tyre: &mut TyreDescription, section: &str, key: &str) -> bool {
         Some(Value::Object(m)) => m.remove(key).is_some(),
         _ => false,
     }
+}
+
+/// A number of the `[fe]` section (which also holds arrays and tables, so it is read
+/// key by key; `FeConfig::from_tyre` checks the section).
+fn fe_number(tyre: &TyreDescription, key: &str) -> Option<f64> {
+    tyre.raw_section("fe")?.get(key)?.as_f64()
 }
 
 /// The receiver angle the tyre file gives: a model section's, else `[rig]`'s.
@@ -166,14 +179,14 @@ pub fn resolve(
         DataResponse::Receiver { theta_rad, z_m } => {
             let (theta, from) = match given {
                 Some(t) => (t, "the tyre file"),
-                None => match tyre.number("fe", RECEIVER_THETA_RAD)? {
+                None => match fe_number(tyre, RECEIVER_THETA_RAD) {
                     Some(t) => (t, "[fe] receiver_theta_rad, where the FE put it"),
                     None => (theta_rad, "the data file"),
                 },
             };
             let z = match tyre.number("rig", RECEIVER_Z_M)? {
                 Some(z) => z,
-                None => tyre.number("fe", RECEIVER_Z_M)?.unwrap_or(z_m),
+                None => fe_number(tyre, RECEIVER_Z_M).unwrap_or(z_m),
             };
             if given.is_none() {
                 place(&mut out, theta, Some(z));
@@ -227,6 +240,19 @@ mod tests {
             DataResponse::DrivingPoint
         );
         assert_eq!(data_response(&labelled(None)), DataResponse::Unknown);
+        // a CSV's preamble lines
+        let mut csv = labelled(None);
+        csv.metadata_mut().labels.insert(
+            "comment".into(),
+            "response: receiver (θ = 1.1 rad, z = 0 m)\nsource: computed by tyrefit".into(),
+        );
+        assert_eq!(
+            data_response(&csv),
+            DataResponse::Receiver {
+                theta_rad: 1.1,
+                z_m: 0.0
+            }
+        );
         assert_eq!(
             data_response(&labelled(Some("receiver somewhere"))),
             DataResponse::Unknown
