@@ -434,16 +434,22 @@ fn from_tyre_derives_shear_and_rotary_inertia() {
     ]);
     let m = TimoshenkoModel::from_tyre(&tyre, &ModelOptions::default()).unwrap();
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
-    assert!(close(m.radius_m, 0.2756));
-    assert!(close(m.mass_per_length_kg_m, 1.815));
-    assert!(close(m.ea_n, 1.32e5));
-    assert!(close(m.ei_n_m2, 1.1));
-    assert!(close(m.rotary_inertia_kg_m, 1.5125e-5));
+    assert!(close(m.parameter("radius_m").unwrap(), 0.2756));
+    assert!(close(m.parameter("mass_per_length_kg_m").unwrap(), 1.815));
+    assert!(close(m.parameter("ea_n").unwrap(), 1.32e5));
+    assert!(close(m.parameter("ei_n_m2").unwrap(), 1.1));
     assert!(close(
-        m.shear_stiffness_n,
+        m.parameter("rotary_inertia_kg_m").unwrap(),
+        1.5125e-5
+    ));
+    assert!(close(
+        m.parameter("shear_stiffness_n").unwrap(),
         5.0 / 6.0 * 8e7 / (2.0 * 1.49) * 0.165 * 0.01
     ));
-    assert!(close(m.kr_n_m2, 1.244e6) && close(m.eta_r, 0.05));
+    assert!(
+        close(m.parameter("kr_n_m2").unwrap(), 1.244e6)
+            && close(m.parameter("eta_r").unwrap(), 0.05)
+    );
     // A timoshenko section overrides both.
     let own = section(&[("shear_stiffness_n", 2e5), ("kr_n_m2", 1e6)]);
     let tyre = TyreDescription::from_sections(&[
@@ -454,8 +460,8 @@ fn from_tyre_derives_shear_and_rotary_inertia() {
         ("timoshenko", &own),
     ]);
     let m = TimoshenkoModel::from_tyre(&tyre, &ModelOptions::default()).unwrap();
-    assert_eq!(m.shear_stiffness_n, 2e5);
-    assert_eq!(m.kr_n_m2, 1e6);
+    assert_eq!(m.parameter("shear_stiffness_n").unwrap(), 2e5);
+    assert_eq!(m.parameter("kr_n_m2").unwrap(), 1e6);
     // Missing values are named.
     let e = TimoshenkoModel::from_tyre(
         &TyreDescription::from_sections(&[("ring", &ring)]),
@@ -899,4 +905,54 @@ fn fd_transfer_receptance() {
             f[i]
         );
     }
+}
+
+/// The beam's values are private: every change goes through a checked setter that
+/// drops the cached FD modal basis, so a model changed after its basis was cached
+/// computes what a freshly built one does (parameters, the receiver, the node count),
+/// and a rejected change leaves it as it was.
+#[test]
+fn no_stale_fd_cache() {
+    let (p, _, _) = reference();
+    let f = [70.0, 130.0, 220.0];
+    let opts = fd_options("fd-modal", 120);
+    let mut m = beam(&p, &opts);
+    let _ = m.receptance(&f).unwrap(); // fills the cache
+    for (k, v) in [
+        ("kr_n_m2", 1.6e6),
+        ("receiver_theta_rad", 0.7),
+        ("eta_belt", 0.08),
+    ] {
+        m.set_parameter(k, v).unwrap();
+        let mut q = m.parameters();
+        q.insert(k.into(), v);
+        let fresh = beam(&q, &opts).receptance(&f).unwrap();
+        let got = m.receptance(&f).unwrap();
+        for i in 0..f.len() {
+            assert!(
+                rel(got[i], fresh[i]) < 1e-12,
+                "{k}: {} vs {}",
+                got[i],
+                fresh[i]
+            );
+        }
+    }
+    // the node count is part of the cached basis
+    let opts2 = fd_options("fd-modal", 90);
+    m.set_options(&opts2).unwrap();
+    let fresh = beam(&m.parameters(), &opts2).receptance(&f).unwrap();
+    let got = m.receptance(&f).unwrap();
+    for i in 0..f.len() {
+        assert!(rel(got[i], fresh[i]) < 1e-12);
+    }
+    assert_eq!(m.options().nodes, 90);
+    // rejected changes leave the model as it was
+    let before = m.parameters();
+    assert!(m.set_parameter("rotation_rad_s", 30.0).is_err()); // fd-modal refuses Ω ≠ 0
+    assert!(m.set_options(&fd_options("fd-modal", 3)).is_err());
+    assert_eq!(m.parameters(), before);
+    assert_eq!(m.options().nodes, 90);
+    let m = m.with_parameter("kr_n_m2", 2e6).unwrap();
+    assert_eq!(m.parameter("kr_n_m2").unwrap(), 2e6);
+    assert!(m.parameter("kr").is_err());
 }

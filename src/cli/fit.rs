@@ -57,7 +57,7 @@ pub struct Args {
     pub radial_share_threshold: f64,
     /// Receiver angle of the data, rad from the drive (0: the driving point), for the
     /// ring, beam and plate. Default: what the data file says (tyrefit fe output), else
-    /// the tyre file's [rig] receiver_theta_rad, else the driving point.
+    /// the tyre file's `[rig] receiver_theta_rad`, else the driving point.
     #[arg(long, allow_hyphen_values = true)]
     pub receiver_theta_rad: Option<f64>,
     /// Which dataset, and how to read a file that does not say.

@@ -177,7 +177,10 @@ pub fn fit(
         // resonances: peaks more than TRANSFER_PEAK_DROP_DB below the highest one are
         // not used (a mode that weak at the receiver is not a visible one either).
         let transfer = given.get(RECEIVER_THETA_RAD).is_some_and(|t| *t != 0.0);
-        let top = peaks.iter().map(|p| p.level_db).fold(f64::NEG_INFINITY, f64::max);
+        let top = peaks
+            .iter()
+            .map(|p| p.level_db)
+            .fold(f64::NEG_INFINITY, f64::max);
         for p in &peaks {
             if transfer && p.level_db < top - TRANSFER_PEAK_DROP_DB {
                 notes.push(format!(
