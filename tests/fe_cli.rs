@@ -68,7 +68,41 @@ fn fe_writes_mobility_receiver_and_modes() {
         // a driving-point mobility has a non-negative real part (passivity)
         assert!(v[1] > 0.0 && v[2].is_finite(), "{r}");
     }
-    assert!(dir.path().join("fe.receiver.csv").exists());
+    // The receiver file holds the receiver's response (θ = 0.5 rad, tread centre) on the
+    // same grid: the library's FE receiver curve, not the driving point's.
+    let rec = std::fs::read_to_string(dir.path().join("fe.receiver.csv")).unwrap();
+    assert!(
+        rec.contains("# response: receiver (θ = 0.5 rad, z = 0 m)"),
+        "{rec}"
+    );
+    let values = |text: &str| -> Vec<(f64, num_complex::Complex64)> {
+        text.lines()
+            .filter(|l| l.starts_with(|c: char| c.is_ascii_digit()))
+            .map(|l| {
+                let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+                (v[0], num_complex::Complex64::new(v[1], v[2]))
+            })
+            .collect()
+    };
+    let (drive, receiver) = (values(&text), values(&rec));
+    let f: Vec<f64> = drive.iter().map(|r| r.0).collect();
+    assert_eq!(receiver.iter().map(|r| r.0).collect::<Vec<_>>(), f);
+    let t = tyrefit::tyre::TyreDescription::load(&tyre).unwrap();
+    let config = tyrefit::fe::FeConfig::from_tyre(&t).unwrap();
+    let mesh = config.mesh(true).unwrap();
+    let resp =
+        tyrefit::fe::config::compute(&config, &mesh, tyrefit::fe::Method::Harmonic, &f).unwrap();
+    for (i, (fi, y)) in receiver.iter().enumerate() {
+        let want = resp.mobility(1)[i];
+        assert!(
+            (y - want).norm() <= 1e-12 * want.norm(),
+            "{fi} Hz: {y} vs {want}"
+        );
+        assert!(
+            (y - drive[i].1).norm() > 0.05 * drive[i].1.norm(),
+            "{fi} Hz: receiver = drive"
+        );
+    }
     let modes = std::fs::read_to_string(dir.path().join("fe.modes.csv")).unwrap();
     assert!(modes.starts_with("order,index,frequency_hz"));
     assert_eq!(modes.lines().count(), 1 + 3 * 8);
@@ -218,4 +252,44 @@ fn fe_refuses_an_empty_dispersion_table() {
         .code(2)
         .stderr(predicate::str::contains("--modes-count 0"));
     assert!(!out.exists());
+}
+
+/// The FE's receiver defaults to the rig's: a tyre file with `[rig]
+/// receiver_theta_rad` and no `[fe]` receiver gets its `.receiver.csv` there; `[fe]`
+/// overrides it; neither: no receiver file.
+#[test]
+fn fe_receiver_defaults_to_the_rig() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = COARSE.replace("receiver_theta_rad = 0.5\n", "");
+    let run = |name: &str, text: &str| {
+        let tyre = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&tyre, text).unwrap();
+        let out = dir.path().join(format!("{name}.csv"));
+        Command::cargo_bin("tyrefit")
+            .unwrap()
+            .args([
+                "fe",
+                "--tyre",
+                tyre.to_str().unwrap(),
+                "--method",
+                "harmonic",
+            ])
+            .args(["--freq", "100:200:100", "--out", out.to_str().unwrap()])
+            .assert()
+            .success();
+        std::fs::read_to_string(dir.path().join(format!("{name}.receiver.csv"))).ok()
+    };
+    assert!(run("none", &base).is_none());
+    let rig = format!("{base}[rig]\nreceiver_theta_rad = 0.8\n");
+    let rec = run("rig", &rig).expect("a receiver file from [rig]");
+    assert!(
+        rec.contains("# response: receiver (θ = 0.8 rad, z = 0 m)"),
+        "{rec}"
+    );
+    let both = rig.replace("[fe]\n", "[fe]\nreceiver_theta_rad = 0.3\n");
+    let rec = run("both", &both).expect("a receiver file from [fe]");
+    assert!(
+        rec.contains("# response: receiver (θ = 0.3 rad, z = 0 m)"),
+        "{rec}"
+    );
 }
