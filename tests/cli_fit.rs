@@ -282,3 +282,132 @@ fn bad_input_exits_2_with_a_clear_message() {
         .code(2)
         .stderr(predicate::str::contains("/nonexistent/file.csv"));
 }
+
+/// A transfer mobility (receiver θ = π/6, the paper's position 2) simulated from the
+/// ring with 1 % noise: fitted with the receiver from the tyre file's `[rig]` it gives
+/// back kr, kθ within 1 % (and the document holds the receiver angle, not fitted);
+/// fitted as a driving point (`--receiver-theta-rad 0`) it does not; the receiver
+/// angle cannot be made free.
+#[test]
+fn fit_a_transfer_mobility() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("transfer.csv");
+    tyrefit()
+        .args(["simulate", "--params", TRUTH, "--freq", "20:400:0.5"])
+        .args([
+            "--receiver-theta-rad",
+            "0.5235987755982988",
+            "--noise",
+            "0.01",
+        ])
+        .arg("--out")
+        .arg(&csv)
+        .assert()
+        .success();
+    let tyre = dir.path().join("t.toml");
+    let text = std::fs::read_to_string(TYRE).unwrap();
+    std::fs::write(
+        &tyre,
+        text.replace(
+            "[rig]\n",
+            "[rig]\nreceiver_theta_rad = 0.5235987755982988\n",
+        ),
+    )
+    .unwrap();
+    let fit = |extra: &[&str]| -> serde_json::Value {
+        let out = tyrefit()
+            .args(["fit", "--model", "ring", "--tyre"])
+            .arg(&tyre)
+            .arg(&csv)
+            .args(extra)
+            .args(["--json", "-"])
+            .output()
+            .unwrap();
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let doc = fit(&[]);
+    let p = &doc["parameters"];
+    assert!((p["receiver_theta_rad"].as_f64().unwrap() - PI_6).abs() < 1e-15);
+    assert!(!doc["free"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|k| k == "receiver_theta_rad"));
+    let kr = p["kr_n_m2"].as_f64().unwrap();
+    let kt = p["ktheta_n_m2"].as_f64().unwrap();
+    assert!((kr / 1.244e6 - 1.0).abs() < 0.01, "kr {kr}");
+    assert!((kt / 9.455e5 - 1.0).abs() < 0.01, "kθ {kt}");
+    assert!(doc["residuals"]["rms_db"].as_f64().unwrap() < 0.2);
+    // the same data taken for a driving point: a different (wrong) ring
+    let wrong = fit(&["--receiver-theta-rad", "0"]);
+    assert_eq!(wrong["parameters"]["receiver_theta_rad"], 0.0);
+    assert!(
+        wrong["notes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|n| n.as_str().unwrap().contains("driving point (as asked)")),
+        "{}",
+        wrong["notes"]
+    );
+    let wrong_rms = wrong["residuals"]["rms_db"]
+        .as_f64()
+        .unwrap_or(f64::INFINITY);
+    let wrong_kr = wrong["parameters"]["kr_n_m2"].as_f64().unwrap_or(0.0);
+    assert!(
+        wrong_rms > 1.0 || (wrong_kr / 1.244e6 - 1.0).abs() > 0.05,
+        "the transfer fitted as a driving point: rms {wrong_rms} dB, kr {wrong_kr}"
+    );
+    // held, never fitted
+    let a = tyrefit()
+        .args(["fit", "--model", "ring", "--tyre"])
+        .arg(&tyre)
+        .arg(&csv)
+        .args(["--free", "kr_n_m2,receiver_theta_rad"])
+        .assert()
+        .code(2);
+    let e = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
+    assert!(
+        e.contains("receiver_theta_rad") && e.contains("never fitted"),
+        "{e}"
+    );
+}
+
+const PI_6: f64 = std::f64::consts::FRAC_PI_6;
+
+/// The shipped FE receiver curve (`tyrefit fe` writes `# response: receiver (θ = …)`)
+/// is fitted as the transfer to the tyre file's `[fe]` receiver, and says so; its
+/// driving-point curve as the driving point.
+#[test]
+#[allow(clippy::approx_constant)] // 0.5236: the tyre file's [fe] value, not π/6
+fn fe_receiver_file_is_fitted_at_the_fe_receiver() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let tyre = format!("{root}/measurements/165-70R13-fe-consistent.toml");
+    for (file, theta) in [
+        ("fe_165-70R13_smooth.receiver.csv", 0.5236),
+        ("fe_165-70R13_smooth.csv", 0.0),
+    ] {
+        let out = tyrefit()
+            .args(["fit", "--model", "ring", "--tyre", &tyre])
+            .arg(format!("{root}/measurements/{file}"))
+            .args(["--free", "kr_n_m2,ktheta_n_m2,mass_per_length_kg_m,ei_n_m2"])
+            .args(["--json", "-"])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{file}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(doc["parameters"]["receiver_theta_rad"], theta, "{file}");
+        let notes = doc["notes"].to_string();
+        if theta != 0.0 {
+            assert!(notes.contains("from [fe] receiver_theta_rad"), "{notes}");
+            assert!(notes.contains("not used"), "the 75 Hz bump: {notes}");
+        }
+        // the ring describes the FE curve to a few dB at both positions
+        let rms = doc["residuals"]["rms_db"].as_f64().unwrap();
+        assert!(rms < 2.5, "{file}: {rms} dB");
+    }
+}

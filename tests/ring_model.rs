@@ -660,3 +660,37 @@ fn rotating_accelerated_sum_equals_long_sum() {
         }
     }
 }
+
+/// A receiver sees a standing mode of order n (ring at rest: ±n waves superposed)
+/// with `|cos nθ|` of its driving-point amplitude — the n = 3 modes have a node at
+/// θ = π/6 — and a travelling one (rotating ring) fully: the identification lists the
+/// visible modes accordingly.
+#[test]
+fn receiver_visibility_of_the_modes() {
+    use tyrefit::identify::assign::visible_modes;
+    let at_rest = RingModel::from_parameters(&spec(), &ModelOptions::default())
+        .unwrap()
+        .with_receiver_angle(PI / 6.0);
+    let modes = at_rest.modes(6);
+    for m in &modes {
+        let v = at_rest.receiver_visibility(m);
+        let want = (m.order as f64 * PI / 6.0).cos().abs();
+        assert!((v - want).abs() < 1e-12, "{m:?}: {v}");
+    }
+    let orders = |model: &RingModel| -> Vec<i64> {
+        visible_modes(model, 400.0, 0.3)
+            .iter()
+            .map(|m| m.order.abs())
+            .collect()
+    };
+    assert!(!orders(&at_rest).contains(&3), "{:?}", orders(&at_rest));
+    let driving = at_rest.clone().with_receiver_angle(0.0);
+    assert!(orders(&driving).contains(&3));
+    let mut p = spec();
+    p.insert("rotation_rad_s".into(), 20.0);
+    let rotating = RingModel::from_parameters(&p, &ModelOptions::default())
+        .unwrap()
+        .with_receiver_angle(PI / 6.0);
+    assert!(orders(&rotating).contains(&3));
+    assert!(modes.iter().all(|m| rotating.receiver_visibility(m) == 1.0));
+}
