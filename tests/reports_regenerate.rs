@@ -233,3 +233,71 @@ fn fe_report_fits_regenerate() {
     });
     assert_same_tree(&root().join("reports/fe-165-70R13"), d, &["README.md"]);
 }
+
+/// The commands of `reports/position-1-2-165-70R13/README.md` (the ring, beam and
+/// plate fitted to the FE driving point and transfer, and the transfer predicted
+/// from the driving-point fits).
+#[test]
+fn position_1_2_report_regenerates() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let d = tmp.path();
+    let t = "measurements/165-70R13-fe-consistent.toml";
+    let f4 = "kr_n_m2,ktheta_n_m2,mass_per_length_kg_m,ei_n_m2";
+    for (pos, y) in [
+        ("driving_point", "measurements/fe_165-70R13_smooth.csv"),
+        ("transfer", "measurements/fe_165-70R13_smooth.receiver.csv"),
+    ] {
+        let ring = s(&d.join(format!("ring_{pos}.json")));
+        let ring_out = s(&d.join(format!("ring_{pos}")));
+        let beam = s(&d.join(format!("timoshenko_{pos}.json")));
+        let plate = s(&d.join(format!("plate_{pos}.json")));
+        tyrefit(
+            &[
+                "fit", y, "--model", "ring", "--tyre", t, "--free", f4, "--json", &ring, "--out",
+                &ring_out,
+            ],
+            false,
+        );
+        tyrefit(
+            &[
+                "fit",
+                y,
+                "--model",
+                "timoshenko",
+                "--tyre",
+                t,
+                "--json",
+                &beam,
+            ],
+            false,
+        );
+        // the plate's procedure needs the driving point: the transfer fit stops
+        tyrefit(
+            &["fit", y, "--model", "plate", "--tyre", t, "--json", &plate],
+            true,
+        );
+    }
+    for m in ["ring", "timoshenko", "plate"] {
+        let params = s(&d.join(format!("{m}_driving_point.json")));
+        let out = s(&d.join(format!("{m}_driving_point_at_receiver.csv")));
+        tyrefit(
+            &[
+                "simulate",
+                "--params",
+                &params,
+                "--receiver-theta-rad",
+                "0.5236",
+                "--freq",
+                "20:2000:4",
+                "--out",
+                &out,
+            ],
+            false,
+        );
+    }
+    assert_same_tree(
+        &root().join("reports/position-1-2-165-70R13"),
+        d,
+        &["README.md", "compare.py"],
+    );
+}
