@@ -458,7 +458,20 @@ fn labels_are_kept_as_written() {
         assert_eq!(rows[i]["output_dir"].as_str(), Some(d));
         assert_eq!(&recs[i][col("label")], *l);
         assert_eq!(&recs[i][col("output_dir")], d);
-        assert!(out.join(d).join("fit.json").is_file(), "{d}");
+        // each directory holds that row's fit: its file, its parameters
+        let fit: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join(d).join("fit.json")).unwrap())
+                .unwrap();
+        let path = fit["source"]["path"].as_str().unwrap();
+        assert!(
+            path.ends_with(&format!("smooth_{}bar.csv", pressures[i])),
+            "{d}: {path}"
+        );
+        assert_eq!(
+            fit["parameters"]["kr_n_m2"], rows[i]["parameters"]["kr_n_m2"],
+            "{d}"
+        );
+        assert!(fit["residuals"]["rms_db"].as_f64().unwrap() < 0.5, "{d}");
     }
     // No hidden directory, nothing outside the batch directory.
     for e in std::fs::read_dir(&out).unwrap() {
