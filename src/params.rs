@@ -142,6 +142,9 @@ pub mod keys {
     pub const ALPHA_PER_S: &str = "alpha_per_s";
     /// Rayleigh stiffness-proportional damping β, s.
     pub const BETA_S: &str = "beta_s";
+    /// Receiver angle θ from the driving point, rad (ring, beam; `[rig]` for the
+    /// rig's receiver, the paper's position 2). Held in fits, never fitted.
+    pub const RECEIVER_THETA_RAD: &str = "receiver_theta_rad";
     /// Timoshenko shear stiffness κGA, N.
     pub const SHEAR_STIFFNESS_N: &str = "shear_stiffness_n";
     /// Timoshenko rotary inertia ρI, kg m.
@@ -190,6 +193,9 @@ pub mod keys {
     pub const DAMPING_N_S_M: &str = "damping_n_s_m";
 
     // shared tyre-description sections
+    /// `[rig]` receiver position across the tread from its centre, m (the plate's
+    /// receiver `y_m` from the drive's `y0_m`; the FE's receiver patch).
+    pub const RECEIVER_Z_M: &str = "receiver_z_m";
     /// `[rig]` rim mass, kg.
     pub const RIM_MASS_KG: &str = "rim_mass_kg";
     /// `[rig]` tyre mass, kg.
@@ -212,8 +218,9 @@ pub mod keys {
 
 use keys::*;
 
-/// Every ring parameter (`docs/ring.md` §2), in document order.
-pub const RING_KEYS: [&str; 14] = [
+/// Every ring parameter (`docs/ring.md` §2), in document order (the receiver angle
+/// last: where the response is taken, not a property of the ring).
+pub const RING_KEYS: [&str; 15] = [
     RADIUS_M,
     WIDTH_M,
     MASS_PER_LENGTH_KG_M,
@@ -228,18 +235,19 @@ pub const RING_KEYS: [&str; 14] = [
     ETA_BELT,
     ALPHA_PER_S,
     BETA_S,
+    RECEIVER_THETA_RAD,
 ];
 
 /// Every Timoshenko-beam parameter: the ring's and κGA, ρI (`docs/timoshenko.md` §3).
-pub const TIMOSHENKO_KEYS: [&str; 16] = {
-    let mut k = [""; 16];
+pub const TIMOSHENKO_KEYS: [&str; RING_KEYS.len() + 2] = {
+    let mut k = [""; RING_KEYS.len() + 2];
     let mut i = 0;
     while i < RING_KEYS.len() {
         k[i] = RING_KEYS[i];
         i += 1;
     }
-    k[14] = SHEAR_STIFFNESS_N;
-    k[15] = ROTARY_INERTIA_KG_M;
+    k[RING_KEYS.len()] = SHEAR_STIFFNESS_N;
+    k[RING_KEYS.len() + 1] = ROTARY_INERTIA_KG_M;
     k
 };
 
@@ -308,6 +316,16 @@ pub fn check_free(free: &[String], model: ModelKind) -> Result<()> {
         });
     }
     for k in free {
+        if k == RECEIVER_THETA_RAD {
+            return Err(Error::InvalidOption {
+                option: "free",
+                value: None,
+                why: format!(
+                    "`{k}` is where the response was measured, not a property of the tyre: it is \
+                     held (give it as [rig] receiver_theta_rad), never fitted"
+                ),
+            });
+        }
         if !model.keys().contains(&k.as_str()) {
             return Err(Error::InvalidOption {
                 option: "free",
@@ -359,6 +377,7 @@ pub fn parameter_unit(key: &str) -> &'static str {
         MASS_PER_AREA_KG_M2 => "kg/m²",
         PRESSURE_PA => "Pa",
         ROTATION_RAD_S => "rad/s",
+        RECEIVER_THETA_RAD => "rad",
         ALPHA_PER_S => "1/s",
         BETA_S => "s",
         RADIUS_M | WIDTH_M | LX_M | LY_M | X0_M | Y0_M | X_M | Y_M => "m",
@@ -388,5 +407,7 @@ mod tests {
         );
         assert!(check_free(&["kx".into()], ModelKind::Ring).is_err());
         assert!(check_free(&[KR_N_M2.into()], ModelKind::Ring).is_ok());
+        let e = check_free(&[RECEIVER_THETA_RAD.into()], ModelKind::Ring).unwrap_err();
+        assert!(e.to_string().contains("never fitted"), "{e}");
     }
 }

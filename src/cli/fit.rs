@@ -60,6 +60,11 @@ pub struct Args {
     /// The global stage: starts, seed, ambiguity threshold.
     #[command(flatten)]
     pub search: crate::cli::SearchArgs,
+    /// Receiver angle of the data, rad from the drive (0: the driving point), for the
+    /// ring, beam and plate. Default: what the data file says (tyrefit fe output), else
+    /// the tyre file's `[rig] receiver_theta_rad`, else the driving point.
+    #[arg(long, allow_hyphen_values = true)]
+    pub receiver_theta_rad: Option<f64>,
     /// Which dataset, and how to read a file that does not say.
     #[command(flatten)]
     pub input: crate::cli::InputArgs,
@@ -87,6 +92,7 @@ pub fn fit_options(args: &Args) -> Result<FitOptions> {
         prominence_db: args.prominence_db,
         radial_share_threshold: args.radial_share_threshold,
         search: args.search.options()?,
+        receiver_theta_rad: args.receiver_theta_rad,
         ..FitOptions::default()
     };
     options.check()?;

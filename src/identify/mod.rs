@@ -22,6 +22,7 @@ pub mod circumferential;
 pub mod curve;
 pub mod lsq;
 pub mod plate;
+pub mod receiver;
 pub mod residuals;
 pub mod resonances;
 pub mod ring;
@@ -61,6 +62,9 @@ pub struct FitOptions {
     /// (`--starts`, `--seed`, `--ambiguity-db`; [`search`]).
     #[serde(default)]
     pub search: search::SearchOptions,
+    /// Receiver angle of the fitted response, rad from the drive (0: the driving
+    /// point), overriding the tyre file and the data file ([`receiver::resolve`]).
+    pub receiver_theta_rad: Option<f64>,
 }
 
 impl Default for FitOptions {
@@ -77,6 +81,7 @@ impl Default for FitOptions {
             radial_share_threshold: 0.3,
             model_options: ModelOptions::default(),
             search: search::SearchOptions::default(),
+            receiver_theta_rad: None,
         }
     }
 }
@@ -116,6 +121,15 @@ impl FitOptions {
         }
         if let Some(orders) = &self.orders {
             check_orders(orders)?;
+        }
+        if let Some(theta) = self.receiver_theta_rad {
+            if !theta.is_finite() {
+                return Err(Error::option(
+                    "receiver_theta_rad",
+                    theta,
+                    "expected a finite angle in rad",
+                ));
+            }
         }
         Ok(())
     }
@@ -297,7 +311,10 @@ pub struct NamedEstimate {
 }
 
 /// Fit `kind` to the data: a mobility `frf` (any quantity, converted) or,
-/// with `options.resonances_hz`, a list of natural frequencies.
+/// with `options.resonances_hz`, a list of natural frequencies. The ring, beam and
+/// plate are fitted to the response the data file holds — the driving point or a
+/// receiver ([`receiver::resolve`]: the option, the data file's own statement, the
+/// tyre file), said in the notes when it is not simply the tyre file's.
 pub fn fit(
     kind: ModelKind,
     frf: Option<&Frf>,
@@ -311,12 +328,18 @@ pub fn fit(
             why: "no data: give a mobility or a list of natural frequencies".into(),
         });
     }
-    match kind {
-        ModelKind::Ring => ring::fit(frf, tyre, options),
-        ModelKind::Plate => plate::fit(frf, tyre, options),
-        ModelKind::Timoshenko => timoshenko::fit(frf, tyre, options),
-        ModelKind::Sdof => sdof::fit(frf, tyre, options),
+    if kind == ModelKind::Sdof {
+        return sdof::fit(frf, tyre, options);
     }
+    // the receiver of the fitted response (driving point or transfer)
+    let (tyre, receiver_notes) = receiver::resolve(frf, tyre, options.receiver_theta_rad)?;
+    let mut outcome = match kind {
+        ModelKind::Ring => ring::fit(frf, &tyre, options),
+        ModelKind::Plate => plate::fit(frf, &tyre, options),
+        _ => timoshenko::fit(frf, &tyre, options),
+    }?;
+    outcome.notes.splice(0..0, receiver_notes);
+    Ok(outcome)
 }
 
 /// What every model's `fit` does last, so that a caller of

@@ -21,7 +21,9 @@ pub use crate::params::{
 /// One natural frequency of a model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Mode {
-    /// Circumferential order n (ring, beam) or m (plate); negative = backward wave.
+    /// Circumferential order n (ring, beam) or m (plate). For a rotating ring or
+    /// beam (`e^{i(nθ + ωt)}`, ω > 0) the wave of order n travels towards −θ: against
+    /// the rotation (backward) when nΩ > 0, with it (forward) when nΩ < 0.
     pub order: i64,
     /// Lateral order (plate `n ≥ 1`), absent for the one-dimensional models.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -133,8 +135,19 @@ pub trait MobilityModel: Send + Sync {
     /// Frequency band (Hz) in which the model is physically meaningful.
     fn validity_band_hz(&self) -> (f64, f64);
 
-    /// Natural frequencies up to circumferential order `max_order`.
+    /// Natural frequencies up to circumferential order `max_order` (independent of the
+    /// receiver: a transfer mobility has the driving point's natural frequencies).
     fn modes(&self, max_order: usize) -> Vec<Mode>;
+
+    /// How much of `mode`'s driving-point amplitude the model's receiver sees, in
+    /// [0, 1]: 1 at the driving point; for the ring and the beam at rest `|cos nθ|`
+    /// (the ±n waves stand, with nodes where cos nθ = 0: the n = 3 mode is invisible
+    /// at θ = π/6), 1 when rotating (each wave travels: |e^{inθ}| = 1). The
+    /// identification's visible modes weigh the radial share by it.
+    fn receiver_visibility(&self, mode: &Mode) -> f64 {
+        let _ = mode;
+        1.0
+    }
 
     /// A boxed copy.
     fn clone_box(&self) -> Box<dyn MobilityModel>;
