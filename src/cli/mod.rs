@@ -11,6 +11,7 @@ pub mod fe;
 pub mod fit;
 pub mod inspect;
 pub mod modes;
+pub mod poles;
 pub mod resonances;
 pub mod schema;
 pub mod simulate;
@@ -33,6 +34,9 @@ pub enum Command {
     Convert(convert::Args),
     /// List the resonance peaks of a mobility (frequency, level, half-power loss factor).
     Resonances(resonances::Args),
+    /// Natural frequencies, damping and modal constants of a file's FRFs as poles
+    /// (poly-reference LSCF, stabilisation diagram, LSFD).
+    Poles(poles::Args),
     /// Identify a model's parameters from a mobility file (or a list of natural frequencies).
     Fit(fit::Args),
     /// Compute a model's mobility (or accelerance, receptance) on a frequency grid and write
@@ -93,6 +97,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Inspect(a) => inspect::run(&a),
         Command::Convert(a) => convert::run(&a),
         Command::Resonances(a) => resonances::run(&a),
+        Command::Poles(a) => poles::run(&a),
         Command::Fit(a) => fit::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::Modes(a) => modes::run(&a),

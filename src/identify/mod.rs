@@ -21,6 +21,7 @@ pub mod circumferential;
 pub mod curve;
 pub mod lsq;
 pub mod plate;
+pub mod poles;
 pub mod residuals;
 pub mod resonances;
 pub mod ring;

@@ -9,6 +9,7 @@ pub mod document;
 pub mod escape;
 pub mod html;
 pub mod params;
+pub mod poles;
 pub mod schema;
 pub mod svg;
 
