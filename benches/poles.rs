@@ -21,10 +21,10 @@ fn bench(c: &mut Criterion) {
     )
     .unwrap();
     let idx: Vec<usize> = (10..1000).collect();
-    let freq = frfs[0].select(&idx).frequency_hz;
+    let freq = frfs[0].select(&idx).frequency_hz().to_vec();
     let values: Vec<_> = frfs
         .iter()
-        .map(|f| f.select(&idx).mobility().unwrap().values)
+        .map(|f| f.select(&idx).mobility().unwrap().values().to_vec())
         .collect();
     let mut g = c.benchmark_group("poles_beam_3x990");
     g.sample_size(20);

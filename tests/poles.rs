@@ -219,13 +219,15 @@ fn ring_model_radial_modes_and_modal_loss_factors() {
         let ef = (got.frequency_hz - m.frequency_hz) / m.frequency_hz;
         let ee = (got.loss_factor - eta) / eta;
         eprintln!(
-            "ring n = {} {}: {:.3} Hz η {:.4} → {:.3} Hz η {:.4} (df/f {ef:.2e}, dη/η {ee:.3})",
+            "ring n = {} {}: {:.3} Hz η {:.4} → {:.3} Hz η {:.4} (df/f {ef:.2e}, dη/η {ee:.3}); hysteretic {:.4} Hz η {:.5}",
             m.order,
             m.branch.as_deref().unwrap_or(""),
             m.frequency_hz,
             eta,
             got.frequency_hz,
-            got.loss_factor
+            got.loss_factor,
+            got.hysteretic_frequency_hz,
+            got.hysteretic_loss_factor
         );
         assert!(
             ef.abs() < 5e-3 && ee.abs() < 0.10,
@@ -234,6 +236,19 @@ fn ring_model_radial_modes_and_modal_loss_factors() {
             m.frequency_hz,
             got.frequency_hz,
             got.loss_factor
+        );
+        // The ring's damping is hysteretic: its root is ω² = ω_n²(1 + iη) to
+        // first order in η, so |s| = ω_n (1 + η²)^¼ sits above ω_n by η²/4
+        // (3e-4 here) while the pole's hysteretic reading gives ω_n and η.
+        let eh = (got.hysteretic_frequency_hz - m.frequency_hz) / m.frequency_hz;
+        let ehη = (got.hysteretic_loss_factor - eta) / eta;
+        assert!(
+            eh.abs() < 5e-5 && ehη.abs() < 0.01,
+            "ring mode n = {}: hysteretic reading {:.4} Hz η {:.5} against {:.4} Hz η {eta:.5}",
+            m.order,
+            got.hysteretic_frequency_hz,
+            got.hysteretic_loss_factor,
+            m.frequency_hz
         );
     }
 }
@@ -274,6 +289,42 @@ fn measured_beam_matches_sdypy_ema() {
             ef.abs() < 5e-4 && ez.abs() < 0.20,
             "sdypy mode {f:.4} Hz ζ {z:.3e}: frequency error {ef:.2e}, damping error {ez:.3}"
         );
+    }
+    // Modal constants in the same (receptance) convention as sdypy's LSFD
+    // with frf_form="accelerance": the strong ones agree within 10 % (the
+    // fits weight the lines differently: mobility here, accelerance there).
+    for m in reference["modes"].as_array().unwrap() {
+        let f = m["frequency_hz"].as_f64().unwrap();
+        let got = est
+            .modes
+            .iter()
+            .min_by(|a, b| {
+                (a.frequency_hz - f)
+                    .abs()
+                    .total_cmp(&(b.frequency_hz - f).abs())
+            })
+            .unwrap();
+        let want: Vec<f64> = m["modal_constants_abs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let largest = want.iter().copied().fold(0.0, f64::max);
+        for (o, (r, w)) in got.modal_constants.iter().zip(&want).enumerate() {
+            if *w > 0.2 * largest {
+                let e = (r.norm() - w) / w;
+                eprintln!(
+                    "beam {f:.1} Hz FRF {o}: |r| {:.4e} against {w:.4e} ({e:+.3})",
+                    r.norm()
+                );
+                assert!(
+                    e.abs() < 0.10,
+                    "mode {f:.1} Hz FRF {o}: |r| {} against {w}",
+                    r.norm()
+                );
+            }
+        }
     }
 }
 
@@ -381,9 +432,9 @@ fn poles_modal_constants_and_residuals_do_not_depend_on_the_quantity() {
         }
         // the reconstruction is given in the file's own quantity
         for (rx, ry) in x.reconstructed.iter().zip(&y.reconstructed) {
-            assert_eq!(rx.quantity, other[0].quantity);
+            assert_eq!(rx.quantity(), other[0].quantity());
             let back = rx.to_quantity(Quantity::Mobility).unwrap();
-            for (a, b) in back.values.iter().zip(&ry.values) {
+            for (a, b) in back.values().iter().zip(ry.values()) {
                 assert!((a - b).norm() < 1e-9 * b.norm());
             }
         }
@@ -436,7 +487,7 @@ fn bad_input_is_refused_with_a_message() {
     )
     .unwrap_err()
     .to_string();
-    assert!(e.contains("--max-order"), "{e}");
+    assert!(e.contains("max_order") && e.contains("too few"), "{e}");
     let e = estimate(&[], &settings(20)).unwrap_err().to_string();
     assert!(e.contains("no FRF"), "{e}");
 }

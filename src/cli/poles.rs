@@ -6,9 +6,10 @@ use std::path::{Path, PathBuf};
 
 use serde_json::json;
 
-use crate::error::{Error, Result};
+use super::{CliError, Result};
+use crate::error::Error;
 use crate::frf::{parse_band, Frf};
-use crate::identify::poles::{estimate, Denominator, PoleSettings, MAX_MODEL_ORDER};
+use crate::identify::poles::{estimate, Denominator, PoleSettings};
 use crate::io::{is_frf, load_all, write_atomic, LoadOptions};
 use crate::report::poles as out;
 
@@ -59,23 +60,22 @@ fn choose(path: &Path, all: Vec<Frf>, spec: &str) -> Result<Vec<Frf>> {
     if spec.trim().eq_ignore_ascii_case("all") {
         let frfs: Vec<Frf> = all.into_iter().filter(is_frf).collect();
         if frfs.is_empty() {
-            return Err(Error::Input(format!(
-                "{}: no FRF dataset in the file",
-                path.display()
-            )));
+            return Err(
+                Error::Data(format!("{}: no FRF dataset in the file", path.display())).into(),
+            );
         }
         return Ok(frfs);
     }
     let mut idx = Vec::new();
     for part in spec.split(',') {
         let i: usize = part.trim().parse().map_err(|_| {
-            Error::Usage(format!(
+            CliError::Usage(format!(
                 "--datasets `{spec}`: `{}` is not a dataset index (give `all` or 0-based indices such as 0,2)",
                 part.trim()
             ))
         })?;
         if i >= n {
-            return Err(Error::Usage(format!(
+            return Err(CliError::Usage(format!(
                 "--datasets: dataset {i} out of range ({} has {n} dataset{}, 0..{})",
                 path.display(),
                 if n == 1 { "" } else { "s" },
@@ -83,19 +83,22 @@ fn choose(path: &Path, all: Vec<Frf>, spec: &str) -> Result<Vec<Frf>> {
             )));
         }
         if idx.contains(&i) {
-            return Err(Error::Usage(format!("--datasets: dataset {i} given twice")));
+            return Err(CliError::Usage(format!(
+                "--datasets: dataset {i} given twice"
+            )));
         }
         if !is_frf(&all[i]) {
-            return Err(Error::Input(format!(
+            return Err(Error::Data(format!(
                 "{}: dataset {i} is not a frequency response function ({}); poles need FRFs",
                 path.display(),
                 all[i]
-                    .metadata
+                    .metadata()
                     .labels
                     .get("kind")
                     .map(String::as_str)
                     .unwrap_or("?")
-            )));
+            ))
+            .into());
         }
         idx.push(i);
     }
@@ -104,8 +107,8 @@ fn choose(path: &Path, all: Vec<Frf>, spec: &str) -> Result<Vec<Frf>> {
 
 /// A short label per FRF: `dataset i (ref r → resp p)` where known.
 fn label(i: usize, f: &Frf) -> String {
-    let d = f.metadata.dataset_index.unwrap_or(i);
-    match (f.metadata.reference_node, f.metadata.response_node) {
+    let d = f.metadata().dataset_index.unwrap_or(i);
+    match (f.metadata().reference_node, f.metadata().response_node) {
         (Some(r), Some(p)) => format!("dataset {d} (ref {r}, resp {p})"),
         _ => format!("dataset {d}"),
     }
@@ -116,12 +119,6 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(dir) = &args.out {
         crate::report::check_out_dir(dir)?;
     }
-    if !(2..=MAX_MODEL_ORDER).contains(&args.max_order) || !args.max_order.is_multiple_of(2) {
-        return Err(Error::Usage(format!(
-            "--max-order {}: must be even, 2 to {MAX_MODEL_ORDER} (orders 2, 4, …, N are fitted)",
-            args.max_order
-        )));
-    }
     let options = LoadOptions {
         quantity: args.quantity.as_deref().map(str::parse).transpose()?,
         unit: args.unit.clone(),
@@ -131,7 +128,7 @@ pub fn run(args: &Args) -> Result<()> {
     let file = args.file.display().to_string();
     let mut warned: Vec<String> = Vec::new();
     for f in &frfs {
-        for w in &f.metadata.warnings {
+        for w in &f.metadata().warnings {
             let w = if w.starts_with(&format!("{file}: ")) {
                 w.clone()
             } else {
@@ -147,7 +144,7 @@ pub fn run(args: &Args) -> Result<()> {
         "tls" => Denominator::Tls,
         "ls" => Denominator::Ls,
         other => {
-            return Err(Error::Usage(format!(
+            return Err(CliError::Usage(format!(
                 "--denominator `{other}`: expected tls or ls"
             )))
         }
@@ -160,12 +157,12 @@ pub fn run(args: &Args) -> Result<()> {
     };
     settings.criteria.min_count = args.min_count;
     let est = estimate(&frfs, &settings).map_err(|e| match e {
-        Error::Fit(m) | Error::Input(m) => Error::Fit(format!("{file}: {m}")),
-        other => other,
+        Error::Data(m) => Error::Data(format!("{file}: {m}")),
+        other => other.with_input(&file),
     })?;
     let labels: Vec<String> = frfs.iter().enumerate().map(|(i, f)| label(i, f)).collect();
     let quantities: Vec<String> = {
-        let mut q: Vec<String> = frfs.iter().map(|f| f.quantity.to_string()).collect();
+        let mut q: Vec<String> = frfs.iter().map(|f| f.quantity().to_string()).collect();
         q.dedup();
         q
     };
@@ -181,19 +178,19 @@ pub fn run(args: &Args) -> Result<()> {
         .enumerate()
         .map(|(i, f)| {
             json!({
-                "index": f.metadata.dataset_index.unwrap_or(i),
-                "quantity": f.quantity,
-                "reference_node": f.metadata.reference_node,
-                "reference_direction": f.metadata.reference_direction,
-                "response_node": f.metadata.response_node,
-                "response_direction": f.metadata.response_direction,
+                "index": f.metadata().dataset_index.unwrap_or(i),
+                "quantity": f.quantity(),
+                "reference_node": f.metadata().reference_node,
+                "reference_direction": f.metadata().reference_direction,
+                "response_node": f.metadata().response_node,
+                "response_direction": f.metadata().response_direction,
             })
         })
         .collect();
     let json_text = |all: bool| -> Result<String> {
         let doc = out::poles_json(&est, &settings, &file, datasets.clone(), all);
         let mut t =
-            serde_json::to_string_pretty(&doc).map_err(|e| Error::Input(format!("JSON: {e}")))?;
+            serde_json::to_string_pretty(&doc).map_err(|e| Error::Data(format!("JSON: {e}")))?;
         t.push('\n');
         Ok(t)
     };
@@ -207,7 +204,10 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         let (lo, hi) = est.band_hz;
-        let data: Vec<Frf> = frfs.iter().map(|f| f.band(lo, hi)).collect::<Result<_>>()?;
+        let data: Vec<Frf> = frfs
+            .iter()
+            .map(|f| f.band(lo, hi))
+            .collect::<crate::error::Result<_>>()?;
         let title = format!("{file}: stabilisation diagram");
         write_atomic(
             &dir.join("stabilisation.svg"),

@@ -51,7 +51,7 @@ fn mean_level_db(frfs: &[Frf]) -> Vec<f64> {
     (0..n)
         .map(|k| {
             let p: f64 =
-                frfs.iter().map(|f| f.values[k].norm_sqr()).sum::<f64>() / frfs.len() as f64;
+                frfs.iter().map(|f| f.values()[k].norm_sqr()).sum::<f64>() / frfs.len() as f64;
             10.0 * p.log10()
         })
         .collect()
@@ -103,9 +103,9 @@ pub fn stabilisation_svg(est: &PoleEstimate, data: &[Frf], title: &str) -> Strin
                     "mean level, {:.0} to {:.0} dB re 1 {}",
                     lo,
                     hi,
-                    first.quantity.si_unit()
+                    first.quantity().si_unit()
                 ),
-                x: first.frequency_hz.clone(),
+                x: first.frequency_hz().to_vec(),
                 y: level
                     .iter()
                     .map(|v| max_order * (v - lo) / (hi - lo))
@@ -154,11 +154,11 @@ pub fn reconstruction_svg(
     ];
     let unit = data
         .first()
-        .map(|f| f.quantity.si_unit())
+        .map(|f| f.quantity().si_unit())
         .unwrap_or("m/(N s)");
     let mixed = data
         .iter()
-        .any(|f| Some(f.quantity) != data.first().map(|g| g.quantity));
+        .any(|f| Some(f.quantity()) != data.first().map(|g| g.quantity()));
     let y_label = if mixed {
         "level (dB re 1 SI unit of each FRF)".to_string()
     } else {
@@ -171,7 +171,7 @@ pub fn reconstruction_svg(
         let label = labels.get(o).cloned().unwrap_or_else(|| format!("FRF {o}"));
         plot.series.push(Series {
             name: label.clone(),
-            x: frf.frequency_hz.clone(),
+            x: frf.frequency_hz().to_vec(),
             y: frf.level_db(),
             colour: colour.into(),
             dashed: false,
@@ -180,7 +180,7 @@ pub fn reconstruction_svg(
         });
         plot.series.push(Series {
             name: format!("{label} LSFD ({:.1} dB rms)", est.frfs[o].level_error_db),
-            x: rec.frequency_hz.clone(),
+            x: rec.frequency_hz().to_vec(),
             y: rec.level_db(),
             colour: "#d62728".into(),
             dashed: true,
@@ -262,9 +262,9 @@ pub fn reconstruction_csv(est: &PoleEstimate, data: &[Frf]) -> String {
     s.push('\n');
     let n = data.first().map(Frf::len).unwrap_or(0);
     for k in 0..n {
-        let _ = write!(s, "{:?}", data[0].frequency_hz[k]);
+        let _ = write!(s, "{:?}", data[0].frequency_hz()[k]);
         for (frf, rec) in data.iter().zip(&est.reconstructed) {
-            let (d, r) = (frf.values[k], rec.values[k]);
+            let (d, r) = (frf.values()[k], rec.values()[k]);
             let _ = write!(s, ",{:e},{:e},{:e},{:e}", d.re, d.im, r.re, r.im);
         }
         s.push('\n');

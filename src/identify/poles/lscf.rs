@@ -238,7 +238,7 @@ fn sweep_impl(
         .map(|h| (h.iter().map(|v| v.norm_sqr()).sum::<f64>() / k_lines as f64).sqrt())
         .collect();
     if let Some(o) = scale.iter().position(|s| !(*s > 0.0 && s.is_finite())) {
-        return Err(Error::Fit(format!(
+        return Err(Error::Data(format!(
             "FRF {o} is zero (or not finite) over the band: no poles can be estimated from it"
         )));
     }
@@ -258,9 +258,13 @@ fn sweep_impl(
         Default::default(),
     )
     .map_err(|_| {
-        Error::Fit(format!(
-            "the LSCF normal equations are singular: {k_lines} lines in the band are too few for model order {n_max} (give a lower --max-order or a wider band)"
-        ))
+        Error::option(
+            "max_order",
+            n_max,
+            format!(
+                "the LSCF normal equations are singular: {k_lines} lines in the band are too few for this model order (lower it or widen the band)"
+            ),
+        )
     })?;
     let l = Mat::<f64>::from_fn(dim, dim, |i, j| if j <= i { l[(i, j)] } else { 0.0 });
     // X_o = L⁻¹ S_o (column-major, for the numerators) and its rows (for the updates)
@@ -400,9 +404,10 @@ fn sweep_impl(
         previous_roots = roots;
     }
     if orders.is_empty() {
-        return Err(Error::Fit(format!(
-            "the LSCF reduced normal equations were singular at every order up to {n_max}"
-        )));
+        return Err(Error::fit(
+            None,
+            format!("the LSCF reduced normal equations were singular at every order up to {n_max}"),
+        ));
     }
     Ok(LscfSweep {
         sampling_time_s: dt,

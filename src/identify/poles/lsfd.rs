@@ -84,10 +84,13 @@ pub fn fit(
         });
     }
     if 2 * k < cols {
-        return Err(Error::Fit(format!(
-            "LSFD: {k} lines cannot determine {} modal constants and residual terms",
-            cols / 2
-        )));
+        return Err(Error::fit(
+            None,
+            format!(
+                "LSFD: {k} lines cannot determine {} modal constants and residual terms",
+                cols / 2
+            ),
+        ));
     }
     let two_pi = 2.0 * std::f64::consts::PI;
     let rows_c: Vec<Vec<Complex64>> = frequency_hz
@@ -124,8 +127,9 @@ pub fn fit(
     for o in 0..no {
         let coef: Vec<f64> = (0..cols).map(|c| x[(c, o)] * colscale[c]).collect();
         if !coef.iter().all(|v| v.is_finite()) {
-            return Err(Error::Fit(
-                "LSFD: the least-squares problem is singular (two selected poles coincide?)".into(),
+            return Err(Error::fit(
+                None,
+                "LSFD: the least-squares problem is singular (two selected poles coincide?)",
             ));
         }
         let pair = |j: usize| Complex64::new(coef[2 * j], coef[2 * j + 1]);

@@ -165,50 +165,61 @@ type Prepared = (Vec<f64>, Vec<Vec<Complex64>>);
 fn prepare(frfs: &[Frf], band_hz: Option<(f64, f64)>) -> Result<Prepared> {
     let first = frfs
         .first()
-        .ok_or_else(|| Error::Usage("poles: no FRF given".into()))?;
-    let name = |i: usize| match frfs[i].metadata.dataset_index {
+        .ok_or_else(|| Error::Data("poles: no FRF given".into()))?;
+    let name = |i: usize| match frfs[i].metadata().dataset_index {
         Some(d) => format!("FRF {i} (dataset {d})"),
         None => format!("FRF {i}"),
     };
+    let grid = first.frequency_hz();
     for (i, f) in frfs.iter().enumerate().skip(1) {
-        let same = f.frequency_hz.len() == first.frequency_hz.len()
-            && f.frequency_hz
+        let fi = f.frequency_hz();
+        let same = fi.len() == grid.len()
+            && fi
                 .iter()
-                .zip(&first.frequency_hz)
+                .zip(grid)
                 .all(|(a, b)| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()));
         if !same {
-            return Err(Error::Input(format!(
+            return Err(Error::Data(format!(
                 "{} has a different frequency grid from {} ({} lines, {}–{} Hz, against {} lines, {}–{} Hz): poly-reference poles need FRFs on one grid",
                 name(i),
                 name(0),
-                f.len(),
-                f.frequency_hz[0],
-                f.frequency_hz[f.len() - 1],
-                first.len(),
-                first.frequency_hz[0],
-                first.frequency_hz[first.len() - 1],
+                fi.len(),
+                fi[0],
+                fi[fi.len() - 1],
+                grid.len(),
+                grid[0],
+                grid[grid.len() - 1],
             )));
         }
     }
     let (lo, hi) = band_hz.unwrap_or((0.0, f64::INFINITY));
-    let idx: Vec<usize> = (0..first.len())
+    let idx: Vec<usize> = (0..grid.len())
         .filter(|&i| {
-            let f = first.frequency_hz[i];
+            let f = grid[i];
             f > 0.0 && f >= lo && f <= hi
         })
         .collect();
     if idx.len() < 4 {
-        return Err(Error::Input(format!(
-            "{} lines above 0 Hz in the band {lo}–{hi} Hz: too few for poles (data cover {}–{} Hz)",
-            idx.len(),
-            first.frequency_hz[0],
-            first.frequency_hz[first.len() - 1]
-        )));
+        return Err(Error::option(
+            "band",
+            format!("{lo}:{hi}"),
+            format!(
+                "{} lines above 0 Hz in the band: too few for poles (data cover {}–{} Hz)",
+                idx.len(),
+                grid[0],
+                grid[grid.len() - 1]
+            ),
+        ));
     }
-    let freq: Vec<f64> = idx.iter().map(|&i| first.frequency_hz[i]).collect();
+    let freq: Vec<f64> = idx.iter().map(|&i| grid[i]).collect();
     let values = frfs
         .iter()
-        .map(|f| Ok(f.select(&idx).to_quantity(Quantity::Mobility)?.values))
+        .map(|f| {
+            Ok(f.select(&idx)
+                .to_quantity(Quantity::Mobility)?
+                .values()
+                .to_vec())
+        })
         .collect::<Result<Vec<_>>>()?;
     Ok((freq, values))
 }
@@ -228,9 +239,10 @@ fn power(q: Quantity) -> i32 {
 pub fn estimate(frfs: &[Frf], settings: &PoleSettings) -> Result<PoleEstimate> {
     let n = settings.max_order;
     if !(2..=MAX_MODEL_ORDER).contains(&n) || !n.is_multiple_of(2) {
-        return Err(Error::parameter(
+        return Err(Error::option(
             "max_order",
-            format!("must be even, 2 to {MAX_MODEL_ORDER} (orders 2, 4, …, N are fitted); got {n}"),
+            n,
+            format!("must be even, 2 to {MAX_MODEL_ORDER} (orders 2, 4, …, N are fitted)"),
         ));
     }
     let c = &settings.criteria;
@@ -257,7 +269,7 @@ pub fn estimate(frfs: &[Frf], settings: &PoleSettings) -> Result<PoleEstimate> {
         ),
     ] {
         if !ok {
-            return Err(Error::parameter(key, format!("out of range (got {v})")));
+            return Err(Error::option(key, v, "out of range"));
         }
     }
     let (freq, values) = prepare(frfs, settings.band_hz)?;
@@ -320,26 +332,27 @@ pub fn estimate(frfs: &[Frf], settings: &PoleSettings) -> Result<PoleEstimate> {
     let mut reconstructed = Vec::with_capacity(frfs.len());
     for (o, frf) in frfs.iter().enumerate() {
         fits.push(FrfFit {
-            quantity: frf.quantity,
+            quantity: frf.quantity(),
             lower_residual: fit.lower_residual[o],
             upper_residual: fit.upper_residual[o],
             relative_error: lsfd::relative_error(&values[o], &fit.reconstructed[o]),
             level_error_db: lsfd::level_error_db(&values[o], &fit.reconstructed[o]),
         });
         // back to the FRF's own quantity: X_q = Y (iω)^(q−1)
-        let k = power(frf.quantity) - 1;
+        let k = power(frf.quantity()) - 1;
         let v: Vec<Complex64> = fit.reconstructed[o]
             .iter()
             .zip(&freq)
             .map(|(y, f)| y * Complex64::new(0.0, 2.0 * PI * f).powi(k))
             .collect();
-        let mut rec = Frf::new(freq.clone(), v, frf.quantity)?;
-        rec.metadata.format = "lsfd".into();
-        rec.metadata.dataset_index = frf.metadata.dataset_index;
-        rec.metadata.response_node = frf.metadata.response_node;
-        rec.metadata.response_direction = frf.metadata.response_direction;
-        rec.metadata.reference_node = frf.metadata.reference_node;
-        rec.metadata.reference_direction = frf.metadata.reference_direction;
+        let mut rec = Frf::new(freq.clone(), v, frf.quantity())?;
+        let (src, dst) = (frf.metadata(), rec.metadata_mut());
+        dst.format = "lsfd".into();
+        dst.dataset_index = src.dataset_index;
+        dst.response_node = src.response_node;
+        dst.response_direction = src.response_direction;
+        dst.reference_node = src.reference_node;
+        dst.reference_direction = src.reference_direction;
         reconstructed.push(rec);
     }
     Ok(PoleEstimate {

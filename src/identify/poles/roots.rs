@@ -38,8 +38,9 @@ pub fn companion_roots(a: &[f64]) -> Result<Vec<Complex64>> {
     }
     let an = a[n];
     if !(an != 0.0 && a.iter().all(|v| v.is_finite())) {
-        return Err(Error::Fit(
-            "LSCF denominator has a zero leading or a non-finite coefficient".into(),
+        return Err(Error::fit(
+            None,
+            "LSCF denominator has a zero leading or a non-finite coefficient",
         ));
     }
     let c = faer::Mat::<f64>::from_fn(n, n, |i, j| {
@@ -74,9 +75,10 @@ pub fn companion_roots(a: &[f64]) -> Result<Vec<Complex64>> {
         Default::default(),
     )
     .map_err(|e| {
-        Error::Fit(format!(
-            "eigenvalues of the degree-{n} LSCF companion matrix did not converge ({e:?})"
-        ))
+        Error::fit(
+            None,
+            format!("eigenvalues of the degree-{n} LSCF companion matrix did not converge ({e:?})"),
+        )
     })?;
     Ok(s_re
         .column_vector()
