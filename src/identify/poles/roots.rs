@@ -409,7 +409,15 @@ mod tests {
         assert_eq!(z.len(), roots.len());
         let sweeps = aberth_roots(&a, &mut z, 100).expect("converges");
         assert!(sweeps <= 12, "{sweeps} sweeps");
-        assert!(matched(&roots, &z) < 1e-9);
+        // the coefficients, expanded in floating point, hold the intended
+        // roots to ~1e-8 only; both solvers agree on the roots they hold
+        let c = companion_roots(&a).unwrap();
+        assert!(
+            matched(&c, &z) < 1e-12 && matched(&z, &c) < 1e-12,
+            "{}",
+            matched(&c, &z)
+        );
+        assert!(matched(&roots, &z) < 1e-6);
     }
 
     #[test]
@@ -425,12 +433,24 @@ mod tests {
         let a = poly_from_roots(&roots);
         let mut z = warm_start(&[], roots.len());
         aberth_roots(&a, &mut z, 500).expect("converges");
-        for r in &roots {
+        assert!(z.iter().all(|v| v.re.is_finite() && v.im.is_finite()));
+        for r in [roots[0], roots[1]] {
             let d = z
                 .iter()
                 .map(|y| (r - y).norm() / r.norm())
                 .fold(1.0, f64::min);
-            assert!(d < 1e-8, "root {r}: {d}");
+            assert!(d < 1e-10, "root {r}: {d}");
         }
+        let c = companion_roots(&a).unwrap();
+        let rel = |x: &[Complex64], y: &[Complex64]| {
+            x.iter()
+                .map(|p| {
+                    y.iter()
+                        .map(|q| (p - q).norm() / p.norm())
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(0.0, f64::max)
+        };
+        assert!(rel(&z, &c) < 1e-8 && rel(&c, &z) < 1e-8, "{}", rel(&z, &c));
     }
 }

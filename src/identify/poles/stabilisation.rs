@@ -369,3 +369,124 @@ pub fn select(orders: &[OrderPoles], criteria: &StabilityCriteria) -> Vec<Cluste
     });
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::identify::poles::lscf::{LscfOrder, LscfPole, LscfSweep};
+
+    fn pole(f_hz: f64, zeta: f64, vector: &[f64]) -> LscfPole {
+        let w = 2.0 * std::f64::consts::PI * f_hz;
+        LscfPole {
+            s: Complex64::new(-zeta * w, w * (1.0 - zeta * zeta).sqrt()),
+            residues: vector.iter().map(|v| Complex64::new(0.0, *v)).collect(),
+        }
+    }
+
+    /// Orders 2…40; `modes(order)` gives the poles of each order.
+    fn sweep(modes: impl Fn(usize) -> Vec<LscfPole>) -> LscfSweep {
+        LscfSweep {
+            sampling_time_s: 1e-3,
+            orders: (2..=40)
+                .step_by(2)
+                .map(|n| {
+                    let mut poles = modes(n);
+                    poles.sort_by(|a, b| a.s.norm().total_cmp(&b.s.norm()));
+                    LscfOrder {
+                        order: n,
+                        poles,
+                        aberth_sweeps: None,
+                    }
+                })
+                .collect(),
+            companion_fallbacks: 0,
+            singular_orders: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn mac_is_one_for_parallel_and_zero_for_orthogonal_vectors() {
+        let a = [Complex64::new(1.0, 2.0), Complex64::new(-0.5, 0.1)];
+        let b: Vec<Complex64> = a.iter().map(|v| v * Complex64::new(0.0, -3.0)).collect();
+        assert!((mac(&a, &b) - 1.0).abs() < 1e-15);
+        let c = [Complex64::new(2.0, 0.0), Complex64::new(0.0, 0.0)];
+        let d = [Complex64::new(0.0, 0.0), Complex64::new(0.0, 1.0)];
+        assert_eq!(mac(&c, &d), 0.0);
+        assert_eq!(mac(&c, &[Complex64::new(0.0, 0.0); 2]), 0.0);
+    }
+
+    #[test]
+    fn two_modes_half_a_percent_apart_stay_two_modes() {
+        // jitter 1e-5 relative from order to order; the modes are 0.5 % apart,
+        // inside the 1 % frequency tolerance
+        let s = sweep(|n| {
+            let j = 1.0 + 1e-5 * ((n % 3) as f64 - 1.0);
+            let mut p = vec![];
+            if n >= 6 {
+                p.push(pole(100.0 * j, 0.01 * j, &[1.0, 0.2]));
+                p.push(pole(100.5 * j, 0.01, &[0.3, -1.0]));
+            }
+            // a computational pole that wanders
+            p.push(pole(150.0 + 7.0 * n as f64, 0.05, &[1.0, 1.0]));
+            p
+        });
+        let orders = classify(&s, &StabilityCriteria::default());
+        let clusters = select(&orders, &StabilityCriteria::default());
+        assert_eq!(clusters.len(), 2, "{clusters:?}");
+        for c in &clusters {
+            // stable from order 8 (compared with 6) to 40
+            assert_eq!(c.members.len(), 17);
+        }
+        let f: Vec<f64> = clusters
+            .iter()
+            .map(|c| orders[c.representative.0].poles[c.representative.1].frequency_hz)
+            .collect();
+        assert!(
+            (f[0] - 100.0).abs() < 0.01 && (f[1] - 100.5).abs() < 0.01,
+            "{f:?}"
+        );
+    }
+
+    #[test]
+    fn a_chain_broken_at_one_order_is_merged() {
+        let s = sweep(|n| {
+            let mut p = vec![pole(80.0, 0.02, &[1.0])];
+            if n != 20 {
+                p.push(pole(200.0, 0.01, &[1.0]));
+            } else {
+                p.push(pole(200.0 * 1.05, 0.01, &[1.0])); // off by 5 % at one order
+            }
+            p
+        });
+        let orders = classify(&s, &StabilityCriteria::default());
+        let clusters = select(&orders, &StabilityCriteria::default());
+        assert_eq!(clusters.len(), 2, "{clusters:?}");
+        // 19 comparisons; the 200 Hz mode is unstable at orders 20 and 22
+        assert_eq!(clusters[0].members.len(), 19);
+        assert_eq!(clusters[1].members.len(), 17);
+    }
+
+    #[test]
+    fn short_clusters_and_unphysical_poles_are_not_modes() {
+        let s = sweep(|n| {
+            let mut p = vec![pole(50.0, -0.01, &[1.0])]; // growing: ζ < 0
+            p.push(pole(300.0, 0.6, &[1.0])); // ζ above 0.5
+            if n >= 36 {
+                p.push(pole(120.0, 0.01, &[1.0])); // stable at 3 orders only
+            }
+            p
+        });
+        let orders = classify(&s, &StabilityCriteria::default());
+        assert!(orders
+            .iter()
+            .flat_map(|o| &o.poles)
+            .all(|p| !p.is_stable() || (p.frequency_hz - 120.0).abs() < 1e-9));
+        // default minimum: a quarter of 20 orders = 5 > 2 stable members
+        assert!(select(&orders, &StabilityCriteria::default()).is_empty());
+        let low = StabilityCriteria {
+            min_count: Some(2),
+            ..StabilityCriteria::default()
+        };
+        assert_eq!(select(&orders, &low).len(), 1);
+    }
+}
