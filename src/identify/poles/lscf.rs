@@ -64,6 +64,14 @@ pub enum RootSolver {
     Companion,
 }
 
+/// Inverse-iteration steps of the total-least-squares denominator: the
+/// components of the least-squares solution along well-determined directions
+/// (large `λ` of `M a = λ T a`) shrink by `λ_min/λ` per step, so a few steps
+/// remove the noise bias (measured on the tests' two modes 0.5 % apart with
+/// 2 % noise: the damping error of the weaker mode goes from −12 % to −4 %
+/// in 3 steps and to −3 % in 8).
+pub const TLS_STEPS: usize = 8;
+
 /// How the denominator coefficients are taken from the reduced normal
 /// equations `M a ≈ 0`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -77,8 +85,8 @@ pub enum Denominator {
     /// Generalised total least squares: `a` minimises `aᵀMa / aᵀTa`, the
     /// eigenvector of the smallest eigenvalue of `M a = λ T a` — unbiased for
     /// noise proportional to the FRF (`E M = M₀ + σ² T`). Computed by inverse
-    /// iteration `a ← M⁻¹ T a` from the least-squares solution (at most 10
-    /// steps, to a relative change of 1e-10; at high orders the smallest
+    /// iteration `a ← M⁻¹ T a` from the least-squares solution ([`TLS_STEPS`]
+    /// steps at most, to a relative change of 1e-10; at high orders the smallest
     /// eigenvalues cluster at the noise level and any vector of the cluster
     /// has the same physical poles), then scaled to `a_n = 1`.
     #[default]
@@ -439,7 +447,6 @@ fn solve_reduced(
     stack: &mut faer::dyn_stack::MemBuffer,
 ) -> Option<Vec<f64>> {
     use faer::linalg::cholesky::llt::factor::LltError;
-    use faer::linalg::matmul::matmul;
     use faer::linalg::solvers::Solve;
     use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
     let fill = |work: &mut Mat<f64>, size: usize| {
@@ -474,33 +481,7 @@ fn solve_reduced(
             );
             a[(n, 0)] = 1.0;
             if denominator == Denominator::Tls {
-                let mut x = Mat::<f64>::zeros(n + 1, 1);
-                for _ in 0..10 {
-                    matmul(
-                        x.as_mut(),
-                        faer::Accum::Replace,
-                        t.submatrix(0, 0, n + 1, n + 1),
-                        a.as_ref(),
-                        1.0,
-                        Par::Seq,
-                    );
-                    solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq);
-                    solve_upper_triangular_in_place(l.transpose(), x.as_mut(), Par::Seq);
-                    let scale = x[(n, 0)];
-                    if !(scale.is_finite() && scale != 0.0) {
-                        break;
-                    }
-                    let (mut change, mut norm) = (0.0, 0.0);
-                    for i in 0..=n {
-                        let v = x[(i, 0)] / scale;
-                        change += (v - a[(i, 0)]).powi(2);
-                        norm += v * v;
-                        a[(i, 0)] = v;
-                    }
-                    if change <= 1e-20 * norm {
-                        break;
-                    }
-                }
+                inverse_iteration(l, t.submatrix(0, 0, n + 1, n + 1), &mut a);
             }
         }
         Err(LltError::NonPositivePivot { index }) if index == n => {
@@ -527,6 +508,43 @@ fn solve_reduced(
     }
     let v: Vec<f64> = (0..=n).map(|i| a[(i, 0)]).collect();
     v.iter().all(|x| x.is_finite()).then_some(v)
+}
+
+/// At most [`TLS_STEPS`] steps of `a ← M⁻¹ T a` (scaled to `a_n = 1`) with
+/// `M = L Lᵀ`, stopping early at a relative change of 1e-10
+/// ([`Denominator::Tls`]).
+#[inline(always)]
+fn inverse_iteration(l: faer::MatRef<'_, f64>, t: faer::MatRef<'_, f64>, a: &mut Mat<f64>) {
+    use faer::linalg::matmul::matmul;
+    use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
+    let n1 = l.nrows();
+    let mut x = Mat::<f64>::zeros(n1, 1);
+    for _ in 0..TLS_STEPS {
+        matmul(
+            x.as_mut(),
+            faer::Accum::Replace,
+            t,
+            a.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq);
+        solve_upper_triangular_in_place(l.transpose(), x.as_mut(), Par::Seq);
+        let scale = x[(n1 - 1, 0)];
+        if !(scale.is_finite() && scale != 0.0) {
+            return;
+        }
+        let (mut change, mut norm) = (0.0, 0.0);
+        for i in 0..n1 {
+            let v = x[(i, 0)] / scale;
+            change += (v - a[(i, 0)]).powi(2);
+            norm += v * v;
+            a[(i, 0)] = v;
+        }
+        if change <= 1e-20 * norm {
+            return;
+        }
+    }
 }
 
 /// Evaluate the numerators `B_o` (into `b_out`) and the derivative `A′` at
