@@ -29,7 +29,9 @@
 //!
 //! Eliminating `b_o = −R⁻¹ S_o a` leaves the reduced normal equations
 //! `M a = 0`, `M = T − Σ_o S_oᵀ R⁻¹ S_o`; with `a_n = 1` the first `n` rows
-//! give `M[0..n, 0..n] a_{0..n−1} = −M[0..n, n]`. The poles are the roots
+//! give the least-squares solution `M[0..n, 0..n] a_{0..n−1} = −M[0..n, n]`,
+//! which the total-least-squares option refines towards the smallest
+//! eigenvector of `M a = λ T a` ([`Denominator`]). The poles are the roots
 //! `z_r` of `A`, `s_r = −ln(z_r)/Δt` (`|z_r| > 1` ⇔ `Re s_r < 0`); a pole's
 //! residue in FRF o is `ρ_o · B_o(z_r) / (A′(z_r) · dz/ds) `, `dz/ds = −Δt z`.
 //!

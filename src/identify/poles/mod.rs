@@ -6,9 +6,12 @@
 //! 1. [`lscf`] — the common-denominator rational model of all FRFs in the
 //!    z-domain, `z = exp(−iωΔt)`, `Δt = 1/(2 f_max)`, with real coefficients,
 //!    fitted by the reduced normal equations at orders `n = 2, 4, …, N`
-//!    (`a_n = 1`); poles `s = −ln(z)/Δt` from the roots of the denominator
-//!    ([`roots`]: Aberth–Ehrlich warm-started from the previous order, faer's
-//!    companion-matrix eigenvalues for the first order and as the fallback).
+//!    (normalised to `a_n = 1`; least squares, or by default the generalised
+//!    total-least-squares solution that removes the noise bias of the
+//!    damping, [`Denominator`]); poles `s = −ln(z)/Δt` from the roots of the
+//!    denominator ([`roots`]: Aberth–Ehrlich warm-started from the previous
+//!    order, faer's companion-matrix eigenvalues for the first order and as
+//!    the fallback).
 //! 2. [`stabilisation`] — frequency (1 %), damping (5 %) and modal-vector
 //!    (MAC ≥ 0.95) stability between consecutive orders, `0 < ζ < 0.5`, and
 //!    the clustering that picks the physical poles.
