@@ -451,13 +451,6 @@ fn solve_reduced(
     use faer::linalg::cholesky::llt::factor::LltError;
     use faer::linalg::solvers::Solve;
     use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
-    let fill = |work: &mut Mat<f64>, size: usize| {
-        for q in 0..size {
-            for p in q..size {
-                work[(p, q)] = m(q, p);
-            }
-        }
-    };
     let factor = |l: faer::MatMut<'_, f64>, stack: &mut faer::dyn_stack::MemBuffer| {
         cholesky_in_place(
             l,
@@ -467,7 +460,7 @@ fn solve_reduced(
             Default::default(),
         )
     };
-    fill(work, n + 1);
+    fill_lower(work, n + 1, &m);
     let full = factor(work.as_mut().submatrix_mut(0, 0, n + 1, n + 1), stack);
     let mut a = Mat::<f64>::zeros(n + 1, 1);
     match full {
@@ -487,7 +480,7 @@ fn solve_reduced(
             }
         }
         Err(LltError::NonPositivePivot { index }) if index == n => {
-            fill(work, n);
+            fill_lower(work, n, &m);
             factor(work.as_mut().submatrix_mut(0, 0, n, n), stack).ok()?;
             let l = work.as_ref().submatrix(0, 0, n, n);
             for p in 0..n {
@@ -510,6 +503,16 @@ fn solve_reduced(
     }
     let v: Vec<f64> = (0..=n).map(|i| a[(i, 0)]).collect();
     v.iter().all(|x| x.is_finite()).then_some(v)
+}
+
+/// The lower triangle of `M[0..size, 0..size]` into `work` from `m(p, q)`, `p ≤ q`.
+#[inline(always)]
+fn fill_lower(work: &mut Mat<f64>, size: usize, m: &impl Fn(usize, usize) -> f64) {
+    for q in 0..size {
+        for p in q..size {
+            work[(p, q)] = m(q, p);
+        }
+    }
 }
 
 /// At most [`TLS_STEPS`] steps of `a ← M⁻¹ T a` (scaled to `a_n = 1`) with

@@ -186,11 +186,16 @@ fn inverse_sum(ar: f64, ai: f64, br: &[f64], bi: &[f64]) -> (f64, f64) {
     )
 }
 
+/// A root whose Aberth step was below this (relative to the root) is taken as
+/// converged: near a simple root the iteration is cubic, so the error after
+/// the step is of the order of the step cubed.
+const FINAL_STEP: f64 = 1e-6;
+
 /// Refine `z` (one start per root, `z.len() == a.len() − 1`) to the roots of
 /// `A(z) = Σ a_j z^j` by Aberth–Ehrlich sweeps (Jacobi form: every active
 /// root is corrected with the approximations of the previous sweep). A root
 /// leaves the active set when its residual is at the rounding level or its
-/// step below 2ε relative. Returns the number of sweeps, or None when some
+/// step was below [`FINAL_STEP`] relative. Returns the number of sweeps, or None when some
 /// root was still active after `max_sweeps` (or a step was not finite).
 pub fn aberth_roots(a: &[f64], z: &mut [Complex64], max_sweeps: usize) -> Option<usize> {
     struct Op<'a>(&'a [f64], &'a mut [Complex64], usize);
@@ -275,8 +280,9 @@ fn aberth_impl(a: &[f64], z: &mut [Complex64], max_sweeps: usize) -> Option<usiz
             }
             zr[k] -= step.re;
             zi[k] -= step.im;
-            if step.norm_sqr() > 4.0 * f64::EPSILON * f64::EPSILON * (zr[k] * zr[k] + zi[k] * zi[k])
-            {
+            // cubic convergence: after a step below FINAL_STEP the error is
+            // below its cube, i.e. at the rounding level
+            if step.norm_sqr() > FINAL_STEP * FINAL_STEP * (zr[k] * zr[k] + zi[k] * zi[k]) {
                 active.push(k);
             }
         }
