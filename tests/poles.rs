@@ -534,6 +534,9 @@ fn cli_json_and_report_files() {
         doc.get("orders").is_none(),
         "every pole only with --all-poles"
     );
+    let schema = tyrefit::report::poles::poles_schema();
+    let errors = tyrefit::report::schema::validate(&schema, &doc);
+    assert!(errors.is_empty(), "{errors:?}");
     for name in [
         "stabilisation.svg",
         "reconstruction.svg",
@@ -552,6 +555,13 @@ fn cli_json_and_report_files() {
     let full: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("poles.json")).unwrap()).unwrap();
     assert_eq!(full["orders"].as_array().unwrap().len(), 30);
+    let errors = tyrefit::report::schema::validate(&schema, &full);
+    assert!(errors.is_empty(), "{errors:?}");
+    // the schema is not vacuous
+    let mut bad = full.clone();
+    bad["modes"][0]["stability_count"] = serde_json::json!(-1);
+    bad["roots"] = serde_json::json!("newton");
+    assert_eq!(tyrefit::report::schema::validate(&schema, &bad).len(), 2);
 }
 
 #[test]

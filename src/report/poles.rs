@@ -398,3 +398,126 @@ pub fn poles_json(
     }
     doc
 }
+
+/// JSON Schema (draft 2020-12) of the `tyrefit.poles/1` document; complex
+/// numbers are `[re, im]` pairs, a value that is not finite is `null`.
+pub fn poles_schema() -> Value {
+    let num = json!({"type": ["number", "null"]});
+    let complex = json!({"type": "array", "items": {"type": ["number", "null"]}, "minItems": 2, "maxItems": 2});
+    let uint = json!({"type": "integer", "minimum": 0});
+    json!({
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": POLES_SCHEMA,
+        "description": "tyrefit poles: poly-reference LSCF poles, stabilisation, selected modes and LSFD modal constants (docs/poles.md §7)",
+        "type": "object",
+        "required": ["schema", "file", "datasets", "band_hz", "lines", "sampling_time_s", "max_order",
+                     "criteria", "min_count", "roots", "denominator", "lower_residual", "upper_residual",
+                     "conventions", "modes", "frfs", "companion_fallbacks", "singular_orders"],
+        "additionalProperties": false,
+        "properties": {
+            "schema": {"const": POLES_SCHEMA},
+            "file": {"type": "string"},
+            "datasets": {"type": "array", "items": {
+                "type": "object",
+                "required": ["index", "quantity"],
+                "properties": {
+                    "index": uint,
+                    "quantity": {"enum": ["receptance", "mobility", "accelerance"]},
+                    "reference_node": {"type": ["integer", "null"]},
+                    "reference_direction": {"type": ["integer", "null"]},
+                    "response_node": {"type": ["integer", "null"]},
+                    "response_direction": {"type": ["integer", "null"]}
+                },
+                "additionalProperties": false
+            }},
+            "band_hz": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2},
+            "lines": uint,
+            "sampling_time_s": {"type": "number", "minimum": 0},
+            "max_order": uint,
+            "criteria": {
+                "type": "object",
+                "required": ["frequency_tolerance", "damping_tolerance", "mac_threshold", "max_damping_ratio", "min_count"],
+                "properties": {
+                    "frequency_tolerance": {"type": "number"},
+                    "damping_tolerance": {"type": "number"},
+                    "mac_threshold": {"type": "number"},
+                    "max_damping_ratio": {"type": "number"},
+                    "min_count": {"type": ["integer", "null"], "minimum": 0}
+                },
+                "additionalProperties": false
+            },
+            "min_count": uint,
+            "roots": {"enum": ["aberth", "companion"]},
+            "denominator": {"enum": ["tls", "ls"]},
+            "lower_residual": {"type": "boolean"},
+            "upper_residual": {"type": "boolean"},
+            "conventions": {"type": "object", "additionalProperties": {"type": "string"}},
+            "modes": {"type": "array", "items": {"$ref": "#/$defs/mode"}},
+            "frfs": {"type": "array", "items": {"$ref": "#/$defs/frf"}},
+            "companion_fallbacks": uint,
+            "singular_orders": {"type": "array", "items": uint},
+            "orders": {"type": "array", "items": {
+                "type": "object",
+                "required": ["order", "poles"],
+                "properties": {
+                    "order": uint,
+                    "poles": {"type": "array", "items": {"$ref": "#/$defs/pole"}}
+                },
+                "additionalProperties": false
+            }}
+        },
+        "$defs": {
+            "mode": {
+                "type": "object",
+                "required": ["frequency_hz", "damping_ratio", "loss_factor", "damped_frequency_hz",
+                             "hysteretic_frequency_hz", "hysteretic_loss_factor", "pole_rad_s",
+                             "stability_count", "order", "first_order", "frequency_spread_hz",
+                             "damping_spread", "modal_constants"],
+                "properties": {
+                    "frequency_hz": {"type": "number", "minimum": 0},
+                    "damping_ratio": {"type": "number"},
+                    "loss_factor": {"type": "number"},
+                    "damped_frequency_hz": num,
+                    "hysteretic_frequency_hz": num,
+                    "hysteretic_loss_factor": num,
+                    "pole_rad_s": complex,
+                    "stability_count": uint,
+                    "order": uint,
+                    "first_order": uint,
+                    "frequency_spread_hz": num,
+                    "damping_spread": num,
+                    "modal_constants": {"type": "array", "items": complex}
+                },
+                "additionalProperties": false
+            },
+            "frf": {
+                "type": "object",
+                "required": ["quantity", "lower_residual", "upper_residual", "relative_error", "level_error_db"],
+                "properties": {
+                    "quantity": {"enum": ["receptance", "mobility", "accelerance"]},
+                    "lower_residual": complex,
+                    "upper_residual": complex,
+                    "relative_error": num,
+                    "level_error_db": num
+                },
+                "additionalProperties": false
+            },
+            "pole": {
+                "type": "object",
+                "required": ["order", "frequency_hz", "damping_ratio", "pole_rad_s", "stable_frequency",
+                             "stable_damping", "stable_vector", "physical"],
+                "properties": {
+                    "order": uint,
+                    "frequency_hz": {"type": "number"},
+                    "damping_ratio": {"type": "number"},
+                    "pole_rad_s": complex,
+                    "stable_frequency": {"type": "boolean"},
+                    "stable_damping": {"type": "boolean"},
+                    "stable_vector": {"type": "boolean"},
+                    "physical": {"type": "boolean"}
+                },
+                "additionalProperties": false
+            }
+        }
+    })
+}
