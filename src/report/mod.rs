@@ -12,6 +12,7 @@ pub mod params;
 pub mod poles;
 pub mod schema;
 pub mod svg;
+pub mod text;
 
 use std::fmt::Write;
 use std::path::Path;
