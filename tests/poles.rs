@@ -464,7 +464,7 @@ fn bad_input_is_refused_with_a_message() {
     )
     .unwrap();
     let e = estimate(&frfs, &settings(20)).unwrap_err().to_string();
-    assert!(e.contains("different frequency grid"), "{e}");
+    assert!(e.contains("datasets") && e.contains("different frequency grid"), "{e}");
     let one = &synthetic(false, None)[..1];
     let e = estimate(one, &settings(21)).unwrap_err().to_string();
     assert!(e.contains("max_order") && e.contains("even"), "{e}");
@@ -605,6 +605,27 @@ fn cli_errors_name_the_problem() {
         .assert()
         .failure()
         .stderr(predicates::str::contains("not a dataset index"));
+    // two FRF datasets on different grids: the error names --datasets
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("two_grids.uff");
+    let mut frfs = synthetic(false, None);
+    frfs.truncate(2);
+    frfs[1] = frfs[1].select(&(0..2000).collect::<Vec<_>>());
+    tyrefit::io::uff::write_uff58(&path, &frfs).unwrap();
+    tyrefit()
+        .arg("poles")
+        .arg(&path)
+        .assert()
+        .failure()
+        .stderr(predicates::str::contains(
+            "--datasets: FRF 1 (dataset 1) has a different frequency grid",
+        ));
+    tyrefit()
+        .arg("poles")
+        .arg(&path)
+        .args(["--datasets", "1", "--max-order", "20"])
+        .assert()
+        .success();
     tyrefit()
         .args(["poles", "no/such/file.uff"])
         .assert()

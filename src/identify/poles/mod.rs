@@ -182,7 +182,10 @@ fn prepare(frfs: &[Frf], band_hz: Option<(f64, f64)>) -> Result<Prepared> {
                 .zip(grid)
                 .all(|(a, b)| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()));
         if !same {
-            return Err(Error::Data(format!(
+            return Err(Error::InvalidOption {
+                option: "datasets",
+                value: None,
+                why: format!(
                 "{} has a different frequency grid from {} ({} lines, {}–{} Hz, against {} lines, {}–{} Hz): poly-reference poles need FRFs on one grid",
                 name(i),
                 name(0),
@@ -192,7 +195,8 @@ fn prepare(frfs: &[Frf], band_hz: Option<(f64, f64)>) -> Result<Prepared> {
                 grid.len(),
                 grid[0],
                 grid[grid.len() - 1],
-            )));
+            ),
+            });
         }
     }
     let (lo, hi) = band_hz.unwrap_or((0.0, f64::INFINITY));
