@@ -195,8 +195,9 @@ const FINAL_STEP: f64 = 1e-6;
 /// `A(z) = Σ a_j z^j` by Aberth–Ehrlich sweeps (Jacobi form: every active
 /// root is corrected with the approximations of the previous sweep). A root
 /// leaves the active set when its residual is at the rounding level or its
-/// step was below [`FINAL_STEP`] relative. Returns the number of sweeps, or None when some
-/// root was still active after `max_sweeps` (or a step was not finite).
+/// step was below [`FINAL_STEP`] relative. Returns the number of sweeps, or
+/// None when some root was still active after `max_sweeps`, a step was not
+/// finite, or the roots do not sum to `−a_{n−1}/a_n` (to 1e-6 of `Σ|z_k|`).
 pub fn aberth_roots(a: &[f64], z: &mut [Complex64], max_sweeps: usize) -> Option<usize> {
     struct Op<'a>(&'a [f64], &'a mut [Complex64], usize);
     impl pulp::WithSimd for Op<'_> {
@@ -287,6 +288,14 @@ fn aberth_impl(a: &[f64], z: &mut [Complex64], max_sweeps: usize) -> Option<usiz
             }
         }
         if active.is_empty() {
+            // Vieta: Σ z_k = −a_{n−1}/a_n. Two approximations caught by one
+            // root (and another root missed) would break it.
+            let (sr, si) = (zr.iter().sum::<f64>(), zi.iter().sum::<f64>());
+            let scale: f64 = zr.iter().zip(&zi).map(|(r, i)| r.hypot(*i)).sum();
+            let target = -a[n - 1] / a[n];
+            if (sr - target).hypot(si) > 1e-6 * scale.max(target.abs()) {
+                return None;
+            }
             for (k, v) in z.iter_mut().enumerate() {
                 *v = Complex64::new(zr[k], zi[k]);
             }
@@ -424,6 +433,29 @@ mod tests {
             matched(&c, &z)
         );
         assert!(matched(&roots, &z) < 1e-6);
+    }
+
+    #[test]
+    fn two_starts_on_one_root_are_refused() {
+        let roots = [
+            Complex64::new(0.5, -0.5),
+            Complex64::new(0.5, 0.5),
+            Complex64::new(-0.8, 0.0),
+            Complex64::new(1.3, 0.0),
+        ];
+        let a = poly_from_roots(&roots);
+        // both first starts sit on the root 0.5 − 0.5i: each has a rounding-level
+        // residual at once, and the root 0.5 + 0.5i would be missed
+        let mut z = vec![
+            roots[0],
+            roots[0] * (1.0 + 1e-16),
+            Complex64::new(-1.0, 0.1),
+            Complex64::new(1.0, 0.2),
+        ];
+        assert_eq!(aberth_roots(&a, &mut z, 100), None);
+        let mut z = warm_start(&[], 4);
+        assert!(aberth_roots(&a, &mut z, 100).is_some());
+        assert!(matched(&roots, &z) < 1e-12);
     }
 
     #[test]
