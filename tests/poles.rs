@@ -464,7 +464,10 @@ fn bad_input_is_refused_with_a_message() {
     )
     .unwrap();
     let e = estimate(&frfs, &settings(20)).unwrap_err().to_string();
-    assert!(e.contains("datasets") && e.contains("different frequency grid"), "{e}");
+    assert!(
+        e.contains("datasets") && e.contains("different frequency grid"),
+        "{e}"
+    );
     let one = &synthetic(false, None)[..1];
     let e = estimate(one, &settings(21)).unwrap_err().to_string();
     assert!(e.contains("max_order") && e.contains("even"), "{e}");
