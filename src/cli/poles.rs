@@ -214,9 +214,14 @@ pub fn run(args: &Args) -> Result<()> {
             out::stabilisation_svg(&est, &data, &title).as_bytes(),
         )?;
         let title = format!("{file}: LSFD reconstruction");
+        let short: Vec<String> = frfs
+            .iter()
+            .enumerate()
+            .map(|(i, f)| format!("dataset {}", f.metadata().dataset_index.unwrap_or(i)))
+            .collect();
         write_atomic(
             &dir.join("reconstruction.svg"),
-            out::reconstruction_svg(&est, &data, &labels, &title).as_bytes(),
+            out::reconstruction_svg(&est, &data, &short, &title).as_bytes(),
         )?;
         write_atomic(&dir.join("modes.csv"), out::modes_csv(&est).as_bytes())?;
         write_atomic(&dir.join("poles.csv"), out::poles_csv(&est).as_bytes())?;

@@ -87,11 +87,12 @@ pub fn stabilisation_svg(est: &PoleEstimate, data: &[Frf], title: &str) -> Strin
         "stabilisation",
         title,
         "frequency (Hz)",
-        "model order (grey: mean FRF level, scaled)",
+        "model order (grey: mean FRF level in dB, scaled)",
         false,
     );
     plot.x_range = Some(est.band_hz);
     plot.y_range = Some((0.0, max_order + 2.0));
+    plot.size = (900.0, 520.0);
     if let Some(first) = data.first() {
         let level = mean_level_db(data);
         let finite: Vec<f64> = level.iter().copied().filter(|v| v.is_finite()).collect();
@@ -99,12 +100,7 @@ pub fn stabilisation_svg(est: &PoleEstimate, data: &[Frf], title: &str) -> Strin
         let hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         if hi > lo {
             plot.series.push(Series {
-                name: format!(
-                    "mean level, {:.0} to {:.0} dB re 1 {}",
-                    lo,
-                    hi,
-                    first.quantity().si_unit()
-                ),
+                name: format!("FRF level, {:.0}…{:.0} dB", lo, hi),
                 x: first.frequency_hz().to_vec(),
                 y: level
                     .iter()
@@ -141,8 +137,9 @@ pub fn stabilisation_svg(est: &PoleEstimate, data: &[Frf], title: &str) -> Strin
     plot.to_svg(true)
 }
 
-/// The measured FRFs (solid) and their LSFD reconstructions (dashed), level in
-/// dB re 1 SI unit of each FRF's quantity, over the band.
+/// The measured FRFs (solid) and their LSFD reconstructions (dashed, same
+/// colour), level in dB re 1 SI unit of each FRF's quantity, over the band.
+/// `labels` name the FRFs in the legend (keep them short).
 pub fn reconstruction_svg(
     est: &PoleEstimate,
     data: &[Frf],
@@ -150,7 +147,7 @@ pub fn reconstruction_svg(
     title: &str,
 ) -> String {
     const COLOURS: [&str; 8] = [
-        "#000000", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#17becf",
+        "#000000", "#1f77b4", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf",
     ];
     let unit = data
         .first()
@@ -179,10 +176,10 @@ pub fn reconstruction_svg(
             width: 1.0,
         });
         plot.series.push(Series {
-            name: format!("{label} LSFD ({:.1} dB rms)", est.frfs[o].level_error_db),
+            name: format!("{label}, LSFD"),
             x: rec.frequency_hz().to_vec(),
             y: rec.level_db(),
-            colour: "#d62728".into(),
+            colour: colour.into(),
             dashed: true,
             dots: false,
             width: 1.0,
