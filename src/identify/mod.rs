@@ -22,6 +22,7 @@ pub mod circumferential;
 pub mod curve;
 pub mod lsq;
 pub mod plate;
+pub mod poles;
 pub mod receiver;
 pub mod residuals;
 pub mod resonances;

@@ -9,6 +9,7 @@ pub mod document;
 pub mod escape;
 pub(crate) mod html;
 pub mod params;
+pub mod poles;
 pub mod schema;
 pub(crate) mod svg;
 pub mod text;
