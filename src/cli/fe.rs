@@ -55,6 +55,22 @@ pub struct Args {
     /// Natural frequencies per order in the dispersion table.
     #[arg(long, default_value_t = 8)]
     pub modes_count: usize,
+    /// Inflation pressure of the pre-stress, Pa (default: `[fe] pressure_pa`, else
+    /// `[rig] pressure_pa` of the tyre file, else 0). 0: no pre-stress (the unstressed model).
+    #[arg(long, allow_hyphen_values = true)]
+    pub pressure_pa: Option<f64>,
+    /// How the inflated state is computed (default `[fe] prestress`, else nonlinear).
+    #[arg(long, value_enum)]
+    pub prestress: Option<PrestressArg>,
+}
+
+/// `--prestress`: the static inflated state (docs/prestress.md §5.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PrestressArg {
+    /// Linear elasticity on the undeformed section.
+    Linear,
+    /// Newton with load increments, follower pressure, neo-Hookean (the default).
+    Nonlinear,
 }
 
 /// Run `tyrefit fe`.
@@ -108,15 +124,47 @@ pub fn run(args: &Args) -> Result<()> {
         }
         config.solve.solver = s;
     }
+    if let Some(p) = args.pressure_pa {
+        if !(p.is_finite() && p >= 0.0) {
+            return Err(Error::Usage(format!(
+                "--pressure-pa {p}: must be ≥ 0 Pa (gauge pressure)"
+            )));
+        }
+        config.pressure_pa = p;
+        config.pressure_source = "--pressure-pa".into();
+    }
+    if let Some(m) = args.prestress {
+        config.prestress.method = match m {
+            PrestressArg::Linear => fe::PrestressMethod::Linear,
+            PrestressArg::Nonlinear => fe::PrestressMethod::Nonlinear,
+        };
+        if config.pressure_pa == 0.0 {
+            eprintln!("note: --prestress has no effect at 0 Pa (no pre-stress)");
+        }
+    }
     let freqs = parse_grid(&args.freq)?;
     let (mesh, mesh_notes) = config.mesh_with_notes(args.grooved)?;
     for n in &mesh_notes {
         eprintln!("warning: {n}");
     }
+    if config.pressure_pa > 0.0 && args.pressure_pa.is_none() {
+        eprintln!(
+            "note: inflation pre-stress at {} Pa from {} ({}); --pressure-pa 0 gives the unstressed model",
+            config.pressure_pa,
+            config.pressure_source,
+            config.prestress.method.name()
+        );
+    }
     let command = command_line();
     let started = std::time::Instant::now();
-    let resp = fe::config::compute(&config, &mesh, args.method, &freqs)?;
+    let state = config.prestress_state(&mesh)?;
+    let prestress_seconds = started.elapsed().as_secs_f64();
+    let resp = fe::config::compute_with(&config, &mesh, args.method, &freqs, state.as_ref())?;
     let seconds = started.elapsed().as_secs_f64();
+    let prestress_label = match &state {
+        None => "none (0 Pa)".to_string(),
+        Some(s) => s.describe(),
+    };
     let (_, mass) = mesh.area_and_ring_mass();
     let mut labels = vec![
         (
@@ -141,9 +189,15 @@ pub fn run(args: &Args) -> Result<()> {
                 config.damping.alpha_per_s, config.damping.beta_s, config.damping.loss_factor
             ),
         ),
+        ("pressure_pa", config.pressure_pa.to_string()),
+        ("pressure_source", config.pressure_source.clone()),
+        ("prestress", prestress_label.clone()),
         ("harmonics_summed", resp.harmonics.to_string()),
         ("compute_seconds", format!("{seconds:.2}")),
     ];
+    if state.is_some() {
+        labels.push(("prestress_seconds", format!("{prestress_seconds:.2}")));
+    }
     if !defaults.is_empty() {
         labels.push(("builtin_defaults", defaults.join("; ")));
     }
@@ -191,29 +245,43 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     if args.modes {
-        let modes = fe::config::modes(
+        let modes = fe::config::modes_with(
             &config,
             &mesh,
             args.method,
             args.modes_max_order,
             args.modes_count,
+            state.as_ref(),
         )?;
+        let prestress_name = state.as_ref().map_or("none", |s| s.method.name());
         let doc = serde_json::json!({
             "source": "computed by tyrefit (finite-element model)",
             "command": command,
             "method": match args.method { Method::Harmonic => "harmonic", _ => "periodic" },
             "sectors": if args.method == Method::Harmonic { None } else { Some(config.sectors) },
+            "pressure_pa": config.pressure_pa,
+            "prestress": prestress_name,
+            "prestress_description": prestress_label,
             "modes": modes,
         });
         let json =
             serde_json::to_string_pretty(&doc).map_err(|e| Error::Input(format!("JSON: {e}")))?;
         write_atomic(&sibling(&args.out, "modes.json"), json.as_bytes())?;
-        let mut csv = String::from("order,index,frequency_hz,share_r,share_theta,share_z\n");
+        let mut csv = String::from(
+            "order,index,frequency_hz,share_r,share_theta,share_z,pressure_pa,prestress\n",
+        );
         for m in &modes {
             let _ = writeln!(
                 csv,
-                "{},{},{:.6},{:.4},{:.4},{:.4}",
-                m.order, m.index, m.frequency_hz, m.share_r, m.share_theta, m.share_z
+                "{},{},{:.6},{:.4},{:.4},{:.4},{},{}",
+                m.order,
+                m.index,
+                m.frequency_hz,
+                m.share_r,
+                m.share_theta,
+                m.share_z,
+                config.pressure_pa,
+                prestress_name
             );
         }
         write_atomic(&sibling(&args.out, "modes.csv"), csv.as_bytes())?;

@@ -316,3 +316,54 @@ pub fn generalized_eigen_complex(
     }
     Ok((vals, vecs))
 }
+
+/// Generalised eigenproblem `K φ = λ M φ` with K not Hermitian (a
+/// pre-stressed model whose pressure surface ends at free nodes) and M
+/// Hermitian positive definite (dense, row-major): `M = L Lᴴ`,
+/// `C = L⁻¹ K L⁻ᴴ` (general), `φ = L⁻ᴴ y`. Eigenvalues by ascending real
+/// part (their real parts returned), eigenvectors column-major.
+pub fn generalized_eigen_nonsymmetric(
+    k: &[Complex64],
+    m: &[Complex64],
+    n: usize,
+) -> Result<(Vec<f64>, Vec<Complex64>)> {
+    use faer::linalg::triangular_solve::{
+        solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+    };
+    use faer::{Par, Side};
+    let km = Mat::<Complex64>::from_fn(n, n, |i, j| k[i * n + j]);
+    let mm = Mat::<Complex64>::from_fn(n, n, |i, j| m[i * n + j]);
+    let llt = mm
+        .llt(Side::Lower)
+        .map_err(|e| Error::Input(format!("mass matrix not positive definite: {e:?}")))?;
+    let l = llt.L();
+    // C = L⁻¹ K L⁻ᴴ: X = L⁻¹ K, then C = (L⁻¹ Xᴴ)ᴴ
+    let mut x = km;
+    solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq);
+    let mut ct = x.adjoint().to_owned();
+    solve_lower_triangular_in_place(l, ct.as_mut(), Par::Seq);
+    let scale = ct.norm_max().max(f64::MIN_POSITIVE);
+    let c = Mat::<Complex64>::from_fn(n, n, |i, j| ct[(j, i)].conj() / scale);
+    let evd = c
+        .eigen()
+        .map_err(|e| Error::Input(format!("eigen-solver failed: {e:?}")))?;
+    let s = evd.S().column_vector();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| s[a].re.total_cmp(&s[b].re));
+    let mut phi = evd.U().to_owned();
+    solve_upper_triangular_in_place(l.adjoint(), phi.as_mut(), Par::Seq);
+    let vals = order.iter().map(|&i| s[i].re * scale).collect();
+    let mut vecs = vec![Complex64::new(0.0, 0.0); n * n];
+    for (jj, &j) in order.iter().enumerate() {
+        // φᴴMφ = yᴴy for y of unit length
+        let norm = (0..n)
+            .map(|i| evd.U()[(i, j)].norm_sqr())
+            .sum::<f64>()
+            .sqrt()
+            .max(f64::MIN_POSITIVE);
+        for i in 0..n {
+            vecs[jj * n + i] = phi[(i, j)] / norm;
+        }
+    }
+    Ok((vals, vecs))
+}

@@ -9,11 +9,15 @@
 //! `groove_depth_m`, `sectors`, `theta_order`, `alpha_per_s`, `beta_s`,
 //! `loss_factor`, `patch_radius_m`, `receiver_theta_rad`, `receiver_z_m`,
 //! `max_order`, `harmonic_tolerance`, `solver` (`"modal"` or `"direct"`),
-//! `modal_cutoff_factor`, `mesh` (path of a Gmsh `.msh`, relative
+//! `modal_cutoff_factor`, `pressure_pa` (inflation pressure, Pa; overrides
+//! `[rig] pressure_pa`), `prestress` (`"nonlinear"`, the default, or
+//! `"linear"`: how the inflated state is computed, docs/prestress.md §5.1),
+//! `mesh` (path of a Gmsh `.msh`, relative
 //! to the tyre file), `materials` (tables `[fe.materials.<group>]`, one per
 //! physical surface group of the Gmsh mesh, keys `young_pa`, `poisson`,
 //! `density_kg_m3`; a key left out takes the default material's value).
-//! `[geometry]`: `rim_radius_m`, `section_width_m`
+//! `[rig]`: `pressure_pa` (the inflation pressure of the pre-stress; 0 or
+//! absent: none). `[geometry]`: `rim_radius_m`, `section_width_m`
 //! (tread width), `sidewall_height_m`, `tread_thickness_m`. `[material]`:
 //! `young_pa`, `poisson`, `density_kg_m3`.
 
@@ -30,6 +34,7 @@ use crate::fe::full::FullModel;
 use crate::fe::harmonic::{HarmonicModel, HarmonicOptions};
 use crate::fe::mesh::{Grooves, Mesh2d, TyreSection};
 use crate::fe::periodic::PeriodicModel;
+use crate::fe::prestress::{PrestressMethod, PrestressOptions, PrestressState};
 use crate::fe::{Mode, Response, SolveOptions, Solver};
 use crate::tyre::TyreDescription;
 
@@ -82,6 +87,13 @@ pub struct FeConfig {
     pub harmonic: HarmonicOptions,
     /// Direct or modal solution per harmonic.
     pub solve: SolveOptions,
+    /// Inflation pressure of the pre-stress, Pa (0: none, today's
+    /// unstressed model exactly).
+    pub pressure_pa: f64,
+    /// Where `pressure_pa` came from (for provenance).
+    pub pressure_source: String,
+    /// How the inflated state is computed.
+    pub prestress: PrestressOptions,
 }
 
 impl Default for FeConfig {
@@ -98,6 +110,9 @@ impl Default for FeConfig {
             theta_order: 2,
             harmonic: HarmonicOptions::default(),
             solve: SolveOptions::default(),
+            pressure_pa: 0.0,
+            pressure_source: "default (no pre-stress)".into(),
+            prestress: PrestressOptions::default(),
         }
     }
 }
@@ -113,8 +128,10 @@ pub fn default_grooves() -> Grooves {
 
 const MATERIAL_KEYS: [&str; 3] = ["young_pa", "poisson", "density_kg_m3"];
 
-const FE_KEYS: [&str; 28] = [
+const FE_KEYS: [&str; 30] = [
     "materials",
+    "pressure_pa",
+    "prestress",
     "solver",
     "modal_cutoff_factor",
     "tread_thickness_m",
@@ -190,6 +207,10 @@ impl FeConfig {
             .as_ref()
             .map(|p| p.display().to_string())
             .unwrap_or_else(|| "tyre description".into());
+        if let Some(p) = tyre.number("rig", "pressure_pa")? {
+            c.pressure_pa = p;
+            c.pressure_source = format!("[rig] pressure_pa of {where_}");
+        }
         let Some(fe) = tyre.raw_section("fe") else {
             return Ok(c);
         };
@@ -315,6 +336,32 @@ impl FeConfig {
                     }
                 }
                 "harmonic_tolerance" => c.harmonic.tolerance = num()?,
+                "pressure_pa" => {
+                    let p = num()?;
+                    if p < 0.0 {
+                        return Err(Error::parse(
+                            &where_,
+                            None,
+                            format!("[fe] pressure_pa: must be ≥ 0 Pa (gauge pressure), got {p}"),
+                        ));
+                    }
+                    c.pressure_pa = p;
+                    c.pressure_source = format!("[fe] pressure_pa of {where_}");
+                }
+                "prestress" => {
+                    c.prestress.method = v
+                        .as_str()
+                        .and_then(PrestressMethod::from_name)
+                        .ok_or_else(|| {
+                            Error::parse(
+                                &where_,
+                                None,
+                                format!(
+                                    "[fe] prestress: expected \"linear\" or \"nonlinear\", got {v}"
+                                ),
+                            )
+                        })?
+                }
                 "materials" => {
                     let Value::Object(groups) = v else {
                         return Err(Error::parse(
@@ -444,6 +491,21 @@ impl FeConfig {
         Ok((s.mesh()?, Vec::new()))
     }
 
+    /// The inflated state at `pressure_pa` on `mesh` (None at 0 Pa: the
+    /// unstressed model, bit for bit today's).
+    pub fn prestress_state(&self, mesh: &Mesh2d) -> Result<Option<PrestressState>> {
+        if self.pressure_pa == 0.0 {
+            return Ok(None);
+        }
+        if !(self.pressure_pa.is_finite() && self.pressure_pa > 0.0) {
+            return Err(Error::parameter(
+                "pressure_pa",
+                format!("must be ≥ 0 Pa (gauge pressure), got {}", self.pressure_pa),
+            ));
+        }
+        PrestressState::solve(mesh, self.pressure_pa, &self.prestress).map(Some)
+    }
+
     /// The drive patch and the receivers (drive first, then position 2).
     pub fn patches(&self) -> (Patch, Vec<Patch>) {
         let drive = Patch::drive(self.patch_radius_m);
@@ -458,40 +520,62 @@ impl FeConfig {
     }
 }
 
-/// Compute the receptance of `mesh` with a method.
+/// Compute the receptance of `mesh` with a method, about the inflated state
+/// of `config.pressure_pa` (none at 0 Pa).
 pub fn compute(
     config: &FeConfig,
     mesh: &Mesh2d,
     method: Method,
     frequency_hz: &[f64],
 ) -> Result<Response> {
+    let state = config.prestress_state(mesh)?;
+    compute_with(config, mesh, method, frequency_hz, state.as_ref())
+}
+
+/// [`compute`] about a given pre-stress (`None`: the unstressed model).
+pub fn compute_with(
+    config: &FeConfig,
+    mesh: &Mesh2d,
+    method: Method,
+    frequency_hz: &[f64],
+    prestress: Option<&PrestressState>,
+) -> Result<Response> {
     let (drive, receivers) = config.patches();
     match method {
-        Method::Harmonic => HarmonicModel::new(mesh)?.receptance(
-            frequency_hz,
-            &drive,
-            &receivers,
-            &config.damping,
-            &config.harmonic,
-            &config.solve,
-        ),
-        Method::Periodic => PeriodicModel::new(mesh, config.sectors, config.theta_order)?
-            .receptance(
+        Method::Harmonic => {
+            let mut h = HarmonicModel::new(mesh)?;
+            if let Some(s) = prestress {
+                h = h.with_prestress(s)?;
+            }
+            h.receptance(
                 frequency_hz,
                 &drive,
                 &receivers,
                 &config.damping,
+                &config.harmonic,
                 &config.solve,
-            ),
+            )
+        }
+        Method::Periodic => {
+            PeriodicModel::new_prestressed(mesh, config.sectors, config.theta_order, prestress)?
+                .receptance(
+                    frequency_hz,
+                    &drive,
+                    &receivers,
+                    &config.damping,
+                    &config.solve,
+                )
+        }
         Method::Full => {
             check_full_size(mesh, config.sectors, config.theta_order)?;
-            FullModel::new(mesh, config.sectors, config.theta_order)?
+            FullModel::new_prestressed(mesh, config.sectors, config.theta_order, prestress)?
         }
         .receptance(frequency_hz, &drive, &receivers, &config.damping),
     }
 }
 
-/// Natural frequencies per order `0..=max_order`, `count` per order.
+/// Natural frequencies per order `0..=max_order`, `count` per order, about
+/// the inflated state of `config.pressure_pa`.
 pub fn modes(
     config: &FeConfig,
     mesh: &Mesh2d,
@@ -499,16 +583,37 @@ pub fn modes(
     max_order: usize,
     count: usize,
 ) -> Result<Vec<Mode>> {
+    let state = config.prestress_state(mesh)?;
+    modes_with(config, mesh, method, max_order, count, state.as_ref())
+}
+
+/// [`modes`] about a given pre-stress (`None`: the unstressed model).
+pub fn modes_with(
+    config: &FeConfig,
+    mesh: &Mesh2d,
+    method: Method,
+    max_order: usize,
+    count: usize,
+    prestress: Option<&PrestressState>,
+) -> Result<Vec<Mode>> {
     let mut out = Vec::new();
     match method {
         Method::Harmonic => {
-            let m = HarmonicModel::new(mesh)?;
+            let mut m = HarmonicModel::new(mesh)?;
+            if let Some(s) = prestress {
+                m = m.with_prestress(s)?;
+            }
             for n in 0..=max_order {
                 out.extend(m.modes(n, count)?);
             }
         }
         Method::Periodic | Method::Full => {
-            let m = PeriodicModel::new(mesh, config.sectors, config.theta_order)?;
+            let m = PeriodicModel::new_prestressed(
+                mesh,
+                config.sectors,
+                config.theta_order,
+                prestress,
+            )?;
             for k in 0..=max_order.min(config.sectors / 2) {
                 out.extend(m.modes(k, count)?);
             }

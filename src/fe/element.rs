@@ -125,7 +125,7 @@ pub fn lagrange_1d(p: usize, x: f64) -> (Vec<f64>, Vec<f64>) {
 
 /// Shape functions of the 2D tensor element at (ξ, η): values, ∂/∂ξ, ∂/∂η.
 /// Local node `j·(p+1) + i` sits at (ξ_i, η_j).
-fn shape_2d(p: usize, xi: f64, eta: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+pub(crate) fn shape_2d(p: usize, xi: f64, eta: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let (nx, dx) = lagrange_1d(p, xi);
     let (ny, dy) = lagrange_1d(p, eta);
     let m = (p + 1) * (p + 1);
@@ -143,15 +143,15 @@ fn shape_2d(p: usize, xi: f64, eta: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
 
 /// Cross-section quantities at one quadrature point: shape values, ∂N/∂r,
 /// ∂N/∂z, radius and `det J` of the (ξ, η) → (r, z) map.
-struct Point2d {
-    n: Vec<f64>,
-    dr: Vec<f64>,
-    dz: Vec<f64>,
-    r: f64,
-    det: f64,
+pub(crate) struct Point2d {
+    pub(crate) n: Vec<f64>,
+    pub(crate) dr: Vec<f64>,
+    pub(crate) dz: Vec<f64>,
+    pub(crate) r: f64,
+    pub(crate) det: f64,
 }
 
-fn point_2d(p: usize, coords: &[[f64; 2]], xi: f64, eta: f64) -> Option<Point2d> {
+pub(crate) fn point_2d(p: usize, coords: &[[f64; 2]], xi: f64, eta: f64) -> Option<Point2d> {
     let (n, dxi, deta) = shape_2d(p, xi, eta);
     let (mut r, mut j11, mut j12, mut j21, mut j22) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for (a, c) in coords.iter().enumerate() {
@@ -176,7 +176,7 @@ fn point_2d(p: usize, coords: &[[f64; 2]], xi: f64, eta: f64) -> Option<Point2d>
 
 /// Adds `w · Bᵀ D B` to the dense symmetric `k` (row-major, `ndof × ndof`),
 /// for B given as rows of 6 strains × ndof.
-fn add_btdb(k: &mut [f64], b: &[[f64; 6]], lam: f64, g: f64, w: f64) {
+pub(crate) fn add_btdb(k: &mut [f64], b: &[[f64; 6]], lam: f64, g: f64, w: f64) {
     let ndof = b.len();
     // D·B column by column
     let db: Vec<[f64; 6]> = b
@@ -208,7 +208,7 @@ fn add_btdb(k: &mut [f64], b: &[[f64; 6]], lam: f64, g: f64, w: f64) {
     }
 }
 
-fn symmetrise(k: &mut [f64], ndof: usize) {
+pub(crate) fn symmetrise(k: &mut [f64], ndof: usize) {
     for i in 0..ndof {
         for j in 0..i {
             k[i * ndof + j] = k[j * ndof + i];

@@ -15,6 +15,7 @@ use crate::fe::assembly::{solve, Damping, Pattern};
 use crate::fe::excitation::Patch;
 use crate::fe::mesh::Mesh2d;
 use crate::fe::periodic::Sector;
+use crate::fe::prestress::PrestressState;
 use crate::fe::Response;
 
 /// The assembled full ring.
@@ -30,7 +31,28 @@ pub struct FullModel<'a> {
 impl<'a> FullModel<'a> {
     /// Assemble N sectors.
     pub fn new(mesh: &'a Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
-        let sector = Sector::new(mesh, sectors, theta_order)?;
+        Self::from_sector(Sector::new(mesh, sectors, theta_order)?)
+    }
+
+    /// [`FullModel::new`] about an inflated state (docs/prestress.md §5.1).
+    pub fn new_prestressed(
+        mesh: &'a Mesh2d,
+        sectors: usize,
+        theta_order: usize,
+        prestress: Option<&PrestressState>,
+    ) -> Result<Self> {
+        Self::from_sector(Sector::new_prestressed(
+            mesh,
+            sectors,
+            theta_order,
+            prestress,
+        )?)
+    }
+
+    /// The N copies of a sector assembled.
+    pub fn from_sector(sector: Sector<'a>) -> Result<Self> {
+        let mesh = sector.mesh;
+        let sectors = sector.sectors;
         let nc = sector.cell_dofs();
         let n = nc * sectors;
         let maps: Vec<_> = (0..mesh.elements.len())

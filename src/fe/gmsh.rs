@@ -5,7 +5,9 @@
 //! quadrilaterals. Physical groups of dimension 1 name boundaries: a name
 //! containing `clamp` or `bead` fixes its nodes (the bead seat); a name
 //! containing `load` or `tread` marks the surface where the excitation patch
-//! may sit. Physical groups of dimension 2 name material regions: a region
+//! may sit; a name containing `pressure` or `inner` marks the carcass's
+//! inner surface, loaded by the inflation pressure (docs/prestress.md §5.1).
+//! Physical groups of dimension 2 name material regions: a region
 //! whose (lower-case) name is a key of the `materials` map gets that
 //! material (the tyre file's `[fe.materials.<group>]` tables), every other
 //! region and any surface element in no group gets the default
@@ -86,6 +88,29 @@ pub fn parse(
     default: Material,
     materials: &BTreeMap<String, Material>,
     order: usize,
+) -> Result<GmshSection> {
+    parse_with(text, path, default, materials, order, true)
+}
+
+/// [`parse`] for a free body (e.g. a free ring for modal checks): neither a
+/// clamped (`bead`) nor a load (`tread`) group is required.
+pub fn parse_free(
+    text: &str,
+    path: &Path,
+    default: Material,
+    materials: &BTreeMap<String, Material>,
+    order: usize,
+) -> Result<GmshSection> {
+    parse_with(text, path, default, materials, order, false)
+}
+
+fn parse_with(
+    text: &str,
+    path: &Path,
+    default: Material,
+    materials: &BTreeMap<String, Material>,
+    order: usize,
+    require_boundaries: bool,
 ) -> Result<GmshSection> {
     let mut l = Lines {
         it: text.lines().enumerate(),
@@ -242,6 +267,7 @@ pub fn parse(
         element_material: Vec::new(),
         materials: vec![default],
         load_edges: Vec::new(),
+        pressure_edges: Vec::new(),
     };
     // material regions: dimension-2 physical groups
     let surface_groups: BTreeSet<String> = names
@@ -329,6 +355,9 @@ pub fn parse(
             if name.contains("load") || name.contains("tread") {
                 mesh.load_edges.push(c.clone());
             }
+            if name.contains("pressure") || name.contains("inner") {
+                mesh.pressure_edges.push(c.clone());
+            }
         }
     }
     // orient elements (Gmsh may number clockwise in the r–z plane)
@@ -345,14 +374,14 @@ pub fn parse(
     }
     mesh.validate()
         .map_err(|e| Error::parse(path, None, e.to_string()))?;
-    if !mesh.clamped.iter().any(|c| *c) {
+    if require_boundaries && !mesh.clamped.iter().any(|c| *c) {
         return Err(Error::parse(
             path,
             None,
             "no clamped boundary: add a physical line group named `bead` (or `clamp`)",
         ));
     }
-    if mesh.load_edges.is_empty() {
+    if require_boundaries && mesh.load_edges.is_empty() {
         return Err(Error::parse(
             path,
             None,

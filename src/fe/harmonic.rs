@@ -20,11 +20,15 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::fe::assembly::{generalized_eigen_real, solve, Damping, DofMap, Pattern};
+use crate::fe::assembly::{
+    generalized_eigen_nonsymmetric, generalized_eigen_real, solve, Damping, DofMap, Pattern,
+};
 use crate::fe::element::{harmonic_element_with, Integration};
 use crate::fe::excitation::{harmonic_patch_load, Patch};
+use crate::fe::geometric::Parts;
 use crate::fe::mesh::Mesh2d;
 use crate::fe::modal::modal_terms;
+use crate::fe::prestress::PrestressState;
 use crate::fe::{Mode, Response, SolveOptions, Solver};
 
 /// Truncation of the harmonic sum.
@@ -57,6 +61,9 @@ pub struct HarmonicModel<'a> {
     pub integration: Integration,
     pattern: Pattern,
     elem_dofs: Vec<Vec<Option<usize>>>,
+    /// Inflation pre-stress (docs/prestress.md §5.1): K_n is then the
+    /// tangent `K + K_σ − L` about it; M_n (the same for every n) cached.
+    prestress: Option<(&'a PrestressState, Vec<f64>)>,
 }
 
 impl<'a> HarmonicModel<'a> {
@@ -91,7 +98,56 @@ impl<'a> HarmonicModel<'a> {
             integration: Integration::SelectiveReduced,
             pattern,
             elem_dofs,
+            prestress: None,
         })
+    }
+
+    /// The model about an inflated state computed on the same mesh
+    /// (docs/prestress.md §5.1): `K_n → K_n + K_σ,n − L_n`.
+    pub fn with_prestress(mut self, state: &'a PrestressState) -> Result<Self> {
+        state.check_mesh(self.mesh)?;
+        self.prestress = None;
+        let (_, m) = self.matrices(0)?;
+        self.prestress = Some((state, m));
+        Ok(self)
+    }
+
+    /// True when every K_n is symmetric (no pre-stress, or a pressure
+    /// surface closed at clamped nodes).
+    pub fn is_symmetric(&self) -> bool {
+        self.prestress
+            .as_ref()
+            .is_none_or(|(s, _)| s.is_symmetric())
+    }
+
+    /// `K_σ,n − L_n` alone on the model's pattern (zero without pre-stress):
+    /// with a linear pre-stress, `K_n(p) − K_n(0)`.
+    pub fn prestress_stiffness(&self, n: usize) -> Result<Vec<f64>> {
+        let mut k = vec![0.0; self.pattern.nnz()];
+        let Some((state, _)) = &self.prestress else {
+            return Ok(k);
+        };
+        for (e, ed) in self.elem_dofs.iter().enumerate() {
+            let ke = state.harmonic_element(self.mesh, e, n as f64, Parts::GEOMETRIC, true)?;
+            self.scatter(ed, &ke, &mut k);
+        }
+        Ok(k)
+    }
+
+    /// Dense row-major [`HarmonicModel::prestress_stiffness`].
+    pub fn dense_prestress_stiffness(&self, n: usize) -> Result<Vec<f64>> {
+        Ok(self.pattern.to_dense(&self.prestress_stiffness(n)?))
+    }
+
+    fn scatter(&self, ed: &[Option<usize>], ke: &[f64], out: &mut [f64]) {
+        let nd = ed.len();
+        for (a, da) in ed.iter().enumerate() {
+            let Some(i) = da else { continue };
+            for (b, db) in ed.iter().enumerate() {
+                let Some(j) = db else { continue };
+                out[self.pattern.position(*i, *j)] += ke[a * nd + b];
+            }
+        }
     }
 
     /// Number of free DOFs per order.
@@ -102,6 +158,14 @@ impl<'a> HarmonicModel<'a> {
     /// `K_n` and `M_n` values on the model's pattern.
     pub fn matrices(&self, n: usize) -> Result<(Vec<f64>, Vec<f64>)> {
         let nnz = self.pattern.nnz();
+        if let Some((state, m)) = &self.prestress {
+            let mut k = vec![0.0; nnz];
+            for (e, ed) in self.elem_dofs.iter().enumerate() {
+                let ke = state.harmonic_element(self.mesh, e, n as f64, Parts::ALL, true)?;
+                self.scatter(ed, &ke, &mut k);
+            }
+            return Ok((k, m.clone()));
+        }
         let (mut k, mut m) = (vec![0.0; nnz], vec![0.0; nnz]);
         for (e, ed) in self.elem_dofs.iter().enumerate() {
             let mat = &self.mesh.materials[self.mesh.element_material[e]];
@@ -153,7 +217,15 @@ impl<'a> HarmonicModel<'a> {
         let nd = self.dofs.count;
         let kd = self.pattern.to_dense(&k);
         let md = self.pattern.to_dense(&m);
-        let (vals, vecs) = generalized_eigen_real(&kd, &md, nd)?;
+        let (vals, vecs) = if self.is_symmetric() {
+            generalized_eigen_real(&kd, &md, nd)?
+        } else {
+            let c = |v: &[f64]| -> Vec<Complex64> {
+                v.iter().map(|x| Complex64::new(*x, 0.0)).collect()
+            };
+            let (vals, v) = generalized_eigen_nonsymmetric(&c(&kd), &c(&md), nd)?;
+            (vals, v.iter().map(|x| x.norm()).collect())
+        };
         let comp = component_of(&self.dofs);
         Ok(vals
             .iter()
@@ -181,6 +253,9 @@ impl<'a> HarmonicModel<'a> {
         options: &HarmonicOptions,
         solve_options: &SolveOptions,
     ) -> Result<Response> {
+        if solve_options.solver == Solver::Modal && !self.is_symmetric() {
+            return Err(unsymmetric_modal());
+        }
         let lambda_cut = solve_options.lambda_cut(frequency_hz);
         let sym = self.pattern.symbolic_lu()?;
         let sym_llt = self.pattern.symbolic_llt()?;
@@ -278,6 +353,13 @@ impl<'a> HarmonicModel<'a> {
             harmonics: used,
         })
     }
+}
+
+/// The modal solver needs symmetric matrices.
+pub(crate) fn unsymmetric_modal() -> Error {
+    Error::Usage(
+        "the pressure surface ends at unclamped nodes (an open cavity), so the pre-stressed stiffness is not symmetric and the modal solver does not apply: use --solver direct".into(),
+    )
 }
 
 /// Component (0 r, 1 θ, 2 z) of each free DOF.

@@ -29,6 +29,10 @@ pub struct Mesh2d {
     /// Boundary edges where a load patch may sit (the tread surface), each
     /// the `p+1` nodes along the edge in order.
     pub load_edges: Vec<Vec<usize>>,
+    /// Boundary edges loaded by the inflation pressure (the carcass's inner
+    /// surface, facing the cavity), each the `p+1` nodes along the edge in
+    /// order; empty when the section has none (docs/prestress.md §5.1).
+    pub pressure_edges: Vec<Vec<usize>>,
 }
 
 impl Mesh2d {
@@ -41,6 +45,7 @@ impl Mesh2d {
             materials,
             clamped: Vec::new(),
             load_edges: Vec::new(),
+            pressure_edges: Vec::new(),
         }
     }
 
@@ -151,7 +156,7 @@ impl Mesh2d {
     }
 
     /// A rectangle `r0 ≤ r ≤ r1`, `z0 ≤ z ≤ z1` with `nr × nz` elements.
-    /// Load edges: the outer face r = r1.
+    /// Load edges: the outer face r = r1; pressure edges: the inner face r = r0.
     #[allow(clippy::too_many_arguments)]
     pub fn rectangle(
         order: usize,
@@ -175,6 +180,8 @@ impl Mesh2d {
                 .map(|b| grid[(ej * order + b) * gu + gu - 1])
                 .collect();
             m.load_edges.push(edge);
+            let inner: Vec<usize> = (0..=order).map(|b| grid[(ej * order + b) * gu]).collect();
+            m.pressure_edges.push(inner);
         }
         m
     }
@@ -526,6 +533,11 @@ impl TyreSection {
             }
         }
         let id = |i: usize, j: usize| i * nl + j;
+        // the inner face (layer 0) from bead to bead carries the inflation pressure
+        for e in 0..ne {
+            mesh.pressure_edges
+                .push((0..=p).map(|a| id(e * p + a, 0)).collect());
+        }
         let mut top_nodes: HashMap<(usize, usize), usize> = HashMap::new();
         for (e, kind) in kinds.iter().enumerate() {
             for l in 0..nt {

@@ -11,6 +11,9 @@
 //! * [`full`]: the N sectors assembled, solved directly (the check).
 //! * [`excitation`]: radial force over a circular patch (default radius
 //!   5 mm) and the patch-averaged radial response.
+//! * [`prestress`]: the inflation pre-stress (docs/prestress.md §5.1): the
+//!   static inflated state (`static_solve`) and the stiffness about it,
+//!   `K + K_σ − L` ([`geometric`]), in every method.
 //!
 //! Damping: `D(ω) = (1 + iη + iωβ)K + (iωα − ω²)M` (paper: α = 14.4 s⁻¹,
 //! β = 8e-5 s). Mobility `Y = iω H`.
@@ -20,11 +23,14 @@ pub mod config;
 pub mod element;
 pub mod excitation;
 pub mod full;
+pub mod geometric;
 pub mod gmsh;
 pub mod harmonic;
 pub mod mesh;
 pub mod modal;
 pub mod periodic;
+pub mod prestress;
+pub(crate) mod static_solve;
 
 use num_complex::Complex64;
 use serde::Serialize;
@@ -34,6 +40,7 @@ pub use config::{FeConfig, Method};
 pub use element::Material;
 pub use excitation::Patch;
 pub use mesh::{Grooves, Mesh2d, TyreSection};
+pub use prestress::{PrestressMethod, PrestressOptions, PrestressState};
 
 /// How each harmonic is solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

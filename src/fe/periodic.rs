@@ -28,13 +28,15 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::fe::assembly::{
-    generalized_eigen_complex, solve, solve_transpose, Damping, DofMap, Pattern,
+    generalized_eigen_complex, generalized_eigen_nonsymmetric, solve, solve_transpose, Damping,
+    DofMap, Pattern,
 };
 use crate::fe::element::sector_element;
 use crate::fe::excitation::{sector_patch_loads, Patch};
-use crate::fe::harmonic::component_of;
+use crate::fe::harmonic::{component_of, unsymmetric_modal};
 use crate::fe::mesh::Mesh2d;
 use crate::fe::modal::modal_terms;
+use crate::fe::prestress::PrestressState;
 use crate::fe::{Mode, Response, SolveOptions, Solver};
 
 /// Element matrices of one sector (shared by the periodic and full models).
@@ -48,14 +50,33 @@ pub struct Sector<'a> {
     pub sectors: usize,
     /// Lagrange order in θ.
     pub theta_order: usize,
-    /// Per cross-section element: (K, M) of the swept element, row-major.
+    /// Per cross-section element: (K, M) of the swept element, row-major
+    /// (K the tangent `K + K_σ − L` about the pre-stress, when there is one).
     pub matrices: Vec<(Vec<f64>, Vec<f64>)>,
+    /// True when the assembled K is symmetric (see
+    /// [`PrestressState::is_symmetric`]).
+    pub symmetric: bool,
 }
 
 impl<'a> Sector<'a> {
     /// Sweep the cross-section over `h = 2π/N`.
     pub fn new(mesh: &'a Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
+        Self::new_prestressed(mesh, sectors, theta_order, None)
+    }
+
+    /// [`Sector::new`] about an inflated state computed on the same mesh
+    /// (docs/prestress.md §5.1): the same stress in every sector (its
+    /// cylindrical components do not change from sector to sector).
+    pub fn new_prestressed(
+        mesh: &'a Mesh2d,
+        sectors: usize,
+        theta_order: usize,
+        prestress: Option<&PrestressState>,
+    ) -> Result<Self> {
         mesh.validate()?;
+        if let Some(s) = prestress {
+            s.check_mesh(mesh)?;
+        }
         if sectors < 2 {
             return Err(Error::parameter("sectors", "need at least 2 sectors"));
         }
@@ -67,8 +88,13 @@ impl<'a> Sector<'a> {
             .into_par_iter()
             .map(|e| {
                 let mat = &mesh.materials[mesh.element_material[e]];
-                sector_element(mesh.order, theta_order, &mesh.element_coords(e), mat, h)
-                    .map_err(|_| Error::Input(format!("FE mesh element {e} is inverted")))
+                let (k, m) =
+                    sector_element(mesh.order, theta_order, &mesh.element_coords(e), mat, h)
+                        .map_err(|_| Error::Input(format!("FE mesh element {e} is inverted")))?;
+                match prestress {
+                    None => Ok((k, m)),
+                    Some(s) => Ok((s.sector_element(mesh, e, theta_order, h)?, m)),
+                }
             })
             .collect::<Result<Vec<_>>>()?;
         let dofs = DofMap::new(mesh);
@@ -81,6 +107,7 @@ impl<'a> Sector<'a> {
             sectors,
             theta_order,
             matrices,
+            symmetric: prestress.is_none_or(|s| s.is_symmetric()),
         })
     }
 
@@ -141,7 +168,27 @@ pub struct PeriodicModel<'a> {
 impl<'a> PeriodicModel<'a> {
     /// Build the reduced pattern and the phase-split matrices.
     pub fn new(mesh: &'a Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
-        let sector = Sector::new(mesh, sectors, theta_order)?;
+        Self::from_sector(Sector::new(mesh, sectors, theta_order)?)
+    }
+
+    /// [`PeriodicModel::new`] about an inflated state (docs/prestress.md §5.1).
+    pub fn new_prestressed(
+        mesh: &'a Mesh2d,
+        sectors: usize,
+        theta_order: usize,
+        prestress: Option<&PrestressState>,
+    ) -> Result<Self> {
+        Self::from_sector(Sector::new_prestressed(
+            mesh,
+            sectors,
+            theta_order,
+            prestress,
+        )?)
+    }
+
+    /// The Bloch-reduced model of a sector.
+    pub fn from_sector(sector: Sector<'a>) -> Result<Self> {
+        let mesh = sector.mesh;
         let n = sector.cell_dofs();
         let maps: Vec<_> = (0..mesh.elements.len())
             .map(|e| sector.local_map(e))
@@ -217,7 +264,11 @@ impl<'a> PeriodicModel<'a> {
         let zero = Complex64::new(0.0, 0.0);
         let kd = self.pattern.to_dense_complex(&self.values(k, one, zero));
         let md = self.pattern.to_dense_complex(&self.values(k, zero, one));
-        let (vals, vecs) = generalized_eigen_complex(&kd, &md, n)?;
+        let (vals, vecs) = if self.sector.symmetric {
+            generalized_eigen_complex(&kd, &md, n)?
+        } else {
+            generalized_eigen_nonsymmetric(&kd, &md, n)?
+        };
         let comp2 = component_of(&self.sector.dofs);
         let nf = self.sector.dofs.count;
         Ok(vals
@@ -248,7 +299,9 @@ impl<'a> PeriodicModel<'a> {
 
     /// Receptance (m/N) at each receiver patch for a unit radial force over
     /// the drive patch: the sum over harmonics k = 0..N/2 (conjugate
-    /// symmetry), each solved directly at every frequency.
+    /// symmetry), each solved directly at every frequency. When the sector's
+    /// K is not symmetric (an open pressure surface), `A_{N−k} ≠ A_kᵀ` and
+    /// every k = 0..N−1 is solved (direct solver only).
     pub fn receptance(
         &self,
         frequency_hz: &[f64],
@@ -258,6 +311,10 @@ impl<'a> PeriodicModel<'a> {
         solve_options: &SolveOptions,
     ) -> Result<Response> {
         let nsec = self.sector.sectors;
+        let symmetric = self.sector.symmetric;
+        if solve_options.solver == Solver::Modal && !symmetric {
+            return Err(unsymmetric_modal());
+        }
         let lambda_cut = solve_options.lambda_cut(frequency_hz);
         let sym = self.pattern.symbolic_lu()?;
         let sym_llt = self.pattern.symbolic_llt()?;
@@ -267,13 +324,17 @@ impl<'a> PeriodicModel<'a> {
             .map(|r| self.sector.cell_loads(r))
             .collect::<Result<_>>()?;
         let same: Vec<bool> = receivers.iter().map(|r| r == drive).collect();
-        let ks: Vec<usize> = (0..=nsec / 2).collect();
+        let ks: Vec<usize> = if symmetric {
+            (0..=nsec / 2).collect()
+        } else {
+            (0..nsec).collect()
+        };
         let per_k: Vec<Vec<Vec<Complex64>>> = ks
             .par_iter()
             .map(|&k| -> Result<Vec<Vec<Complex64>>> {
                 let fh = self.hat(&fl, k);
                 let rh: Vec<Vec<Complex64>> = rl.iter().map(|r| self.hat(r, k)).collect();
-                let paired = k != 0 && 2 * k != nsec;
+                let paired = symmetric && k != 0 && 2 * k != nsec;
                 let mut out =
                     vec![vec![Complex64::new(0.0, 0.0); frequency_hz.len()]; receivers.len()];
                 if solve_options.solver == Solver::Modal {
