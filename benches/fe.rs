@@ -2,7 +2,10 @@
 //! with the periodic model over 500 frequencies (20–2000 Hz), the periodic
 //! model's per-frequency direct cost, and the full model on the same
 //! cross-section at small N (its cost per frequency grows with N; the report
-//! extrapolates to the periodic model's N).
+//! extrapolates to the periodic model's N). The inflation pre-stress
+//! (docs/prestress.md §5.1, the tyre file's 2 bar): the static solve alone,
+//! and one periodic sweep with and without it, model construction included
+//! in both.
 
 use std::path::Path;
 use std::time::Duration;
@@ -10,7 +13,9 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, Criterion};
 use tyrefit::fe::full::FullModel;
 use tyrefit::fe::periodic::PeriodicModel;
-use tyrefit::fe::{FeConfig, SolveOptions, Solver};
+use tyrefit::fe::{
+    FeConfig, PrestressMethod, PrestressOptions, PrestressState, SolveOptions, Solver,
+};
 use tyrefit::tyre::TyreDescription;
 
 fn config() -> FeConfig {
@@ -37,6 +42,44 @@ fn bench(c: &mut Criterion) {
                 .expect("solve")
         })
     });
+    let nsec2 = nsec;
+    g.bench_function(
+        format!("periodic_modal_N{nsec2}_500_frequencies_with_assembly"),
+        |b| {
+            b.iter(|| {
+                PeriodicModel::new(&mesh, nsec2, 2)
+                    .expect("periodic")
+                    .receptance(&freqs, &drive, rec, &cfg.damping, &cfg.solve)
+                    .expect("solve")
+            })
+        },
+    );
+    for method in [PrestressMethod::Nonlinear, PrestressMethod::Linear] {
+        let opts = PrestressOptions {
+            method,
+            ..cfg.prestress
+        };
+        let bar = cfg.pressure_pa / 1e5;
+        g.bench_function(
+            format!("prestress_{}_{bar}bar_static_solve", method.name()),
+            |b| b.iter(|| PrestressState::solve(&mesh, cfg.pressure_pa, &opts).expect("static")),
+        );
+        g.bench_function(
+            format!(
+                "periodic_modal_N{nsec2}_500_frequencies_with_assembly_prestress_{}_{bar}bar",
+                method.name()
+            ),
+            |b| {
+                b.iter(|| {
+                    let s = PrestressState::solve(&mesh, cfg.pressure_pa, &opts).expect("static");
+                    PeriodicModel::new_prestressed(&mesh, nsec2, 2, Some(&s))
+                        .expect("periodic")
+                        .receptance(&freqs, &drive, rec, &cfg.damping, &cfg.solve)
+                        .expect("solve")
+                })
+            },
+        );
+    }
     let direct = SolveOptions {
         solver: Solver::Direct,
         ..cfg.solve

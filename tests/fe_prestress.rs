@@ -496,3 +496,373 @@ fn linear_and_nonlinear_agree_as_the_pressure_vanishes() {
         assert!((c2 - c1).abs() < 0.1 * c1.abs(), "n = {n}: {c1} then {c2}");
     }
 }
+
+const DIRECT: tyrefit::fe::SolveOptions = tyrefit::fe::SolveOptions {
+    solver: tyrefit::fe::Solver::Direct,
+    cutoff_factor: 2.5,
+};
+
+fn rel(a: num_complex::Complex64, b: num_complex::Complex64) -> f64 {
+    (a - b).norm() / b.norm()
+}
+
+#[test]
+fn periodic_equals_full_with_prestress_on_24_sectors() {
+    use tyrefit::fe::full::FullModel;
+    use tyrefit::fe::periodic::PeriodicModel;
+    use tyrefit::fe::{Damping, Patch};
+    // a still coarser section (8 elements) keeps the full LU of 24 sectors cheap
+    let mesh = tyrefit::fe::TyreSection {
+        tread_element_m: 0.06,
+        sidewall_elements: 2,
+        tread_thickness_m: 0.010,
+        ..Default::default()
+    }
+    .mesh()
+    .unwrap();
+    let st = state(&mesh, 2e5, PrestressMethod::Nonlinear);
+    let drive = Patch::drive(0.02);
+    let rec = Patch {
+        theta_rad: 0.5,
+        z_m: 0.01,
+        radius_m: 0.02,
+    };
+    let d = Damping::default();
+    let f = [60.0, 400.0];
+    let p = PeriodicModel::new_prestressed(&mesh, 24, 2, Some(&st)).unwrap();
+    let full = FullModel::new_prestressed(&mesh, 24, 2, Some(&st)).unwrap();
+    println!(
+        "periodic {} DOFs per harmonic, full {} DOFs",
+        p.dof_count(),
+        full.dof_count()
+    );
+    let a = p
+        .receptance(&f, &drive, &[drive, rec], &d, &DIRECT)
+        .unwrap();
+    let b = full.receptance(&f, &drive, &[drive, rec], &d).unwrap();
+    let unstressed = PeriodicModel::new(&mesh, 24, 2)
+        .unwrap()
+        .receptance(&f, &drive, &[drive], &d, &DIRECT)
+        .unwrap();
+    for r in 0..2 {
+        for (i, fr) in f.iter().enumerate() {
+            let e = rel(a.receptance[r][i], b.receptance[r][i]);
+            assert!(e < 1e-8, "receiver {r}, {fr} Hz: {e:e}");
+        }
+    }
+    // and the pre-stress changes the answer (a test that would pass without it is no test)
+    for i in 0..f.len() {
+        assert!(rel(unstressed.receptance[0][i], a.receptance[0][i]) > 0.05);
+    }
+}
+
+#[test]
+fn closed_cavity_load_stiffness_is_symmetric_and_an_open_one_is_not() {
+    let asym = |k: &[f64], nd: usize| -> f64 {
+        let mut d = 0.0f64;
+        for i in 0..nd {
+            for j in 0..nd {
+                d = d.max((k[i * nd + j] - k[j * nd + i]).abs());
+            }
+        }
+        d
+    };
+    let maxabs = |k: &[f64]| k.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    // L alone: (K_σ − L) − K_σ
+    let l_of = |mesh: &Mesh2d, s: &PrestressState, n: usize| -> Vec<f64> {
+        let with = HarmonicModel::new(mesh).unwrap().with_prestress(s).unwrap();
+        let no_l = s.without_load_stiffness();
+        let without = HarmonicModel::new(mesh)
+            .unwrap()
+            .with_prestress(&no_l)
+            .unwrap();
+        let a = with.dense_prestress_stiffness(n).unwrap();
+        let b = without.dense_prestress_stiffness(n).unwrap();
+        a.iter().zip(&b).map(|(x, y)| y - x).collect()
+    };
+    let tyre = coarse_tyre();
+    for method in [PrestressMethod::Linear, PrestressMethod::Nonlinear] {
+        let s = state(&tyre, 2e5, method);
+        let h = HarmonicModel::new(&tyre)
+            .unwrap()
+            .with_prestress(&s)
+            .unwrap();
+        assert!(h.is_symmetric());
+        let nd = h.dof_count();
+        for n in [0usize, 1, 2, 7] {
+            let l = l_of(&tyre, &s, n);
+            let (k, _) = h.dense_matrices(n).unwrap();
+            println!(
+                "tyre {}, n = {n}: ‖L − Lᵀ‖/‖L‖ = {:.2e}, ‖K_T − K_Tᵀ‖/‖K_T‖ = {:.2e}",
+                method.name(),
+                asym(&l, nd) / maxabs(&l),
+                asym(&k, nd) / maxabs(&k)
+            );
+            assert!(maxabs(&l) > 0.0);
+            assert!(asym(&l, nd) < 1e-12 * maxabs(&l), "n = {n}");
+            assert!(asym(&k, nd) < 1e-13 * maxabs(&k), "n = {n}");
+        }
+    }
+    // a band clamped at z = −3 cm only, pressure on its inner face: the
+    // surface ends at free nodes (z = +3 cm) and L is not symmetric there
+    let mut band = Mesh2d::rectangle(2, 0.25, 0.262, -0.03, 0.03, 1, 3, ring_material());
+    for (i, x) in band.nodes.iter().enumerate() {
+        if (x[1] + 0.03).abs() < 1e-12 {
+            band.clamped[i] = true;
+        }
+    }
+    let s = state(&band, 1e5, PrestressMethod::Linear);
+    let h = HarmonicModel::new(&band)
+        .unwrap()
+        .with_prestress(&s)
+        .unwrap();
+    assert!(!h.is_symmetric());
+    let l = l_of(&band, &s, 2);
+    let a = asym(&l, h.dof_count()) / maxabs(&l);
+    println!("open band, n = 2: ‖L − Lᵀ‖/‖L‖ = {a:.2e}");
+    assert!(a > 1e-3);
+}
+
+#[test]
+fn open_pressure_surface_periodic_equals_full_and_modal_is_refused() {
+    use tyrefit::fe::full::FullModel;
+    use tyrefit::fe::periodic::PeriodicModel;
+    use tyrefit::fe::{Damping, Patch, SolveOptions};
+    let mut band = Mesh2d::rectangle(2, 0.25, 0.262, -0.03, 0.03, 1, 2, ring_material());
+    for (i, x) in band.nodes.iter().enumerate() {
+        if (x[1] + 0.03).abs() < 1e-12 {
+            band.clamped[i] = true;
+        }
+    }
+    let s = state(&band, 1e5, PrestressMethod::Nonlinear);
+    let drive = Patch::drive(0.012);
+    let rec = Patch {
+        theta_rad: 0.7,
+        z_m: 0.008,
+        radius_m: 0.012,
+    };
+    let d = Damping::default();
+    let f = [40.0, 250.0, 900.0];
+    for n in [6usize, 7] {
+        let p = PeriodicModel::new_prestressed(&band, n, 2, Some(&s)).unwrap();
+        let full = FullModel::new_prestressed(&band, n, 2, Some(&s)).unwrap();
+        let a = p
+            .receptance(&f, &drive, &[drive, rec], &d, &DIRECT)
+            .unwrap();
+        let b = full.receptance(&f, &drive, &[drive, rec], &d).unwrap();
+        for r in 0..2 {
+            for (i, fr) in f.iter().enumerate() {
+                let e = rel(a.receptance[r][i], b.receptance[r][i]);
+                assert!(e < 1e-8, "N = {n}, receiver {r}, {fr} Hz: {e:e}");
+            }
+        }
+        let e = p
+            .receptance(&f, &drive, &[drive], &d, &SolveOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--solver direct"), "{e}");
+    }
+}
+
+#[test]
+fn periodic_modes_converge_to_harmonic_with_prestress() {
+    use tyrefit::fe::periodic::PeriodicModel;
+    let mesh = coarse_tyre();
+    let st = state(&mesh, 2e5, PrestressMethod::Nonlinear);
+    let h = HarmonicModel::new(&mesh)
+        .unwrap()
+        .with_prestress(&st)
+        .unwrap();
+    for k in [2usize, 4] {
+        let fh = h.modes(k, 1).unwrap()[0].frequency_hz;
+        let errs: Vec<f64> = [12usize, 24, 48]
+            .iter()
+            .map(|&n| {
+                let p = PeriodicModel::new_prestressed(&mesh, n, 2, Some(&st)).unwrap();
+                (p.modes(k, 1).unwrap()[0].frequency_hz - fh).abs() / fh
+            })
+            .collect();
+        println!("k = {k}: harmonic {fh:.4} Hz, periodic relative errors {errs:?}");
+        for w in errs.windows(2) {
+            let rate = (w[0] / w[1]).log2();
+            assert!(rate > 3.5, "k = {k}: convergence rate {rate}");
+        }
+    }
+}
+
+#[test]
+fn hoop_force_balances_the_pressure() {
+    // free ring: ∫σ_θθ dA = p × (loaded length × radius) on the base
+    // configuration, exactly (the weak form with δu_r = 1)
+    let mesh = ring(2, 2);
+    for method in [PrestressMethod::Linear, PrestressMethod::Nonlinear] {
+        let s = state(&mesh, 2e5, method);
+        // p ∫ r dz along the loaded face of the base configuration
+        let (gx, gw) = tyrefit::fe::element::gauss(3);
+        let mut expected = 0.0;
+        for e in &mesh.pressure_edges {
+            for (&xi, &w) in gx.iter().zip(&gw) {
+                let (n, d) = tyrefit::fe::element::lagrange_1d(2, xi);
+                let (mut r, mut dz) = (0.0, 0.0);
+                for (a, &node) in e.iter().enumerate() {
+                    r += n[a] * s.coords_m[node][0];
+                    dz += d[a] * s.coords_m[node][1];
+                }
+                expected += 2e5 * w * r * dz.abs();
+            }
+        }
+        let got = s.hoop_force_n(&mesh);
+        println!(
+            "{}: hoop force {got:.6} N, p R_i b = {expected:.6} N",
+            method.name()
+        );
+        assert!((got / expected - 1.0).abs() < 1e-9, "{got} vs {expected}");
+    }
+}
+
+#[test]
+fn a_vanishing_pressure_tends_to_the_unstressed_model() {
+    use tyrefit::fe::periodic::PeriodicModel;
+    use tyrefit::fe::{Damping, Patch};
+    let mesh = coarse_tyre();
+    let drive = Patch::drive(0.012);
+    let f = [80.0, 300.0];
+    let d = Damping::default();
+    let base = PeriodicModel::new(&mesh, 12, 2)
+        .unwrap()
+        .receptance(&f, &drive, &[drive], &d, &DIRECT)
+        .unwrap();
+    for method in [PrestressMethod::Linear, PrestressMethod::Nonlinear] {
+        let mut prev = f64::INFINITY;
+        for p in [1.0, 1e-2] {
+            let s = state(&mesh, p, method);
+            let a = PeriodicModel::new_prestressed(&mesh, 12, 2, Some(&s))
+                .unwrap()
+                .receptance(&f, &drive, &[drive], &d, &DIRECT)
+                .unwrap();
+            let e = (0..f.len())
+                .map(|i| rel(a.receptance[0][i], base.receptance[0][i]))
+                .fold(0.0, f64::max);
+            println!(
+                "{} p = {p} Pa: largest relative change {e:.3e}",
+                method.name()
+            );
+            assert!(e < 1e-4 * p.max(1e-2) && e < prev / 50.0);
+            prev = e;
+        }
+    }
+}
+
+mod cli {
+    use assert_cmd::Command;
+
+    const COARSE: &str = r#"
+name = "coarse test tyre"
+[geometry]
+rim_radius_m = 0.1651
+section_width_m = 0.165
+sidewall_height_m = 0.1155
+tread_thickness_m = 0.010
+[material]
+young_pa = 80e6
+poisson = 0.49
+density_kg_m3 = 1100.0
+[fe]
+tread_element_m = 0.03
+sidewall_elements = 3
+sectors = 12
+max_order = 12
+harmonic_tolerance = 0.0
+patch_radius_m = 0.012
+"#;
+
+    fn run(tyre: &str, extra: &[&str]) -> (String, String, String) {
+        let dir = tempfile::tempdir().unwrap();
+        let t = dir.path().join("t.toml");
+        std::fs::write(&t, tyre).unwrap();
+        let out = dir.path().join("fe.csv");
+        let o = Command::cargo_bin("tyrefit")
+            .unwrap()
+            .args(["fe", "--tyre", t.to_str().unwrap(), "--method", "harmonic"])
+            .args(["--freq", "50:450:100", "--out", out.to_str().unwrap()])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let modes = std::fs::read_to_string(dir.path().join("fe.modes.csv")).unwrap_or_default();
+        (
+            std::fs::read_to_string(&out).unwrap(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+            modes,
+        )
+    }
+
+    fn rows(csv: &str) -> Vec<&str> {
+        csv.lines()
+            .filter(|l| l.starts_with(|c: char| c.is_ascii_digit()))
+            .collect()
+    }
+
+    #[test]
+    fn pressure_from_the_tyre_file_is_applied_and_recorded() {
+        let inflated = format!("{COARSE}[rig]\npressure_pa = 2.0e5\n");
+        let (csv, err, modes) = run(&inflated, &["--modes", "--modes-max-order", "1"]);
+        assert!(csv.contains("# pressure_pa: 200000\n"), "{csv}");
+        assert!(
+            csv.contains("# pressure_source: [rig] pressure_pa of "),
+            "{csv}"
+        );
+        assert!(csv.contains("# prestress: nonlinear (neo-Hookean"), "{csv}");
+        assert!(err.contains("inflation pre-stress at 200000 Pa"), "{err}");
+        assert!(modes.starts_with(
+            "order,index,frequency_hz,share_r,share_theta,share_z,pressure_pa,prestress\n"
+        ));
+        assert!(
+            modes.lines().nth(1).unwrap().ends_with(",200000,nonlinear"),
+            "{modes}"
+        );
+        // --pressure-pa 0 is today's (unstressed) model exactly
+        let (zero, _, _) = run(&inflated, &["--pressure-pa", "0"]);
+        let (plain, _, _) = run(COARSE, &[]);
+        assert!(zero.contains("# pressure_pa: 0\n") && zero.contains("# prestress: none"));
+        assert_eq!(rows(&zero), rows(&plain));
+        assert_ne!(rows(&csv), rows(&plain));
+        // [fe] pressure_pa overrides [rig]; --prestress linear is recorded
+        let fe_p = COARSE.replace("[fe]\n", "[fe]\npressure_pa = 1.0e5\n");
+        let (lin, _, _) = run(
+            &format!("{fe_p}[rig]\npressure_pa = 2.0e5\n"),
+            &["--prestress", "linear"],
+        );
+        assert!(lin.contains("# pressure_pa: 100000\n") && lin.contains("# prestress: linear"));
+        assert!(lin.contains("# pressure_source: [fe] pressure_pa of "));
+    }
+
+    #[test]
+    fn bad_pressure_settings_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let t = dir.path().join("t.toml");
+        let out = dir.path().join("fe.csv");
+        let fe = |tyre: &str, extra: &[&str]| {
+            std::fs::write(&t, tyre).unwrap();
+            let o = Command::cargo_bin("tyrefit")
+                .unwrap()
+                .args(["fe", "--tyre", t.to_str().unwrap(), "--method", "harmonic"])
+                .args(["--freq", "50:450:100", "--out", out.to_str().unwrap()])
+                .args(extra)
+                .output()
+                .unwrap();
+            assert_eq!(o.status.code(), Some(2));
+            String::from_utf8_lossy(&o.stderr).into_owned()
+        };
+        let e = fe(COARSE, &["--pressure-pa", "-1"]);
+        assert!(e.contains("--pressure-pa -1"), "{e}");
+        let e = fe(
+            &COARSE.replace("[fe]\n", "[fe]\nprestress = \"quadratic\"\n"),
+            &[],
+        );
+        assert!(e.contains("[fe] prestress") && e.contains("t.toml"), "{e}");
+        let e = fe(&COARSE.replace("[fe]\n", "[fe]\npressure_pa = -3\n"), &[]);
+        assert!(e.contains("[fe] pressure_pa"), "{e}");
+        assert!(!out.exists());
+    }
+}
