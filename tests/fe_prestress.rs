@@ -231,6 +231,10 @@ fn free_thin_ring_within_three_percent_and_rigid_modes_at_zero_hz() {
             // in-plane translation and out-of-plane tilt
             for n in [0, 1] {
                 let m = h.modes(n, 3).unwrap();
+                println!(
+                    "{what}, n = {n}: rigid modes at {:.1e} and {:.1e} Hz, next {:.2} Hz",
+                    m[0].frequency_hz, m[1].frequency_hz, m[2].frequency_hz
+                );
                 assert!(
                     m[0].frequency_hz < 0.01 && m[1].frequency_hz < 0.01,
                     "{what}, n = {n}: rigid modes at {} and {} Hz",
@@ -864,5 +868,30 @@ patch_radius_m = 0.012
         let e = fe(&COARSE.replace("[fe]\n", "[fe]\npressure_pa = -3\n"), &[]);
         assert!(e.contains("[fe] pressure_pa"), "{e}");
         assert!(!out.exists());
+    }
+}
+
+#[test]
+fn the_tyre_inflates_outward_with_a_tensioned_tread() {
+    let mesh = coarse_tyre();
+    // outer tread-centre node (largest r at z = 0)
+    let centre = (0..mesh.node_count())
+        .filter(|&i| mesh.nodes[i][1].abs() < 1e-9)
+        .max_by(|&a, &b| mesh.nodes[a][0].total_cmp(&mesh.nodes[b][0]))
+        .unwrap();
+    for method in [PrestressMethod::Linear, PrestressMethod::Nonlinear] {
+        let s = state(&mesh, 2e5, method);
+        let u = s.displacement_m[centre];
+        println!(
+            "{}: tread centre moves {:.3} mm radially, {:.1e} mm axially; hoop force {:.0} N",
+            method.name(),
+            1e3 * u[0],
+            1e3 * u[1],
+            s.hoop_force_n(&mesh)
+        );
+        assert!(u[0] > 1e-3, "{}: {u:?}", method.name());
+        // the symmetric section stays symmetric
+        assert!(u[1].abs() < 1e-9 * u[0]);
+        assert!(s.hoop_force_n(&mesh) > 0.0);
     }
 }
