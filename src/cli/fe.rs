@@ -155,6 +155,10 @@ pub fn run(args: &Args) -> Result<()> {
             config.prestress.method.name()
         );
     }
+    if args.method == Method::Full {
+        // refuse a model too large to factorise before the static solve
+        fe::config::check_full_size(&mesh, config.sectors, config.theta_order)?;
+    }
     let command = command_line();
     let started = std::time::Instant::now();
     let state = config.prestress_state(&mesh)?;

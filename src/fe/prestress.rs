@@ -221,7 +221,7 @@ impl PrestressState {
         }
         if mesh.pressure_edges.is_empty() {
             return Err(Error::Input(
-                "FE pre-stress: the section has no pressure surface (a Gmsh mesh needs a physical line group named `pressure` or `inner` on the carcass's inner face)".into(),
+                format!("FE pre-stress at {pressure_pa} Pa: the section has no pressure surface (a Gmsh mesh needs a physical line group named `pressure` or `inner` on the carcass's inner face; pressure 0 gives the unstressed model)"),
             ));
         }
         let edges = pressure_edges(mesh)?;
