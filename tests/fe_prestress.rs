@@ -895,3 +895,59 @@ fn the_tyre_inflates_outward_with_a_tensioned_tread() {
         assert!(s.hoop_force_n(&mesh) > 0.0);
     }
 }
+
+#[test]
+fn linear_stress_of_a_free_ring_is_lames_thick_cylinder() {
+    // internal pressure on an open-ended cylinder: σ_rr = A − B/r²,
+    // σ_θθ = A + B/r², σ_zz = σ_rz = 0 (exact for free ends), A = p a²/(b² − a²),
+    // B = p a² b²/(b² − a²); the Cauchy stress at the Gauss points against it
+    let p = 2e5;
+    let (a, b) = (R_MEAN - H / 2.0, R_MEAN + H / 2.0);
+    let big_a = p * a * a / (b * b - a * a);
+    let big_b = big_a * b * b;
+    let mut prev = f64::INFINITY;
+    for nr in [1usize, 2, 4] {
+        let mesh = ring(nr, 2);
+        let s = state(&mesh, p, PrestressMethod::Linear);
+        let (gx, _) = tyrefit::fe::element::gauss(3);
+        let mut err = 0.0f64;
+        for e in 0..mesh.elements.len() {
+            let sig = s.cauchy_stress(&mesh, e).unwrap();
+            let x = mesh.element_coords(e);
+            let mut k = 0;
+            for &xi in &gx {
+                for &eta in &gx {
+                    let (nx, _) = tyrefit::fe::element::lagrange_1d(2, xi);
+                    let (ny, _) = tyrefit::fe::element::lagrange_1d(2, eta);
+                    let mut r = 0.0;
+                    for j in 0..3 {
+                        for i in 0..3 {
+                            r += nx[i] * ny[j] * x[3 * j + i][0];
+                        }
+                    }
+                    let exact = [
+                        big_a - big_b / (r * r),
+                        big_a + big_b / (r * r),
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                    ];
+                    for c in 0..6 {
+                        err = err.max((sig[k][c] - exact[c]).abs());
+                    }
+                    k += 1;
+                }
+            }
+        }
+        let rel = err / (big_a + big_b / (a * a));
+        println!(
+            "{nr} element(s) through the thickness: largest stress error {:.3e} of σ_θθ(a)",
+            rel
+        );
+        // second order in the element size (quadratic elements)
+        assert!(rel < prev / 3.5, "{nr}: {rel} after {prev}");
+        prev = rel;
+    }
+    assert!(prev < 5e-5);
+}

@@ -30,7 +30,7 @@ use crate::fe::geometric::{
     ElementState, Parts,
 };
 use crate::fe::mesh::Mesh2d;
-use crate::fe::static_solve::Axisymmetric;
+use crate::fe::static_solve::{point_states, Axisymmetric, Law};
 
 /// How the static inflated state is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -430,6 +430,31 @@ impl PrestressState {
             }
         }
         Ok(k)
+    }
+
+    /// The Cauchy stress σ⁰ of element e at its (p+1)² Gauss points
+    /// (Voigt rr, θθ, zz, rθ, θz, rz, Pa; point `ix·(p+1) + iy`): the shear
+    /// part as stored plus the volumetric part evaluated at the same points
+    /// (the dynamics integrate it at the p-point rule, as K).
+    pub fn cauchy_stress(&self, mesh: &Mesh2d, e: usize) -> Result<Vec<[f64; 6]>> {
+        let p = mesh.order;
+        let law = match self.method {
+            PrestressMethod::Linear => Law::Linear,
+            PrestressMethod::Nonlinear => Law::NeoHookean,
+        };
+        let vol = point_states(mesh, e, &self.displacement_m, law, &[(p + 1, false)])?;
+        Ok(self.elements[e]
+            .full
+            .iter()
+            .zip(&vol[0])
+            .map(|(a, b)| {
+                let mut s = a.stress_pa;
+                for (x, y) in s.iter_mut().zip(&b.stress_pa) {
+                    *x += y;
+                }
+                s
+            })
+            .collect())
     }
 
     /// Hoop force `∫ σ_θθ dA` over the section (both quadrature rules), N:

@@ -191,94 +191,8 @@ impl<'a> Axisymmetric<'a> {
 
     /// The state of element e at displacement u under `law`.
     fn element_state(&self, e: usize, u: &[[f64; 2]], law: Law) -> Result<ElementState> {
-        let mesh = self.mesh;
-        let p = mesh.order;
-        let conn = &mesh.elements[e];
-        let x0 = mesh.element_coords(e);
-        let (lam, g) = mesh.materials[mesh.element_material[e]].lame();
-        let bad = || {
-            Error::Input(format!(
-                "FE pre-stress: element {e} inverts under the inflation pressure (J ≤ 0)"
-            ))
-        };
-        let mut rules = Vec::with_capacity(2);
-        for (npts, shear) in [(p + 1, true), (p.max(1), false)] {
-            let (gx, _) = gauss(npts);
-            let mut pts = Vec::with_capacity(npts * npts);
-            for &xi in &gx {
-                for &eta in &gx {
-                    let pt = point_2d(p, &x0, xi, eta).ok_or_else(bad)?;
-                    // reference gradients of u (cylindrical, axisymmetric)
-                    let (mut urr, mut urz, mut uzr, mut uzz, mut ur) = (0.0, 0.0, 0.0, 0.0, 0.0);
-                    for (a, &node) in conn.iter().enumerate() {
-                        let [vr, vz] = u[node];
-                        urr += pt.dr[a] * vr;
-                        urz += pt.dz[a] * vr;
-                        uzr += pt.dr[a] * vz;
-                        uzz += pt.dz[a] * vz;
-                        ur += pt.n[a] * vr;
-                    }
-                    pts.push(match law {
-                        Law::Linear => {
-                            let eps = [urr, ur / pt.r, uzz, urz + uzr];
-                            if shear {
-                                PointState {
-                                    lame_pa: [0.0, g],
-                                    stress_pa: [
-                                        2.0 * g * eps[0],
-                                        2.0 * g * eps[1],
-                                        2.0 * g * eps[2],
-                                        0.0,
-                                        0.0,
-                                        g * eps[3],
-                                    ],
-                                }
-                            } else {
-                                let t = lam * (eps[0] + eps[1] + eps[2]);
-                                PointState {
-                                    lame_pa: [lam, 0.0],
-                                    stress_pa: [t, t, t, 0.0, 0.0, 0.0],
-                                }
-                            }
-                        }
-                        Law::NeoHookean => {
-                            // F = I + ∇u (cylindrical; F_θθ = 1 + u_r/R); J − 1 and
-                            // b − I formed without cancellation (λ ≫ G amplifies
-                            // rounding in J − 1)
-                            let t = ur / pt.r;
-                            let d2 = urr + uzz + urr * uzz - urz * uzr;
-                            let jm1 = d2 + t + t * d2;
-                            let j = 1.0 + jm1;
-                            if !(j > 0.0 && 1.0 + t > 0.0 && j.is_finite()) {
-                                return Err(bad());
-                            }
-                            if shear {
-                                let c = g / j;
-                                PointState {
-                                    lame_pa: [0.0, c],
-                                    stress_pa: [
-                                        c * (urr * (2.0 + urr) + urz * urz),
-                                        c * (t * (2.0 + t)),
-                                        c * (uzr * uzr + uzz * (2.0 + uzz)),
-                                        0.0,
-                                        0.0,
-                                        c * ((1.0 + urr) * uzr + urz * (1.0 + uzz)),
-                                    ],
-                                }
-                            } else {
-                                let lnj = jm1.ln_1p();
-                                let s = lam * lnj / j;
-                                PointState {
-                                    lame_pa: [lam / j, -s],
-                                    stress_pa: [s, s, s, 0.0, 0.0, 0.0],
-                                }
-                            }
-                        }
-                    });
-                }
-            }
-            rules.push(pts);
-        }
+        let p = self.mesh.order;
+        let mut rules = point_states(self.mesh, e, u, law, &[(p + 1, true), (p.max(1), false)])?;
         let reduced = rules.pop().unwrap_or_default();
         let full = rules.pop().unwrap_or_default();
         Ok(ElementState { full, reduced })
@@ -484,6 +398,106 @@ impl<'a> Axisymmetric<'a> {
             steps,
         })
     }
+}
+
+/// Tangent moduli and Cauchy stress of element e of `mesh` at displacement
+/// u under `law`, at the Gauss points of each `(points per direction, shear
+/// part?)` rule (shear part: the G terms; otherwise the λ terms).
+pub(crate) fn point_states(
+    mesh: &Mesh2d,
+    e: usize,
+    u: &[[f64; 2]],
+    law: Law,
+    rules_wanted: &[(usize, bool)],
+) -> Result<Vec<Vec<PointState>>> {
+    let p = mesh.order;
+    let conn = &mesh.elements[e];
+    let x0 = mesh.element_coords(e);
+    let (lam, g) = mesh.materials[mesh.element_material[e]].lame();
+    let bad = || {
+        Error::Input(format!(
+            "FE pre-stress: element {e} inverts under the inflation pressure (J ≤ 0)"
+        ))
+    };
+    let mut rules = Vec::with_capacity(rules_wanted.len());
+    for &(npts, shear) in rules_wanted {
+        let (gx, _) = gauss(npts);
+        let mut pts = Vec::with_capacity(npts * npts);
+        for &xi in &gx {
+            for &eta in &gx {
+                let pt = point_2d(p, &x0, xi, eta).ok_or_else(bad)?;
+                // reference gradients of u (cylindrical, axisymmetric)
+                let (mut urr, mut urz, mut uzr, mut uzz, mut ur) = (0.0, 0.0, 0.0, 0.0, 0.0);
+                for (a, &node) in conn.iter().enumerate() {
+                    let [vr, vz] = u[node];
+                    urr += pt.dr[a] * vr;
+                    urz += pt.dz[a] * vr;
+                    uzr += pt.dr[a] * vz;
+                    uzz += pt.dz[a] * vz;
+                    ur += pt.n[a] * vr;
+                }
+                pts.push(match law {
+                    Law::Linear => {
+                        let eps = [urr, ur / pt.r, uzz, urz + uzr];
+                        if shear {
+                            PointState {
+                                lame_pa: [0.0, g],
+                                stress_pa: [
+                                    2.0 * g * eps[0],
+                                    2.0 * g * eps[1],
+                                    2.0 * g * eps[2],
+                                    0.0,
+                                    0.0,
+                                    g * eps[3],
+                                ],
+                            }
+                        } else {
+                            let t = lam * (eps[0] + eps[1] + eps[2]);
+                            PointState {
+                                lame_pa: [lam, 0.0],
+                                stress_pa: [t, t, t, 0.0, 0.0, 0.0],
+                            }
+                        }
+                    }
+                    Law::NeoHookean => {
+                        // F = I + ∇u (cylindrical; F_θθ = 1 + u_r/R); J − 1 and
+                        // b − I formed without cancellation (λ ≫ G amplifies
+                        // rounding in J − 1)
+                        let t = ur / pt.r;
+                        let d2 = urr + uzz + urr * uzz - urz * uzr;
+                        let jm1 = d2 + t + t * d2;
+                        let j = 1.0 + jm1;
+                        if !(j > 0.0 && 1.0 + t > 0.0 && j.is_finite()) {
+                            return Err(bad());
+                        }
+                        if shear {
+                            let c = g / j;
+                            PointState {
+                                lame_pa: [0.0, c],
+                                stress_pa: [
+                                    c * (urr * (2.0 + urr) + urz * urz),
+                                    c * (t * (2.0 + t)),
+                                    c * (uzr * uzr + uzz * (2.0 + uzz)),
+                                    0.0,
+                                    0.0,
+                                    c * ((1.0 + urr) * uzr + urz * (1.0 + uzz)),
+                                ],
+                            }
+                        } else {
+                            let lnj = jm1.ln_1p();
+                            let s = lam * lnj / j;
+                            PointState {
+                                lame_pa: [lam / j, -s],
+                                stress_pa: [s, s, s, 0.0, 0.0, 0.0],
+                            }
+                        }
+                    }
+                });
+            }
+        }
+        rules.push(pts);
+    }
+    Ok(rules)
 }
 
 #[cfg(test)]
