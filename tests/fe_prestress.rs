@@ -664,7 +664,7 @@ fn open_pressure_surface_periodic_equals_full_and_modal_is_refused() {
             .receptance(&f, &drive, &[drive], &d, &SolveOptions::default())
             .unwrap_err()
             .to_string();
-        assert!(e.contains("--solver direct"), "{e}");
+        assert!(e.contains("direct solver"), "{e}");
     }
 }
 

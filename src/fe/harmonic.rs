@@ -72,7 +72,7 @@ impl<'a> HarmonicModel<'a> {
         mesh.validate()?;
         let dofs = DofMap::new(mesh);
         if dofs.count == 0 {
-            return Err(Error::Input("FE mesh has no free DOFs".into()));
+            return Err(Error::fe_mesh("FE mesh has no free DOFs"));
         }
         let elem_dofs: Vec<Vec<Option<usize>>> = mesh
             .elements
@@ -176,7 +176,7 @@ impl<'a> HarmonicModel<'a> {
                 n as f64,
                 self.integration,
             )
-            .map_err(|_| Error::Input(format!("FE mesh element {e} is inverted")))?;
+            .map_err(|_| Error::fe_mesh(format!("FE mesh element {e} is inverted")))?;
             let nd = ed.len();
             for (a, da) in ed.iter().enumerate() {
                 let Some(i) = da else { continue };
@@ -357,8 +357,10 @@ impl<'a> HarmonicModel<'a> {
 
 /// The modal solver needs symmetric matrices.
 pub(crate) fn unsymmetric_modal() -> Error {
-    Error::Usage(
-        "the pressure surface ends at unclamped nodes (an open cavity), so the pre-stressed stiffness is not symmetric and the modal solver does not apply: use --solver direct".into(),
+    Error::option(
+        "solver",
+        "modal",
+        "the pressure surface ends at unclamped nodes (an open cavity), so the pre-stressed stiffness is not symmetric and the modal solver does not apply: use the direct solver",
     )
 }
 

@@ -127,7 +127,7 @@ pub fn pressure_edges(mesh: &Mesh2d) -> Result<Vec<PressureEdge>> {
     let mut out = Vec::with_capacity(mesh.pressure_edges.len());
     for (i, nodes) in mesh.pressure_edges.iter().enumerate() {
         if nodes.len() != mesh.order + 1 || nodes.iter().any(|&n| n >= mesh.node_count()) {
-            return Err(Error::Input(format!(
+            return Err(Error::fe_mesh(format!(
                 "FE mesh pressure edge {i}: expected {} valid node numbers",
                 mesh.order + 1
             )));
@@ -137,7 +137,7 @@ pub fn pressure_edges(mesh: &Mesh2d) -> Result<Vec<PressureEdge>> {
             .copied()
             .find(|e| nodes.iter().all(|n| mesh.elements[*e].contains(n)))
             .ok_or_else(|| {
-                Error::Input(format!(
+                Error::fe_mesh(format!(
                     "FE mesh pressure edge {i} (nodes {nodes:?}) is not a side of one element"
                 ))
             })?;
@@ -220,7 +220,7 @@ impl PrestressState {
             ));
         }
         if mesh.pressure_edges.is_empty() {
-            return Err(Error::Input(
+            return Err(Error::fe_mesh(
                 format!("FE pre-stress at {pressure_pa} Pa: the section has no pressure surface (a Gmsh mesh needs a physical line group named `pressure` or `inner` on the carcass's inner face; pressure 0 gives the unstressed model)"),
             ));
         }
@@ -267,8 +267,9 @@ impl PrestressState {
             let mut k = 0;
             for &xi in &gx {
                 for &eta in &gx {
-                    let pt = point_2d(p, &x, xi, eta)
-                        .ok_or_else(|| Error::Input(format!("FE mesh element {e} is inverted")))?;
+                    let pt = point_2d(p, &x, xi, eta).ok_or_else(|| {
+                        Error::fe_mesh(format!("FE mesh element {e} is inverted"))
+                    })?;
                     let z: f64 = pt.n.iter().zip(&x).map(|(n, c)| n * c[1]).sum();
                     st.full[k].stress_pa = stress(pt.r, z);
                     k += 1;
@@ -338,8 +339,8 @@ impl PrestressState {
     /// An error unless the state was computed on `mesh`.
     pub fn check_mesh(&self, mesh: &Mesh2d) -> Result<()> {
         if self.coords_m.len() != mesh.node_count() || self.elements.len() != mesh.elements.len() {
-            return Err(Error::Input(
-                "FE pre-stress: the state was computed on another mesh".into(),
+            return Err(Error::fe_mesh(
+                "FE pre-stress: the state was computed on another mesh",
             ));
         }
         Ok(())
@@ -369,7 +370,7 @@ impl PrestressState {
             n,
             parts,
         )
-        .map_err(|_| Error::Input(format!("FE pre-stress: element {e} is inverted")))?;
+        .map_err(|_| Error::fe_mesh(format!("FE pre-stress: element {e} is inverted")))?;
         if with_load && self.load_stiffness && self.pressure_pa != 0.0 {
             let nd = 3 * mesh.elements[e].len();
             for &i in &self.edges_of[e] {
@@ -406,7 +407,7 @@ impl PrestressState {
             h,
             Parts::ALL,
         )
-        .map_err(|_| Error::Input(format!("FE pre-stress: element {e} is inverted")))?;
+        .map_err(|_| Error::fe_mesh(format!("FE pre-stress: element {e} is inverted")))?;
         if self.load_stiffness && self.pressure_pa != 0.0 {
             let nd = 3 * m * (pt + 1);
             for &i in &self.edges_of[e] {

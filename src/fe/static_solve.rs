@@ -104,7 +104,7 @@ impl<'a> Axisymmetric<'a> {
             }
         }
         if count == 0 {
-            return Err(Error::Input("FE mesh has no free DOFs".into()));
+            return Err(Error::fe_mesh("FE mesh has no free DOFs"));
         }
         let elem_dofs: Vec<Vec<Option<usize>>> = mesh
             .elements
@@ -139,7 +139,7 @@ impl<'a> Axisymmetric<'a> {
             let net: f64 = f.iter().map(|x| x[1]).sum();
             let size: f64 = f.iter().map(|x| x[0].abs() + x[1].abs()).sum();
             if net.abs() > 1e-9 * size {
-                return Err(Error::Input(format!(
+                return Err(Error::fe_mesh(format!(
                     "the section has no clamped node and its pressure surface carries a net axial force ({:.3e} N per Pa): clamp the beads",
                     net
                 )));
@@ -223,7 +223,7 @@ impl<'a> Axisymmetric<'a> {
         let mut tan = vec![0.0; self.pattern.nnz()];
         let mut states = Vec::with_capacity(mesh.elements.len());
         let inverted =
-            |e: usize| Error::Input(format!("FE pre-stress: element {e} inverts (J ≤ 0)"));
+            |e: usize| Error::fe_solver(format!("FE pre-stress: element {e} inverts (J ≤ 0)"));
         for (e, conn) in mesh.elements.iter().enumerate() {
             let st = self.element_state(e, u, Law::NeoHookean)?;
             let x = self.coords(conn, u);
@@ -268,9 +268,8 @@ impl<'a> Axisymmetric<'a> {
     fn solve_system(&self, values: &[f64], rhs: &[f64]) -> Result<Vec<f64>> {
         let vals: Vec<Complex64> = values.iter().map(|v| Complex64::new(*v, 0.0)).collect();
         let lu = self.pattern.factor(&self.sym, &vals).map_err(|_| {
-            Error::Input(
-                "FE pre-stress: the static stiffness is singular (is the section clamped at the beads?)"
-                    .into(),
+            Error::fe_solver(
+                "FE pre-stress: the static stiffness is singular (is the section clamped at the beads?)",
             )
         })?;
         let mut x: Vec<Complex64> = rhs.iter().map(|v| Complex64::new(*v, 0.0)).collect();
@@ -298,7 +297,7 @@ impl<'a> Axisymmetric<'a> {
                     geometric: false,
                 },
             )
-            .map_err(|_| Error::Input(format!("FE mesh element {e} is inverted")))?;
+            .map_err(|_| Error::fe_mesh(format!("FE mesh element {e} is inverted")))?;
             self.scatter(e, &ke, &mut k, 1.0);
         }
         let f: Vec<f64> = self
@@ -382,8 +381,8 @@ impl<'a> Axisymmetric<'a> {
             } else {
                 step /= 2.0;
                 if step < min_step {
-                    return Err(Error::Input(format!(
-                        "FE pre-stress: the nonlinear inflation did not converge beyond {done:.4e} Pa of {pressure_pa:.4e} Pa (Newton fails even with increments of {:.3e} Pa); try --prestress linear",
+                    return Err(Error::fe_solver(format!(
+                        "FE pre-stress: the nonlinear inflation did not converge beyond {done:.4e} Pa of {pressure_pa:.4e} Pa (Newton fails even with increments of {:.3e} Pa); the linear pre-stress needs no iterations",
                         2.0 * step
                     )));
                 }
@@ -415,7 +414,7 @@ pub(crate) fn point_states(
     let x0 = mesh.element_coords(e);
     let (lam, g) = mesh.materials[mesh.element_material[e]].lame();
     let bad = || {
-        Error::Input(format!(
+        Error::fe_solver(format!(
             "FE pre-stress: element {e} inverts under the inflation pressure (J ≤ 0)"
         ))
     };
