@@ -951,3 +951,280 @@ fn linear_stress_of_a_free_ring_is_lames_thick_cylinder() {
     }
     assert!(prev < 5e-5);
 }
+
+#[test]
+#[allow(clippy::needless_range_loop)] // tensor index algebra
+fn sector_initial_stress_stiffness_equals_the_cartesian_one() {
+    // K_σ = ∫ Σ_i ∇u_ik σ_kl ∇u_il dV in Cartesian components, with ∇u of
+    // u_xyz = Q(θ) u_rθz by finite differences in (ξ, η, ζ) and the Cartesian
+    // Jacobian — independent of the cylindrical gradient (its −u_θ/r, u_r/r
+    // connection terms) that the sector kernel uses. A full stress tensor.
+    use tyrefit::fe::element::{gauss, lagrange_1d};
+    use tyrefit::fe::geometric::{sector_tangent, ElementState, Parts, PointState};
+    let (p, pt, h) = (2usize, 2usize, 0.3);
+    let coords: Vec<[f64; 2]> = (0..9)
+        .map(|k| {
+            let (u, v) = ((k % 3) as f64 / 2.0, (k / 3) as f64 / 2.0);
+            [
+                0.25 + 0.02 * u + 0.004 * v * v,
+                -0.01 + 0.03 * v + 0.003 * u * u,
+            ]
+        })
+        .collect();
+    let sig_cyl = [3.0e5, 5.0e6, -1.0e6, 4.0e5, -2.0e5, 7.0e5];
+    let st = ElementState {
+        full: vec![
+            PointState {
+                lame_pa: [0.0, 0.0],
+                stress_pa: sig_cyl,
+            };
+            9
+        ],
+        reduced: vec![
+            PointState {
+                lame_pa: [0.0, 0.0],
+                stress_pa: [0.0; 6],
+            };
+            4
+        ],
+    };
+    let k = sector_tangent(p, pt, &coords, &st, h, Parts::GEOMETRIC).unwrap();
+    let nd = 81;
+    // shape functions of the swept element and the mapping
+    let shape = |xi: f64, eta: f64, zeta: f64| -> Vec<f64> {
+        let (a, _) = lagrange_1d(2, xi);
+        let (b, _) = lagrange_1d(2, eta);
+        let (c, _) = lagrange_1d(2, zeta);
+        let mut n = vec![0.0; 27];
+        for t in 0..3 {
+            for j in 0..3 {
+                for i in 0..3 {
+                    n[t * 9 + j * 3 + i] = a[i] * b[j] * c[t];
+                }
+            }
+        }
+        n
+    };
+    let position = |q: [f64; 3]| -> [f64; 3] {
+        let (a, _) = lagrange_1d(2, q[0]);
+        let (b, _) = lagrange_1d(2, q[1]);
+        let (mut r, mut z) = (0.0, 0.0);
+        for j in 0..3 {
+            for i in 0..3 {
+                r += a[i] * b[j] * coords[3 * j + i][0];
+                z += a[i] * b[j] * coords[3 * j + i][1];
+            }
+        }
+        let th = h * (q[2] + 1.0) / 2.0;
+        [r * th.cos(), r * th.sin(), z]
+    };
+    // Cartesian displacement of unit DOF d (node d/3, cylindrical component d%3)
+    let displacement = |d: usize, q: [f64; 3]| -> [f64; 3] {
+        let n = shape(q[0], q[1], q[2]);
+        let th = h * (q[2] + 1.0) / 2.0;
+        let v = n[d / 3];
+        let (c, s) = (th.cos(), th.sin());
+        match d % 3 {
+            0 => [v * c, v * s, 0.0],
+            1 => [-v * s, v * c, 0.0],
+            _ => [0.0, 0.0, v],
+        }
+    };
+    let fd = |f: &dyn Fn([f64; 3]) -> [f64; 3], q: [f64; 3]| -> [[f64; 3]; 3] {
+        // m[i][j] = ∂f_i/∂q_j
+        let e = 1e-5;
+        let mut m = [[0.0; 3]; 3];
+        for j in 0..3 {
+            let (mut a, mut b) = (q, q);
+            a[j] += e;
+            b[j] -= e;
+            let (fa, fb) = (f(a), f(b));
+            for i in 0..3 {
+                m[i][j] = (fa[i] - fb[i]) / (2.0 * e);
+            }
+        }
+        m
+    };
+    let inv3 = |m: [[f64; 3]; 3]| -> ([[f64; 3]; 3], f64) {
+        let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+        let mut o = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                let (a, b) = ((j + 1) % 3, (j + 2) % 3);
+                let (c, d) = ((i + 1) % 3, (i + 2) % 3);
+                o[i][j] = (m[a][c] * m[b][d] - m[a][d] * m[b][c]) / det;
+            }
+        }
+        (o, det)
+    };
+    let s3 = [
+        [sig_cyl[0], sig_cyl[3], sig_cyl[5]],
+        [sig_cyl[3], sig_cyl[1], sig_cyl[4]],
+        [sig_cyl[5], sig_cyl[4], sig_cyl[2]],
+    ];
+    let (gx, gw) = gauss(3);
+    let mut kc = vec![0.0; nd * nd];
+    for (ix, &xi) in gx.iter().enumerate() {
+        for (iy, &eta) in gx.iter().enumerate() {
+            for (it, &zeta) in gx.iter().enumerate() {
+                let q = [xi, eta, zeta];
+                let jac = fd(&position, q); // ∂x/∂q
+                let (jinv, det) = inv3(jac); // ∂q/∂x
+                let th = h * (zeta + 1.0) / 2.0;
+                let (c, s) = (th.cos(), th.sin());
+                let qm = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]];
+                // σ_xyz = Q σ Qᵀ
+                let mut sx = [[0.0; 3]; 3];
+                for i in 0..3 {
+                    for j in 0..3 {
+                        for k in 0..3 {
+                            for l in 0..3 {
+                                sx[i][j] += qm[i][k] * s3[k][l] * qm[j][l];
+                            }
+                        }
+                    }
+                }
+                let grads: Vec<[[f64; 3]; 3]> = (0..nd)
+                    .map(|d| {
+                        let gq = fd(&|q| displacement(d, q), q);
+                        let mut g = [[0.0; 3]; 3];
+                        for i in 0..3 {
+                            for kk in 0..3 {
+                                for j in 0..3 {
+                                    g[i][kk] += gq[i][j] * jinv[j][kk];
+                                }
+                            }
+                        }
+                        g
+                    })
+                    .collect();
+                let w = gw[ix] * gw[iy] * gw[it] * det.abs();
+                for a in 0..nd {
+                    for b in 0..nd {
+                        let mut v = 0.0;
+                        for i in 0..3 {
+                            for kk in 0..3 {
+                                for l in 0..3 {
+                                    v += grads[a][i][kk] * sx[kk][l] * grads[b][i][l];
+                                }
+                            }
+                        }
+                        kc[a * nd + b] += w * v;
+                    }
+                }
+            }
+        }
+    }
+    assert!(kc.iter().all(|x| x.is_finite()));
+    let scale = k.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let err = k
+        .iter()
+        .zip(&kc)
+        .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
+    println!(
+        "sector K_σ: cylindrical vs Cartesian, largest difference {:.2e} of {scale:.3e}",
+        err / scale
+    );
+    assert!(err < 1e-6 * scale, "{} of {scale}", err);
+}
+
+#[test]
+#[allow(clippy::needless_range_loop)] // tensor index algebra
+fn sector_load_stiffness_is_the_derivative_of_the_cartesian_follower_load() {
+    // f_A = ∫ N_A Qᵀ (x_ξ × x_ζ) dξ dζ (unit pressure) on a surface swept
+    // from a curved edge over a sector, x = X + Q(θ) Σ N_B u_B (cylindrical
+    // nodal DOFs), all in Cartesian components with finite differences;
+    // its derivative by u against the kernel's L
+    use tyrefit::fe::element::{gauss, lagrange_1d};
+    use tyrefit::fe::geometric::sector_edge_load_stiffness;
+    let (pt, h) = (2usize, 0.4);
+    let edge = [[0.25, 0.0], [0.262, 0.02], [0.266, 0.045]];
+    let sign = -1.0;
+    let l = sector_edge_load_stiffness(2, pt, &edge, sign, h);
+    let nd = 27;
+    let load = |u: &[f64]| -> Vec<f64> {
+        let surface = |xi: f64, zeta: f64| -> [f64; 3] {
+            let (a, _) = lagrange_1d(2, xi);
+            let (c, _) = lagrange_1d(pt, zeta);
+            let th = h * (zeta + 1.0) / 2.0;
+            let (cs, sn) = (th.cos(), th.sin());
+            let (mut r, mut z, mut ur, mut ut, mut uz) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for i in 0..3 {
+                r += a[i] * edge[i][0];
+                z += a[i] * edge[i][1];
+                for t in 0..=pt {
+                    let node = t * 3 + i;
+                    let n = a[i] * c[t];
+                    ur += n * u[3 * node];
+                    ut += n * u[3 * node + 1];
+                    uz += n * u[3 * node + 2];
+                }
+            }
+            [
+                r * cs + ur * cs - ut * sn,
+                r * sn + ur * sn + ut * cs,
+                z + uz,
+            ]
+        };
+        let (gx, gw) = gauss(5);
+        let e = 1e-5;
+        let mut f = vec![0.0; nd];
+        for (q, &xi) in gx.iter().enumerate() {
+            for (t, &zeta) in gx.iter().enumerate() {
+                let d = |a: [f64; 3], b: [f64; 3]| {
+                    [
+                        (a[0] - b[0]) / (2.0 * e),
+                        (a[1] - b[1]) / (2.0 * e),
+                        (a[2] - b[2]) / (2.0 * e),
+                    ]
+                };
+                let xx = d(surface(xi + e, zeta), surface(xi - e, zeta));
+                let xz = d(surface(xi, zeta + e), surface(xi, zeta - e));
+                let nrm = [
+                    xx[1] * xz[2] - xx[2] * xz[1],
+                    xx[2] * xz[0] - xx[0] * xz[2],
+                    xx[0] * xz[1] - xx[1] * xz[0],
+                ];
+                let th = h * (zeta + 1.0) / 2.0;
+                let (cs, sn) = (th.cos(), th.sin());
+                // to the local cylindrical frame
+                let loc = [
+                    cs * nrm[0] + sn * nrm[1],
+                    -sn * nrm[0] + cs * nrm[1],
+                    nrm[2],
+                ];
+                let (a, _) = lagrange_1d(2, xi);
+                let (c, _) = lagrange_1d(pt, zeta);
+                for i in 0..3 {
+                    for tt in 0..=pt {
+                        let node = tt * 3 + i;
+                        for comp in 0..3 {
+                            f[3 * node + comp] += sign * gw[q] * gw[t] * a[i] * c[tt] * loc[comp];
+                        }
+                    }
+                }
+            }
+        }
+        f
+    };
+    let mut err = 0.0f64;
+    let scale = l.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    // L is the derivative at u = 0 (the kernel's base configuration); the
+    // load is quadratic in u, so central differences are exact for any step
+    let eps = 1e-2;
+    for b in 0..nd {
+        let mut up = vec![0.0; nd];
+        let mut um = vec![0.0; nd];
+        up[b] = eps;
+        um[b] = -eps;
+        let (fp, fm) = (load(&up), load(&um));
+        for a in 0..nd {
+            let fd = (fp[a] - fm[a]) / (2.0 * eps);
+            err = err.max((fd - l[a * nd + b]).abs());
+        }
+    }
+    println!("sector L: kernel vs derivative of the Cartesian follower load, largest difference {:.2e} of {scale:.3e}", err / scale);
+    assert!(err.is_finite() && err < 1e-7 * scale, "{err} of {scale}");
+}

@@ -4,7 +4,7 @@
 //!    order 0 of the harmonic model), pressure p on the pressure edges (the
 //!    carcass's inner surface), beads clamped; consistent nodal forces
 //!    `f_a = p ∫ N_a (x_ξ × x_θ) dξ dθ`; Cauchy stress σ⁰ at the Gauss points
-//!    ([`crate::fe::static_solve`]): linear (undeformed section, `σ = D ε`)
+//!    (`static_solve.rs`): linear (undeformed section, `σ = D ε`)
 //!    or nonlinear (Newton with load increments, follower pressure,
 //!    compressible neo-Hookean with the material's λ, G).
 //! 2. **Stiffness about that state** in every method,
