@@ -350,7 +350,7 @@ fn lowest(h: &HarmonicModel, n: usize) -> (f64, Vec<f64>, Vec<f64>) {
     use tyrefit::fe::assembly::generalized_eigen_real;
     let (k, m) = h.dense_matrices(n).unwrap();
     let nd = h.dof_count();
-    let (vals, vecs) = generalized_eigen_real(&k, &m, nd).unwrap();
+    let (vals, vecs) = generalized_eigen_real(&k, &m, nd, faer::Par::Seq).unwrap();
     (vals[0], vecs[..nd].to_vec(), m)
 }
 
@@ -504,6 +504,7 @@ fn linear_and_nonlinear_agree_as_the_pressure_vanishes() {
 const DIRECT: tyrefit::fe::SolveOptions = tyrefit::fe::SolveOptions {
     solver: tyrefit::fe::Solver::Direct,
     cutoff_factor: 2.5,
+    parallelism: faer::Par::Seq,
 };
 
 fn rel(a: num_complex::Complex64, b: num_complex::Complex64) -> f64 {

@@ -10,11 +10,11 @@ use num_complex::Complex64;
 
 use super::convert::OutputFormat;
 use super::{CliError, Result};
-use crate::error::Error;
-use crate::fe::{self, FeConfig, Method};
-use crate::frf::parse_grid;
-use crate::io::write_atomic;
-use crate::tyre::TyreDescription;
+use tyrefit::error::Error;
+use tyrefit::fe::{self, FeConfig, Method, PrestressMethod, PrestressState};
+use tyrefit::frf::parse_grid;
+use tyrefit::io::write_atomic;
+use tyrefit::tyre::TyreDescription;
 
 /// Arguments of `tyrefit fe`.
 #[derive(Debug, clap::Args)]
@@ -27,7 +27,7 @@ pub struct Args {
     /// minutes to hours (it solves all N sectors at once; use it with small N as the
     /// check of `periodic`).
     #[arg(long, value_enum, default_value = "periodic")]
-    pub method: Method,
+    pub method: MethodArg,
     /// Number of sectors N (periodic, full); overrides `[fe] sectors`.
     #[arg(long, allow_hyphen_values = true)]
     pub sectors: Option<usize>,
@@ -42,7 +42,7 @@ pub struct Args {
     pub grooved: bool,
     /// Per-harmonic solver (periodic, harmonic): modal (default) or direct.
     #[arg(long, value_enum)]
-    pub solver: Option<crate::fe::Solver>,
+    pub solver: Option<SolverArg>,
     /// Output mobility CSV.
     #[arg(long)]
     pub out: PathBuf,
@@ -74,24 +74,57 @@ pub enum PrestressArg {
     Nonlinear,
 }
 
-/// Run `tyrefit fe`.
-pub fn run(args: &Args) -> Result<()> {
-    if args.modes_max_order > crate::cli::modes::MAX_ORDER {
-        return Err(CliError::Usage(format!(
-            "--modes-max-order {}: at most {}",
-            args.modes_max_order,
-            crate::cli::modes::MAX_ORDER
-        )));
+impl From<PrestressArg> for PrestressMethod {
+    fn from(m: PrestressArg) -> Self {
+        match m {
+            PrestressArg::Linear => PrestressMethod::Linear,
+            PrestressArg::Nonlinear => PrestressMethod::Nonlinear,
+        }
     }
-    if args.modes && args.modes_count == 0 {
-        return Err(CliError::Usage(
-            "--modes-count 0: the dispersion table needs at least one frequency per order".into(),
-        ));
+}
+
+/// `--method`: the FE method ([`Method`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// One sector with the Bloch condition, summed over harmonics.
+    Periodic,
+    /// Semi-analytical: exact `e^{inθ}` dependence (the N → ∞ limit).
+    Harmonic,
+    /// All N sectors assembled and solved directly (the check).
+    Full,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Self {
+        match m {
+            MethodArg::Periodic => Method::Periodic,
+            MethodArg::Harmonic => Method::Harmonic,
+            MethodArg::Full => Method::Full,
+        }
     }
-    // the FE solvers parallelise over harmonics/frequencies with rayon; keep
-    // faer's own kernels sequential inside them (nested parallelism thrashes)
-    faer::set_global_parallelism(faer::Par::Seq);
-    let format = super::convert::output_format(&args.out)?;
+}
+
+/// `--solver`: the per-harmonic solver ([`tyrefit::fe::Solver`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverArg {
+    /// One sparse LU per harmonic and frequency.
+    Direct,
+    /// Lanczos modes of one sparse Cholesky per harmonic, with a static residual.
+    Modal,
+}
+
+impl From<SolverArg> for tyrefit::fe::Solver {
+    fn from(s: SolverArg) -> Self {
+        match s {
+            SolverArg::Direct => tyrefit::fe::Solver::Direct,
+            SolverArg::Modal => tyrefit::fe::Solver::Modal,
+        }
+    }
+}
+
+/// The FE configuration of the tyre file with the command line's
+/// overrides, and the built-in values it had to use (warned).
+fn configure(args: &Args, method: Method) -> Result<(FeConfig, Vec<String>)> {
     let tyre = TyreDescription::load(&args.tyre)?;
     let mut config = FeConfig::from_tyre(&tyre)?;
     // The section's dimensions and material not in the tyre file are the
@@ -106,7 +139,7 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     if let Some(n) = args.sectors {
-        if args.method == Method::Harmonic {
+        if method == Method::Harmonic {
             eprintln!("note: --sectors {n} has no effect with --method harmonic (the N → ∞ limit)");
         }
         config.sectors = n;
@@ -120,12 +153,12 @@ pub fn run(args: &Args) -> Result<()> {
         config.patch_radius_m = r;
     }
     if let Some(s) = args.solver {
-        if args.method == Method::Full {
+        if method == Method::Full {
             eprintln!(
                 "note: --solver has no effect with --method full (one sparse LU per frequency)"
             );
         }
-        config.solve.solver = s;
+        config.solve.solver = s.into();
     }
     if let Some(p) = args.pressure_pa {
         if !(p.is_finite() && p >= 0.0) {
@@ -137,18 +170,10 @@ pub fn run(args: &Args) -> Result<()> {
         config.pressure_source = "--pressure-pa".into();
     }
     if let Some(m) = args.prestress {
-        config.prestress.method = match m {
-            PrestressArg::Linear => fe::PrestressMethod::Linear,
-            PrestressArg::Nonlinear => fe::PrestressMethod::Nonlinear,
-        };
+        config.prestress.method = m.into();
         if config.pressure_pa == 0.0 {
             eprintln!("note: --prestress has no effect at 0 Pa (no pre-stress)");
         }
-    }
-    let freqs = parse_grid(&args.freq)?;
-    let (mesh, mesh_notes) = config.mesh_with_notes(args.grooved)?;
-    for n in &mesh_notes {
-        eprintln!("warning: {n}");
     }
     if config.pressure_pa > 0.0 && args.pressure_pa.is_none() {
         eprintln!(
@@ -158,7 +183,188 @@ pub fn run(args: &Args) -> Result<()> {
             config.prestress.method.name()
         );
     }
-    if args.method == Method::Full {
+    Ok((config, defaults))
+}
+
+/// What the mobility files say about how they were computed (`# key: value`
+/// lines / UFF labels).
+struct Provenance<'a> {
+    args: &'a Args,
+    method: Method,
+    config: &'a FeConfig,
+    mesh: &'a tyrefit::fe::Mesh2d,
+    mesh_notes: &'a [String],
+    defaults: &'a [String],
+    command: &'a str,
+    harmonics: usize,
+    seconds: f64,
+    /// The static inflated state, if any, and the seconds its solve took.
+    prestress: Option<(&'a PrestressState, f64)>,
+}
+
+impl Provenance<'_> {
+    fn labels(&self) -> Vec<(&'static str, String)> {
+        let (config, mesh) = (self.config, self.mesh);
+        let (_, mass) = mesh.area_and_ring_mass();
+        let mut labels = vec![
+            (
+                "source",
+                "computed by tyrefit (finite-element model)".to_string(),
+            ),
+            ("command", self.command.to_string()),
+            ("tyre", self.args.tyre.display().to_string()),
+            ("method", self.method.name().to_string()),
+            (
+                "tread",
+                if self.args.grooved {
+                    "grooved"
+                } else {
+                    "smooth"
+                }
+                .to_string(),
+            ),
+            ("elements", mesh.elements.len().to_string()),
+            ("nodes_2d", mesh.node_count().to_string()),
+            ("tyre_mass_kg", format!("{mass:.4}")),
+            ("patch_radius_m", config.patch_radius_m.to_string()),
+            (
+                "damping",
+                format!(
+                    "alpha {} 1/s, beta {} s, loss factor {}",
+                    config.damping.alpha_per_s, config.damping.beta_s, config.damping.loss_factor
+                ),
+            ),
+            ("pressure_pa", config.pressure_pa.to_string()),
+            ("pressure_source", config.pressure_source.clone()),
+            ("prestress", prestress_label(self.prestress.map(|p| p.0))),
+            ("harmonics_summed", self.harmonics.to_string()),
+            ("compute_seconds", format!("{:.2}", self.seconds)),
+        ];
+        if let Some((_, t)) = self.prestress {
+            labels.push(("prestress_seconds", format!("{t:.2}")));
+        }
+        if !self.defaults.is_empty() {
+            labels.push(("builtin_defaults", self.defaults.join("; ")));
+        }
+        if !self.mesh_notes.is_empty() {
+            labels.push((
+                "mesh_notes",
+                self.mesh_notes.join("; ").replace(['\n', '\r'], " "),
+            ));
+        }
+        if self.method != Method::Harmonic {
+            labels.push(("sectors", config.sectors.to_string()));
+        }
+        if self.method != Method::Full {
+            labels.push((
+                "solver",
+                match config.solve.solver {
+                    tyrefit::fe::Solver::Modal => format!(
+                        "modal (Lanczos, cut-off {} × f_max, second-order residual)",
+                        config.solve.cutoff_factor
+                    ),
+                    tyrefit::fe::Solver::Direct => "direct sparse LU per frequency".into(),
+                },
+            ));
+        }
+        labels
+    }
+}
+
+/// How the pre-stress was computed, for the provenance.
+fn prestress_label(state: Option<&PrestressState>) -> String {
+    match state {
+        None => "none (0 Pa)".to_string(),
+        Some(s) => s.describe(),
+    }
+}
+
+/// The dispersion table `<out stem>.modes.json` and `.modes.csv`, about the
+/// pre-stress `state` (with the pressure and its method in both).
+fn write_modes(
+    args: &Args,
+    method: Method,
+    config: &FeConfig,
+    mesh: &tyrefit::fe::Mesh2d,
+    command: &str,
+    state: Option<&PrestressState>,
+) -> Result<()> {
+    if method != Method::Harmonic && args.modes_max_order > config.sectors / 2 {
+        eprintln!(
+            "note: --modes-max-order {}: the periodic model with N = {} sectors has orders 0..={} only",
+            args.modes_max_order,
+            config.sectors,
+            config.sectors / 2
+        );
+    }
+    let modes = fe::config::modes_with(
+        config,
+        mesh,
+        method,
+        args.modes_max_order,
+        args.modes_count,
+        state,
+    )?;
+    let prestress = state.map_or("none", |s| s.method.name());
+    let doc = serde_json::json!({
+        "source": "computed by tyrefit (finite-element model)",
+        "command": command,
+        "method": match method { Method::Harmonic => "harmonic", _ => "periodic" },
+        "sectors": if method == Method::Harmonic { None } else { Some(config.sectors) },
+        "pressure_pa": config.pressure_pa,
+        "prestress": prestress,
+        "prestress_description": prestress_label(state),
+        "modes": modes,
+    });
+    let json = serde_json::to_string_pretty(&doc).map_err(|e| Error::Data(format!("JSON: {e}")))?;
+    write_atomic(&sibling(&args.out, "modes.json"), json.as_bytes())?;
+    let mut csv = String::from(
+        "order,index,frequency_hz,share_r,share_theta,share_z,pressure_pa,prestress\n",
+    );
+    for m in &modes {
+        let _ = writeln!(
+            csv,
+            "{},{},{:.6},{:.4},{:.4},{:.4},{},{}",
+            m.order,
+            m.index,
+            m.frequency_hz,
+            m.share_r,
+            m.share_theta,
+            m.share_z,
+            config.pressure_pa,
+            prestress
+        );
+    }
+    Ok(write_atomic(
+        &sibling(&args.out, "modes.csv"),
+        csv.as_bytes(),
+    )?)
+}
+
+/// Run `tyrefit fe`: configure, mesh, compute, write the mobility (and the
+/// receiver's, and the dispersion table), print what was written.
+pub fn run(args: &Args) -> Result<()> {
+    let method = Method::from(args.method);
+    if args.modes_max_order > crate::cli::modes::MAX_ORDER {
+        return Err(CliError::Usage(format!(
+            "--modes-max-order {}: at most {}",
+            args.modes_max_order,
+            crate::cli::modes::MAX_ORDER
+        )));
+    }
+    if args.modes && args.modes_count == 0 {
+        return Err(CliError::Usage(
+            "--modes-count 0: the dispersion table needs at least one frequency per order".into(),
+        ));
+    }
+    let format = super::convert::output_format(&args.out)?;
+    let (config, defaults) = configure(args, method)?;
+    let freqs = parse_grid(&args.freq)?;
+    let (mesh, mesh_notes) = config.mesh_with_notes(args.grooved)?;
+    for n in &mesh_notes {
+        eprintln!("warning: {n}");
+    }
+    if method == Method::Full {
         // refuse a model too large to factorise before the static solve
         fe::config::check_full_size(&mesh, config.sectors, config.theta_order)?;
     }
@@ -166,69 +372,21 @@ pub fn run(args: &Args) -> Result<()> {
     let started = std::time::Instant::now();
     let state = config.prestress_state(&mesh)?;
     let prestress_seconds = started.elapsed().as_secs_f64();
-    let resp = fe::config::compute_with(&config, &mesh, args.method, &freqs, state.as_ref())?;
+    let resp = fe::config::compute_with(&config, &mesh, method, &freqs, state.as_ref())?;
     let seconds = started.elapsed().as_secs_f64();
-    let prestress_label = match &state {
-        None => "none (0 Pa)".to_string(),
-        Some(s) => s.describe(),
-    };
-    let (_, mass) = mesh.area_and_ring_mass();
-    let mut labels = vec![
-        (
-            "source",
-            "computed by tyrefit (finite-element model)".to_string(),
-        ),
-        ("command", command.clone()),
-        ("tyre", args.tyre.display().to_string()),
-        ("method", args.method.name().to_string()),
-        (
-            "tread",
-            if args.grooved { "grooved" } else { "smooth" }.to_string(),
-        ),
-        ("elements", mesh.elements.len().to_string()),
-        ("nodes_2d", mesh.node_count().to_string()),
-        ("tyre_mass_kg", format!("{mass:.4}")),
-        ("patch_radius_m", config.patch_radius_m.to_string()),
-        (
-            "damping",
-            format!(
-                "alpha {} 1/s, beta {} s, loss factor {}",
-                config.damping.alpha_per_s, config.damping.beta_s, config.damping.loss_factor
-            ),
-        ),
-        ("pressure_pa", config.pressure_pa.to_string()),
-        ("pressure_source", config.pressure_source.clone()),
-        ("prestress", prestress_label.clone()),
-        ("harmonics_summed", resp.harmonics.to_string()),
-        ("compute_seconds", format!("{seconds:.2}")),
-    ];
-    if state.is_some() {
-        labels.push(("prestress_seconds", format!("{prestress_seconds:.2}")));
+    let labels = Provenance {
+        args,
+        method,
+        config: &config,
+        mesh: &mesh,
+        mesh_notes: &mesh_notes,
+        defaults: &defaults,
+        command: &command,
+        harmonics: resp.harmonics,
+        seconds,
+        prestress: state.as_ref().map(|s| (s, prestress_seconds)),
     }
-    if !defaults.is_empty() {
-        labels.push(("builtin_defaults", defaults.join("; ")));
-    }
-    if !mesh_notes.is_empty() {
-        labels.push((
-            "mesh_notes",
-            mesh_notes.join("; ").replace(['\n', '\r'], " "),
-        ));
-    }
-    if args.method != Method::Harmonic {
-        labels.push(("sectors", config.sectors.to_string()));
-    }
-    if args.method != Method::Full {
-        labels.push((
-            "solver",
-            match config.solve.solver {
-                crate::fe::Solver::Modal => format!(
-                    "modal (Lanczos, cut-off {} × f_max, second-order residual)",
-                    config.solve.cutoff_factor
-                ),
-                crate::fe::Solver::Direct => "direct sparse LU per frequency".into(),
-            },
-        ));
-    }
+    .labels();
     let y = resp.mobility(0);
     write_mobility(
         &args.out,
@@ -243,55 +401,8 @@ pub fn run(args: &Args) -> Result<()> {
         let what = format!("receiver (θ = {} rad, z = {} m)", r.theta_rad, r.z_m);
         write_mobility(&p, format, &freqs, &resp.mobility(1), &labels, &what)?;
     }
-    if args.modes && args.method != Method::Harmonic && args.modes_max_order > config.sectors / 2 {
-        eprintln!(
-            "note: --modes-max-order {}: the periodic model with N = {} sectors has orders 0..={} only",
-            args.modes_max_order,
-            config.sectors,
-            config.sectors / 2
-        );
-    }
     if args.modes {
-        let modes = fe::config::modes_with(
-            &config,
-            &mesh,
-            args.method,
-            args.modes_max_order,
-            args.modes_count,
-            state.as_ref(),
-        )?;
-        let prestress_name = state.as_ref().map_or("none", |s| s.method.name());
-        let doc = serde_json::json!({
-            "source": "computed by tyrefit (finite-element model)",
-            "command": command,
-            "method": match args.method { Method::Harmonic => "harmonic", _ => "periodic" },
-            "sectors": if args.method == Method::Harmonic { None } else { Some(config.sectors) },
-            "pressure_pa": config.pressure_pa,
-            "prestress": prestress_name,
-            "prestress_description": prestress_label,
-            "modes": modes,
-        });
-        let json =
-            serde_json::to_string_pretty(&doc).map_err(|e| Error::Data(format!("JSON: {e}")))?;
-        write_atomic(&sibling(&args.out, "modes.json"), json.as_bytes())?;
-        let mut csv = String::from(
-            "order,index,frequency_hz,share_r,share_theta,share_z,pressure_pa,prestress\n",
-        );
-        for m in &modes {
-            let _ = writeln!(
-                csv,
-                "{},{},{:.6},{:.4},{:.4},{:.4},{},{}",
-                m.order,
-                m.index,
-                m.frequency_hz,
-                m.share_r,
-                m.share_theta,
-                m.share_z,
-                config.pressure_pa,
-                prestress_name
-            );
-        }
-        write_atomic(&sibling(&args.out, "modes.csv"), csv.as_bytes())?;
+        write_modes(args, method, &config, &mesh, &command, state.as_ref())?;
     }
     let mut written = vec![args.out.display().to_string()];
     if config.receiver.is_some() {
@@ -305,7 +416,7 @@ pub fn run(args: &Args) -> Result<()> {
         "wrote {} ({} frequencies, {} method, {seconds:.1} s)\n",
         written.join(", "),
         freqs.len(),
-        args.method.name()
+        method.name()
     ))
 }
 
@@ -347,15 +458,18 @@ fn write_mobility(
     match format {
         OutputFormat::Csv => write_mobility_csv(path, freqs, y, labels, what),
         OutputFormat::Uff58 => {
-            let mut frf =
-                crate::frf::Frf::new(freqs.to_vec(), y.to_vec(), crate::frf::Quantity::Mobility)?;
+            let mut frf = tyrefit::frf::Frf::new(
+                freqs.to_vec(),
+                y.to_vec(),
+                tyrefit::frf::Quantity::Mobility,
+            )?;
             frf.metadata_mut()
                 .labels
                 .insert("response".into(), what.to_string());
             for (k, v) in labels {
                 frf.metadata_mut().labels.insert(k.to_string(), v.clone());
             }
-            Ok(crate::io::uff::write_uff58(
+            Ok(tyrefit::io::uff::write_uff58(
                 path,
                 std::slice::from_ref(&frf),
             )?)
@@ -364,7 +478,7 @@ fn write_mobility(
 }
 
 /// Mobility CSV: `# key: value` provenance lines, then the canonical CSV
-/// (`crate::io::csv::to_canonical_string`: `# quantity=mobility unit=m/(N s)`,
+/// (`tyrefit::io::csv::to_canonical_string`: `# quantity=mobility unit=m/(N s)`,
 /// `frequency_hz,re,im`).
 pub fn write_mobility_csv(
     path: &Path,
@@ -373,12 +487,12 @@ pub fn write_mobility_csv(
     labels: &[(&str, String)],
     what: &str,
 ) -> Result<()> {
-    let frf = crate::frf::Frf::new(freqs.to_vec(), y.to_vec(), crate::frf::Quantity::Mobility)?;
+    let frf = tyrefit::frf::Frf::new(freqs.to_vec(), y.to_vec(), tyrefit::frf::Quantity::Mobility)?;
     let mut s = String::new();
     let _ = writeln!(s, "# response: {what}");
     for (k, v) in labels {
         let _ = writeln!(s, "# {k}: {v}");
     }
-    s.push_str(&crate::io::csv::to_canonical_string(&frf));
+    s.push_str(&tyrefit::io::csv::to_canonical_string(&frf));
     Ok(write_atomic(path, s.as_bytes())?)
 }

@@ -40,7 +40,7 @@ use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 /// Which FE solver.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
     /// One sector with the Bloch condition, summed over harmonics.
     Periodic,
@@ -538,7 +538,7 @@ pub fn compute_with(
     let (drive, receivers) = config.patches();
     match method {
         Method::Harmonic => {
-            let mut h = HarmonicModel::new(mesh)?;
+            let mut h = HarmonicModel::new(mesh)?.with_parallelism(config.solve.parallelism);
             if let Some(s) = prestress {
                 h = h.with_prestress(s)?;
             }
@@ -553,6 +553,7 @@ pub fn compute_with(
         }
         Method::Periodic => {
             PeriodicModel::new_prestressed(mesh, config.sectors, config.theta_order, prestress)?
+                .with_parallelism(config.solve.parallelism)
                 .receptance(
                     frequency_hz,
                     &drive,
@@ -564,6 +565,7 @@ pub fn compute_with(
         Method::Full => {
             check_full_size(mesh, config.sectors, config.theta_order)?;
             FullModel::new_prestressed(mesh, config.sectors, config.theta_order, prestress)?
+                .with_parallelism(config.solve.parallelism)
         }
         .receptance(frequency_hz, &drive, &receivers, &config.damping),
     }
@@ -594,7 +596,7 @@ pub fn modes_with(
     let mut out = Vec::new();
     match method {
         Method::Harmonic => {
-            let mut m = HarmonicModel::new(mesh)?;
+            let mut m = HarmonicModel::new(mesh)?.with_parallelism(config.solve.parallelism);
             if let Some(s) = prestress {
                 m = m.with_prestress(s)?;
             }
@@ -608,7 +610,8 @@ pub fn modes_with(
                 config.sectors,
                 config.theta_order,
                 prestress,
-            )?;
+            )?
+            .with_parallelism(config.solve.parallelism);
             for k in 0..=max_order.min(config.sectors / 2) {
                 out.extend(m.modes(k, count)?);
             }

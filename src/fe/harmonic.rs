@@ -67,6 +67,13 @@ pub struct HarmonicModel<'a> {
 }
 
 impl<'a> HarmonicModel<'a> {
+    /// The same model, its factorisations and solves run with `par`
+    /// (default sequential; see [`crate::fe::SolveOptions::parallelism`]).
+    pub fn with_parallelism(mut self, par: faer::Par) -> Self {
+        self.pattern = self.pattern.with_parallelism(par);
+        self
+    }
+
     /// Number the DOFs and build the sparsity pattern.
     pub fn new(mesh: &'a Mesh2d) -> Result<Self> {
         mesh.validate()?;
@@ -217,13 +224,14 @@ impl<'a> HarmonicModel<'a> {
         let nd = self.dofs.count;
         let kd = self.pattern.to_dense(&k);
         let md = self.pattern.to_dense(&m);
+        let par = self.pattern.parallelism();
         let (vals, vecs) = if self.is_symmetric() {
-            generalized_eigen_real(&kd, &md, nd)?
+            generalized_eigen_real(&kd, &md, nd, par)?
         } else {
             let c = |v: &[f64]| -> Vec<Complex64> {
                 v.iter().map(|x| Complex64::new(*x, 0.0)).collect()
             };
-            let (vals, v) = generalized_eigen_nonsymmetric(&c(&kd), &c(&md), nd)?;
+            let (vals, v) = generalized_eigen_nonsymmetric(&c(&kd), &c(&md), nd, par)?;
             (vals, v.iter().map(|x| x.norm()).collect())
         };
         let comp = component_of(&self.dofs);
