@@ -11,7 +11,7 @@ use num_complex::Complex64;
 use super::convert::OutputFormat;
 use super::{CliError, Result};
 use tyrefit::error::Error;
-use tyrefit::fe::{self, FeConfig, Method};
+use tyrefit::fe::{self, FeConfig, Method, PrestressMethod, PrestressState};
 use tyrefit::frf::parse_grid;
 use tyrefit::io::write_atomic;
 use tyrefit::tyre::TyreDescription;
@@ -56,6 +56,31 @@ pub struct Args {
     /// Natural frequencies per order in the dispersion table.
     #[arg(long, default_value_t = 8)]
     pub modes_count: usize,
+    /// Inflation pressure of the pre-stress, Pa (default: `[fe] pressure_pa`, else
+    /// `[rig] pressure_pa` of the tyre file, else 0). 0: no pre-stress (the unstressed model).
+    #[arg(long, allow_hyphen_values = true)]
+    pub pressure_pa: Option<f64>,
+    /// How the inflated state is computed (default `[fe] prestress`, else nonlinear).
+    #[arg(long, value_enum)]
+    pub prestress: Option<PrestressArg>,
+}
+
+/// `--prestress`: the static inflated state (docs/prestress.md §5.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PrestressArg {
+    /// Linear elasticity on the undeformed section.
+    Linear,
+    /// Newton with load increments, follower pressure, neo-Hookean (the default).
+    Nonlinear,
+}
+
+impl From<PrestressArg> for PrestressMethod {
+    fn from(m: PrestressArg) -> Self {
+        match m {
+            PrestressArg::Linear => PrestressMethod::Linear,
+            PrestressArg::Nonlinear => PrestressMethod::Nonlinear,
+        }
+    }
 }
 
 /// `--method`: the FE method ([`Method`]).
@@ -135,6 +160,29 @@ fn configure(args: &Args, method: Method) -> Result<(FeConfig, Vec<String>)> {
         }
         config.solve.solver = s.into();
     }
+    if let Some(p) = args.pressure_pa {
+        if !(p.is_finite() && p >= 0.0) {
+            return Err(CliError::Usage(format!(
+                "--pressure-pa {p}: must be ≥ 0 Pa (gauge pressure)"
+            )));
+        }
+        config.pressure_pa = p;
+        config.pressure_source = "--pressure-pa".into();
+    }
+    if let Some(m) = args.prestress {
+        config.prestress.method = m.into();
+        if config.pressure_pa == 0.0 {
+            eprintln!("note: --prestress has no effect at 0 Pa (no pre-stress)");
+        }
+    }
+    if config.pressure_pa > 0.0 && args.pressure_pa.is_none() {
+        eprintln!(
+            "note: inflation pre-stress at {} Pa from {} ({}); --pressure-pa 0 gives the unstressed model",
+            config.pressure_pa,
+            config.pressure_source,
+            config.prestress.method.name()
+        );
+    }
     Ok((config, defaults))
 }
 
@@ -150,6 +198,8 @@ struct Provenance<'a> {
     command: &'a str,
     harmonics: usize,
     seconds: f64,
+    /// The static inflated state, if any, and the seconds its solve took.
+    prestress: Option<(&'a PrestressState, f64)>,
 }
 
 impl Provenance<'_> {
@@ -184,9 +234,15 @@ impl Provenance<'_> {
                     config.damping.alpha_per_s, config.damping.beta_s, config.damping.loss_factor
                 ),
             ),
+            ("pressure_pa", config.pressure_pa.to_string()),
+            ("pressure_source", config.pressure_source.clone()),
+            ("prestress", prestress_label(self.prestress.map(|p| p.0))),
             ("harmonics_summed", self.harmonics.to_string()),
             ("compute_seconds", format!("{:.2}", self.seconds)),
         ];
+        if let Some((_, t)) = self.prestress {
+            labels.push(("prestress_seconds", format!("{t:.2}")));
+        }
         if !self.defaults.is_empty() {
             labels.push(("builtin_defaults", self.defaults.join("; ")));
         }
@@ -215,13 +271,23 @@ impl Provenance<'_> {
     }
 }
 
-/// The dispersion table `<out stem>.modes.json` and `.modes.csv`.
+/// How the pre-stress was computed, for the provenance.
+fn prestress_label(state: Option<&PrestressState>) -> String {
+    match state {
+        None => "none (0 Pa)".to_string(),
+        Some(s) => s.describe(),
+    }
+}
+
+/// The dispersion table `<out stem>.modes.json` and `.modes.csv`, about the
+/// pre-stress `state` (with the pressure and its method in both).
 fn write_modes(
     args: &Args,
     method: Method,
     config: &FeConfig,
     mesh: &tyrefit::fe::Mesh2d,
     command: &str,
+    state: Option<&PrestressState>,
 ) -> Result<()> {
     if method != Method::Harmonic && args.modes_max_order > config.sectors / 2 {
         eprintln!(
@@ -231,22 +297,42 @@ fn write_modes(
             config.sectors / 2
         );
     }
-    let modes = fe::config::modes(config, mesh, method, args.modes_max_order, args.modes_count)?;
+    let modes = fe::config::modes_with(
+        config,
+        mesh,
+        method,
+        args.modes_max_order,
+        args.modes_count,
+        state,
+    )?;
+    let prestress = state.map_or("none", |s| s.method.name());
     let doc = serde_json::json!({
         "source": "computed by tyrefit (finite-element model)",
         "command": command,
         "method": match method { Method::Harmonic => "harmonic", _ => "periodic" },
         "sectors": if method == Method::Harmonic { None } else { Some(config.sectors) },
+        "pressure_pa": config.pressure_pa,
+        "prestress": prestress,
+        "prestress_description": prestress_label(state),
         "modes": modes,
     });
     let json = serde_json::to_string_pretty(&doc).map_err(|e| Error::Data(format!("JSON: {e}")))?;
     write_atomic(&sibling(&args.out, "modes.json"), json.as_bytes())?;
-    let mut csv = String::from("order,index,frequency_hz,share_r,share_theta,share_z\n");
+    let mut csv = String::from(
+        "order,index,frequency_hz,share_r,share_theta,share_z,pressure_pa,prestress\n",
+    );
     for m in &modes {
         let _ = writeln!(
             csv,
-            "{},{},{:.6},{:.4},{:.4},{:.4}",
-            m.order, m.index, m.frequency_hz, m.share_r, m.share_theta, m.share_z
+            "{},{},{:.6},{:.4},{:.4},{:.4},{},{}",
+            m.order,
+            m.index,
+            m.frequency_hz,
+            m.share_r,
+            m.share_theta,
+            m.share_z,
+            config.pressure_pa,
+            prestress
         );
     }
     Ok(write_atomic(
@@ -278,9 +364,15 @@ pub fn run(args: &Args) -> Result<()> {
     for n in &mesh_notes {
         eprintln!("warning: {n}");
     }
+    if method == Method::Full {
+        // refuse a model too large to factorise before the static solve
+        fe::config::check_full_size(&mesh, config.sectors, config.theta_order)?;
+    }
     let command = command_line();
     let started = std::time::Instant::now();
-    let resp = fe::config::compute(&config, &mesh, method, &freqs)?;
+    let state = config.prestress_state(&mesh)?;
+    let prestress_seconds = started.elapsed().as_secs_f64();
+    let resp = fe::config::compute_with(&config, &mesh, method, &freqs, state.as_ref())?;
     let seconds = started.elapsed().as_secs_f64();
     let labels = Provenance {
         args,
@@ -292,6 +384,7 @@ pub fn run(args: &Args) -> Result<()> {
         command: &command,
         harmonics: resp.harmonics,
         seconds,
+        prestress: state.as_ref().map(|s| (s, prestress_seconds)),
     }
     .labels();
     let y = resp.mobility(0);
@@ -309,7 +402,7 @@ pub fn run(args: &Args) -> Result<()> {
         write_mobility(&p, format, &freqs, &resp.mobility(1), &labels, &what)?;
     }
     if args.modes {
-        write_modes(args, method, &config, &mesh, &command)?;
+        write_modes(args, method, &config, &mesh, &command, state.as_ref())?;
     }
     let mut written = vec![args.out.display().to_string()];
     if config.receiver.is_some() {

@@ -460,3 +460,70 @@ pub fn generalized_eigen_complex(
     }
     Ok((vals, vecs))
 }
+
+/// Generalised eigenproblem `K φ = λ M φ` with K not Hermitian (a
+/// pre-stressed model whose pressure surface ends at free nodes) and M
+/// Hermitian positive definite (dense, row-major): `M = L Lᴴ`,
+/// `C = L⁻¹ K L⁻ᴴ` (general), `φ = L⁻ᴴ y`. Eigenvalues by ascending real
+/// part (their real parts returned), eigenvectors column-major. Computed
+/// with `par`.
+pub fn generalized_eigen_nonsymmetric(
+    k: &[Complex64],
+    m: &[Complex64],
+    n: usize,
+    par: Par,
+) -> Result<(Vec<f64>, Vec<Complex64>)> {
+    use faer::linalg::evd::{evd_cplx, evd_scratch, ComputeEigenvectors};
+    use faer::linalg::triangular_solve::{
+        solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+    };
+    let km = Mat::<Complex64>::from_fn(n, n, |i, j| k[i * n + j]);
+    let mm = Mat::<Complex64>::from_fn(n, n, |i, j| m[i * n + j]);
+    let lm = dense_llt(mm, par)?;
+    let l = lm.as_ref();
+    // C = L⁻¹ K L⁻ᴴ: X = L⁻¹ K, then C = (L⁻¹ Xᴴ)ᴴ
+    let mut x = km;
+    solve_lower_triangular_in_place(l, x.as_mut(), par);
+    let mut ct = x.adjoint().to_owned();
+    solve_lower_triangular_in_place(l, ct.as_mut(), par);
+    let scale = ct.norm_max().max(f64::MIN_POSITIVE);
+    let c = Mat::<Complex64>::from_fn(n, n, |i, j| ct[(j, i)].conj() / scale);
+    let mut u = Mat::<Complex64>::zeros(n, n);
+    let mut s = faer::diag::Diag::<Complex64>::zeros(n);
+    let req = evd_scratch::<Complex64>(
+        n,
+        ComputeEigenvectors::No,
+        ComputeEigenvectors::Yes,
+        par,
+        Default::default(),
+    );
+    evd_cplx(
+        c.as_ref(),
+        s.as_mut(),
+        None,
+        Some(u.as_mut()),
+        par,
+        MemStack::new(&mut MemBuffer::new(req)),
+        Default::default(),
+    )
+    .map_err(|e| Error::fe_solver(format!("eigen-solver failed: {e:?}")))?;
+    let s = s.column_vector();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| s[a].re.total_cmp(&s[b].re));
+    let mut phi = u.clone();
+    solve_upper_triangular_in_place(l.adjoint(), phi.as_mut(), par);
+    let vals = order.iter().map(|&i| s[i].re * scale).collect();
+    let mut vecs = vec![Complex64::new(0.0, 0.0); n * n];
+    for (jj, &j) in order.iter().enumerate() {
+        // φᴴMφ = yᴴy for y of unit length
+        let norm = (0..n)
+            .map(|i| u[(i, j)].norm_sqr())
+            .sum::<f64>()
+            .sqrt()
+            .max(f64::MIN_POSITIVE);
+        for i in 0..n {
+            vecs[jj * n + i] = phi[(i, j)] / norm;
+        }
+    }
+    Ok((vals, vecs))
+}
