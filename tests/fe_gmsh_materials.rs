@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use tyrefit::fe::gmsh;
 use tyrefit::fe::harmonic::HarmonicModel;
-use tyrefit::fe::{FeConfig, Material, Mesh2d};
+use tyrefit::fe::{Elastic, FeConfig, Material, Mesh2d};
 use tyrefit::tyre::TyreDescription;
 
 fn rubber() -> Material {
@@ -98,8 +98,10 @@ fn frequencies(mesh: &Mesh2d) -> Vec<f64> {
 }
 
 fn import(materials: &[(&str, Material)]) -> gmsh::GmshSection {
-    let map: BTreeMap<String, Material> =
-        materials.iter().map(|(k, m)| (k.to_string(), *m)).collect();
+    let map: BTreeMap<String, Elastic> = materials
+        .iter()
+        .map(|(k, m)| (k.to_string(), (*m).into()))
+        .collect();
     gmsh::parse(&to_msh(&band()), Path::new("two.msh"), rubber(), &map, 2).unwrap()
 }
 
@@ -154,13 +156,16 @@ fn regions_get_their_materials() {
     let m = &stiff.mesh;
     for (e, &k) in m.element_material.iter().enumerate() {
         let z = m.element_coords(e).iter().map(|x| x[1]).sum::<f64>();
-        assert_eq!(m.materials[k].young_pa == 3.0 * rubber().young_pa, z > 0.0);
+        assert_eq!(
+            m.materials[k].isotropic().unwrap().young_pa == 3.0 * rubber().young_pa,
+            z > 0.0
+        );
     }
 }
 
 #[test]
 fn material_for_an_absent_group_is_an_error() {
-    let map: BTreeMap<String, Material> = [("tread_rubber".to_string(), rubber())].into();
+    let map: BTreeMap<String, Elastic> = [("tread_rubber".to_string(), rubber().into())].into();
     let e = gmsh::parse(&to_msh(&band()), Path::new("two.msh"), rubber(), &map, 2)
         .unwrap_err()
         .to_string();
@@ -214,8 +219,8 @@ fn tyre_file_tables_select_the_materials() {
     let (mesh, notes) = c.unwrap().mesh_with_notes(false).unwrap();
     assert!(notes.len() == 1 && notes[0].contains("soft"), "{notes:?}");
     assert_eq!(mesh.materials.len(), 2);
-    assert_eq!(mesh.materials[1].density_kg_m3, 1200.0);
-    assert_eq!(mesh.materials[1].young_pa, 80e6);
+    assert_eq!(mesh.materials[1].density_kg_m3(), 1200.0);
+    assert_eq!(mesh.materials[1].isotropic().unwrap().young_pa, 80e6);
 }
 
 #[test]

@@ -39,6 +39,12 @@ pub struct Args {
     /// Use the grooved tread (`[fe] groove_*`) instead of the smooth one.
     #[arg(long)]
     pub grooved: bool,
+    /// Use the tread pattern `[fe.pattern]`: the sector is one pitch with its
+    /// lateral grooves (with `--grooved`, also the circumferential ones);
+    /// periodic and full methods only, N = the pattern's pitches (`--sectors`
+    /// overrides them).
+    #[arg(long)]
+    pub pattern: bool,
     /// Per-harmonic solver (periodic, harmonic): modal (default) or direct.
     #[arg(long, value_enum)]
     pub solver: Option<crate::fe::Solver>,
@@ -88,11 +94,19 @@ pub fn run(args: &Args) -> Result<()> {
             defaults.join(", ")
         );
     }
+    if args.pattern && args.method == Method::Harmonic {
+        return Err(Error::Usage(
+            "--pattern with --method harmonic: the harmonic method needs an axisymmetric tyre (u = U(r, z) e^{inθ}), and a tread pattern's sector is genuinely 3D; use --method periodic (or full, its check)".into(),
+        ));
+    }
     if let Some(n) = args.sectors {
         if args.method == Method::Harmonic {
             eprintln!("note: --sectors {n} has no effect with --method harmonic (the N → ∞ limit)");
         }
         config.sectors = n;
+        if let Some(p) = config.pattern.as_mut() {
+            p.pitches = n;
+        }
     }
     if let Some(r) = args.patch_radius_m {
         if !(r.is_finite() && r > 0.0) {
@@ -109,15 +123,39 @@ pub fn run(args: &Args) -> Result<()> {
         config.solve.solver = s;
     }
     let freqs = parse_grid(&args.freq)?;
-    let (mesh, mesh_notes) = config.mesh_with_notes(args.grooved)?;
+    let geometry = if args.pattern {
+        let (sm, notes) = config.pattern_sector_mesh(args.grooved)?;
+        config.sectors = sm.sectors;
+        (Geometry::Pitch(sm), notes)
+    } else {
+        let (mesh, notes) = config.mesh_with_notes(args.grooved)?;
+        (Geometry::Section(mesh), notes)
+    };
+    let (geometry, mesh_notes) = geometry;
     for n in &mesh_notes {
         eprintln!("warning: {n}");
     }
     let command = command_line();
     let started = std::time::Instant::now();
-    let resp = fe::config::compute(&config, &mesh, args.method, &freqs)?;
+    let resp = match &geometry {
+        Geometry::Section(mesh) => fe::config::compute(&config, mesh, args.method, &freqs)?,
+        Geometry::Pitch(sm) => {
+            fe::config::compute_sector(&config, sm.clone(), args.method, &freqs)?
+        }
+    };
     let seconds = started.elapsed().as_secs_f64();
-    let (_, mass) = mesh.area_and_ring_mass();
+    let (mass, elements, nodes) = match &geometry {
+        Geometry::Section(mesh) => (
+            mesh.area_and_ring_mass().1,
+            mesh.elements.len(),
+            ("nodes_2d", mesh.node_count()),
+        ),
+        Geometry::Pitch(sm) => (
+            sm.ring_mass_kg(),
+            sm.elements.len(),
+            ("nodes_3d_per_pitch", sm.nodes.len()),
+        ),
+    };
     let mut labels = vec![
         (
             "source",
@@ -128,10 +166,16 @@ pub fn run(args: &Args) -> Result<()> {
         ("method", args.method.name().to_string()),
         (
             "tread",
-            if args.grooved { "grooved" } else { "smooth" }.to_string(),
+            match (args.pattern, args.grooved) {
+                (false, false) => "smooth",
+                (false, true) => "grooved",
+                (true, false) => "patterned",
+                (true, true) => "patterned and grooved",
+            }
+            .to_string(),
         ),
-        ("elements", mesh.elements.len().to_string()),
-        ("nodes_2d", mesh.node_count().to_string()),
+        ("elements", elements.to_string()),
+        (nodes.0, nodes.1.to_string()),
         ("tyre_mass_kg", format!("{mass:.4}")),
         ("patch_radius_m", config.patch_radius_m.to_string()),
         (
@@ -146,6 +190,14 @@ pub fn run(args: &Args) -> Result<()> {
     ];
     if !defaults.is_empty() {
         labels.push(("builtin_defaults", defaults.join("; ")));
+    }
+    if !config.materials.is_empty() {
+        let m: Vec<String> = config
+            .materials
+            .iter()
+            .map(|(k, v)| format!("{k}: {}", v.describe()))
+            .collect();
+        labels.push(("region_materials", m.join("; ")));
     }
     if !mesh_notes.is_empty() {
         labels.push((
@@ -191,13 +243,18 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     if args.modes {
-        let modes = fe::config::modes(
-            &config,
-            &mesh,
-            args.method,
-            args.modes_max_order,
-            args.modes_count,
-        )?;
+        let modes = match geometry {
+            Geometry::Section(mesh) => fe::config::modes(
+                &config,
+                &mesh,
+                args.method,
+                args.modes_max_order,
+                args.modes_count,
+            )?,
+            Geometry::Pitch(sm) => {
+                fe::config::modes_sector(sm, args.method, args.modes_max_order, args.modes_count)?
+            }
+        };
         let doc = serde_json::json!({
             "source": "computed by tyrefit (finite-element model)",
             "command": command,
@@ -232,6 +289,12 @@ pub fn run(args: &Args) -> Result<()> {
         freqs.len(),
         args.method.name()
     ))
+}
+
+/// What `fe` computes on: a cross-section (swept or exact in θ) or a pitch.
+enum Geometry {
+    Section(fe::Mesh2d),
+    Pitch(fe::sector_mesh::SectorMesh),
 }
 
 fn command_line() -> String {

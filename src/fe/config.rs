@@ -10,9 +10,17 @@
 //! `loss_factor`, `patch_radius_m`, `receiver_theta_rad`, `receiver_z_m`,
 //! `max_order`, `harmonic_tolerance`, `solver` (`"modal"` or `"direct"`),
 //! `modal_cutoff_factor`, `mesh` (path of a Gmsh `.msh`, relative
-//! to the tyre file), `materials` (tables `[fe.materials.<group>]`, one per
-//! physical surface group of the Gmsh mesh, keys `young_pa`, `poisson`,
-//! `density_kg_m3`; a key left out takes the default material's value).
+//! to the tyre file), `belt_thickness_m`, `belt_width_m`,
+//! `carcass_thickness_m`, `bead_height_m` (the parametric section's layers,
+//! docs/materials.md §5.2), `materials` (tables `[fe.materials.<region>]`:
+//! for the parametric section the regions `tread`, `belt`, `sidewall`,
+//! `bead`; for a Gmsh mesh one per physical surface group. Isotropic keys
+//! `young_pa`, `poisson`, `density_kg_m3` — a key left out takes the default
+//! material's value — or orthotropic ones, all of `ex_pa`, `ey_pa`, `ez_pa`,
+//! `nu_xy`, `nu_xz`, `nu_yz`, `g_xy_pa`, `g_xz_pa`, `g_yz_pa` with
+//! `density_kg_m3`), `pattern` (the table `[fe.pattern]` of a tread
+//! pattern: `pitches`, `depth_m`, `width_m`, `angle_deg`, `block_rows_m`,
+//! `offset`, `theta_elements`, `mesh`; see [`crate::fe::pattern`]).
 //! `[geometry]`: `rim_radius_m`, `section_width_m`
 //! (tread width), `sidewall_height_m`, `tread_thickness_m`. `[material]`:
 //! `young_pa`, `poisson`, `density_kg_m3`.
@@ -28,8 +36,11 @@ use crate::fe::element::Material;
 use crate::fe::excitation::Patch;
 use crate::fe::full::FullModel;
 use crate::fe::harmonic::{HarmonicModel, HarmonicOptions};
-use crate::fe::mesh::{Grooves, Mesh2d, TyreSection};
-use crate::fe::periodic::PeriodicModel;
+use crate::fe::material::{Elastic, Orthotropic};
+use crate::fe::mesh::{Grooves, Mesh2d, Region, TyreSection};
+use crate::fe::pattern::{BlockRow, TreadPattern};
+use crate::fe::periodic::{PeriodicModel, Sector};
+use crate::fe::sector_mesh::SectorMesh;
 use crate::fe::{Mode, Response, SolveOptions, Solver};
 use crate::tyre::TyreDescription;
 
@@ -64,10 +75,13 @@ pub struct FeConfig {
     pub grooves: Option<Grooves>,
     /// Gmsh cross-section file.
     pub mesh_file: Option<PathBuf>,
-    /// Materials of the Gmsh mesh's physical surface groups (lower-case
-    /// group name → material), from `[fe.materials.<group>]`; regions not
-    /// named get `section.material`.
-    pub materials: BTreeMap<String, Material>,
+    /// Materials of the regions (lower-case name → material), from
+    /// `[fe.materials.<region>]`: the parametric section's regions
+    /// ([`Region`]) or the Gmsh mesh's physical groups; regions not named
+    /// get `section.material`.
+    pub materials: BTreeMap<String, Elastic>,
+    /// The tread pattern of `[fe.pattern]` (used by `--pattern`).
+    pub pattern: Option<TreadPattern>,
     /// Damping.
     pub damping: Damping,
     /// Drive patch radius, m.
@@ -91,6 +105,7 @@ impl Default for FeConfig {
             grooves: Some(default_grooves()),
             mesh_file: None,
             materials: BTreeMap::new(),
+            pattern: None,
             damping: Damping::default(),
             patch_radius_m: 0.005,
             receiver: None,
@@ -111,10 +126,39 @@ pub fn default_grooves() -> Grooves {
     }
 }
 
-const MATERIAL_KEYS: [&str; 3] = ["young_pa", "poisson", "density_kg_m3"];
+const MATERIAL_KEYS: [&str; 12] = [
+    "young_pa",
+    "poisson",
+    "density_kg_m3",
+    "ex_pa",
+    "ey_pa",
+    "ez_pa",
+    "nu_xy",
+    "nu_xz",
+    "nu_yz",
+    "g_xy_pa",
+    "g_xz_pa",
+    "g_yz_pa",
+];
 
-const FE_KEYS: [&str; 28] = [
+const PATTERN_KEYS: [&str; 8] = [
+    "pitches",
+    "depth_m",
+    "width_m",
+    "angle_deg",
+    "block_rows_m",
+    "offset",
+    "theta_elements",
+    "mesh",
+];
+
+const FE_KEYS: [&str; 33] = [
     "materials",
+    "pattern",
+    "belt_thickness_m",
+    "belt_width_m",
+    "carcass_thickness_m",
+    "bead_height_m",
     "solver",
     "modal_cutoff_factor",
     "tread_thickness_m",
@@ -207,7 +251,8 @@ impl FeConfig {
         };
         let mut has_receiver = false;
         let mut grooves = default_grooves();
-        let mut region_tables: Vec<(String, [Option<f64>; 3])> = Vec::new();
+        let mut region_tables: Vec<(String, [Option<f64>; 12])> = Vec::new();
+        let mut pattern_table: Option<&serde_json::Map<String, Value>> = None;
         for (k, v) in map {
             if !FE_KEYS.contains(&k.as_str()) {
                 return Err(Error::parse(
@@ -250,6 +295,20 @@ impl FeConfig {
                 "tread_element_m" => s.tread_element_m = num()?,
                 "sidewall_elements" => s.sidewall_elements = count()?,
                 "thickness_elements" => s.thickness_elements = count()?,
+                "belt_thickness_m" => s.belt_thickness_m = num()?,
+                "belt_width_m" => s.belt_width_m = Some(num()?),
+                "carcass_thickness_m" => s.carcass_thickness_m = num()?,
+                "bead_height_m" => s.bead_height_m = num()?,
+                "pattern" => {
+                    let Value::Object(t) = v else {
+                        return Err(Error::parse(
+                            &where_,
+                            None,
+                            "[fe] pattern: expected a table [fe.pattern]",
+                        ));
+                    };
+                    pattern_table = Some(t);
+                }
                 "groove_positions_m" => {
                     let arr = v.as_array().ok_or_else(|| {
                         Error::parse(
@@ -331,7 +390,7 @@ impl FeConfig {
                                 format!("[fe.materials.{group}]: expected a table, got {table}"),
                             ));
                         };
-                        let mut vals = [None; 3];
+                        let mut vals = [None; 12];
                         for (key, x) in t {
                             let Some(i) = MATERIAL_KEYS.iter().position(|m| m == key) else {
                                 return Err(Error::parse(
@@ -374,28 +433,8 @@ impl FeConfig {
             }
         }
         let d = c.section.material;
-        for (group, [e, nu, rho]) in region_tables {
-            let m = Material {
-                young_pa: e.unwrap_or(d.young_pa),
-                poisson: nu.unwrap_or(d.poisson),
-                density_kg_m3: rho.unwrap_or(d.density_kg_m3),
-            };
-            let bad = if m.young_pa <= 0.0 {
-                Some("young_pa must be > 0")
-            } else if !(m.poisson > -1.0 && m.poisson < 0.5) {
-                Some("poisson must be in (-1, 0.5)")
-            } else if m.density_kg_m3 <= 0.0 {
-                Some("density_kg_m3 must be > 0")
-            } else {
-                None
-            };
-            if let Some(msg) = bad {
-                return Err(Error::parse(
-                    &where_,
-                    None,
-                    format!("[fe.materials.{group}] {msg}"),
-                ));
-            }
+        for (group, vals) in region_tables {
+            let m = region_material(&where_, &group, &vals, &d)?;
             let key = group.to_ascii_lowercase();
             if c.materials.insert(key, m).is_some() {
                 return Err(Error::parse(
@@ -406,6 +445,9 @@ impl FeConfig {
                     ),
                 ));
             }
+        }
+        if let Some(t) = pattern_table {
+            c.pattern = Some(parse_pattern(&where_, t, tyre)?);
         }
         c.grooves = Some(grooves);
         if has_receiver {
@@ -433,15 +475,64 @@ impl FeConfig {
             )?;
             return Ok((g.mesh, g.notes));
         }
-        if let Some(group) = self.materials.keys().next() {
-            return Err(Error::Usage(format!(
-                "[fe.materials.{group}] needs a Gmsh mesh (`[fe] mesh = \"section.msh\"`): the parametric section has no physical groups"
-            )));
-        }
-        let mut s = self.section.clone();
-        s.grooves = self.grooves.clone();
+        let mut s = self.parametric_section()?;
         s.grooved = grooved;
         Ok((s.mesh()?, Vec::new()))
+    }
+
+    /// The parametric section with the grooves and the region materials
+    /// (`[fe.materials.<region>]`, regions `tread`, `belt`, `sidewall`,
+    /// `bead`).
+    pub fn parametric_section(&self) -> Result<TyreSection> {
+        let mut s = self.section.clone();
+        s.grooves = self.grooves.clone();
+        for (name, m) in &self.materials {
+            let Some(region) = Region::from_name(name) else {
+                let known: Vec<&str> = Region::ALL.iter().map(|r| r.name()).collect();
+                return Err(Error::Usage(format!(
+                    "[fe.materials.{name}] names no region of the parametric section ({}); other names need a Gmsh mesh (`[fe] mesh = \"section.msh\"`) with that physical group",
+                    known.join(", ")
+                )));
+            };
+            s.region_materials.insert(region, *m);
+        }
+        Ok(s)
+    }
+
+    /// The sector mesh of the tread pattern `[fe.pattern]` (one pitch): its
+    /// Gmsh pitch mesh when given, otherwise the parametric section swept
+    /// over the pitch less the lateral grooves (and the circumferential ones
+    /// when `grooved`); with the import notes.
+    pub fn pattern_sector_mesh(&self, grooved: bool) -> Result<(SectorMesh, Vec<String>)> {
+        let Some(pattern) = &self.pattern else {
+            return Err(Error::Usage(
+                "--pattern needs a [fe.pattern] table in the tyre file".into(),
+            ));
+        };
+        if let Some(path) = &pattern.mesh_file {
+            if grooved {
+                return Err(Error::Usage(
+                    "--grooved has no effect on an imported pitch mesh ([fe.pattern] mesh): its grooves are in the mesh".into(),
+                ));
+            }
+            let g = crate::fe::gmsh_sector::read(
+                path,
+                self.section.material,
+                &self.materials,
+                pattern.pitches,
+            )?;
+            return Ok((g.mesh, g.notes));
+        }
+        if self.mesh_file.is_some() {
+            return Err(Error::Usage(
+                "[fe.pattern] on a Gmsh cross-section ([fe] mesh): give the pitch as a 3D Gmsh mesh ([fe.pattern] mesh) instead".into(),
+            ));
+        }
+        let s = self.parametric_section()?;
+        Ok((
+            pattern.sector_mesh(&s, grooved, self.theta_order)?,
+            Vec::new(),
+        ))
     }
 
     /// The drive patch and the receivers (drive first, then position 2).
@@ -526,6 +617,11 @@ pub const MAX_FULL_DOFS: usize = 80_000;
 /// assembling it.
 pub fn check_full_size(mesh: &Mesh2d, sectors: usize, theta_order: usize) -> Result<()> {
     let cell = crate::fe::periodic::Sector::new(mesh, sectors.max(2), theta_order)?.cell_dofs();
+    check_full_dofs(cell, sectors)
+}
+
+/// [`check_full_size`] for `cell` DOFs per sector.
+pub fn check_full_dofs(cell: usize, sectors: usize) -> Result<()> {
     let dofs = cell.saturating_mul(sectors);
     if dofs > MAX_FULL_DOFS {
         let gb = 1.65 * (dofs as f64 / 34e3).powf(1.85);
@@ -535,4 +631,247 @@ pub fn check_full_size(mesh: &Mesh2d, sectors: usize, theta_order: usize) -> Res
         )));
     }
     Ok(())
+}
+
+/// The material of a `[fe.materials.<group>]` table: isotropic (keys
+/// `young_pa`, `poisson`, `density_kg_m3`, defaults from `d`) or orthotropic
+/// (all nine elastic constants, `density_kg_m3` defaulting to `d`'s), checked
+/// (an orthotropic compliance must be positive definite).
+fn region_material(
+    where_: &str,
+    group: &str,
+    vals: &[Option<f64>; 12],
+    d: &Material,
+) -> Result<Elastic> {
+    let ortho = vals[3..].iter().any(|v| v.is_some());
+    if ortho {
+        if let Some(k) = [0usize, 1].iter().find(|&&i| vals[i].is_some()) {
+            return Err(Error::parse(
+                where_,
+                None,
+                format!(
+                    "[fe.materials.{group}]: `{}` is an isotropic key, the table also has orthotropic ones (ex_pa, …): give one or the other",
+                    MATERIAL_KEYS[*k]
+                ),
+            ));
+        }
+        let missing: Vec<&str> = (3..12)
+            .filter(|&i| vals[i].is_none())
+            .map(|i| MATERIAL_KEYS[i])
+            .collect();
+        if !missing.is_empty() {
+            return Err(Error::parse(
+                where_,
+                None,
+                format!(
+                    "[fe.materials.{group}]: an orthotropic material needs all of ex_pa, ey_pa, ez_pa, nu_xy, nu_xz, nu_yz, g_xy_pa, g_xz_pa, g_yz_pa; missing {} (state assumed values in the file)",
+                    missing.join(", ")
+                ),
+            ));
+        }
+        let v = |i: usize| vals[i].unwrap_or(f64::NAN);
+        let o = Orthotropic {
+            ex_pa: v(3),
+            ey_pa: v(4),
+            ez_pa: v(5),
+            nu_xy: v(6),
+            nu_xz: v(7),
+            nu_yz: v(8),
+            g_xy_pa: v(9),
+            g_xz_pa: v(10),
+            g_yz_pa: v(11),
+            density_kg_m3: vals[2].unwrap_or(d.density_kg_m3),
+        };
+        o.validate(group)
+            .map_err(|e| Error::parse(where_, None, e.to_string()))?;
+        return Ok(Elastic::Orthotropic(o));
+    }
+    let m = Material {
+        young_pa: vals[0].unwrap_or(d.young_pa),
+        poisson: vals[1].unwrap_or(d.poisson),
+        density_kg_m3: vals[2].unwrap_or(d.density_kg_m3),
+    };
+    let bad = if m.young_pa <= 0.0 {
+        Some("young_pa must be > 0")
+    } else if !(m.poisson > -1.0 && m.poisson < 0.5) {
+        Some("poisson must be in (-1, 0.5)")
+    } else if m.density_kg_m3 <= 0.0 {
+        Some("density_kg_m3 must be > 0")
+    } else {
+        None
+    };
+    if let Some(msg) = bad {
+        return Err(Error::parse(
+            where_,
+            None,
+            format!("[fe.materials.{group}] {msg}"),
+        ));
+    }
+    Ok(Elastic::Isotropic(m))
+}
+
+/// `[fe.pattern]` (keys in [`PATTERN_KEYS`]).
+fn parse_pattern(
+    where_: &str,
+    t: &serde_json::Map<String, Value>,
+    tyre: &TyreDescription,
+) -> Result<TreadPattern> {
+    let mut p = TreadPattern {
+        pitches: 60,
+        depth_m: 0.0,
+        width_m: 0.0,
+        angle_rad: 0.0,
+        block_rows: Vec::new(),
+        theta_elements: 4,
+        mesh_file: None,
+    };
+    let mut offset = 0.5;
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    for (k, v) in t {
+        if !PATTERN_KEYS.contains(&k.as_str()) {
+            return Err(Error::parse(
+                where_,
+                None,
+                format!(
+                    "[fe.pattern] unknown key `{k}` (known: {})",
+                    PATTERN_KEYS.join(", ")
+                ),
+            ));
+        }
+        let num = || -> Result<f64> {
+            v.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                Error::parse(
+                    where_,
+                    None,
+                    format!("[fe.pattern] {k}: expected a finite number, got {v}"),
+                )
+            })
+        };
+        let count = || -> Result<usize> {
+            let x = num()?;
+            if x >= 1.0 && x.fract() == 0.0 && x < 1e6 {
+                Ok(x as usize)
+            } else {
+                Err(Error::parse(
+                    where_,
+                    None,
+                    format!("[fe.pattern] {k}: expected a positive integer, got {v}"),
+                ))
+            }
+        };
+        match k.as_str() {
+            "pitches" => p.pitches = count()?,
+            "theta_elements" => p.theta_elements = count()?,
+            "depth_m" => p.depth_m = num()?,
+            "width_m" => p.width_m = num()?,
+            "angle_deg" => p.angle_rad = num()?.to_radians(),
+            "offset" => offset = num()?,
+            "block_rows_m" => {
+                let bad = || {
+                    Error::parse(
+                        where_,
+                        None,
+                        format!(
+                            "[fe.pattern] block_rows_m: expected an array of [z0, z1] or [z0, z1, offset] (m), got {v}"
+                        ),
+                    )
+                };
+                let arr = v.as_array().ok_or_else(bad)?;
+                for row in arr {
+                    let r = row.as_array().ok_or_else(bad)?;
+                    let nums: Vec<f64> = r
+                        .iter()
+                        .map(|x| x.as_f64().filter(|x| x.is_finite()))
+                        .collect::<Option<_>>()
+                        .ok_or_else(bad)?;
+                    if !(2..=3).contains(&nums.len()) {
+                        return Err(bad());
+                    }
+                    rows.push(nums);
+                }
+            }
+            "mesh" => {
+                let path = v.as_str().ok_or_else(|| {
+                    Error::parse(
+                        where_,
+                        None,
+                        "[fe.pattern] mesh: expected a file path (string)",
+                    )
+                })?;
+                let base = tyre
+                    .path
+                    .as_ref()
+                    .and_then(|p| p.parent())
+                    .map(|d| d.to_path_buf())
+                    .unwrap_or_default();
+                p.mesh_file = Some(base.join(path));
+            }
+            _ => unreachable!("key checked against PATTERN_KEYS"),
+        }
+    }
+    p.block_rows = rows
+        .into_iter()
+        .map(|r| BlockRow {
+            z0_m: r[0],
+            z1_m: r[1],
+            offset: r.get(2).copied().unwrap_or(offset),
+        })
+        .collect();
+    Ok(p)
+}
+
+/// Compute the receptance of a sector mesh (a tread pitch) with the periodic
+/// or full method; the harmonic method needs an axisymmetric tyre and is
+/// refused.
+pub fn compute_sector(
+    config: &FeConfig,
+    mesh: SectorMesh,
+    method: Method,
+    frequency_hz: &[f64],
+) -> Result<Response> {
+    let (drive, receivers) = config.patches();
+    match method {
+        Method::Harmonic => Err(harmonic_refused()),
+        Method::Periodic => PeriodicModel::from_sector(Sector::from_mesh(mesh)?)?.receptance(
+            frequency_hz,
+            &drive,
+            &receivers,
+            &config.damping,
+            &config.solve,
+        ),
+        Method::Full => {
+            let sector = Sector::from_mesh(mesh)?;
+            check_full_dofs(sector.cell_dofs(), sector.sectors)?;
+            FullModel::from_sector(sector)?.receptance(
+                frequency_hz,
+                &drive,
+                &receivers,
+                &config.damping,
+            )
+        }
+    }
+}
+
+/// Natural frequencies per Bloch harmonic `0..=max_order` of a sector mesh.
+pub fn modes_sector(
+    mesh: SectorMesh,
+    method: Method,
+    max_order: usize,
+    count: usize,
+) -> Result<Vec<Mode>> {
+    if method == Method::Harmonic {
+        return Err(harmonic_refused());
+    }
+    let m = PeriodicModel::from_sector(Sector::from_mesh(mesh)?)?;
+    let mut out = Vec::new();
+    for k in 0..=max_order.min(m.sector.sectors / 2) {
+        out.extend(m.modes(k, count)?);
+    }
+    Ok(out)
+}
+
+fn harmonic_refused() -> Error {
+    Error::Usage(
+        "--method harmonic needs an axisymmetric tyre (u = U(r, z) e^{inθ}); a tread pattern's sector is genuinely 3D: use --method periodic (or full, its check)".into(),
+    )
 }

@@ -25,6 +25,9 @@
 //! compares them with fully integrated 9-node and bilinear elements on a
 //! cantilever against the closed form).
 
+use crate::fe::material::rotate_to_local;
+pub use crate::fe::material::{Elastic, MaterialAxes, Orthotropic};
+
 /// Isotropic linear-elastic material.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Material {
@@ -142,13 +145,16 @@ fn shape_2d(p: usize, xi: f64, eta: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
 }
 
 /// Cross-section quantities at one quadrature point: shape values, ∂N/∂r,
-/// ∂N/∂z, radius and `det J` of the (ξ, η) → (r, z) map.
+/// ∂N/∂z, radius, `det J` of the (ξ, η) → (r, z) map and the unit tangent
+/// `∂(r, z)/∂ξ / |∂(r, z)/∂ξ|` (the material axes' lateral direction with
+/// [`MaterialAxes::AlongXi`]).
 struct Point2d {
     n: Vec<f64>,
     dr: Vec<f64>,
     dz: Vec<f64>,
     r: f64,
     det: f64,
+    tangent: [f64; 2],
 }
 
 fn point_2d(p: usize, coords: &[[f64; 2]], xi: f64, eta: f64) -> Option<Point2d> {
@@ -171,13 +177,20 @@ fn point_2d(p: usize, coords: &[[f64; 2]], xi: f64, eta: f64) -> Option<Point2d>
         dr[a] = (j22 * dxi[a] - j12 * deta[a]) / det;
         dz[a] = (-j21 * dxi[a] + j11 * deta[a]) / det;
     }
-    Some(Point2d { n, dr, dz, r, det })
+    let tl = j11.hypot(j12);
+    Some(Point2d {
+        n,
+        dr,
+        dz,
+        r,
+        det,
+        tangent: [j11 / tl, j12 / tl],
+    })
 }
 
 /// Adds `w · Bᵀ D B` to the dense symmetric `k` (row-major, `ndof × ndof`),
 /// for B given as rows of 6 strains × ndof.
 fn add_btdb(k: &mut [f64], b: &[[f64; 6]], lam: f64, g: f64, w: f64) {
-    let ndof = b.len();
     // D·B column by column
     let db: Vec<[f64; 6]> = b
         .iter()
@@ -193,6 +206,12 @@ fn add_btdb(k: &mut [f64], b: &[[f64; 6]], lam: f64, g: f64, w: f64) {
             ]
         })
         .collect();
+    add_bt_db(k, b, &db, w);
+}
+
+/// Adds `w · Bᵀ (C B)` for `db` = C·B column by column (upper triangle).
+fn add_bt_db(k: &mut [f64], b: &[[f64; 6]], db: &[[f64; 6]], w: f64) {
+    let ndof = b.len();
     for i in 0..ndof {
         let bi = &b[i];
         for j in i..ndof {
@@ -206,6 +225,26 @@ fn add_btdb(k: &mut [f64], b: &[[f64; 6]], lam: f64, g: f64, w: f64) {
             k[i * ndof + j] += w * v;
         }
     }
+}
+
+/// Adds `w · Bᵀ C B` for a full 6×6 C (element strain order).
+fn add_btcb(k: &mut [f64], b: &[[f64; 6]], c: &[[f64; 6]; 6], w: f64) {
+    let db: Vec<[f64; 6]> = b
+        .iter()
+        .map(|col| {
+            let mut o = [0.0; 6];
+            for (oi, row) in o.iter_mut().zip(c) {
+                *oi = row[0] * col[0]
+                    + row[1] * col[1]
+                    + row[2] * col[2]
+                    + row[3] * col[3]
+                    + row[4] * col[4]
+                    + row[5] * col[5];
+            }
+            o
+        })
+        .collect();
+    add_bt_db(k, b, &db, w);
 }
 
 fn symmetrise(k: &mut [f64], ndof: usize) {
@@ -241,8 +280,97 @@ pub enum Integration {
     /// Deviatoric (G) part with p+1 points, volumetric (λ) part with p
     /// points per direction (selective reduced integration: removes
     /// volumetric locking as ν → 1/2; the fully integrated G part keeps the
-    /// element free of spurious zero-energy modes).
+    /// element free of spurious zero-energy modes). For an orthotropic
+    /// material the reduced part is `λ_v m mᵀ`
+    /// ([`Orthotropic::volumetric_lambda_pa`]), the rest of C is fully
+    /// integrated.
     SelectiveReduced,
+}
+
+/// The constitutive law of one element, ready for quadrature.
+#[derive(Debug, Clone, Copy)]
+enum Law {
+    /// Lamé constants.
+    Iso { lam: f64, g: f64 },
+    /// Orthotropic: C in material axes, the reduced-integration λ_v, the axes.
+    Aniso {
+        c_mat: [[f64; 6]; 6],
+        lam_v: f64,
+        axes: MaterialAxes,
+    },
+}
+
+impl Law {
+    fn new(mat: &Elastic, axes: MaterialAxes) -> Self {
+        match mat {
+            Elastic::Isotropic(m) => {
+                let (lam, g) = m.lame();
+                Law::Iso { lam, g }
+            }
+            Elastic::Orthotropic(o) => Law::Aniso {
+                c_mat: o.stiffness(),
+                lam_v: o.volumetric_lambda_pa(),
+                axes,
+            },
+        }
+    }
+}
+
+/// One quadrature rule's share of the stiffness.
+#[derive(Debug, Clone, Copy)]
+enum Part {
+    /// `λ m mᵀ + G diag(2, 2, 2, 1, 1, 1)` (either may be 0).
+    Lame { lam: f64, g: f64 },
+    /// The full orthotropic C (rotated per point) minus `sub · m mᵀ`.
+    Rotated { sub: f64 },
+}
+
+/// (Gauss points per cross-section direction, stiffness part, with mass).
+fn rules(p: usize, law: &Law, integration: Integration) -> Vec<(usize, Part, bool)> {
+    match (law, integration) {
+        (Law::Iso { lam, g }, Integration::Full) => {
+            vec![(p + 1, Part::Lame { lam: *lam, g: *g }, true)]
+        }
+        (Law::Iso { lam, g }, Integration::SelectiveReduced) => vec![
+            (p + 1, Part::Lame { lam: 0.0, g: *g }, true),
+            (p.max(1), Part::Lame { lam: *lam, g: 0.0 }, false),
+        ],
+        (Law::Aniso { .. }, Integration::Full) => vec![(p + 1, Part::Rotated { sub: 0.0 }, true)],
+        (Law::Aniso { lam_v, .. }, Integration::SelectiveReduced) => vec![
+            (p + 1, Part::Rotated { sub: *lam_v }, true),
+            (
+                p.max(1),
+                Part::Lame {
+                    lam: *lam_v,
+                    g: 0.0,
+                },
+                false,
+            ),
+        ],
+    }
+}
+
+/// Adds `w Bᵀ D B` of `part` at a point whose ξ-tangent is `tangent`.
+fn add_part(k: &mut [f64], b: &[[f64; 6]], law: &Law, part: Part, tangent: [f64; 2], w: f64) {
+    match part {
+        Part::Lame { lam, g } => add_btdb(k, b, lam, g, w),
+        Part::Rotated { sub } => {
+            let Law::Aniso { c_mat, axes, .. } = law else {
+                unreachable!("rotated parts only for orthotropic laws")
+            };
+            let t = match axes {
+                MaterialAxes::Cylindrical => [0.0, 1.0],
+                MaterialAxes::AlongXi => tangent,
+            };
+            let mut c = rotate_to_local(c_mat, t);
+            for row in c.iter_mut().take(3) {
+                for v in row.iter_mut().take(3) {
+                    *v -= sub;
+                }
+            }
+            add_btcb(k, b, &c, w);
+        }
+    }
 }
 
 /// [`harmonic_element`] with a choice of [`Integration`].
@@ -253,18 +381,38 @@ pub fn harmonic_element_with(
     n: f64,
     integration: Integration,
 ) -> Result<(Vec<f64>, Vec<f64>), BadElement> {
+    harmonic_element_elastic(
+        p,
+        coords,
+        &Elastic::Isotropic(*mat),
+        MaterialAxes::Cylindrical,
+        n,
+        integration,
+    )
+}
+
+/// [`harmonic_element_with`] for any [`Elastic`] material with its
+/// [`MaterialAxes`]; the stiffness in material axes rotated to (r, θ, z) at
+/// every quadrature point (docs/materials.md §5.2). The orthotropic axes
+/// turn about e_θ only, so the normal strains and γ_rz do not couple to
+/// γ_rθ, γ_θz and K_n stays real with `u_θ = i V_θ`.
+pub fn harmonic_element_elastic(
+    p: usize,
+    coords: &[[f64; 2]],
+    mat: &Elastic,
+    axes: MaterialAxes,
+    n: f64,
+    integration: Integration,
+) -> Result<(Vec<f64>, Vec<f64>), BadElement> {
     let m = coords.len();
     let ndof = 3 * m;
-    let (lam, g) = mat.lame();
+    let law = Law::new(mat, axes);
+    let density = mat.density_kg_m3();
     let mut k = vec![0.0; ndof * ndof];
     let mut ms = vec![0.0; ndof * ndof];
     let two_pi = 2.0 * std::f64::consts::PI;
     let mut b = vec![[0.0; 6]; ndof];
-    let rules: Vec<(usize, f64, f64, bool)> = match integration {
-        Integration::Full => vec![(p + 1, lam, g, true)],
-        Integration::SelectiveReduced => vec![(p + 1, 0.0, g, true), (p.max(1), lam, 0.0, false)],
-    };
-    for (npts, l_part, g_part, with_mass) in rules {
+    for (npts, part, with_mass) in rules(p, &law, integration) {
         let (gx, gw) = gauss(npts);
         for (ix, &xi) in gx.iter().enumerate() {
             for (iy, &eta) in gx.iter().enumerate() {
@@ -277,9 +425,9 @@ pub fn harmonic_element_with(
                     b[3 * a + 1] = [0.0, -n * s * ir, 0.0, sr - s * ir, sz, 0.0];
                     b[3 * a + 2] = [0.0, 0.0, sz, 0.0, n * s * ir, sr];
                 }
-                add_btdb(&mut k, &b, l_part, g_part, w);
+                add_part(&mut k, &b, &law, part, pt.tangent, w);
                 if with_mass {
-                    let wm = w * mat.density_kg_m3;
+                    let wm = w * density;
                     for a in 0..m {
                         for c in 0..m {
                             let v = wm * pt.n[a] * pt.n[c];
@@ -310,10 +458,30 @@ pub fn sector_element(
     mat: &Material,
     h: f64,
 ) -> Result<(Vec<f64>, Vec<f64>), BadElement> {
+    sector_element_elastic(
+        p,
+        pt,
+        coords,
+        &Elastic::Isotropic(*mat),
+        MaterialAxes::Cylindrical,
+        h,
+    )
+}
+
+/// [`sector_element`] for any [`Elastic`] material with its [`MaterialAxes`].
+pub fn sector_element_elastic(
+    p: usize,
+    pt: usize,
+    coords: &[[f64; 2]],
+    mat: &Elastic,
+    axes: MaterialAxes,
+    h: f64,
+) -> Result<(Vec<f64>, Vec<f64>), BadElement> {
     let m = coords.len();
     let nn = m * (pt + 1);
     let ndof = 3 * nn;
-    let (lam, g) = mat.lame();
+    let law = Law::new(mat, axes);
+    let density = mat.density_kg_m3();
     let mut k = vec![0.0; ndof * ndof];
     let mut ms = vec![0.0; ndof * ndof];
     let mut b = vec![[0.0; 6]; ndof];
@@ -322,11 +490,8 @@ pub fn sector_element(
     // per cross-section direction (selective reduced integration exactly as
     // in the 2D element, so that the sector tends to the harmonic model as
     // h → 0), full in θ
-    let rules = [
-        (p + 1, pt + 1, 0.0, g, true),
-        (p.max(1), pt + 1, lam, 0.0, false),
-    ];
-    for (np2, npt, l_part, g_part, with_mass) in rules {
+    for (np2, part, with_mass) in rules(p, &law, Integration::SelectiveReduced) {
+        let npt = pt + 1;
         let (gx, gw) = gauss(np2);
         let (tx, tw) = gauss(npt);
         for (ix, &xi) in gx.iter().enumerate() {
@@ -349,9 +514,9 @@ pub fn sector_element(
                             b[3 * node + 2] = [0.0, 0.0, sz, 0.0, st * ir, sr];
                         }
                     }
-                    add_btdb(&mut k, &b, l_part, g_part, w);
+                    add_part(&mut k, &b, &law, part, p2.tangent, w);
                     if with_mass {
-                        let wm = w * mat.density_kg_m3;
+                        let wm = w * density;
                         for a in 0..nn {
                             for c in 0..nn {
                                 let v = wm * sv[a] * sv[c];
@@ -367,6 +532,167 @@ pub fn sector_element(
     }
     symmetrise(&mut k, ndof);
     Ok((k, ms))
+}
+
+/// Stiffness and mass of a general 27-node hexahedron in cylindrical
+/// coordinates: nodal coordinates (r, θ, z), local node `k·9 + j·3 + i` at
+/// (ξ_i, η_j, ζ_k), isoparametric map of (r, θ, z), cylindrical displacement
+/// components, `K = ∫ Bᵀ D B r dr dθ dz`. Gauss 3×3×3; under selective
+/// reduced integration the volumetric part takes 2 points in the two local
+/// directions that run across the circumference and 3 along the one that
+/// runs most nearly along θ — for a hexahedron swept in θ exactly the rule of
+/// [`sector_element`], which it then reproduces (to rounding). `axes` must
+/// not be [`MaterialAxes::AlongXi`] (a 3D element has no section path); it is
+/// treated as cylindrical.
+pub fn hex27_element(
+    coords: &[[f64; 3]],
+    mat: &Elastic,
+    axes: MaterialAxes,
+) -> Result<(Vec<f64>, Vec<f64>), BadElement> {
+    debug_assert_eq!(coords.len(), 27);
+    let axes = match axes {
+        MaterialAxes::AlongXi => MaterialAxes::Cylindrical,
+        a => a,
+    };
+    let law = Law::new(mat, axes);
+    let density = mat.density_kg_m3();
+    let nn = 27;
+    let ndof = 3 * nn;
+    // the local direction that runs along θ (largest r·∂θ share at the centre)
+    let centre = hex_point(coords, [0.0; 3]).ok_or(BadElement)?;
+    let mut theta_dir = 0;
+    let mut best = -1.0;
+    for d in 0..3 {
+        let col = centre.jac[d];
+        let len = (col[0] * col[0] + (centre.r * col[1]).powi(2) + col[2] * col[2]).sqrt();
+        let share = (centre.r * col[1]).abs() / len.max(f64::MIN_POSITIVE);
+        if share > best {
+            best = share;
+            theta_dir = d;
+        }
+    }
+    let mut k = vec![0.0; ndof * ndof];
+    let mut ms = vec![0.0; ndof * ndof];
+    let mut b = vec![[0.0; 6]; ndof];
+    for (np2, part, with_mass) in rules(2, &law, Integration::SelectiveReduced) {
+        let npts = |d: usize| if d == theta_dir { 3 } else { np2 };
+        let (g0, w0) = gauss(npts(0));
+        let (g1, w1) = gauss(npts(1));
+        let (g2, w2) = gauss(npts(2));
+        for (i2, &x2) in g2.iter().enumerate() {
+            for (i1, &x1) in g1.iter().enumerate() {
+                for (i0, &x0) in g0.iter().enumerate() {
+                    let pt = hex_point(coords, [x0, x1, x2]).ok_or(BadElement)?;
+                    let w = w0[i0] * w1[i1] * w2[i2] * pt.det * pt.r;
+                    let ir = 1.0 / pt.r;
+                    for a in 0..nn {
+                        let (s, sr, st, sz) = (pt.n[a], pt.d[a][0], pt.d[a][1], pt.d[a][2]);
+                        b[3 * a] = [sr, s * ir, 0.0, st * ir, 0.0, sz];
+                        b[3 * a + 1] = [0.0, st * ir, 0.0, sr - s * ir, sz, 0.0];
+                        b[3 * a + 2] = [0.0, 0.0, sz, 0.0, st * ir, sr];
+                    }
+                    add_part(&mut k, &b, &law, part, [0.0, 1.0], w);
+                    if with_mass {
+                        let wm = w * density;
+                        for a in 0..nn {
+                            for c in 0..nn {
+                                let v = wm * pt.n[a] * pt.n[c];
+                                for d in 0..3 {
+                                    ms[(3 * a + d) * ndof + 3 * c + d] += v;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    symmetrise(&mut k, ndof);
+    Ok((k, ms))
+}
+
+/// A quadrature point of the 27-node hexahedron: shape values, their
+/// (∂/∂r, ∂/∂θ, ∂/∂z), r, `det J` and the Jacobian columns
+/// `jac[d] = ∂(r, θ, z)/∂ξ_d`.
+pub(crate) struct HexPoint {
+    pub(crate) n: Vec<f64>,
+    pub(crate) d: Vec<[f64; 3]>,
+    pub(crate) r: f64,
+    pub(crate) det: f64,
+    pub(crate) jac: [[f64; 3]; 3],
+}
+
+/// Shape functions of the 27-node hexahedron at `x` and their derivatives
+/// with respect to (ξ, η, ζ).
+pub(crate) fn hex_shape(x: [f64; 3]) -> (Vec<f64>, Vec<[f64; 3]>) {
+    let l: Vec<(Vec<f64>, Vec<f64>)> = x.iter().map(|&v| lagrange_1d(2, v)).collect();
+    let mut n = vec![0.0; 27];
+    let mut d = vec![[0.0; 3]; 27];
+    for kk in 0..3 {
+        for j in 0..3 {
+            for i in 0..3 {
+                let a = kk * 9 + j * 3 + i;
+                n[a] = l[0].0[i] * l[1].0[j] * l[2].0[kk];
+                d[a] = [
+                    l[0].1[i] * l[1].0[j] * l[2].0[kk],
+                    l[0].0[i] * l[1].1[j] * l[2].0[kk],
+                    l[0].0[i] * l[1].0[j] * l[2].1[kk],
+                ];
+            }
+        }
+    }
+    (n, d)
+}
+
+pub(crate) fn hex_point(coords: &[[f64; 3]], x: [f64; 3]) -> Option<HexPoint> {
+    let (n, dl) = hex_shape(x);
+    let mut jac = [[0.0; 3]; 3];
+    let mut r = 0.0;
+    for (a, c) in coords.iter().enumerate() {
+        r += n[a] * c[0];
+        for d in 0..3 {
+            for q in 0..3 {
+                jac[d][q] += dl[a][d] * c[q];
+            }
+        }
+    }
+    // J[d][q] = ∂x_q/∂ξ_d; inverse by cofactors
+    let j = jac;
+    let det = j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1])
+        - j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0])
+        + j[0][2] * (j[1][0] * j[2][1] - j[1][1] * j[2][0]);
+    if det.is_nan() || det <= 0.0 || r.is_nan() || r <= 0.0 {
+        return None;
+    }
+    let inv = [
+        [
+            (j[1][1] * j[2][2] - j[1][2] * j[2][1]) / det,
+            (j[0][2] * j[2][1] - j[0][1] * j[2][2]) / det,
+            (j[0][1] * j[1][2] - j[0][2] * j[1][1]) / det,
+        ],
+        [
+            (j[1][2] * j[2][0] - j[1][0] * j[2][2]) / det,
+            (j[0][0] * j[2][2] - j[0][2] * j[2][0]) / det,
+            (j[0][2] * j[1][0] - j[0][0] * j[1][2]) / det,
+        ],
+        [
+            (j[1][0] * j[2][1] - j[1][1] * j[2][0]) / det,
+            (j[0][1] * j[2][0] - j[0][0] * j[2][1]) / det,
+            (j[0][0] * j[1][1] - j[0][1] * j[1][0]) / det,
+        ],
+    ];
+    // ∂N/∂x_q = Σ_d (J⁻¹)[q][d] ∂N/∂ξ_d
+    let d: Vec<[f64; 3]> = dl
+        .iter()
+        .map(|g| {
+            let mut o = [0.0; 3];
+            for (q, oq) in o.iter_mut().enumerate() {
+                *oq = inv[q][0] * g[0] + inv[q][1] * g[1] + inv[q][2] * g[2];
+            }
+            o
+        })
+        .collect();
+    Some(HexPoint { n, d, r, det, jac })
 }
 
 /// Area and `∫ r dA` of a 2D element (for mass checks).

@@ -50,7 +50,8 @@ struct EdgePoint {
     weight: f64,
 }
 
-fn edge_points(mesh: &Mesh2d, patch: &Patch) -> Result<Vec<EdgePoint>> {
+/// A patch radius must be positive and finite.
+pub(crate) fn check_radius(patch: &Patch) -> Result<()> {
     let a = patch.radius_m;
     if !(a.is_finite() && a > 0.0) {
         return Err(Error::parameter(
@@ -58,46 +59,66 @@ fn edge_points(mesh: &Mesh2d, patch: &Patch) -> Result<Vec<EdgePoint>> {
             format!("must be > 0, got {a}"),
         ));
     }
-    let p = mesh.order;
+    Ok(())
+}
+
+/// Quadrature points of the patch on one load edge of order `p` with node
+/// coordinates `xs` (r, z): (shape values, half-angle of the patch at the
+/// point's z, weight `ds · p · r`); empty when the edge misses the patch.
+pub(crate) fn edge_quadrature(
+    xs: &[[f64; 2]],
+    p: usize,
+    patch: &Patch,
+) -> Vec<(Vec<f64>, f64, f64)> {
+    let a = patch.radius_m;
     let (gx, gw) = gauss(4);
     let nsub = 16;
     let pressure = 1.0 / (std::f64::consts::PI * a * a);
     let mut out = Vec::new();
+    let zmin = xs.iter().map(|x| x[1]).fold(f64::INFINITY, f64::min);
+    let zmax = xs.iter().map(|x| x[1]).fold(f64::NEG_INFINITY, f64::max);
+    if zmax < patch.z_m - a || zmin > patch.z_m + a {
+        return out;
+    }
+    for s in 0..nsub {
+        let (x0, x1) = (
+            -1.0 + 2.0 * s as f64 / nsub as f64,
+            -1.0 + 2.0 * (s + 1) as f64 / nsub as f64,
+        );
+        for (q, &g) in gx.iter().enumerate() {
+            let xi = 0.5 * (x0 + x1) + 0.5 * (x1 - x0) * g;
+            let (n, d) = lagrange_1d(p, xi);
+            let (mut r, mut z, mut dr, mut dz) = (0.0, 0.0, 0.0, 0.0);
+            for (i, x) in xs.iter().enumerate() {
+                r += n[i] * x[0];
+                z += n[i] * x[1];
+                dr += d[i] * x[0];
+                dz += d[i] * x[1];
+            }
+            let off = z - patch.z_m;
+            if off.abs() >= a {
+                continue;
+            }
+            let ds = (dr * dr + dz * dz).sqrt() * 0.5 * (x1 - x0) * gw[q];
+            out.push((n, (a * a - off * off).sqrt() / r, ds * pressure * r));
+        }
+    }
+    out
+}
+
+fn edge_points(mesh: &Mesh2d, patch: &Patch) -> Result<Vec<EdgePoint>> {
+    check_radius(patch)?;
+    let mut out = Vec::new();
     for (ei, edge) in mesh.load_edges.iter().enumerate() {
         let xs: Vec<[f64; 2]> = edge.iter().map(|&n| mesh.nodes[n]).collect();
-        let zmin = xs.iter().map(|x| x[1]).fold(f64::INFINITY, f64::min);
-        let zmax = xs.iter().map(|x| x[1]).fold(f64::NEG_INFINITY, f64::max);
-        if zmax < patch.z_m - a || zmin > patch.z_m + a {
-            continue;
-        }
-        for s in 0..nsub {
-            let (x0, x1) = (
-                -1.0 + 2.0 * s as f64 / nsub as f64,
-                -1.0 + 2.0 * (s + 1) as f64 / nsub as f64,
-            );
-            for (q, &g) in gx.iter().enumerate() {
-                let xi = 0.5 * (x0 + x1) + 0.5 * (x1 - x0) * g;
-                let (n, d) = lagrange_1d(p, xi);
-                let (mut r, mut z, mut dr, mut dz) = (0.0, 0.0, 0.0, 0.0);
-                for (i, x) in xs.iter().enumerate() {
-                    r += n[i] * x[0];
-                    z += n[i] * x[1];
-                    dr += d[i] * x[0];
-                    dz += d[i] * x[1];
-                }
-                let off = z - patch.z_m;
-                if off.abs() >= a {
-                    continue;
-                }
-                let ds = (dr * dr + dz * dz).sqrt() * 0.5 * (x1 - x0) * gw[q];
-                out.push(EdgePoint {
-                    edge: ei,
-                    n,
-                    half_angle: (a * a - off * off).sqrt() / r,
-                    weight: ds * pressure * r,
-                });
-            }
-        }
+        out.extend(edge_quadrature(&xs, mesh.order, patch).into_iter().map(
+            |(n, half_angle, weight)| EdgePoint {
+                edge: ei,
+                n,
+                half_angle,
+                weight,
+            },
+        ));
     }
     let total: f64 = out.iter().map(|p| p.weight * 2.0 * p.half_angle).sum();
     if (total - 1.0).abs() > 0.02 {

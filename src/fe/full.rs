@@ -19,21 +19,26 @@ use crate::fe::Response;
 
 /// The assembled full ring.
 #[derive(Debug, Clone)]
-pub struct FullModel<'a> {
+pub struct FullModel {
     /// The repeated sector.
-    pub sector: Sector<'a>,
+    pub sector: Sector,
     pattern: Pattern,
     k: Vec<f64>,
     m: Vec<f64>,
 }
 
-impl<'a> FullModel<'a> {
-    /// Assemble N sectors.
-    pub fn new(mesh: &'a Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
-        let sector = Sector::new(mesh, sectors, theta_order)?;
+impl FullModel {
+    /// Assemble N sectors of the cross-section swept over `2π/N`.
+    pub fn new(mesh: &Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
+        Self::from_sector(Sector::new(mesh, sectors, theta_order)?)
+    }
+
+    /// Assemble the N copies of a sector (any [`crate::fe::sector_mesh::SectorMesh`]).
+    pub fn from_sector(sector: Sector) -> Result<Self> {
+        let sectors = sector.sectors;
         let nc = sector.cell_dofs();
         let n = nc * sectors;
-        let maps: Vec<_> = (0..mesh.elements.len())
+        let maps: Vec<_> = (0..sector.mesh.elements.len())
             .map(|e| sector.local_map(e))
             .collect();
         let global = |s: usize, (d, shift): (usize, usize)| ((s + shift) % sectors) * nc + d;
@@ -52,7 +57,7 @@ impl<'a> FullModel<'a> {
         let (mut k, mut m) = (vec![0.0; nnz], vec![0.0; nnz]);
         for s in 0..sectors {
             for (e, map) in maps.iter().enumerate() {
-                let (ke, me) = &sector.matrices[e];
+                let (ke, me) = sector.element_matrices(e);
                 let nd = map.len();
                 for (a, ia) in map.iter().enumerate() {
                     let Some(ia) = ia else { continue };

@@ -19,16 +19,18 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::fe::element::Material;
+use crate::fe::material::{Elastic, MaterialAxes};
 use crate::fe::mesh::Mesh2d;
 
-struct Lines<'a> {
-    it: std::iter::Enumerate<std::str::Lines<'a>>,
-    path: &'a Path,
-    line: usize,
+/// Line reader with the file name and line number for errors.
+pub(crate) struct Lines<'a> {
+    pub(crate) it: std::iter::Enumerate<std::str::Lines<'a>>,
+    pub(crate) path: &'a Path,
+    pub(crate) line: usize,
 }
 
 impl<'a> Lines<'a> {
-    fn next(&mut self) -> Result<&'a str> {
+    pub(crate) fn next(&mut self) -> Result<&'a str> {
         match self.it.next() {
             Some((i, l)) => {
                 self.line = i + 1;
@@ -41,10 +43,10 @@ impl<'a> Lines<'a> {
             )),
         }
     }
-    fn err(&self, msg: impl Into<String>) -> Error {
+    pub(crate) fn err(&self, msg: impl Into<String>) -> Error {
         Error::parse(self.path, Some(self.line), msg)
     }
-    fn nums<T: std::str::FromStr>(&mut self) -> Result<Vec<T>> {
+    pub(crate) fn nums<T: std::str::FromStr>(&mut self) -> Result<Vec<T>> {
         let l = self.next()?;
         l.split_whitespace()
             .map(|t| {
@@ -72,7 +74,7 @@ pub struct GmshSection {
 pub fn read(
     path: &Path,
     default: Material,
-    materials: &BTreeMap<String, Material>,
+    materials: &BTreeMap<String, Elastic>,
     order: usize,
 ) -> Result<GmshSection> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
@@ -84,7 +86,7 @@ pub fn parse(
     text: &str,
     path: &Path,
     default: Material,
-    materials: &BTreeMap<String, Material>,
+    materials: &BTreeMap<String, Elastic>,
     order: usize,
 ) -> Result<GmshSection> {
     let mut l = Lines {
@@ -240,7 +242,8 @@ pub fn parse(
         nodes,
         elements: Vec::new(),
         element_material: Vec::new(),
-        materials: vec![default],
+        materials: vec![default.into()],
+        material_axes: MaterialAxes::Cylindrical,
         load_edges: Vec::new(),
     };
     // material regions: dimension-2 physical groups

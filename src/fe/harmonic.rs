@@ -21,7 +21,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::fe::assembly::{generalized_eigen_real, solve, Damping, DofMap, Pattern};
-use crate::fe::element::{harmonic_element_with, Integration};
+use crate::fe::element::{harmonic_element_elastic, Integration};
 use crate::fe::excitation::{harmonic_patch_load, Patch};
 use crate::fe::mesh::Mesh2d;
 use crate::fe::modal::modal_terms;
@@ -105,10 +105,11 @@ impl<'a> HarmonicModel<'a> {
         let (mut k, mut m) = (vec![0.0; nnz], vec![0.0; nnz]);
         for (e, ed) in self.elem_dofs.iter().enumerate() {
             let mat = &self.mesh.materials[self.mesh.element_material[e]];
-            let (ke, me) = harmonic_element_with(
+            let (ke, me) = harmonic_element_elastic(
                 self.mesh.order,
                 &self.mesh.element_coords(e),
                 mat,
+                self.mesh.material_axes,
                 n as f64,
                 self.integration,
             )

@@ -8,8 +8,11 @@
 
 use std::collections::HashMap;
 
+use std::collections::BTreeMap;
+
 use crate::error::{Error, Result};
 use crate::fe::element::{element_area, Material};
+use crate::fe::material::{Elastic, MaterialAxes};
 
 /// A cross-section mesh.
 #[derive(Debug, Clone)]
@@ -22,8 +25,10 @@ pub struct Mesh2d {
     pub elements: Vec<Vec<usize>>,
     /// Material index of each element.
     pub element_material: Vec<usize>,
-    /// Materials.
-    pub materials: Vec<Material>,
+    /// Materials (isotropic or orthotropic).
+    pub materials: Vec<Elastic>,
+    /// Where the orthotropic materials' axes point (docs/materials.md §5.2).
+    pub material_axes: MaterialAxes,
     /// Nodes fixed in all three directions (the bead seat).
     pub clamped: Vec<bool>,
     /// Boundary edges where a load patch may sit (the tread surface), each
@@ -32,13 +37,14 @@ pub struct Mesh2d {
 }
 
 impl Mesh2d {
-    fn empty(order: usize, materials: Vec<Material>) -> Self {
+    fn empty(order: usize, materials: Vec<Elastic>) -> Self {
         Mesh2d {
             order,
             nodes: Vec::new(),
             elements: Vec::new(),
             element_material: Vec::new(),
             materials,
+            material_axes: MaterialAxes::Cylindrical,
             clamped: Vec::new(),
             load_edges: Vec::new(),
         }
@@ -90,7 +96,7 @@ impl Mesh2d {
                 m += 2.0
                     * std::f64::consts::PI
                     * ra
-                    * self.materials[self.element_material[e]].density_kg_m3;
+                    * self.materials[self.element_material[e]].density_kg_m3();
             }
         }
         (a, m)
@@ -163,7 +169,7 @@ impl Mesh2d {
         nz: usize,
         material: Material,
     ) -> Self {
-        let mut m = Mesh2d::empty(order, vec![material]);
+        let mut m = Mesh2d::empty(order, vec![material.into()]);
         let mut merge = HashMap::new();
         let tol = 1e-9 * (r1 - r0).abs().max((z1 - z0).abs());
         let grid = m.add_block(nr, nz, 0, &mut merge, tol, &|u, v| {
@@ -185,7 +191,7 @@ impl Mesh2d {
     /// (5 nd² elements). Edges of the curved blocks are exact-arc node
     /// positions (isoparametric). No clamps, no load edges (free ring).
     pub fn disc(order: usize, rc: f64, zc: f64, a: f64, nd: usize, material: Material) -> Self {
-        let mut m = Mesh2d::empty(order, vec![material]);
+        let mut m = Mesh2d::empty(order, vec![material.into()]);
         let mut merge = HashMap::new();
         let tol = 1e-9 * a;
         let s = 0.45 * a; // half side of the inner square
@@ -223,9 +229,59 @@ pub struct Grooves {
     pub depth_m: f64,
 }
 
+/// A named region of the parametric section, each with its material from
+/// `[fe.materials.<name>]` (docs/materials.md §5.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Region {
+    /// The tread rubber: the tread band above the belt, with its grooves
+    /// (the whole tread band when there is no belt).
+    Tread,
+    /// The belt: a layer of `belt_thickness_m` under the tread rubber,
+    /// `belt_width_m` wide.
+    Belt,
+    /// The carcass: sidewalls, the ply under the belt (`carcass_thickness_m`)
+    /// and the belt layer beyond the belt's width.
+    Sidewall,
+    /// The bead core: a block of `bead_height_m` at each bead, clamped on its
+    /// rim seat.
+    Bead,
+}
+
+impl Region {
+    /// Every region, in material-index order.
+    pub const ALL: [Region; 4] = [Region::Tread, Region::Belt, Region::Sidewall, Region::Bead];
+
+    /// The name used in `[fe.materials.<name>]`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Region::Tread => "tread",
+            Region::Belt => "belt",
+            Region::Sidewall => "sidewall",
+            Region::Bead => "bead",
+        }
+    }
+
+    /// The region of a (lower-case) name.
+    pub fn from_name(name: &str) -> Option<Region> {
+        Region::ALL.into_iter().find(|r| r.name() == name)
+    }
+}
+
+/// A parametric section mesh with what the tread pattern needs.
+#[derive(Debug, Clone)]
+pub struct LayeredSection {
+    /// The mesh.
+    pub mesh: Mesh2d,
+    /// Region of each element.
+    pub region: Vec<Region>,
+    /// Per element: in the top `pattern_depth_m` of the tread (the elements a
+    /// lateral groove removes).
+    pub pattern_layer: Vec<bool>,
+}
+
 /// Parametric cross-section of the paper's tyre (Table 1 dimensions; the
 /// thicknesses, bulge and density are this project's choice, documented in
-/// `measurements/165-70R13-fe.toml`).
+/// `measurements/165-70R13.toml`).
 ///
 /// The section is a strip swept along a path: left bead (clamped) → left
 /// sidewall → shoulder → tread band → shoulder → right sidewall → right bead
@@ -233,6 +289,13 @@ pub struct Grooves {
 /// (R_o − h_t, ±b/2) with an outward bulge `bulge·sin(πs)`; the tread band is
 /// `R_o − h_t ≤ r ≤ R_o` across `|z| ≤ b/2` (`R_o = r_rim + H`), less the
 /// grooves `R_o − depth < r` over each groove when `grooved`.
+///
+/// Regions ([`Region`]): through the strip's thickness the layers are, from
+/// the inside, the carcass ply (`carcass_thickness_m`), the belt
+/// (`belt_thickness_m`) and the tread rubber (`thickness_elements`
+/// elements), plus the top rows of the grooves and of the tread pattern; the
+/// sidewalls carry the same layers, all carcass; the first element of each
+/// sidewall is the bead core when `bead_height_m > 0`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TyreSection {
     /// Rim (bead seat) radius, m (paper: 0.1651).
@@ -249,15 +312,26 @@ pub struct TyreSection {
     pub bead_half_width_m: f64,
     /// Outward bulge of the sidewall at mid-height, m.
     pub sidewall_bulge_m: f64,
-    /// Material (homogeneous tyre, paper Table 1).
+    /// Material of every region without its own (homogeneous tyre, paper Table 1).
     pub material: Material,
+    /// Materials of named regions (paper Table 4); the others get `material`.
+    pub region_materials: BTreeMap<Region, Elastic>,
+    /// Belt thickness, m (0: no belt layer).
+    pub belt_thickness_m: f64,
+    /// Axial width of the belt, m (None: tread width − 2 × sidewall thickness).
+    pub belt_width_m: Option<f64>,
+    /// Thickness of the carcass ply under the belt, m (0: none).
+    pub carcass_thickness_m: f64,
+    /// Height of the bead core block at each bead, m (0: none).
+    pub bead_height_m: f64,
     /// Element order (2 recommended).
     pub order: usize,
     /// Largest element length across the tread, m.
     pub tread_element_m: f64,
     /// Elements along each sidewall.
     pub sidewall_elements: usize,
-    /// Elements through the thickness.
+    /// Elements through the thickness (through the tread rubber when there
+    /// is a belt or carcass layer, which get one each).
     pub thickness_elements: usize,
     /// Groove layout. When given, the tread is meshed as a base strip of
     /// thickness `h_t − depth` plus a top layer of rib elements, so the smooth
@@ -265,6 +339,13 @@ pub struct TyreSection {
     pub grooves: Option<Grooves>,
     /// Remove the top-layer elements over the grooves (the grooved tyre).
     pub grooved: bool,
+    /// Depth of the tread pattern's lateral grooves, m (0: none): the top of
+    /// the tread is meshed in rows down to this depth (and the grooves'),
+    /// the pattern removes them ([`LayeredSection::pattern_layer`]).
+    pub pattern_depth_m: f64,
+    /// Axial positions where the pattern needs element edges (its blocks'
+    /// lateral limits), m; used when `pattern_depth_m > 0`.
+    pub pattern_breaks_m: Vec<f64>,
 }
 
 impl Default for TyreSection {
@@ -282,14 +363,29 @@ impl Default for TyreSection {
                 poisson: 0.49,
                 density_kg_m3: 1100.0,
             },
+            region_materials: BTreeMap::new(),
+            belt_thickness_m: 0.0,
+            belt_width_m: None,
+            carcass_thickness_m: 0.0,
+            bead_height_m: 0.0,
             order: 2,
             tread_element_m: 0.0075,
             sidewall_elements: 10,
             thickness_elements: 1,
             grooves: None,
             grooved: false,
+            pattern_depth_m: 0.0,
+            pattern_breaks_m: Vec::new(),
         }
     }
+}
+
+/// Through-thickness layer of the strip.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Layer {
+    Carcass,
+    Belt,
+    Tread,
 }
 
 impl TyreSection {
@@ -298,12 +394,31 @@ impl TyreSection {
         self.rim_radius_m + self.sidewall_height_m
     }
 
+    /// Depth of the top rows (the deeper of the grooves and the pattern), m.
+    fn top_depth_m(&self) -> f64 {
+        let g = self.grooves.as_ref().map(|g| g.depth_m).unwrap_or(0.0);
+        g.max(self.pattern_depth_m)
+    }
+
+    /// Belt width, m.
+    pub fn belt_width(&self) -> f64 {
+        self.belt_width_m
+            .unwrap_or(self.tread_width_m - 2.0 * self.sidewall_thickness_m)
+    }
+
     fn check(&self) -> Result<()> {
         let pos = |name: &str, v: f64| -> Result<()> {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
                 Err(Error::parameter(name, format!("must be > 0, got {v}")))
+            }
+        };
+        let nonneg = |name: &str, v: f64| -> Result<()> {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(Error::parameter(name, format!("must be ≥ 0, got {v}")))
             }
         };
         pos("rim_radius_m", self.rim_radius_m)?;
@@ -315,6 +430,10 @@ impl TyreSection {
         pos("tread_element_m", self.tread_element_m)?;
         pos("young_pa", self.material.young_pa)?;
         pos("density_kg_m3", self.material.density_kg_m3)?;
+        nonneg("belt_thickness_m", self.belt_thickness_m)?;
+        nonneg("carcass_thickness_m", self.carcass_thickness_m)?;
+        nonneg("bead_height_m", self.bead_height_m)?;
+        nonneg("pattern depth_m", self.pattern_depth_m)?;
         if !(self.material.poisson > -1.0 && self.material.poisson < 0.5) {
             return Err(Error::parameter("poisson", "must be in (−1, 0.5)"));
         }
@@ -363,6 +482,65 @@ impl TyreSection {
                 }
             }
         }
+        let under = self.tread_thickness_m - self.top_depth_m();
+        if self.pattern_depth_m >= self.tread_thickness_m {
+            return Err(Error::parameter(
+                "pattern depth_m",
+                format!(
+                    "must be below the tread thickness {} m, got {}",
+                    self.tread_thickness_m, self.pattern_depth_m
+                ),
+            ));
+        }
+        if self.belt_thickness_m + self.carcass_thickness_m >= under {
+            return Err(Error::parameter(
+                "belt_thickness_m",
+                format!(
+                    "belt ({} m) + carcass ({} m) leave no tread rubber under the grooves: the tread band is {} m, its top {} m are grooves/pattern",
+                    self.belt_thickness_m,
+                    self.carcass_thickness_m,
+                    self.tread_thickness_m,
+                    self.top_depth_m()
+                ),
+            ));
+        }
+        let bw = self.belt_width();
+        if self.belt_thickness_m > 0.0 && !(bw > 0.0 && bw <= self.tread_width_m) {
+            return Err(Error::parameter(
+                "belt_width_m",
+                format!(
+                    "must be in (0, tread width {} m], got {bw}",
+                    self.tread_width_m
+                ),
+            ));
+        }
+        let wall = self.sidewall_height_m - self.tread_thickness_m;
+        if self.bead_height_m >= 0.5 * wall {
+            return Err(Error::parameter(
+                "bead_height_m",
+                format!(
+                    "must be below half the sidewall's height ({} m), got {}",
+                    0.5 * wall,
+                    self.bead_height_m
+                ),
+            ));
+        }
+        for r in self.region_materials.keys() {
+            let missing = match r {
+                Region::Belt if self.belt_thickness_m == 0.0 => Some("belt_thickness_m"),
+                Region::Bead if self.bead_height_m == 0.0 => Some("bead_height_m"),
+                _ => None,
+            };
+            if let Some(key) = missing {
+                return Err(Error::parameter(
+                    format!("fe.materials.{}", r.name()),
+                    format!(
+                        "the parametric section has no {} region: give [fe] {key} > 0",
+                        r.name()
+                    ),
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -382,6 +560,11 @@ impl TyreSection {
 
     /// Generate the mesh.
     pub fn mesh(&self) -> Result<Mesh2d> {
+        Ok(self.mesh_layered()?.mesh)
+    }
+
+    /// Generate the mesh with its regions and pattern layer.
+    pub fn mesh_layered(&self) -> Result<LayeredSection> {
         self.check()?;
         let p = self.order;
         let nt = self.thickness_elements;
@@ -407,9 +590,26 @@ impl TyreSection {
             [o[0], o[1] + ts]
         };
         let corner_in = [r_top, -b2 + ts];
-        // with grooves, the tread is a base strip up to R_o − depth plus a
-        // top layer of rib elements (removed over the grooves when `grooved`)
-        let dtop = self.grooves.as_ref().map(|g| g.depth_m).unwrap_or(0.0);
+        // with grooves or a pattern, the tread is a base strip up to
+        // R_o − depth plus top rows of rib elements (removed over the
+        // grooves when `grooved`; by the pattern in the sector mesh)
+        let gdepth = self.grooves.as_ref().map(|g| g.depth_m).unwrap_or(0.0);
+        let mut depths: Vec<f64> = [gdepth, self.pattern_depth_m]
+            .into_iter()
+            .filter(|d| *d > 0.0)
+            .collect();
+        depths.sort_by(|a, b| a.total_cmp(b));
+        depths.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+        let dtop = depths.last().copied().unwrap_or(0.0);
+        // row boundaries as offsets above the base strip, bottom to top
+        let mut offsets = vec![0.0];
+        for d in depths.iter().rev().skip(1) {
+            offsets.push(dtop - d);
+        }
+        if dtop > 0.0 {
+            offsets.push(dtop);
+        }
+        let rows = offsets.len() - 1;
         let rb_out = ro - dtop;
         let corner_out = [rb_out, -b2];
         // tread breakpoints (left half, mirrored)
@@ -422,6 +622,13 @@ impl TyreSection {
                     } else {
                         bps.push(-e);
                     }
+                }
+            }
+        }
+        if self.pattern_depth_m > 0.0 {
+            for e in &self.pattern_breaks_m {
+                if e.abs() < b2 {
+                    bps.push(-e.abs());
                 }
             }
         }
@@ -445,19 +652,33 @@ impl TyreSection {
         }
         // stations: (inner, outer) at every node position along the path
         let mut stations: Vec<([f64; 2], [f64; 2])> = Vec::new();
-        let mut kinds: Vec<u8> = Vec::new(); // per element: 0 sidewall, 1 tread
+        let mut kinds: Vec<u8> = Vec::new(); // per element: 0 sidewall, 1 tread, 2 groove
         let ns = self.sidewall_elements;
+        // one more sidewall element, the bead core, when it has a height
+        let nb = usize::from(self.bead_height_m > 0.0);
+        let s_bead = self.bead_height_m / (r_top - rb);
+        let nw = ns + nb;
+        // s of the left sidewall's element e at its node k (of p)
+        let s_of = |e: usize, k: usize| -> f64 {
+            if nb == 0 {
+                (e as f64 + k as f64 / p as f64) / ns as f64
+            } else if e == 0 {
+                s_bead * (k as f64 / p as f64)
+            } else {
+                s_bead + (1.0 - s_bead) * ((e - 1) as f64 + k as f64 / p as f64) / ns as f64
+            }
+        };
         // left sidewall, bead → shoulder
-        for e in 0..ns {
+        for e in 0..nw {
             for k in 0..p {
-                let s = (e as f64 + k as f64 / p as f64) / ns as f64;
-                if e == ns - 1 && k > 0 {
+                if e == nw - 1 && k > 0 {
                     // last element: straight towards the corner station
-                    let s0 = (ns - 1) as f64 / ns as f64;
+                    let s0 = s_of(e, 0);
                     let t = k as f64 / p as f64;
                     let (i0, o0) = (side_inner(s0), side_outer(s0));
                     stations.push((lerp(i0, corner_in, t), lerp(o0, corner_out, t)));
                 } else {
+                    let s = s_of(e, k);
                     stations.push((side_inner(s), side_outer(s)));
                 }
             }
@@ -491,12 +712,16 @@ impl TyreSection {
             kinds.push(if in_groove && self.grooved { 2 } else { 1 });
         }
         // right sidewall, shoulder → bead (mirror of the left)
-        for e in 0..ns {
+        for e in 0..nw {
             for k in 0..p {
-                let s = 1.0 - (e as f64 + k as f64 / p as f64) / ns as f64;
+                let s = if nb == 0 {
+                    1.0 - (e as f64 + k as f64 / p as f64) / ns as f64
+                } else {
+                    s_of(nw - 1 - e, p - k)
+                };
                 let mirror = |x: [f64; 2]| [x[0], -x[1]];
                 if e == 0 {
-                    let s1 = (ns - 1) as f64 / ns as f64;
+                    let s1 = s_of(nw - 1, 0);
                     let t = k as f64 / p as f64;
                     let (i1, o1) = (side_inner(s1), side_outer(s1));
                     stations.push((
@@ -515,20 +740,69 @@ impl TyreSection {
         ));
         let ne = kinds.len();
         debug_assert_eq!(stations.len(), ne * p + 1);
-        // nodes: station i, layer j (0 = inner face, nt·p = outer face)
-        let nl = nt * p + 1;
-        let mut mesh = Mesh2d::empty(p, vec![self.material]);
+        // through-thickness layers of the strip and their node fractions
+        let hb = ht - dtop;
+        let (tc, tb) = (self.carcass_thickness_m, self.belt_thickness_m);
+        let layered = tc > 0.0 || tb > 0.0;
+        let mut layers: Vec<Layer> = Vec::new();
+        let mut fractions: Vec<f64> = Vec::new();
+        if !layered {
+            let nl = nt * p + 1;
+            layers = vec![Layer::Tread; nt];
+            fractions = (0..nl).map(|j| j as f64 / (nl - 1) as f64).collect();
+        } else {
+            let mut bounds: Vec<(f64, f64, Layer)> = Vec::new();
+            if tc > 0.0 {
+                bounds.push((0.0, tc / hb, Layer::Carcass));
+            }
+            if tb > 0.0 {
+                bounds.push((tc / hb, (tc + tb) / hb, Layer::Belt));
+            }
+            let f0 = (tc + tb) / hb;
+            for l in 0..nt {
+                bounds.push((
+                    f0 + (1.0 - f0) * l as f64 / nt as f64,
+                    f0 + (1.0 - f0) * (l + 1) as f64 / nt as f64,
+                    Layer::Tread,
+                ));
+            }
+            fractions.push(0.0);
+            for (a, b, kind) in bounds {
+                for k in 1..=p {
+                    fractions.push(if k == p {
+                        b
+                    } else {
+                        a + (b - a) * k as f64 / p as f64
+                    });
+                }
+                layers.push(kind);
+            }
+        }
+        let nl = fractions.len();
+        let mut region_index: BTreeMap<Region, usize> = BTreeMap::new();
+        let mut materials = vec![Elastic::Isotropic(self.material)];
+        for r in Region::ALL {
+            if let Some(m) = self.region_materials.get(&r) {
+                region_index.insert(r, materials.len());
+                materials.push(*m);
+            }
+        }
+        // nodes: station i, layer j (0 = inner face, nl − 1 = outer face)
+        let mut mesh = Mesh2d::empty(p, materials);
+        mesh.material_axes = MaterialAxes::AlongXi;
         for (inner, outer) in &stations {
-            for j in 0..nl {
-                let t = j as f64 / (nl - 1) as f64;
+            for &t in &fractions {
                 mesh.nodes.push(lerp(*inner, *outer, t));
                 mesh.clamped.push(false);
             }
         }
+        let mut region = Vec::new();
+        let mut pattern_layer = Vec::new();
         let id = |i: usize, j: usize| i * nl + j;
+        let half_belt = 0.5 * self.belt_width();
         let mut top_nodes: HashMap<(usize, usize), usize> = HashMap::new();
         for (e, kind) in kinds.iter().enumerate() {
-            for l in 0..nt {
+            for (l, layer) in layers.iter().enumerate() {
                 let mut conn = Vec::with_capacity((p + 1) * (p + 1));
                 for b in 0..=p {
                     for a in 0..=p {
@@ -545,8 +819,26 @@ impl TyreSection {
                     }
                     conn = flipped;
                 }
+                let zc = coords.iter().map(|c| c[1]).sum::<f64>() / coords.len() as f64;
+                let reg = if *kind == 0 {
+                    if nb == 1 && (e == 0 || e == ne - 1) {
+                        Region::Bead
+                    } else {
+                        Region::Sidewall
+                    }
+                } else {
+                    match layer {
+                        Layer::Carcass => Region::Sidewall,
+                        Layer::Belt if zc.abs() < half_belt => Region::Belt,
+                        Layer::Belt => Region::Sidewall,
+                        Layer::Tread => Region::Tread,
+                    }
+                };
                 mesh.elements.push(conn);
-                mesh.element_material.push(0);
+                mesh.element_material
+                    .push(region_index.get(&reg).copied().unwrap_or(0));
+                region.push(reg);
+                pattern_layer.push(false);
             }
             if *kind == 0 {
                 continue;
@@ -554,19 +846,31 @@ impl TyreSection {
             if dtop == 0.0 {
                 mesh.load_edges
                     .push((0..=p).map(|a| id(e * p + a, nl - 1)).collect());
-            } else if *kind == 1 {
-                // rib element on top of the base strip: p rows of new nodes
+                continue;
+            }
+            // rib rows on top of the base strip: p levels of new nodes per
+            // row (level 0 is the base strip's outer face)
+            let mut edge: Option<Vec<usize>> = None;
+            for q in 0..rows {
+                let depth_bottom = dtop - offsets[q];
+                if *kind == 2 && depth_bottom <= gdepth + 1e-12 {
+                    continue; // removed over the circumferential groove
+                }
                 let mut conn = Vec::with_capacity((p + 1) * (p + 1));
                 for b in 0..=p {
                     for a in 0..=p {
                         let st = e * p + a;
-                        let node = if b == 0 {
+                        let level = q * p + b;
+                        let node = if level == 0 {
                             id(st, nl - 1)
                         } else {
-                            *top_nodes.entry((st, b)).or_insert_with(|| {
+                            *top_nodes.entry((st, level)).or_insert_with(|| {
                                 let base = mesh.nodes[id(st, nl - 1)];
-                                mesh.nodes
-                                    .push([base[0] + dtop * b as f64 / p as f64, base[1]]);
+                                let (o0, o1) = (offsets[q], offsets[q + 1]);
+                                mesh.nodes.push([
+                                    base[0] + o0 + (o1 - o0) * b as f64 / p as f64,
+                                    base[1],
+                                ]);
                                 mesh.clamped.push(false);
                                 mesh.nodes.len() - 1
                             })
@@ -574,7 +878,9 @@ impl TyreSection {
                         conn.push(node);
                     }
                 }
-                let edge: Vec<usize> = conn[p * (p + 1)..].to_vec();
+                if q == rows - 1 {
+                    edge = Some(conn[p * (p + 1)..].to_vec());
+                }
                 let coords: Vec<[f64; 2]> = conn.iter().map(|&n| mesh.nodes[n]).collect();
                 if element_area(p, &coords).is_err() {
                     let mut flipped = conn.clone();
@@ -586,7 +892,14 @@ impl TyreSection {
                     conn = flipped;
                 }
                 mesh.elements.push(conn);
-                mesh.element_material.push(0);
+                mesh.element_material
+                    .push(region_index.get(&Region::Tread).copied().unwrap_or(0));
+                region.push(Region::Tread);
+                pattern_layer.push(
+                    self.pattern_depth_m > 0.0 && depth_bottom <= self.pattern_depth_m + 1e-12,
+                );
+            }
+            if let Some(edge) = edge {
                 mesh.load_edges.push(edge);
             }
         }
@@ -595,7 +908,11 @@ impl TyreSection {
             mesh.clamped[id(stations.len() - 1, j)] = true;
         }
         mesh.validate()?;
-        Ok(mesh)
+        Ok(LayeredSection {
+            mesh,
+            region,
+            pattern_layer,
+        })
     }
 }
 

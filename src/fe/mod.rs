@@ -21,10 +21,14 @@ pub mod element;
 pub mod excitation;
 pub mod full;
 pub mod gmsh;
+pub mod gmsh_sector;
 pub mod harmonic;
+pub mod material;
 pub mod mesh;
 pub mod modal;
+pub mod pattern;
 pub mod periodic;
+pub mod sector_mesh;
 
 use num_complex::Complex64;
 use serde::Serialize;
@@ -33,6 +37,7 @@ pub use assembly::Damping;
 pub use config::{FeConfig, Method};
 pub use element::Material;
 pub use excitation::Patch;
+pub use material::{Elastic, MaterialAxes, Orthotropic};
 pub use mesh::{Grooves, Mesh2d, TyreSection};
 
 /// How each harmonic is solved.

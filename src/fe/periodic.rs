@@ -27,100 +27,172 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::fe::assembly::{
-    generalized_eigen_complex, solve, solve_transpose, Damping, DofMap, Pattern,
-};
-use crate::fe::element::sector_element;
-use crate::fe::excitation::{sector_patch_loads, Patch};
-use crate::fe::harmonic::component_of;
+use crate::fe::assembly::{generalized_eigen_complex, solve, solve_transpose, Damping, Pattern};
+use crate::fe::element::{hex27_element, sector_element_elastic};
+use crate::fe::excitation::Patch;
 use crate::fe::mesh::Mesh2d;
 use crate::fe::modal::modal_terms;
+use crate::fe::sector_mesh::{SectorMesh, Shape};
 use crate::fe::{Mode, Response, SolveOptions, Solver};
 
-/// Element matrices of one sector (shared by the periodic and full models).
+/// Element matrices and DOF numbering of one sector (shared by the periodic
+/// and full models).
 #[derive(Debug, Clone)]
-pub struct Sector<'a> {
-    /// The cross-section.
-    pub mesh: &'a Mesh2d,
-    /// Free DOFs of the cross-section.
-    pub dofs: DofMap,
+pub struct Sector {
+    /// The sector's 3D mesh.
+    pub mesh: SectorMesh,
     /// Number of sectors N.
     pub sectors: usize,
     /// Lagrange order in θ.
     pub theta_order: usize,
-    /// Per cross-section element: (K, M) of the swept element, row-major.
+    /// Distinct element matrices (K, M), row-major: the sub-elements of one
+    /// swept section element share theirs.
     pub matrices: Vec<(Vec<f64>, Vec<f64>)>,
+    /// Per element: its entry of `matrices`.
+    pub element_matrix: Vec<usize>,
+    /// Cell DOF of each node's (u_r, u_θ, u_z); None when clamped or on the
+    /// right face (which uses its partner's in the next cell).
+    pub cell_dof: Vec<[Option<usize>; 3]>,
+    /// DOFs per cell.
+    pub cell_count: usize,
 }
 
-impl<'a> Sector<'a> {
-    /// Sweep the cross-section over `h = 2π/N`.
-    pub fn new(mesh: &'a Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
+impl Sector {
+    /// Sweep the cross-section over `h = 2π/N` (one element in θ).
+    pub fn new(mesh: &Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
+        Self::from_mesh(SectorMesh::sweep(mesh, sectors, 1, theta_order)?)
+    }
+
+    /// The element matrices and DOFs of a sector mesh.
+    pub fn from_mesh(mesh: SectorMesh) -> Result<Self> {
         mesh.validate()?;
-        if sectors < 2 {
-            return Err(Error::parameter("sectors", "need at least 2 sectors"));
+        let h = mesh.sector_angle_rad();
+        let hs = h / mesh.theta_elements as f64;
+        let pt = mesh.theta_order;
+        // one matrix per swept parent, one per hexahedron
+        let mut key_of: BTreeMap<usize, usize> = BTreeMap::new();
+        let mut jobs: Vec<usize> = Vec::new(); // representative element per matrix
+        let mut element_matrix = Vec::with_capacity(mesh.elements.len());
+        for (e, shape) in mesh.shape.iter().enumerate() {
+            let idx = match shape {
+                Shape::Swept { parent } => *key_of.entry(*parent).or_insert_with(|| {
+                    jobs.push(e);
+                    jobs.len() - 1
+                }),
+                Shape::Hex27 => {
+                    jobs.push(e);
+                    jobs.len() - 1
+                }
+            };
+            element_matrix.push(idx);
         }
-        if !(1..=3).contains(&theta_order) {
-            return Err(Error::parameter("theta_order", "must be 1, 2 or 3"));
-        }
-        let h = 2.0 * std::f64::consts::PI / sectors as f64;
-        let matrices = (0..mesh.elements.len())
+        let matrices = jobs
             .into_par_iter()
             .map(|e| {
                 let mat = &mesh.materials[mesh.element_material[e]];
-                sector_element(mesh.order, theta_order, &mesh.element_coords(e), mat, h)
-                    .map_err(|_| Error::Input(format!("FE mesh element {e} is inverted")))
+                let bad = |_| Error::Input(format!("FE mesh element {e} is inverted"));
+                match mesh.shape[e] {
+                    Shape::Swept { parent } => {
+                        let s = mesh
+                            .section
+                            .as_ref()
+                            .expect("validated: swept has a section");
+                        sector_element_elastic(
+                            s.order,
+                            pt,
+                            &s.element_coords(parent),
+                            mat,
+                            mesh.material_axes,
+                            hs,
+                        )
+                        .map_err(bad)
+                    }
+                    Shape::Hex27 => {
+                        let xs: Vec<[f64; 3]> =
+                            mesh.elements[e].iter().map(|&n| mesh.nodes[n]).collect();
+                        hex27_element(&xs, mat, mesh.material_axes).map_err(bad)
+                    }
+                }
             })
             .collect::<Result<Vec<_>>>()?;
-        let dofs = DofMap::new(mesh);
-        if dofs.count == 0 {
+        let mut count = 0;
+        let cell_dof: Vec<[Option<usize>; 3]> = (0..mesh.nodes.len())
+            .map(|i| {
+                if mesh.clamped[i] || mesh.partner[i].is_some() {
+                    [None; 3]
+                } else {
+                    let d = [Some(count), Some(count + 1), Some(count + 2)];
+                    count += 3;
+                    d
+                }
+            })
+            .collect();
+        if count == 0 {
             return Err(Error::Input("FE mesh has no free DOFs".into()));
         }
         Ok(Sector {
+            sectors: mesh.sectors,
+            theta_order: pt,
             mesh,
-            dofs,
-            sectors,
-            theta_order,
             matrices,
+            element_matrix,
+            cell_dof,
+            cell_count: count,
         })
     }
 
-    /// DOFs per cell (`p_θ` θ-layers of the free cross-section DOFs).
+    /// DOFs per cell (the sector's nodes less its right face).
     pub fn cell_dofs(&self) -> usize {
-        self.theta_order * self.dofs.count
+        self.cell_count
+    }
+
+    /// Component (0 r, 1 θ, 2 z) of each cell DOF.
+    pub fn cell_component(&self) -> Vec<usize> {
+        let mut c = vec![0; self.cell_count];
+        for d in &self.cell_dof {
+            for (k, x) in d.iter().enumerate() {
+                if let Some(i) = x {
+                    c[*i] = k;
+                }
+            }
+        }
+        c
     }
 
     /// For element e's local DOF index: (cell DOF, shift) where shift = 1 for
     /// the right face (next cell), or None when clamped.
     pub(crate) fn local_map(&self, e: usize) -> Vec<Option<(usize, usize)>> {
         let conn = &self.mesh.elements[e];
-        let m = conn.len();
-        let pt = self.theta_order;
-        let nf = self.dofs.count;
-        let mut out = Vec::with_capacity(3 * m * (pt + 1));
-        for b in 0..=pt {
-            for &node in conn {
-                for c in 0..3 {
-                    out.push(self.dofs.dof[node][c].map(|d| {
-                        if b == pt {
-                            (d, 1)
-                        } else {
-                            (b * nf + d, 0)
-                        }
-                    }));
-                }
+        let mut out = Vec::with_capacity(3 * conn.len());
+        for &node in conn {
+            let (n, shift) = match self.mesh.partner[node] {
+                Some(l) => (l, 1),
+                None => (node, 0),
+            };
+            let clamped = self.mesh.clamped[node];
+            for c in 0..3 {
+                out.push(if clamped {
+                    None
+                } else {
+                    self.cell_dof[n][c].map(|d| (d, shift))
+                });
             }
         }
         out
     }
 
+    /// Element e's (K, M).
+    pub fn element_matrices(&self, e: usize) -> &(Vec<f64>, Vec<f64>) {
+        &self.matrices[self.element_matrix[e]]
+    }
+
     /// Cell load vectors of a patch: cell j → (cell DOF, value), radial.
     pub fn cell_loads(&self, patch: &Patch) -> Result<BTreeMap<usize, Vec<(usize, f64)>>> {
-        let loads = sector_patch_loads(self.mesh, patch, self.sectors, self.theta_order)?;
-        let nf = self.dofs.count;
+        let loads = self.mesh.patch_loads(patch)?;
         let mut out: BTreeMap<usize, Vec<(usize, f64)>> = BTreeMap::new();
-        for ((cell, layer, node), v) in loads {
-            if let Some(d) = self.dofs.dof[node][0] {
-                out.entry(cell).or_default().push((layer * nf + d, v));
+        for ((cell, node), v) in loads {
+            if let Some(d) = self.cell_dof[node][0] {
+                out.entry(cell).or_default().push((d, v));
             }
         }
         Ok(out)
@@ -129,21 +201,27 @@ impl<'a> Sector<'a> {
 
 /// The Bloch-reduced sector model.
 #[derive(Debug, Clone)]
-pub struct PeriodicModel<'a> {
+pub struct PeriodicModel {
     /// The sector.
-    pub sector: Sector<'a>,
+    pub sector: Sector,
     pattern: Pattern,
     /// K and M split by phase exponent d = −1, 0, 1 (index d + 1).
     k_parts: [Vec<f64>; 3],
     m_parts: [Vec<f64>; 3],
 }
 
-impl<'a> PeriodicModel<'a> {
-    /// Build the reduced pattern and the phase-split matrices.
-    pub fn new(mesh: &'a Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
-        let sector = Sector::new(mesh, sectors, theta_order)?;
+impl PeriodicModel {
+    /// Build the reduced pattern and the phase-split matrices of the
+    /// cross-section swept over `2π/N`.
+    pub fn new(mesh: &Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
+        Self::from_sector(Sector::new(mesh, sectors, theta_order)?)
+    }
+
+    /// The Bloch-reduced model of a sector (any [`SectorMesh`]: swept,
+    /// patterned or imported).
+    pub fn from_sector(sector: Sector) -> Result<Self> {
         let n = sector.cell_dofs();
-        let maps: Vec<_> = (0..mesh.elements.len())
+        let maps: Vec<_> = (0..sector.mesh.elements.len())
             .map(|e| sector.local_map(e))
             .collect();
         let mut pairs = Vec::new();
@@ -159,7 +237,7 @@ impl<'a> PeriodicModel<'a> {
         let mut k_parts = [vec![0.0; nnz], vec![0.0; nnz], vec![0.0; nnz]];
         let mut m_parts = [vec![0.0; nnz], vec![0.0; nnz], vec![0.0; nnz]];
         for (e, map) in maps.iter().enumerate() {
-            let (ke, me) = &sector.matrices[e];
+            let (ke, me) = sector.element_matrices(e);
             let nd = map.len();
             for (a, ia) in map.iter().enumerate() {
                 let Some((i, si)) = ia else { continue };
@@ -218,8 +296,7 @@ impl<'a> PeriodicModel<'a> {
         let kd = self.pattern.to_dense_complex(&self.values(k, one, zero));
         let md = self.pattern.to_dense_complex(&self.values(k, zero, one));
         let (vals, vecs) = generalized_eigen_complex(&kd, &md, n)?;
-        let comp2 = component_of(&self.sector.dofs);
-        let nf = self.sector.dofs.count;
+        let comp = self.sector.cell_component();
         Ok(vals
             .iter()
             .take(count)
@@ -227,7 +304,7 @@ impl<'a> PeriodicModel<'a> {
             .map(|(i, &lam)| {
                 let mut sh = [0.0; 3];
                 for d in 0..n {
-                    sh[comp2[d % nf]] += vecs[i * n + d].norm_sqr() * md[d * n + d].re;
+                    sh[comp[d]] += vecs[i * n + d].norm_sqr() * md[d * n + d].re;
                 }
                 Mode::from_eigenvalue(k as i64, i, lam, sh)
             })
