@@ -61,6 +61,22 @@ pub struct Args {
     /// Natural frequencies per order in the dispersion table.
     #[arg(long, default_value_t = 8)]
     pub modes_count: usize,
+    /// Inflation pressure of the pre-stress, Pa (default: `[fe] pressure_pa`, else
+    /// `[rig] pressure_pa` of the tyre file, else 0). 0: no pre-stress (the unstressed model).
+    #[arg(long, allow_hyphen_values = true)]
+    pub pressure_pa: Option<f64>,
+    /// How the inflated state is computed (default `[fe] prestress`, else nonlinear).
+    #[arg(long, value_enum)]
+    pub prestress: Option<PrestressArg>,
+}
+
+/// `--prestress`: the static inflated state (docs/prestress.md §5.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PrestressArg {
+    /// Linear elasticity on the undeformed section.
+    Linear,
+    /// Newton with load increments, follower pressure, neo-Hookean (the default).
+    Nonlinear,
 }
 
 /// Run `tyrefit fe`.
@@ -122,6 +138,24 @@ pub fn run(args: &Args) -> Result<()> {
         }
         config.solve.solver = s;
     }
+    if let Some(p) = args.pressure_pa {
+        if !(p.is_finite() && p >= 0.0) {
+            return Err(Error::Usage(format!(
+                "--pressure-pa {p}: must be ≥ 0 Pa (gauge pressure)"
+            )));
+        }
+        config.pressure_pa = p;
+        config.pressure_source = "--pressure-pa".into();
+    }
+    if let Some(m) = args.prestress {
+        config.prestress.method = match m {
+            PrestressArg::Linear => fe::PrestressMethod::Linear,
+            PrestressArg::Nonlinear => fe::PrestressMethod::Nonlinear,
+        };
+        if config.pressure_pa == 0.0 {
+            eprintln!("note: --prestress has no effect at 0 Pa (no pre-stress)");
+        }
+    }
     let freqs = parse_grid(&args.freq)?;
     let geometry = if args.pattern {
         let (sm, notes) = config.pattern_sector_mesh(args.grooved)?;
@@ -135,15 +169,38 @@ pub fn run(args: &Args) -> Result<()> {
     for n in &mesh_notes {
         eprintln!("warning: {n}");
     }
+    if config.pressure_pa > 0.0 && args.pressure_pa.is_none() {
+        eprintln!(
+            "note: inflation pre-stress at {} Pa from {} ({}); --pressure-pa 0 gives the unstressed model",
+            config.pressure_pa,
+            config.pressure_source,
+            config.prestress.method.name()
+        );
+    }
     let command = command_line();
     let started = std::time::Instant::now();
-    let resp = match &geometry {
-        Geometry::Section(mesh) => fe::config::compute(&config, mesh, args.method, &freqs)?,
-        Geometry::Pitch(sm) => {
-            fe::config::compute_sector(&config, sm.clone(), args.method, &freqs)?
+    let state = match &geometry {
+        Geometry::Section(mesh) => State::Section(config.prestress_state(mesh)?),
+        Geometry::Pitch(sm) => State::Pitch(fe::config::pitch_prestress(&config, sm)?),
+    };
+    let prestress_seconds = started.elapsed().as_secs_f64();
+    let resp = match (&geometry, &state) {
+        (Geometry::Section(mesh), State::Section(st)) => {
+            fe::config::compute_with(&config, mesh, args.method, &freqs, st.as_ref())?
         }
+        (Geometry::Pitch(sm), State::Pitch(st)) => {
+            fe::config::compute_sector_with(&config, sm.clone(), args.method, &freqs, st)?
+        }
+        _ => unreachable!("the state is computed for its geometry"),
     };
     let seconds = started.elapsed().as_secs_f64();
+    let (prestress_label, prestress_name) = match &state {
+        State::Section(None) | State::Pitch(fe::config::PitchState::None) => {
+            ("none (0 Pa)".to_string(), "none")
+        }
+        State::Section(Some(s)) => (s.describe(), s.method.name()),
+        State::Pitch(s) => (s.describe(), s.method_name()),
+    };
     let (mass, elements, nodes) = match &geometry {
         Geometry::Section(mesh) => (
             mesh.area_and_ring_mass().1,
@@ -185,9 +242,18 @@ pub fn run(args: &Args) -> Result<()> {
                 config.damping.alpha_per_s, config.damping.beta_s, config.damping.loss_factor
             ),
         ),
+        ("pressure_pa", config.pressure_pa.to_string()),
+        ("pressure_source", config.pressure_source.clone()),
+        ("prestress", prestress_label.clone()),
         ("harmonics_summed", resp.harmonics.to_string()),
         ("compute_seconds", format!("{seconds:.2}")),
     ];
+    if !matches!(
+        state,
+        State::Section(None) | State::Pitch(fe::config::PitchState::None)
+    ) {
+        labels.push(("prestress_seconds", format!("{prestress_seconds:.2}")));
+    }
     if !defaults.is_empty() {
         labels.push(("builtin_defaults", defaults.join("; ")));
     }
@@ -243,34 +309,52 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     if args.modes {
-        let modes = match geometry {
-            Geometry::Section(mesh) => fe::config::modes(
+        let modes = match (geometry, &state) {
+            (Geometry::Section(mesh), State::Section(st)) => fe::config::modes_with(
                 &config,
                 &mesh,
                 args.method,
                 args.modes_max_order,
                 args.modes_count,
+                st.as_ref(),
             )?,
-            Geometry::Pitch(sm) => {
-                fe::config::modes_sector(sm, args.method, args.modes_max_order, args.modes_count)?
-            }
+            (Geometry::Pitch(sm), State::Pitch(st)) => fe::config::modes_sector_with(
+                sm,
+                args.method,
+                args.modes_max_order,
+                args.modes_count,
+                st,
+            )?,
+            _ => unreachable!("the state is computed for its geometry"),
         };
         let doc = serde_json::json!({
             "source": "computed by tyrefit (finite-element model)",
             "command": command,
             "method": match args.method { Method::Harmonic => "harmonic", _ => "periodic" },
             "sectors": if args.method == Method::Harmonic { None } else { Some(config.sectors) },
+            "pressure_pa": config.pressure_pa,
+            "prestress": prestress_name,
+            "prestress_description": prestress_label,
             "modes": modes,
         });
         let json =
             serde_json::to_string_pretty(&doc).map_err(|e| Error::Input(format!("JSON: {e}")))?;
         write_atomic(&sibling(&args.out, "modes.json"), json.as_bytes())?;
-        let mut csv = String::from("order,index,frequency_hz,share_r,share_theta,share_z\n");
+        let mut csv = String::from(
+            "order,index,frequency_hz,share_r,share_theta,share_z,pressure_pa,prestress\n",
+        );
         for m in &modes {
             let _ = writeln!(
                 csv,
-                "{},{},{:.6},{:.4},{:.4},{:.4}",
-                m.order, m.index, m.frequency_hz, m.share_r, m.share_theta, m.share_z
+                "{},{},{:.6},{:.4},{:.4},{:.4},{},{}",
+                m.order,
+                m.index,
+                m.frequency_hz,
+                m.share_r,
+                m.share_theta,
+                m.share_z,
+                config.pressure_pa,
+                prestress_name
             );
         }
         write_atomic(&sibling(&args.out, "modes.csv"), csv.as_bytes())?;
@@ -295,6 +379,12 @@ pub fn run(args: &Args) -> Result<()> {
 enum Geometry {
     Section(fe::Mesh2d),
     Pitch(fe::sector_mesh::SectorMesh),
+}
+
+/// The inflated state of the geometry.
+enum State {
+    Section(Option<fe::PrestressState>),
+    Pitch(fe::config::PitchState),
 }
 
 fn command_line() -> String {

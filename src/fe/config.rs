@@ -9,7 +9,10 @@
 //! `groove_depth_m`, `sectors`, `theta_order`, `alpha_per_s`, `beta_s`,
 //! `loss_factor`, `patch_radius_m`, `receiver_theta_rad`, `receiver_z_m`,
 //! `max_order`, `harmonic_tolerance`, `solver` (`"modal"` or `"direct"`),
-//! `modal_cutoff_factor`, `mesh` (path of a Gmsh `.msh`, relative
+//! `modal_cutoff_factor`, `pressure_pa` (inflation pressure, Pa; overrides
+//! `[rig] pressure_pa`), `prestress` (`"nonlinear"`, the default, or
+//! `"linear"`: how the inflated state is computed, docs/prestress.md §5.1),
+//! `mesh` (path of a Gmsh `.msh`, relative
 //! to the tyre file), `belt_thickness_m`, `belt_width_m`,
 //! `carcass_thickness_m`, `bead_height_m` (the parametric section's layers,
 //! docs/materials.md §5.2), `materials` (tables `[fe.materials.<region>]`:
@@ -21,7 +24,8 @@
 //! `density_kg_m3`), `pattern` (the table `[fe.pattern]` of a tread
 //! pattern: `pitches`, `depth_m`, `width_m`, `angle_deg`, `block_rows_m`,
 //! `offset`, `theta_elements`, `mesh`; see [`crate::fe::pattern`]).
-//! `[geometry]`: `rim_radius_m`, `section_width_m`
+//! `[rig]`: `pressure_pa` (the inflation pressure of the pre-stress; 0 or
+//! absent: none). `[geometry]`: `rim_radius_m`, `section_width_m`
 //! (tread width), `sidewall_height_m`, `tread_thickness_m`. `[material]`:
 //! `young_pa`, `poisson`, `density_kg_m3`.
 
@@ -40,7 +44,9 @@ use crate::fe::material::{Elastic, Orthotropic};
 use crate::fe::mesh::{Grooves, Mesh2d, Region, TyreSection};
 use crate::fe::pattern::{BlockRow, TreadPattern};
 use crate::fe::periodic::{PeriodicModel, Sector};
+use crate::fe::prestress::{PrestressMethod, PrestressOptions, PrestressState};
 use crate::fe::sector_mesh::SectorMesh;
+use crate::fe::sector_prestress::SectorPrestress;
 use crate::fe::{Mode, Response, SolveOptions, Solver};
 use crate::tyre::TyreDescription;
 
@@ -96,6 +102,13 @@ pub struct FeConfig {
     pub harmonic: HarmonicOptions,
     /// Direct or modal solution per harmonic.
     pub solve: SolveOptions,
+    /// Inflation pressure of the pre-stress, Pa (0: none, today's
+    /// unstressed model exactly).
+    pub pressure_pa: f64,
+    /// Where `pressure_pa` came from (for provenance).
+    pub pressure_source: String,
+    /// How the inflated state is computed.
+    pub prestress: PrestressOptions,
 }
 
 impl Default for FeConfig {
@@ -113,6 +126,9 @@ impl Default for FeConfig {
             theta_order: 2,
             harmonic: HarmonicOptions::default(),
             solve: SolveOptions::default(),
+            pressure_pa: 0.0,
+            pressure_source: "default (no pre-stress)".into(),
+            prestress: PrestressOptions::default(),
         }
     }
 }
@@ -152,13 +168,15 @@ const PATTERN_KEYS: [&str; 8] = [
     "mesh",
 ];
 
-const FE_KEYS: [&str; 33] = [
+const FE_KEYS: [&str; 35] = [
     "materials",
     "pattern",
     "belt_thickness_m",
     "belt_width_m",
     "carcass_thickness_m",
     "bead_height_m",
+    "pressure_pa",
+    "prestress",
     "solver",
     "modal_cutoff_factor",
     "tread_thickness_m",
@@ -234,6 +252,10 @@ impl FeConfig {
             .as_ref()
             .map(|p| p.display().to_string())
             .unwrap_or_else(|| "tyre description".into());
+        if let Some(p) = tyre.number("rig", "pressure_pa")? {
+            c.pressure_pa = p;
+            c.pressure_source = format!("[rig] pressure_pa of {where_}");
+        }
         let Some(fe) = tyre.raw_section("fe") else {
             return Ok(c);
         };
@@ -374,6 +396,32 @@ impl FeConfig {
                     }
                 }
                 "harmonic_tolerance" => c.harmonic.tolerance = num()?,
+                "pressure_pa" => {
+                    let p = num()?;
+                    if p < 0.0 {
+                        return Err(Error::parse(
+                            &where_,
+                            None,
+                            format!("[fe] pressure_pa: must be ≥ 0 Pa (gauge pressure), got {p}"),
+                        ));
+                    }
+                    c.pressure_pa = p;
+                    c.pressure_source = format!("[fe] pressure_pa of {where_}");
+                }
+                "prestress" => {
+                    c.prestress.method = v
+                        .as_str()
+                        .and_then(PrestressMethod::from_name)
+                        .ok_or_else(|| {
+                            Error::parse(
+                                &where_,
+                                None,
+                                format!(
+                                    "[fe] prestress: expected \"linear\" or \"nonlinear\", got {v}"
+                                ),
+                            )
+                        })?
+                }
                 "materials" => {
                     let Value::Object(groups) = v else {
                         return Err(Error::parse(
@@ -535,6 +583,21 @@ impl FeConfig {
         ))
     }
 
+    /// The inflated state at `pressure_pa` on `mesh` (None at 0 Pa: the
+    /// unstressed model, bit for bit today's).
+    pub fn prestress_state(&self, mesh: &Mesh2d) -> Result<Option<PrestressState>> {
+        if self.pressure_pa == 0.0 {
+            return Ok(None);
+        }
+        if !(self.pressure_pa.is_finite() && self.pressure_pa > 0.0) {
+            return Err(Error::parameter(
+                "pressure_pa",
+                format!("must be ≥ 0 Pa (gauge pressure), got {}", self.pressure_pa),
+            ));
+        }
+        PrestressState::solve(mesh, self.pressure_pa, &self.prestress).map(Some)
+    }
+
     /// The drive patch and the receivers (drive first, then position 2).
     pub fn patches(&self) -> (Patch, Vec<Patch>) {
         let drive = Patch::drive(self.patch_radius_m);
@@ -549,40 +612,62 @@ impl FeConfig {
     }
 }
 
-/// Compute the receptance of `mesh` with a method.
+/// Compute the receptance of `mesh` with a method, about the inflated state
+/// of `config.pressure_pa` (none at 0 Pa).
 pub fn compute(
     config: &FeConfig,
     mesh: &Mesh2d,
     method: Method,
     frequency_hz: &[f64],
 ) -> Result<Response> {
+    let state = config.prestress_state(mesh)?;
+    compute_with(config, mesh, method, frequency_hz, state.as_ref())
+}
+
+/// [`compute`] about a given pre-stress (`None`: the unstressed model).
+pub fn compute_with(
+    config: &FeConfig,
+    mesh: &Mesh2d,
+    method: Method,
+    frequency_hz: &[f64],
+    prestress: Option<&PrestressState>,
+) -> Result<Response> {
     let (drive, receivers) = config.patches();
     match method {
-        Method::Harmonic => HarmonicModel::new(mesh)?.receptance(
-            frequency_hz,
-            &drive,
-            &receivers,
-            &config.damping,
-            &config.harmonic,
-            &config.solve,
-        ),
-        Method::Periodic => PeriodicModel::new(mesh, config.sectors, config.theta_order)?
-            .receptance(
+        Method::Harmonic => {
+            let mut h = HarmonicModel::new(mesh)?;
+            if let Some(s) = prestress {
+                h = h.with_prestress(s)?;
+            }
+            h.receptance(
                 frequency_hz,
                 &drive,
                 &receivers,
                 &config.damping,
+                &config.harmonic,
                 &config.solve,
-            ),
+            )
+        }
+        Method::Periodic => {
+            PeriodicModel::new_prestressed(mesh, config.sectors, config.theta_order, prestress)?
+                .receptance(
+                    frequency_hz,
+                    &drive,
+                    &receivers,
+                    &config.damping,
+                    &config.solve,
+                )
+        }
         Method::Full => {
             check_full_size(mesh, config.sectors, config.theta_order)?;
-            FullModel::new(mesh, config.sectors, config.theta_order)?
+            FullModel::new_prestressed(mesh, config.sectors, config.theta_order, prestress)?
         }
         .receptance(frequency_hz, &drive, &receivers, &config.damping),
     }
 }
 
-/// Natural frequencies per order `0..=max_order`, `count` per order.
+/// Natural frequencies per order `0..=max_order`, `count` per order, about
+/// the inflated state of `config.pressure_pa`.
 pub fn modes(
     config: &FeConfig,
     mesh: &Mesh2d,
@@ -590,16 +675,37 @@ pub fn modes(
     max_order: usize,
     count: usize,
 ) -> Result<Vec<Mode>> {
+    let state = config.prestress_state(mesh)?;
+    modes_with(config, mesh, method, max_order, count, state.as_ref())
+}
+
+/// [`modes`] about a given pre-stress (`None`: the unstressed model).
+pub fn modes_with(
+    config: &FeConfig,
+    mesh: &Mesh2d,
+    method: Method,
+    max_order: usize,
+    count: usize,
+    prestress: Option<&PrestressState>,
+) -> Result<Vec<Mode>> {
     let mut out = Vec::new();
     match method {
         Method::Harmonic => {
-            let m = HarmonicModel::new(mesh)?;
+            let mut m = HarmonicModel::new(mesh)?;
+            if let Some(s) = prestress {
+                m = m.with_prestress(s)?;
+            }
             for n in 0..=max_order {
                 out.extend(m.modes(n, count)?);
             }
         }
         Method::Periodic | Method::Full => {
-            let m = PeriodicModel::new(mesh, config.sectors, config.theta_order)?;
+            let m = PeriodicModel::new_prestressed(
+                mesh,
+                config.sectors,
+                config.theta_order,
+                prestress,
+            )?;
             for k in 0..=max_order.min(config.sectors / 2) {
                 out.extend(m.modes(k, count)?);
             }
@@ -820,19 +926,111 @@ fn parse_pattern(
     Ok(p)
 }
 
+/// The inflated state of a pitch (sector mesh).
+#[derive(Debug, Clone)]
+pub enum PitchState {
+    /// No pre-stress (0 Pa).
+    None,
+    /// A complete sweep of the cross-section (nothing removed): the
+    /// section's axisymmetric state (linear or nonlinear).
+    Axisymmetric(PrestressState),
+    /// A pitch with elements removed (lateral grooves): the linear static
+    /// state of the 3D pitch.
+    Pitch(SectorPrestress),
+}
+
+impl PitchState {
+    /// One line for the provenance of an output.
+    pub fn describe(&self) -> String {
+        match self {
+            PitchState::None => "none (0 Pa)".into(),
+            PitchState::Axisymmetric(s) => s.describe(),
+            PitchState::Pitch(s) => s.describe(),
+        }
+    }
+
+    /// `none`, `linear` or `nonlinear`.
+    pub fn method_name(&self) -> &'static str {
+        match self {
+            PitchState::None => "none",
+            PitchState::Axisymmetric(s) => s.method.name(),
+            PitchState::Pitch(_) => "linear",
+        }
+    }
+}
+
+/// The inflated state of a pitch at `config.pressure_pa`: none at 0 Pa; the
+/// section's axisymmetric state when the pitch is a complete sweep; the 3D
+/// linear state of the pitch otherwise (docs/prestress.md §5.1).
+pub fn pitch_prestress(config: &FeConfig, mesh: &SectorMesh) -> Result<PitchState> {
+    if config.pressure_pa == 0.0 {
+        return Ok(PitchState::None);
+    }
+    if !(config.pressure_pa.is_finite() && config.pressure_pa > 0.0) {
+        return Err(Error::parameter(
+            "pressure_pa",
+            format!(
+                "must be ≥ 0 Pa (gauge pressure), got {}",
+                config.pressure_pa
+            ),
+        ));
+    }
+    let Some(section) = &mesh.section else {
+        return Err(Error::Usage(
+            "an inflation pre-stress needs a swept pitch (its cross-section's pressure surface); an imported pitch mesh has none: use --pressure-pa 0".into(),
+        ));
+    };
+    if mesh.elements.len() == section.elements.len() * mesh.theta_elements {
+        return Ok(PitchState::Axisymmetric(PrestressState::solve(
+            section,
+            config.pressure_pa,
+            &config.prestress,
+        )?));
+    }
+    Ok(PitchState::Pitch(SectorPrestress::solve(
+        &Sector::from_mesh(mesh.clone())?,
+        config.pressure_pa,
+        &config.prestress,
+    )?))
+}
+
+/// The sector of a pitch about its state.
+pub fn pitch_sector(mesh: SectorMesh, state: &PitchState) -> Result<Sector> {
+    match state {
+        PitchState::None => Sector::from_mesh(mesh),
+        PitchState::Axisymmetric(s) => Sector::from_mesh_prestressed(mesh, Some(s)),
+        PitchState::Pitch(s) => Sector::from_mesh(mesh)?.with_pitch_prestress(s),
+    }
+}
+
 /// Compute the receptance of a sector mesh (a tread pitch) with the periodic
-/// or full method; the harmonic method needs an axisymmetric tyre and is
-/// refused.
+/// or full method, about the inflated state of `config.pressure_pa`; the
+/// harmonic method needs an axisymmetric tyre and is refused.
 pub fn compute_sector(
     config: &FeConfig,
     mesh: SectorMesh,
     method: Method,
     frequency_hz: &[f64],
 ) -> Result<Response> {
+    if method == Method::Harmonic {
+        return Err(harmonic_refused());
+    }
+    let state = pitch_prestress(config, &mesh)?;
+    compute_sector_with(config, mesh, method, frequency_hz, &state)
+}
+
+/// [`compute_sector`] about a given state.
+pub fn compute_sector_with(
+    config: &FeConfig,
+    mesh: SectorMesh,
+    method: Method,
+    frequency_hz: &[f64],
+    state: &PitchState,
+) -> Result<Response> {
     let (drive, receivers) = config.patches();
     match method {
         Method::Harmonic => Err(harmonic_refused()),
-        Method::Periodic => PeriodicModel::from_sector(Sector::from_mesh(mesh)?)?.receptance(
+        Method::Periodic => PeriodicModel::from_sector(pitch_sector(mesh, state)?)?.receptance(
             frequency_hz,
             &drive,
             &receivers,
@@ -840,7 +1038,7 @@ pub fn compute_sector(
             &config.solve,
         ),
         Method::Full => {
-            let sector = Sector::from_mesh(mesh)?;
+            let sector = pitch_sector(mesh, state)?;
             check_full_dofs(sector.cell_dofs(), sector.sectors)?;
             FullModel::from_sector(sector)?.receptance(
                 frequency_hz,
@@ -852,17 +1050,19 @@ pub fn compute_sector(
     }
 }
 
-/// Natural frequencies per Bloch harmonic `0..=max_order` of a sector mesh.
-pub fn modes_sector(
+/// Natural frequencies per Bloch harmonic `0..=max_order` of a sector mesh
+/// about a state.
+pub fn modes_sector_with(
     mesh: SectorMesh,
     method: Method,
     max_order: usize,
     count: usize,
+    state: &PitchState,
 ) -> Result<Vec<Mode>> {
     if method == Method::Harmonic {
         return Err(harmonic_refused());
     }
-    let m = PeriodicModel::from_sector(Sector::from_mesh(mesh)?)?;
+    let m = PeriodicModel::from_sector(pitch_sector(mesh, state)?)?;
     let mut out = Vec::new();
     for k in 0..=max_order.min(m.sector.sectors / 2) {
         out.extend(m.modes(k, count)?);

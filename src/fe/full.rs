@@ -15,6 +15,7 @@ use crate::fe::assembly::{solve, Damping, Pattern};
 use crate::fe::excitation::Patch;
 use crate::fe::mesh::Mesh2d;
 use crate::fe::periodic::Sector;
+use crate::fe::prestress::PrestressState;
 use crate::fe::Response;
 
 /// The assembled full ring.
@@ -31,6 +32,21 @@ impl FullModel {
     /// Assemble N sectors of the cross-section swept over `2π/N`.
     pub fn new(mesh: &Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
         Self::from_sector(Sector::new(mesh, sectors, theta_order)?)
+    }
+
+    /// [`FullModel::new`] about an inflated state (docs/prestress.md §5.1).
+    pub fn new_prestressed(
+        mesh: &Mesh2d,
+        sectors: usize,
+        theta_order: usize,
+        prestress: Option<&PrestressState>,
+    ) -> Result<Self> {
+        Self::from_sector(Sector::new_prestressed(
+            mesh,
+            sectors,
+            theta_order,
+            prestress,
+        )?)
     }
 
     /// Assemble the N copies of a sector (any [`crate::fe::sector_mesh::SectorMesh`]).

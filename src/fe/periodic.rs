@@ -27,12 +27,18 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::fe::assembly::{generalized_eigen_complex, solve, solve_transpose, Damping, Pattern};
+use crate::fe::assembly::{
+    generalized_eigen_complex, generalized_eigen_nonsymmetric, solve, solve_transpose, Damping,
+    Pattern,
+};
 use crate::fe::element::{hex27_element, sector_element_elastic};
 use crate::fe::excitation::Patch;
+use crate::fe::harmonic::unsymmetric_modal;
 use crate::fe::mesh::Mesh2d;
 use crate::fe::modal::modal_terms;
+use crate::fe::prestress::PrestressState;
 use crate::fe::sector_mesh::{SectorMesh, Shape};
+use crate::fe::sector_prestress::SectorPrestress;
 use crate::fe::{Mode, Response, SolveOptions, Solver};
 
 /// Element matrices and DOF numbering of one sector (shared by the periodic
@@ -46,7 +52,8 @@ pub struct Sector {
     /// Lagrange order in θ.
     pub theta_order: usize,
     /// Distinct element matrices (K, M), row-major: the sub-elements of one
-    /// swept section element share theirs.
+    /// swept section element share theirs (K the tangent `K + K_σ − L` about
+    /// the pre-stress, when there is one).
     pub matrices: Vec<(Vec<f64>, Vec<f64>)>,
     /// Per element: its entry of `matrices`.
     pub element_matrix: Vec<usize>,
@@ -55,17 +62,51 @@ pub struct Sector {
     pub cell_dof: Vec<[Option<usize>; 3]>,
     /// DOFs per cell.
     pub cell_count: usize,
+    /// True when the assembled K is symmetric (see
+    /// [`PrestressState::is_symmetric`]).
+    pub symmetric: bool,
 }
 
 impl Sector {
     /// Sweep the cross-section over `h = 2π/N` (one element in θ).
     pub fn new(mesh: &Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
-        Self::from_mesh(SectorMesh::sweep(mesh, sectors, 1, theta_order)?)
+        Self::new_prestressed(mesh, sectors, theta_order, None)
+    }
+
+    /// [`Sector::new`] about an inflated state computed on the same mesh
+    /// (docs/prestress.md §5.1): the same stress in every sector (its
+    /// cylindrical components do not change from sector to sector).
+    pub fn new_prestressed(
+        mesh: &Mesh2d,
+        sectors: usize,
+        theta_order: usize,
+        prestress: Option<&PrestressState>,
+    ) -> Result<Self> {
+        Self::from_mesh_prestressed(SectorMesh::sweep(mesh, sectors, 1, theta_order)?, prestress)
     }
 
     /// The element matrices and DOFs of a sector mesh.
     pub fn from_mesh(mesh: SectorMesh) -> Result<Self> {
+        Self::from_mesh_prestressed(mesh, None)
+    }
+
+    /// [`Sector::from_mesh`] about an axisymmetric inflated state computed on
+    /// the swept mesh's cross-section (every swept element gets its section
+    /// element's tangent; an imported hexahedral mesh has no section and is
+    /// refused).
+    pub fn from_mesh_prestressed(
+        mesh: SectorMesh,
+        prestress: Option<&PrestressState>,
+    ) -> Result<Self> {
         mesh.validate()?;
+        if let Some(s) = prestress {
+            let section = mesh.section.as_ref().ok_or_else(|| {
+                Error::Usage(
+                    "an inflation pre-stress needs a swept sector mesh (its cross-section); an imported pitch mesh has none".into(),
+                )
+            })?;
+            s.check_mesh(section)?;
+        }
         let h = mesh.sector_angle_rad();
         let hs = h / mesh.theta_elements as f64;
         let pt = mesh.theta_order;
@@ -97,7 +138,7 @@ impl Sector {
                             .section
                             .as_ref()
                             .expect("validated: swept has a section");
-                        sector_element_elastic(
+                        let (k, m) = sector_element_elastic(
                             s.order,
                             pt,
                             &s.element_coords(parent),
@@ -105,7 +146,11 @@ impl Sector {
                             mesh.material_axes,
                             hs,
                         )
-                        .map_err(bad)
+                        .map_err(bad)?;
+                        match prestress {
+                            None => Ok((k, m)),
+                            Some(st) => Ok((st.sector_element(s, parent, pt, hs)?, m)),
+                        }
                     }
                     Shape::Hex27 => {
                         let xs: Vec<[f64; 3]> =
@@ -138,6 +183,7 @@ impl Sector {
             element_matrix,
             cell_dof,
             cell_count: count,
+            symmetric: prestress.is_none_or(|s| s.is_symmetric()),
         })
     }
 
@@ -181,6 +227,26 @@ impl Sector {
         out
     }
 
+    /// The sector about the 3D inflated state of its pitch: every element's
+    /// K replaced by its tangent `K + K_σ − L`
+    /// ([`crate::fe::sector_prestress::SectorPrestress`], computed on this
+    /// sector unstressed).
+    pub fn with_pitch_prestress(mut self, state: &SectorPrestress) -> Result<Self> {
+        if state.tangents.len() != self.mesh.elements.len() {
+            return Err(Error::Input(
+                "FE pre-stress: the pitch state was computed on another sector".into(),
+            ));
+        }
+        let mut matrices = Vec::with_capacity(state.tangents.len());
+        for (e, k) in state.tangents.iter().enumerate() {
+            matrices.push((k.clone(), self.element_matrices(e).1.clone()));
+        }
+        self.element_matrix = (0..matrices.len()).collect();
+        self.matrices = matrices;
+        self.symmetric = state.symmetric;
+        Ok(self)
+    }
+
     /// Element e's (K, M).
     pub fn element_matrices(&self, e: usize) -> &(Vec<f64>, Vec<f64>) {
         &self.matrices[self.element_matrix[e]]
@@ -215,6 +281,21 @@ impl PeriodicModel {
     /// cross-section swept over `2π/N`.
     pub fn new(mesh: &Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
         Self::from_sector(Sector::new(mesh, sectors, theta_order)?)
+    }
+
+    /// [`PeriodicModel::new`] about an inflated state (docs/prestress.md §5.1).
+    pub fn new_prestressed(
+        mesh: &Mesh2d,
+        sectors: usize,
+        theta_order: usize,
+        prestress: Option<&PrestressState>,
+    ) -> Result<Self> {
+        Self::from_sector(Sector::new_prestressed(
+            mesh,
+            sectors,
+            theta_order,
+            prestress,
+        )?)
     }
 
     /// The Bloch-reduced model of a sector (any [`SectorMesh`]: swept,
@@ -264,6 +345,17 @@ impl PeriodicModel {
         self.pattern.n
     }
 
+    /// The stiffness of harmonic k = 0 (the static problem of a load that is
+    /// the same in every sector) on [`PeriodicModel::reduced_pattern`].
+    pub(crate) fn static_stiffness(&self) -> Vec<Complex64> {
+        self.values(0, Complex64::new(1.0, 0.0), Complex64::new(0.0, 0.0))
+    }
+
+    /// The sparsity pattern of the reduced (cell) matrices.
+    pub(crate) fn reduced_pattern(&self) -> &Pattern {
+        &self.pattern
+    }
+
     fn phase(&self, k: usize) -> Complex64 {
         let mu = 2.0 * std::f64::consts::PI * k as f64 / self.sector.sectors as f64;
         Complex64::from_polar(1.0, -mu)
@@ -295,7 +387,11 @@ impl PeriodicModel {
         let zero = Complex64::new(0.0, 0.0);
         let kd = self.pattern.to_dense_complex(&self.values(k, one, zero));
         let md = self.pattern.to_dense_complex(&self.values(k, zero, one));
-        let (vals, vecs) = generalized_eigen_complex(&kd, &md, n)?;
+        let (vals, vecs) = if self.sector.symmetric {
+            generalized_eigen_complex(&kd, &md, n)?
+        } else {
+            generalized_eigen_nonsymmetric(&kd, &md, n)?
+        };
         let comp = self.sector.cell_component();
         Ok(vals
             .iter()
@@ -325,7 +421,9 @@ impl PeriodicModel {
 
     /// Receptance (m/N) at each receiver patch for a unit radial force over
     /// the drive patch: the sum over harmonics k = 0..N/2 (conjugate
-    /// symmetry), each solved directly at every frequency.
+    /// symmetry), each solved directly at every frequency. When the sector's
+    /// K is not symmetric (an open pressure surface), `A_{N−k} ≠ A_kᵀ` and
+    /// every k = 0..N−1 is solved (direct solver only).
     pub fn receptance(
         &self,
         frequency_hz: &[f64],
@@ -335,6 +433,10 @@ impl PeriodicModel {
         solve_options: &SolveOptions,
     ) -> Result<Response> {
         let nsec = self.sector.sectors;
+        let symmetric = self.sector.symmetric;
+        if solve_options.solver == Solver::Modal && !symmetric {
+            return Err(unsymmetric_modal());
+        }
         let lambda_cut = solve_options.lambda_cut(frequency_hz);
         let sym = self.pattern.symbolic_lu()?;
         let sym_llt = self.pattern.symbolic_llt()?;
@@ -344,13 +446,17 @@ impl PeriodicModel {
             .map(|r| self.sector.cell_loads(r))
             .collect::<Result<_>>()?;
         let same: Vec<bool> = receivers.iter().map(|r| r == drive).collect();
-        let ks: Vec<usize> = (0..=nsec / 2).collect();
+        let ks: Vec<usize> = if symmetric {
+            (0..=nsec / 2).collect()
+        } else {
+            (0..nsec).collect()
+        };
         let per_k: Vec<Vec<Vec<Complex64>>> = ks
             .par_iter()
             .map(|&k| -> Result<Vec<Vec<Complex64>>> {
                 let fh = self.hat(&fl, k);
                 let rh: Vec<Vec<Complex64>> = rl.iter().map(|r| self.hat(r, k)).collect();
-                let paired = k != 0 && 2 * k != nsec;
+                let paired = symmetric && k != 0 && 2 * k != nsec;
                 let mut out =
                     vec![vec![Complex64::new(0.0, 0.0); frequency_hz.len()]; receivers.len()];
                 if solve_options.solver == Solver::Modal {
