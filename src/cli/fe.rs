@@ -160,7 +160,7 @@ pub fn run(args: &Args) -> Result<()> {
     let geometry = if args.pattern {
         let (sm, notes) = config.pattern_sector_mesh(args.grooved)?;
         config.sectors = sm.sectors;
-        (Geometry::Pitch(sm), notes)
+        (Geometry::Pitch(Box::new(sm)), notes)
     } else {
         let (mesh, notes) = config.mesh_with_notes(args.grooved)?;
         (Geometry::Section(mesh), notes)
@@ -189,7 +189,7 @@ pub fn run(args: &Args) -> Result<()> {
             fe::config::compute_with(&config, mesh, args.method, &freqs, st.as_ref())?
         }
         (Geometry::Pitch(sm), State::Pitch(st)) => {
-            fe::config::compute_sector_with(&config, sm.clone(), args.method, &freqs, st)?
+            fe::config::compute_sector_with(&config, (**sm).clone(), args.method, &freqs, st)?
         }
         _ => unreachable!("the state is computed for its geometry"),
     };
@@ -319,7 +319,7 @@ pub fn run(args: &Args) -> Result<()> {
                 st.as_ref(),
             )?,
             (Geometry::Pitch(sm), State::Pitch(st)) => fe::config::modes_sector_with(
-                sm,
+                *sm,
                 args.method,
                 args.modes_max_order,
                 args.modes_count,
@@ -378,7 +378,7 @@ pub fn run(args: &Args) -> Result<()> {
 /// What `fe` computes on: a cross-section (swept or exact in θ) or a pitch.
 enum Geometry {
     Section(fe::Mesh2d),
-    Pitch(fe::sector_mesh::SectorMesh),
+    Pitch(Box<fe::sector_mesh::SectorMesh>),
 }
 
 /// The inflated state of the geometry.

@@ -288,13 +288,13 @@ pub enum Integration {
 }
 
 /// The constitutive law of one element, ready for quadrature.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 enum Law {
     /// Lamé constants.
     Iso { lam: f64, g: f64 },
     /// Orthotropic: C in material axes, the reduced-integration λ_v, the axes.
     Aniso {
-        c_mat: [[f64; 6]; 6],
+        c_mat: Box<[[f64; 6]; 6]>,
         lam_v: f64,
         axes: MaterialAxes,
     },
@@ -308,7 +308,7 @@ impl Law {
                 Law::Iso { lam, g }
             }
             Elastic::Orthotropic(o) => Law::Aniso {
-                c_mat: o.stiffness(),
+                c_mat: Box::new(o.stiffness()),
                 lam_v: o.volumetric_lambda_pa(),
                 axes,
             },

@@ -325,7 +325,9 @@ pub struct TyreSection {
     pub region_materials: BTreeMap<Region, Elastic>,
     /// Belt thickness, m (0: no belt layer).
     pub belt_thickness_m: f64,
-    /// Axial width of the belt, m (None: tread width − 2 × sidewall thickness).
+    /// Axial width of the belt, m (None: tread width − 3 × sidewall
+    /// thickness, the flat crown inside the shoulder elements); its edges are
+    /// element edges.
     pub belt_width_m: Option<f64>,
     /// Thickness of the carcass ply under the belt, m (0: none).
     pub carcass_thickness_m: f64,
@@ -410,7 +412,7 @@ impl TyreSection {
     /// Belt width, m.
     pub fn belt_width(&self) -> f64 {
         self.belt_width_m
-            .unwrap_or(self.tread_width_m - 2.0 * self.sidewall_thickness_m)
+            .unwrap_or(self.tread_width_m - 3.0 * self.sidewall_thickness_m)
     }
 
     fn check(&self) -> Result<()> {
@@ -512,12 +514,12 @@ impl TyreSection {
             ));
         }
         let bw = self.belt_width();
-        if self.belt_thickness_m > 0.0 && !(bw > 0.0 && bw <= self.tread_width_m) {
+        let bw_max = self.tread_width_m - 3.0 * self.sidewall_thickness_m;
+        if self.belt_thickness_m > 0.0 && !(bw > 0.0 && bw <= bw_max + 1e-12) {
             return Err(Error::parameter(
                 "belt_width_m",
                 format!(
-                    "must be in (0, tread width {} m], got {bw}",
-                    self.tread_width_m
+                    "must be in (0, {bw_max} m] (the tread width less the shoulder elements, 3 × sidewall thickness), got {bw}"
                 ),
             ));
         }
@@ -639,6 +641,9 @@ impl TyreSection {
                 }
             }
         }
+        if self.belt_thickness_m > 0.0 {
+            bps.push(-0.5 * self.belt_width());
+        }
         bps.sort_by(|a, b| a.total_cmp(b));
         bps.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
         let mut left = Vec::new();
@@ -649,7 +654,7 @@ impl TyreSection {
             }
         }
         // first interval must clear the shoulder corner
-        while left.len() > 2 && left[1] < -b2 + 1.5 * ts {
+        while left.len() > 2 && left[1] < -b2 + 1.5 * ts - 1e-9 {
             left.remove(1);
         }
         let mut zs = left.clone();

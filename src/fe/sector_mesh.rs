@@ -465,70 +465,91 @@ impl SectorMesh {
 
 /// The patch's radial loads `∫ N_i p dS` on a general 9-node face (nodes
 /// (r, θ_local, z), the sector starting at `theta0`): composite Gauss
-/// quadrature, cells subdivided (up to 7 levels) where the disc's edge
+/// quadrature, cells subdivided (up to 8 levels) where the disc's edge
 /// crosses them.
 fn general_face_loads(xs: &[[f64; 3]], patch: &Patch, theta0: f64) -> [f64; 9] {
     let mut out = [0.0; 9];
-    let a = patch.radius_m;
-    let pressure = 1.0 / (std::f64::consts::PI * a * a);
-    let at = |u: f64, v: f64| -> ([f64; 3], [f64; 3], [f64; 3], Vec<f64>) {
+    let q = FaceQuadrature {
+        xs,
+        patch,
+        theta0,
+        pressure: 1.0 / (std::f64::consts::PI * patch.radius_m * patch.radius_m),
+    };
+    q.cell([-1.0, 1.0, -1.0, 1.0], 0, &mut out);
+    out
+}
+
+/// A general face and the patch (see [`general_face_loads`]).
+struct FaceQuadrature<'a> {
+    xs: &'a [[f64; 3]],
+    patch: &'a Patch,
+    theta0: f64,
+    pressure: f64,
+}
+
+/// Position, ∂x/∂u, ∂x/∂v (all (r, θ, z)) and shape values at a face point.
+struct FacePoint {
+    x: [f64; 3],
+    xu: [f64; 3],
+    xv: [f64; 3],
+    n: [f64; 9],
+}
+
+impl FaceQuadrature<'_> {
+    fn at(&self, u: f64, v: f64) -> FacePoint {
         let (nu, du) = lagrange_1d(2, u);
         let (nv, dv) = lagrange_1d(2, v);
-        let mut x = [0.0; 3];
-        let (mut xu, mut xv) = ([0.0; 3], [0.0; 3]);
-        let mut n = vec![0.0; 9];
+        let mut p = FacePoint {
+            x: [0.0; 3],
+            xu: [0.0; 3],
+            xv: [0.0; 3],
+            n: [0.0; 9],
+        };
         for j in 0..3 {
             for i in 0..3 {
                 let k = j * 3 + i;
-                n[k] = nu[i] * nv[j];
+                p.n[k] = nu[i] * nv[j];
                 for c in 0..3 {
-                    x[c] += n[k] * xs[k][c];
-                    xu[c] += du[i] * nv[j] * xs[k][c];
-                    xv[c] += nu[i] * dv[j] * xs[k][c];
+                    p.x[c] += p.n[k] * self.xs[k][c];
+                    p.xu[c] += du[i] * nv[j] * self.xs[k][c];
+                    p.xv[c] += nu[i] * dv[j] * self.xs[k][c];
                 }
             }
         }
-        (x, xu, xv, n)
-    };
-    // signed distance (in the disc's plane coordinates) from the centre
-    let dist = |x: [f64; 3]| -> f64 {
-        let s = x[0] * (x[1] + theta0 - patch.theta_rad);
-        (s * s + (x[2] - patch.z_m).powi(2)).sqrt()
-    };
-    fn cell(
-        u0: f64,
-        u1: f64,
-        v0: f64,
-        v1: f64,
-        depth: usize,
-        a: f64,
-        pressure: f64,
-        at: &dyn Fn(f64, f64) -> ([f64; 3], [f64; 3], [f64; 3], Vec<f64>),
-        dist: &dyn Fn([f64; 3]) -> f64,
-        out: &mut [f64; 9],
-    ) {
+        p
+    }
+
+    /// Distance from the patch centre in its plane (arc length, axial).
+    fn dist(&self, x: [f64; 3]) -> f64 {
+        let s = x[0] * (x[1] + self.theta0 - self.patch.theta_rad);
+        (s * s + (x[2] - self.patch.z_m).powi(2)).sqrt()
+    }
+
+    /// Add the cell `[u0, u1] × [v0, v1]`'s share to `out`.
+    fn cell(&self, b: [f64; 4], depth: usize, out: &mut [f64; 9]) {
+        let [u0, u1, v0, v1] = b;
+        let a = self.patch.radius_m;
         // sample the cell: nearest and farthest distance, and its size
         let mut dmin = f64::INFINITY;
         let mut dmax: f64 = 0.0;
         for &u in &[u0, 0.5 * (u0 + u1), u1] {
             for &v in &[v0, 0.5 * (v0 + v1), v1] {
-                let d = dist(at(u, v).0);
+                let d = self.dist(self.at(u, v).x);
                 dmin = dmin.min(d);
                 dmax = dmax.max(d);
             }
         }
-        let (c0, _, _, _) = at(u0, v0);
-        let (c1, _, _, _) = at(u1, v1);
+        let (c0, c1) = (self.at(u0, v0).x, self.at(u1, v1).x);
         let size = (c0[0] * (c1[1] - c0[1])).hypot(c1[2] - c0[2]) + (c1[0] - c0[0]).abs();
         if dmin > a + size {
             return; // wholly outside
         }
         let inside = dmax < a - size;
-        if !inside && depth < 7 {
+        if !inside && depth < 8 {
             let (um, vm) = (0.5 * (u0 + u1), 0.5 * (v0 + v1));
             for (a0, a1) in [(u0, um), (um, u1)] {
                 for (b0, b1) in [(v0, vm), (vm, v1)] {
-                    cell(a0, a1, b0, b1, depth + 1, a, pressure, at, dist, out);
+                    self.cell([a0, a1, b0, b1], depth + 1, out);
                 }
             }
             return;
@@ -538,13 +559,13 @@ fn general_face_loads(xs: &[[f64; 3]], patch: &Patch, theta0: f64) -> [f64; 9] {
             for (j, &gv) in g.iter().enumerate() {
                 let u = 0.5 * (u0 + u1) + 0.5 * (u1 - u0) * gu;
                 let v = 0.5 * (v0 + v1) + 0.5 * (v1 - v0) * gv;
-                let (x, xu, xv, n) = at(u, v);
-                if !inside && dist(x) > a {
+                let p = self.at(u, v);
+                if !inside && self.dist(p.x) > a {
                     continue;
                 }
                 // tangents in the local orthonormal frame (e_r, e_θ, e_z)
-                let tu = [xu[0], x[0] * xu[1], xu[2]];
-                let tv = [xv[0], x[0] * xv[1], xv[2]];
+                let tu = [p.xu[0], p.x[0] * p.xu[1], p.xu[2]];
+                let tv = [p.xv[0], p.x[0] * p.xv[1], p.xv[2]];
                 let cr = [
                     tu[1] * tv[2] - tu[2] * tv[1],
                     tu[2] * tv[0] - tu[0] * tv[2],
@@ -556,12 +577,10 @@ fn general_face_loads(xs: &[[f64; 3]], patch: &Patch, theta0: f64) -> [f64; 9] {
                     * 0.25
                     * (u1 - u0)
                     * (v1 - v0);
-                for k in 0..9 {
-                    out[k] += pressure * ds * n[k];
+                for (o, n) in out.iter_mut().zip(&p.n) {
+                    *o += self.pressure * ds * n;
                 }
             }
         }
     }
-    cell(-1.0, 1.0, -1.0, 1.0, 0, a, pressure, &at, &dist, &mut out);
-    out
 }
