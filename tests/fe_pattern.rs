@@ -590,7 +590,7 @@ fn the_config_builds_the_pitch_and_its_state() {
     ));
     cfg.pressure_pa = 2e5;
     let e = pitch_prestress(&cfg, &sm).unwrap_err().to_string();
-    assert!(e.contains("--prestress linear"), "{e}");
+    assert!(e.contains("prestress") && e.contains("linear one"), "{e}");
     cfg.prestress.method = PrestressMethod::Linear;
     let st = pitch_prestress(&cfg, &sm).unwrap();
     assert!(matches!(st, PitchState::Pitch(_)));

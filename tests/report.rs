@@ -102,11 +102,13 @@ fn measured() -> Frf {
     let f: Vec<f64> = (0..=1980).map(|i| 20.0 + i as f64).collect();
     let y: Vec<Complex64> = f.iter().map(|&f| sdof(f, K, M, C)).collect();
     let mut frf = Frf::new(f, y, Quantity::Mobility).unwrap();
-    frf.metadata.format = "csv".into();
-    frf.metadata
+    frf.metadata_mut().format = "csv".into();
+    frf.metadata_mut()
         .labels
         .insert("operator".into(), EVIL.to_string());
-    frf.metadata.labels.insert(EVIL.into(), "key too".into());
+    frf.metadata_mut()
+        .labels
+        .insert(EVIL.into(), "key too".into());
     frf
 }
 
@@ -139,8 +141,8 @@ fn outcome(model: &Piecewise, residuals: bool, f: &Frf) -> FitOutcome {
             parameters: params,
         }),
         residuals: residuals.then(|| {
-            let y = model.mobility(&f.frequency_hz);
-            tyrefit::identify::residuals::compute(&f.frequency_hz, &f.values, &y, (20.0, 400.0))
+            let y = model.mobility(f.frequency_hz());
+            tyrefit::identify::residuals::compute(f.frequency_hz(), f.values(), &y, (20.0, 400.0))
         }),
         convergence: Convergence {
             converged: true,
@@ -148,7 +150,9 @@ fn outcome(model: &Piecewise, residuals: bool, f: &Frf) -> FitOutcome {
             reason: "gradient below tolerance".into(),
             cost: 1e-3,
         },
-        steps: vec![serde_json::json!({"step": "test", "note": EVIL})],
+        steps: vec![tyrefit::identify::Step::Other(
+            serde_json::json!({"step": "test", "note": EVIL}),
+        )],
         notes: vec![format!("note with {EVIL}")],
     }
 }
@@ -308,15 +312,15 @@ fn single_fit_report_contents() {
         .map(|r| r.unwrap().iter().map(|x| x.parse().unwrap()).collect())
         .collect();
     assert_eq!(rows.len(), meas.len());
-    let ymod = model.mobility(&meas.frequency_hz);
+    let ymod = model.mobility(meas.frequency_hz());
     for (i, row) in rows.iter().enumerate() {
-        assert_eq!(row[0], meas.frequency_hz[i]);
-        assert_eq!(row[1], meas.values[i].re, "round-trip exact");
-        assert_eq!(row[2], meas.values[i].im);
-        assert!((row[3] - 20.0 * meas.values[i].norm().log10()).abs() < 1e-12);
+        assert_eq!(row[0], meas.frequency_hz()[i]);
+        assert_eq!(row[1], meas.values()[i].re, "round-trip exact");
+        assert_eq!(row[2], meas.values()[i].im);
+        assert!((row[3] - 20.0 * meas.values()[i].norm().log10()).abs() < 1e-12);
         assert_eq!(row[4], ymod[i].re);
         assert!((row[6] - 20.0 * ymod[i].norm().log10()).abs() < 1e-12);
-        let above = meas.frequency_hz[i] >= CUT;
+        let above = meas.frequency_hz()[i] >= CUT;
         let dl = row[6] - row[3];
         assert!((dl - if above { 20.0 * 2f64.log10() } else { 0.0 }).abs() < 1e-9);
     }
@@ -543,19 +547,22 @@ fn fit_all_on_shipped_data() {
     .unwrap();
     let tyre =
         tyrefit::tyre::TyreDescription::load(&root.join("measurements/165-70R13.toml")).unwrap();
-    let (fits, skipped) =
-        tyrefit::report::compare::fit_all(Some(&frf), &tyre, &Default::default()).unwrap();
-    assert_eq!(fits.len() + skipped.len(), 4);
+    let result = tyrefit::session::FitRequest::frf(frf)
+        .tyre(tyre)
+        .models(tyrefit::session::Models::All)
+        .run()
+        .unwrap();
+    assert_eq!(result.fits.len() + result.skipped.len(), 4);
     assert!(
-        fits.iter().any(|(o, _)| o.model == ModelKind::Ring),
-        "{skipped:?}"
+        result.fit_of(ModelKind::Ring).is_some(),
+        "{:?}",
+        result.skipped
     );
-    for (_, why) in &skipped {
-        assert!(!why.is_empty() && !why.contains('\n'));
+    for s in &result.skipped {
+        assert!(!s.reason.is_empty() && !s.reason.contains('\n'));
     }
     let dir = tempfile::tempdir().unwrap();
-    let src = SourceInfo::from_frf(&frf).unwrap();
-    write_fit_report(dir.path(), Some(&frf), &fits, &src, &skipped).unwrap();
+    result.write_report(dir.path()).unwrap();
     let v: Value = serde_json::from_str(&read(&dir.path().join("fit.json"))).unwrap();
     let errs = validate(&fit_schema(), &v);
     assert!(errs.is_empty(), "{errs:?}");
@@ -573,7 +580,7 @@ fn fit_all_on_shipped_data() {
     };
     broken["parameters"].as_object_mut().unwrap().remove(key);
     assert!(!validate(&params_schema(), &broken).is_empty());
-    if fits.len() > 1 {
+    if result.fits.len() > 1 {
         let coll: FitCollection = serde_json::from_value(v).unwrap();
         for w in coll
             .best_by_band
@@ -653,6 +660,6 @@ fn best_by_band_chooses_among_valid_models_only() {
         runs.iter().skip(1).all(|r| r.0 == ModelKind::Plate),
         "{runs:?}"
     );
-    let text = tyrefit::cli::fit::best_by_band_table(&table);
+    let text = tyrefit::report::text::best_by_band_table(&table);
     assert!(text.contains("plate (ring)"), "{text}");
 }

@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 use num_complex::Complex64;
 
 use super::convert::OutputFormat;
-use crate::error::{Error, Result};
+use super::{CliError, Result};
+use crate::error::Error;
 use crate::fe::{self, FeConfig, Method};
 use crate::frf::parse_grid;
 use crate::io::write_atomic;
@@ -82,14 +83,14 @@ pub enum PrestressArg {
 /// Run `tyrefit fe`.
 pub fn run(args: &Args) -> Result<()> {
     if args.modes_max_order > crate::cli::modes::MAX_ORDER {
-        return Err(Error::Usage(format!(
+        return Err(CliError::Usage(format!(
             "--modes-max-order {}: at most {}",
             args.modes_max_order,
             crate::cli::modes::MAX_ORDER
         )));
     }
     if args.modes && args.modes_count == 0 {
-        return Err(Error::Usage(
+        return Err(CliError::Usage(
             "--modes-count 0: the dispersion table needs at least one frequency per order".into(),
         ));
     }
@@ -111,7 +112,7 @@ pub fn run(args: &Args) -> Result<()> {
         );
     }
     if args.pattern && args.method == Method::Harmonic {
-        return Err(Error::Usage(
+        return Err(CliError::Usage(
             "--pattern with --method harmonic: the harmonic method needs an axisymmetric tyre (u = U(r, z) e^{inθ}), and a tread pattern's sector is genuinely 3D; use --method periodic (or full, its check)".into(),
         ));
     }
@@ -126,7 +127,9 @@ pub fn run(args: &Args) -> Result<()> {
     }
     if let Some(r) = args.patch_radius_m {
         if !(r.is_finite() && r > 0.0) {
-            return Err(Error::Usage(format!("--patch-radius-m {r}: must be > 0")));
+            return Err(CliError::Usage(format!(
+                "--patch-radius-m {r}: must be > 0"
+            )));
         }
         config.patch_radius_m = r;
     }
@@ -140,7 +143,7 @@ pub fn run(args: &Args) -> Result<()> {
     }
     if let Some(p) = args.pressure_pa {
         if !(p.is_finite() && p >= 0.0) {
-            return Err(Error::Usage(format!(
+            return Err(CliError::Usage(format!(
                 "--pressure-pa {p}: must be ≥ 0 Pa (gauge pressure)"
             )));
         }
@@ -176,6 +179,15 @@ pub fn run(args: &Args) -> Result<()> {
             config.pressure_source,
             config.prestress.method.name()
         );
+    }
+    if args.method == Method::Full {
+        // refuse a model too large to factorise before the static solve
+        match &geometry {
+            Geometry::Section(mesh) => {
+                fe::config::check_full_size(mesh, config.sectors, config.theta_order)?
+            }
+            Geometry::Pitch(sm) => fe::config::check_full_dofs(sm.cell_dof_count(), sm.sectors)?,
+        }
     }
     let command = command_line();
     let started = std::time::Instant::now();
@@ -338,7 +350,7 @@ pub fn run(args: &Args) -> Result<()> {
             "modes": modes,
         });
         let json =
-            serde_json::to_string_pretty(&doc).map_err(|e| Error::Input(format!("JSON: {e}")))?;
+            serde_json::to_string_pretty(&doc).map_err(|e| Error::Data(format!("JSON: {e}")))?;
         write_atomic(&sibling(&args.out, "modes.json"), json.as_bytes())?;
         let mut csv = String::from(
             "order,index,frequency_hz,share_r,share_theta,share_z,pressure_pa,prestress\n",
@@ -427,13 +439,16 @@ fn write_mobility(
         OutputFormat::Uff58 => {
             let mut frf =
                 crate::frf::Frf::new(freqs.to_vec(), y.to_vec(), crate::frf::Quantity::Mobility)?;
-            frf.metadata
+            frf.metadata_mut()
                 .labels
                 .insert("response".into(), what.to_string());
             for (k, v) in labels {
-                frf.metadata.labels.insert(k.to_string(), v.clone());
+                frf.metadata_mut().labels.insert(k.to_string(), v.clone());
             }
-            crate::io::uff::write_uff58(path, std::slice::from_ref(&frf))
+            Ok(crate::io::uff::write_uff58(
+                path,
+                std::slice::from_ref(&frf),
+            )?)
         }
     }
 }
@@ -455,5 +470,5 @@ pub fn write_mobility_csv(
         let _ = writeln!(s, "# {k}: {v}");
     }
     s.push_str(&crate::io::csv::to_canonical_string(&frf));
-    write_atomic(path, s.as_bytes())
+    Ok(write_atomic(path, s.as_bytes())?)
 }

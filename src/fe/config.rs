@@ -48,6 +48,7 @@ use crate::fe::prestress::{PrestressMethod, PrestressOptions, PrestressState};
 use crate::fe::sector_mesh::SectorMesh;
 use crate::fe::sector_prestress::SectorPrestress;
 use crate::fe::{Mode, Response, SolveOptions, Solver};
+use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 /// Which FE solver.
@@ -143,9 +144,9 @@ pub fn default_grooves() -> Grooves {
 }
 
 const MATERIAL_KEYS: [&str; 12] = [
-    "young_pa",
-    "poisson",
-    "density_kg_m3",
+    YOUNG_PA,
+    POISSON,
+    DENSITY_KG_M3,
     "ex_pa",
     "ey_pa",
     "ez_pa",
@@ -179,13 +180,13 @@ const FE_KEYS: [&str; 35] = [
     "prestress",
     "solver",
     "modal_cutoff_factor",
-    "tread_thickness_m",
+    TREAD_THICKNESS_M,
     "sidewall_thickness_m",
     "bead_half_width_m",
     "sidewall_bulge_m",
-    "density_kg_m3",
-    "young_pa",
-    "poisson",
+    DENSITY_KG_M3,
+    YOUNG_PA,
+    POISSON,
     "element_order",
     "tread_element_m",
     "sidewall_elements",
@@ -195,8 +196,8 @@ const FE_KEYS: [&str; 35] = [
     "groove_depth_m",
     "sectors",
     "theta_order",
-    "alpha_per_s",
-    "beta_s",
+    ALPHA_PER_S,
+    BETA_S,
     "loss_factor",
     "patch_radius_m",
     "receiver_theta_rad",
@@ -210,19 +211,13 @@ const FE_KEYS: [&str; 35] = [
 /// (section, key, the field of [`TyreSection`]).
 type SectionField = (&'static str, &'static str, fn(&mut TyreSection) -> &mut f64);
 const SECTION_FROM_TYRE: [SectionField; 7] = [
-    ("geometry", "rim_radius_m", |s| &mut s.rim_radius_m),
-    ("geometry", "section_width_m", |s| &mut s.tread_width_m),
-    ("geometry", "sidewall_height_m", |s| {
-        &mut s.sidewall_height_m
-    }),
-    ("geometry", "tread_thickness_m", |s| {
-        &mut s.tread_thickness_m
-    }),
-    ("material", "young_pa", |s| &mut s.material.young_pa),
-    ("material", "poisson", |s| &mut s.material.poisson),
-    ("material", "density_kg_m3", |s| {
-        &mut s.material.density_kg_m3
-    }),
+    ("geometry", RIM_RADIUS_M, |s| &mut s.rim_radius_m),
+    ("geometry", SECTION_WIDTH_M, |s| &mut s.tread_width_m),
+    ("geometry", SIDEWALL_HEIGHT_M, |s| &mut s.sidewall_height_m),
+    ("geometry", TREAD_THICKNESS_M, |s| &mut s.tread_thickness_m),
+    ("material", YOUNG_PA, |s| &mut s.material.young_pa),
+    ("material", POISSON, |s| &mut s.material.poisson),
+    ("material", DENSITY_KG_M3, |s| &mut s.material.density_kg_m3),
 ];
 
 impl FeConfig {
@@ -306,13 +301,13 @@ impl FeConfig {
             };
             let s = &mut c.section;
             match k.as_str() {
-                "tread_thickness_m" => s.tread_thickness_m = num()?,
+                TREAD_THICKNESS_M => s.tread_thickness_m = num()?,
                 "sidewall_thickness_m" => s.sidewall_thickness_m = num()?,
                 "bead_half_width_m" => s.bead_half_width_m = num()?,
                 "sidewall_bulge_m" => s.sidewall_bulge_m = num()?,
-                "density_kg_m3" => s.material.density_kg_m3 = num()?,
-                "young_pa" => s.material.young_pa = num()?,
-                "poisson" => s.material.poisson = num()?,
+                DENSITY_KG_M3 => s.material.density_kg_m3 = num()?,
+                YOUNG_PA => s.material.young_pa = num()?,
+                POISSON => s.material.poisson = num()?,
                 "element_order" => s.order = count()?,
                 "tread_element_m" => s.tread_element_m = num()?,
                 "sidewall_elements" => s.sidewall_elements = count()?,
@@ -356,8 +351,8 @@ impl FeConfig {
                 "groove_depth_m" => grooves.depth_m = num()?,
                 "sectors" => c.sectors = count()?,
                 "theta_order" => c.theta_order = count()?,
-                "alpha_per_s" => c.damping.alpha_per_s = num()?,
-                "beta_s" => c.damping.beta_s = num()?,
+                ALPHA_PER_S => c.damping.alpha_per_s = num()?,
+                BETA_S => c.damping.beta_s = num()?,
                 "loss_factor" => c.damping.loss_factor = num()?,
                 "patch_radius_m" => c.patch_radius_m = num()?,
                 "receiver_theta_rad" => {
@@ -537,7 +532,7 @@ impl FeConfig {
         for (name, m) in &self.materials {
             let Some(region) = Region::from_name(name) else {
                 let known: Vec<&str> = Region::ALL.iter().map(|r| r.name()).collect();
-                return Err(Error::Usage(format!(
+                return Err(Error::fe_mesh(format!(
                     "[fe.materials.{name}] names no region of the parametric section ({}); other names need a Gmsh mesh (`[fe] mesh = \"section.msh\"`) with that physical group",
                     known.join(", ")
                 )));
@@ -553,15 +548,17 @@ impl FeConfig {
     /// when `grooved`); with the import notes.
     pub fn pattern_sector_mesh(&self, grooved: bool) -> Result<(SectorMesh, Vec<String>)> {
         let Some(pattern) = &self.pattern else {
-            return Err(Error::Usage(
-                "--pattern needs a [fe.pattern] table in the tyre file".into(),
+            return Err(Error::fe_mesh(
+                "a tread pattern needs a [fe.pattern] table in the tyre file",
             ));
         };
         if let Some(path) = &pattern.mesh_file {
             if grooved {
-                return Err(Error::Usage(
-                    "--grooved has no effect on an imported pitch mesh ([fe.pattern] mesh): its grooves are in the mesh".into(),
-                ));
+                return Err(Error::InvalidOption {
+                    option: "grooved",
+                    value: None,
+                    why: "the circumferential grooves of an imported pitch mesh ([fe.pattern] mesh) are in the mesh".into(),
+                });
             }
             let g = crate::fe::gmsh_sector::read(
                 path,
@@ -572,8 +569,8 @@ impl FeConfig {
             return Ok((g.mesh, g.notes));
         }
         if self.mesh_file.is_some() {
-            return Err(Error::Usage(
-                "[fe.pattern] on a Gmsh cross-section ([fe] mesh): give the pitch as a 3D Gmsh mesh ([fe.pattern] mesh) instead".into(),
+            return Err(Error::fe_mesh(
+                "[fe.pattern] on a Gmsh cross-section ([fe] mesh): give the pitch as a 3D Gmsh mesh ([fe.pattern] mesh) instead",
             ));
         }
         let s = self.parametric_section()?;
@@ -731,10 +728,10 @@ pub fn check_full_dofs(cell: usize, sectors: usize) -> Result<()> {
     let dofs = cell.saturating_mul(sectors);
     if dofs > MAX_FULL_DOFS {
         let gb = 1.65 * (dofs as f64 / 34e3).powf(1.85);
-        return Err(Error::Usage(format!(
-            "--method full with N = {sectors} sectors: {dofs} DOFs, whose sparse LU needs ≈{gb:.0} GB; at most {MAX_FULL_DOFS} DOFs (N ≤ {} on this mesh). Use --method periodic: the same mobility on the same mesh, per harmonic",
+        return Err(Error::Fe(crate::error::FeError::TooLarge(format!(
+            "the full method with N = {sectors} sectors: {dofs} DOFs, whose sparse LU needs ≈{gb:.0} GB; at most {MAX_FULL_DOFS} DOFs (N ≤ {} on this mesh). Use the periodic method: the same mobility on the same mesh, per harmonic",
             MAX_FULL_DOFS / cell.max(1)
-        )));
+        ))));
     }
     Ok(())
 }
@@ -976,8 +973,8 @@ pub fn pitch_prestress(config: &FeConfig, mesh: &SectorMesh) -> Result<PitchStat
         ));
     }
     let Some(section) = &mesh.section else {
-        return Err(Error::Usage(
-            "an inflation pre-stress needs a swept pitch (its cross-section's pressure surface); an imported pitch mesh has none: use --pressure-pa 0".into(),
+        return Err(Error::fe_mesh(
+            "an inflation pre-stress needs a swept pitch (its cross-section's pressure surface); an imported pitch mesh has none: give pressure 0",
         ));
     };
     if mesh.elements.len() == section.elements.len() * mesh.theta_elements {
@@ -1071,7 +1068,9 @@ pub fn modes_sector_with(
 }
 
 fn harmonic_refused() -> Error {
-    Error::Usage(
-        "--method harmonic needs an axisymmetric tyre (u = U(r, z) e^{inθ}); a tread pattern's sector is genuinely 3D: use --method periodic (or full, its check)".into(),
+    Error::option(
+        "method",
+        "harmonic",
+        "the harmonic method needs an axisymmetric tyre (u = U(r, z) e^{inθ}), and a tread pattern's sector is genuinely 3D: use the periodic method (or full, its check)",
     )
 }

@@ -101,8 +101,8 @@ impl Sector {
         mesh.validate()?;
         if let Some(s) = prestress {
             let section = mesh.section.as_ref().ok_or_else(|| {
-                Error::Usage(
-                    "an inflation pre-stress needs a swept sector mesh (its cross-section); an imported pitch mesh has none".into(),
+                Error::fe_mesh(
+                    "an inflation pre-stress needs a swept sector mesh (its cross-section); an imported pitch mesh has none",
                 )
             })?;
             s.check_mesh(section)?;
@@ -131,7 +131,7 @@ impl Sector {
             .into_par_iter()
             .map(|e| {
                 let mat = &mesh.materials[mesh.element_material[e]];
-                let bad = |_| Error::Input(format!("FE mesh element {e} is inverted"));
+                let bad = |_| Error::fe_mesh(format!("FE mesh element {e} is inverted"));
                 match mesh.shape[e] {
                     Shape::Swept { parent } => {
                         let s = mesh
@@ -173,7 +173,7 @@ impl Sector {
             })
             .collect();
         if count == 0 {
-            return Err(Error::Input("FE mesh has no free DOFs".into()));
+            return Err(Error::fe_mesh("FE mesh has no free DOFs"));
         }
         Ok(Sector {
             sectors: mesh.sectors,
@@ -233,8 +233,8 @@ impl Sector {
     /// sector unstressed).
     pub fn with_pitch_prestress(mut self, state: &SectorPrestress) -> Result<Self> {
         if state.tangents.len() != self.mesh.elements.len() {
-            return Err(Error::Input(
-                "FE pre-stress: the pitch state was computed on another sector".into(),
+            return Err(Error::fe_mesh(
+                "FE pre-stress: the pitch state was computed on another sector",
             ));
         }
         let mut matrices = Vec::with_capacity(state.tangents.len());

@@ -4,7 +4,7 @@
 //!    order 0 of the harmonic model), pressure p on the pressure edges (the
 //!    carcass's inner surface), beads clamped; consistent nodal forces
 //!    `f_a = p ∫ N_a (x_ξ × x_θ) dξ dθ`; Cauchy stress σ⁰ at the Gauss points
-//!    ([`crate::fe::static_solve`]): linear (undeformed section, `σ = D ε`)
+//!    (`static_solve.rs`): linear (undeformed section, `σ = D ε`)
 //!    or nonlinear (Newton with load increments, follower pressure,
 //!    compressible neo-Hookean with the material's λ, G).
 //! 2. **Stiffness about that state** in every method,
@@ -32,7 +32,7 @@ use crate::fe::geometric::{
 };
 use crate::fe::material::Elastic;
 use crate::fe::mesh::Mesh2d;
-use crate::fe::static_solve::Axisymmetric;
+use crate::fe::static_solve::{point_states, Axisymmetric, Law};
 
 /// Lamé constants of an isotropic material; (0, 0) for an orthotropic one,
 /// whose material tangent the pre-stressed element takes from
@@ -46,8 +46,10 @@ pub(crate) fn lame_or_zero(m: &Elastic) -> (f64, f64) {
 
 /// The nonlinear (neo-Hookean) pre-stress has no orthotropic law.
 pub(crate) fn orthotropic_nonlinear() -> Error {
-    Error::Usage(
-        "the nonlinear pre-stress is neo-Hookean (isotropic) and the mesh has an orthotropic material: use --prestress linear (or [fe] prestress = \"linear\")".into(),
+    Error::option(
+        "prestress",
+        "nonlinear",
+        "the nonlinear pre-stress is neo-Hookean (isotropic) and the mesh has an orthotropic material: use the linear pre-stress",
     )
 }
 
@@ -146,7 +148,7 @@ pub fn pressure_edges(mesh: &Mesh2d) -> Result<Vec<PressureEdge>> {
     let mut out = Vec::with_capacity(mesh.pressure_edges.len());
     for (i, nodes) in mesh.pressure_edges.iter().enumerate() {
         if nodes.len() != mesh.order + 1 || nodes.iter().any(|&n| n >= mesh.node_count()) {
-            return Err(Error::Input(format!(
+            return Err(Error::fe_mesh(format!(
                 "FE mesh pressure edge {i}: expected {} valid node numbers",
                 mesh.order + 1
             )));
@@ -156,7 +158,7 @@ pub fn pressure_edges(mesh: &Mesh2d) -> Result<Vec<PressureEdge>> {
             .copied()
             .find(|e| nodes.iter().all(|n| mesh.elements[*e].contains(n)))
             .ok_or_else(|| {
-                Error::Input(format!(
+                Error::fe_mesh(format!(
                     "FE mesh pressure edge {i} (nodes {nodes:?}) is not a side of one element"
                 ))
             })?;
@@ -239,8 +241,8 @@ impl PrestressState {
             ));
         }
         if mesh.pressure_edges.is_empty() {
-            return Err(Error::Input(
-                "FE pre-stress: the section has no pressure surface (a Gmsh mesh needs a physical line group named `pressure` or `inner` on the carcass's inner face)".into(),
+            return Err(Error::fe_mesh(
+                format!("FE pre-stress at {pressure_pa} Pa: the section has no pressure surface (a Gmsh mesh needs a physical line group named `pressure` or `inner` on the carcass's inner face; pressure 0 gives the unstressed model)"),
             ));
         }
         if options.method == PrestressMethod::Nonlinear
@@ -296,8 +298,9 @@ impl PrestressState {
             let mut k = 0;
             for &xi in &gx {
                 for &eta in &gx {
-                    let pt = point_2d(p, &x, xi, eta)
-                        .ok_or_else(|| Error::Input(format!("FE mesh element {e} is inverted")))?;
+                    let pt = point_2d(p, &x, xi, eta).ok_or_else(|| {
+                        Error::fe_mesh(format!("FE mesh element {e} is inverted"))
+                    })?;
                     let z: f64 = pt.n.iter().zip(&x).map(|(n, c)| n * c[1]).sum();
                     st.full[k].stress_pa = stress(pt.r, z);
                     k += 1;
@@ -367,8 +370,8 @@ impl PrestressState {
     /// An error unless the state was computed on `mesh`.
     pub fn check_mesh(&self, mesh: &Mesh2d) -> Result<()> {
         if self.coords_m.len() != mesh.node_count() || self.elements.len() != mesh.elements.len() {
-            return Err(Error::Input(
-                "FE pre-stress: the state was computed on another mesh".into(),
+            return Err(Error::fe_mesh(
+                "FE pre-stress: the state was computed on another mesh",
             ));
         }
         Ok(())
@@ -398,7 +401,7 @@ impl PrestressState {
             n,
             parts,
         )
-        .map_err(|_| Error::Input(format!("FE pre-stress: element {e} is inverted")))?;
+        .map_err(|_| Error::fe_mesh(format!("FE pre-stress: element {e} is inverted")))?;
         let mat = &mesh.materials[mesh.element_material[e]];
         if parts.material && matches!(mat, Elastic::Orthotropic(_)) {
             let (ke, _) = harmonic_element_elastic(
@@ -409,7 +412,7 @@ impl PrestressState {
                 n,
                 Integration::SelectiveReduced,
             )
-            .map_err(|_| Error::Input(format!("FE pre-stress: element {e} is inverted")))?;
+            .map_err(|_| Error::fe_mesh(format!("FE pre-stress: element {e} is inverted")))?;
             for (a, b) in k.iter_mut().zip(&ke) {
                 *a += b;
             }
@@ -450,7 +453,7 @@ impl PrestressState {
             h,
             Parts::ALL,
         )
-        .map_err(|_| Error::Input(format!("FE pre-stress: element {e} is inverted")))?;
+        .map_err(|_| Error::fe_mesh(format!("FE pre-stress: element {e} is inverted")))?;
         let mat = &mesh.materials[mesh.element_material[e]];
         if matches!(mat, Elastic::Orthotropic(_)) {
             let (ke, _) = sector_element_elastic(
@@ -461,7 +464,7 @@ impl PrestressState {
                 mesh.material_axes,
                 h,
             )
-            .map_err(|_| Error::Input(format!("FE pre-stress: element {e} is inverted")))?;
+            .map_err(|_| Error::fe_mesh(format!("FE pre-stress: element {e} is inverted")))?;
             for (a, b) in k.iter_mut().zip(&ke) {
                 *a += b;
             }
@@ -489,6 +492,31 @@ impl PrestressState {
             }
         }
         Ok(k)
+    }
+
+    /// The Cauchy stress σ⁰ of element e at its (p+1)² Gauss points
+    /// (Voigt rr, θθ, zz, rθ, θz, rz, Pa; point `ix·(p+1) + iy`): the shear
+    /// part as stored plus the volumetric part evaluated at the same points
+    /// (the dynamics integrate it at the p-point rule, as K).
+    pub fn cauchy_stress(&self, mesh: &Mesh2d, e: usize) -> Result<Vec<[f64; 6]>> {
+        let p = mesh.order;
+        let law = match self.method {
+            PrestressMethod::Linear => Law::Linear,
+            PrestressMethod::Nonlinear => Law::NeoHookean,
+        };
+        let vol = point_states(mesh, e, &self.displacement_m, law, &[(p + 1, false)])?;
+        Ok(self.elements[e]
+            .full
+            .iter()
+            .zip(&vol[0])
+            .map(|(a, b)| {
+                let mut s = a.stress_pa;
+                for (x, y) in s.iter_mut().zip(&b.stress_pa) {
+                    *x += y;
+                }
+                s
+            })
+            .collect())
     }
 
     /// Hoop force `∫ σ_θθ dA` over the section (both quadrature rules), N:

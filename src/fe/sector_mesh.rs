@@ -144,8 +144,8 @@ impl SectorMesh {
             .filter(|&(e, j)| keep(e, j))
             .collect();
         if kept.is_empty() {
-            return Err(Error::Input(
-                "FE sector mesh: the pattern removed every element".into(),
+            return Err(Error::fe_mesh(
+                "FE sector mesh: the pattern removed every element",
             ));
         }
         let candidate = |l: usize, node: usize| l * n2 + node;
@@ -228,9 +228,7 @@ impl SectorMesh {
                 .iter()
                 .position(|conn| edge.iter().all(|n| conn.contains(n)));
             let Some(owner) = owner else {
-                return Err(Error::Input(
-                    "FE mesh: a load edge belongs to no element".into(),
-                ));
+                return Err(Error::fe_mesh("FE mesh: a load edge belongs to no element"));
             };
             let xs: Vec<[f64; 2]> = edge.iter().map(|&n| section.nodes[n]).collect();
             for j in 0..ns {
@@ -259,18 +257,18 @@ impl SectorMesh {
     /// hexahedra also that each maps with a positive Jacobian.
     pub fn validate(&self) -> Result<()> {
         if self.elements.is_empty() {
-            return Err(Error::Input("FE sector mesh has no elements".into()));
+            return Err(Error::fe_mesh("FE sector mesh has no elements"));
         }
         let nn = self.nodes.len();
         if self.clamped.len() != nn || self.partner.len() != nn {
-            return Err(Error::Input(
-                "FE sector mesh: node tables of different lengths".into(),
+            return Err(Error::fe_mesh(
+                "FE sector mesh: node tables of different lengths",
             ));
         }
         for (i, p) in self.partner.iter().enumerate() {
             if let Some(l) = p {
                 if *l >= nn || self.partner[*l].is_some() {
-                    return Err(Error::Input(format!(
+                    return Err(Error::fe_mesh(format!(
                         "FE sector mesh: node {i}'s left-face partner {l} is not a left-face node"
                     )));
                 }
@@ -278,32 +276,32 @@ impl SectorMesh {
         }
         for (e, conn) in self.elements.iter().enumerate() {
             if conn.iter().any(|&n| n >= nn) {
-                return Err(Error::Input(format!(
+                return Err(Error::fe_mesh(format!(
                     "FE sector mesh element {e}: node number out of range"
                 )));
             }
             if self.element_material[e] >= self.materials.len() {
-                return Err(Error::Input(format!(
+                return Err(Error::fe_mesh(format!(
                     "FE sector mesh element {e}: material index out of range"
                 )));
             }
             match self.shape[e] {
                 Shape::Swept { parent } => {
                     let s = self.section.as_ref().ok_or_else(|| {
-                        Error::Input(format!(
+                        Error::fe_mesh(format!(
                             "FE sector mesh element {e}: swept, but the mesh has no section"
                         ))
                     })?;
                     let m = s.elements.get(parent).map(|c| c.len()).unwrap_or(0);
                     if m == 0 || conn.len() != m * (self.theta_order + 1) {
-                        return Err(Error::Input(format!(
+                        return Err(Error::fe_mesh(format!(
                             "FE sector mesh element {e}: bad swept connectivity"
                         )));
                     }
                 }
                 Shape::Hex27 => {
                     if conn.len() != 27 {
-                        return Err(Error::Input(format!(
+                        return Err(Error::fe_mesh(format!(
                             "FE sector mesh element {e}: a 27-node hexahedron needs 27 nodes"
                         )));
                     }
@@ -313,7 +311,7 @@ impl SectorMesh {
                         for &b in &g {
                             for &c in &g {
                                 if hex_point(&xs, [a, b, c]).is_none() {
-                                    return Err(Error::Input(format!(
+                                    return Err(Error::fe_mesh(format!(
                                         "FE sector mesh element {e}: inverted or degenerate hexahedron (or r ≤ 0)"
                                     )));
                                 }
@@ -324,6 +322,14 @@ impl SectorMesh {
             }
         }
         Ok(())
+    }
+
+    /// DOFs per cell of the periodic model: 3 per node off the right face and
+    /// not clamped.
+    pub fn cell_dof_count(&self) -> usize {
+        3 * (0..self.nodes.len())
+            .filter(|&i| !self.clamped[i] && self.partner[i].is_none())
+            .count()
     }
 
     /// Mass of the whole ring, N × the sector's `∫ ρ dV`, kg.

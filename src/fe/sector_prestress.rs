@@ -67,19 +67,21 @@ impl SectorPrestress {
             ));
         }
         if options.method != PrestressMethod::Linear {
-            return Err(Error::Usage(
-                "the pre-stress of a patterned pitch is linear (a static solve of the 3D pitch; the nonlinear one is axisymmetric): use --prestress linear (or [fe] prestress = \"linear\")".into(),
+            return Err(Error::option(
+                "prestress",
+                "nonlinear",
+                "the pre-stress of a patterned pitch is linear (a static solve of the 3D pitch; the nonlinear one is axisymmetric): use the linear one",
             ));
         }
         let mesh = &sector.mesh;
         let section = mesh.section.as_ref().ok_or_else(|| {
-            Error::Usage(
-                "an inflation pre-stress needs a swept pitch (its cross-section's pressure surface); an imported pitch mesh has none".into(),
+            Error::fe_mesh(
+                "an inflation pre-stress needs a swept pitch (its cross-section's pressure surface); an imported pitch mesh has none",
             )
         })?;
         if section.pressure_edges.is_empty() {
-            return Err(Error::Input(
-                "FE pre-stress: the section has no pressure surface".into(),
+            return Err(Error::fe_mesh(
+                "FE pre-stress: the section has no pressure surface",
             ));
         }
         let edges = pressure_edges(section)?;
@@ -93,8 +95,8 @@ impl SectorPrestress {
         let parent = |e: usize| -> Result<usize> {
             match mesh.shape[e] {
                 Shape::Swept { parent } => Ok(parent),
-                Shape::Hex27 => Err(Error::Usage(
-                    "an inflation pre-stress needs a swept pitch; this one has hexahedra".into(),
+                Shape::Hex27 => Err(Error::fe_mesh(
+                    "an inflation pre-stress needs a swept pitch; this one has hexahedra",
                 )),
             }
         };
@@ -140,9 +142,8 @@ impl SectorPrestress {
         let pattern = model.reduced_pattern();
         let sym = pattern.symbolic_lu()?;
         let lu = pattern.factor(&sym, &k0).map_err(|_| {
-            Error::Input(
-                "FE pre-stress: the pitch's static stiffness is singular (is it clamped at the beads?)"
-                    .into(),
+            Error::fe_solver(
+                "FE pre-stress: the pitch's static stiffness is singular (is it clamped at the beads?)",
             )
         })?;
         let mut x: Vec<Complex64> = f
@@ -168,7 +169,7 @@ impl SectorPrestress {
                 let mat = &mesh.materials[mesh.element_material[e]];
                 let mut k = sector_geometric(p, pt, &coords, mat, mesh.material_axes, &ue, hs)
                     .ok_or_else(|| {
-                        Error::Input(format!("FE pre-stress: sector element {e} is inverted"))
+                        Error::fe_mesh(format!("FE pre-stress: sector element {e} is inverted"))
                     })?;
                 for (a, b) in k.iter_mut().zip(&sector.element_matrices(e).0) {
                     *a += b;

@@ -108,7 +108,7 @@ impl<'a> Axisymmetric<'a> {
             }
         }
         if count == 0 {
-            return Err(Error::Input("FE mesh has no free DOFs".into()));
+            return Err(Error::fe_mesh("FE mesh has no free DOFs"));
         }
         let elem_dofs: Vec<Vec<Option<usize>>> = mesh
             .elements
@@ -143,7 +143,7 @@ impl<'a> Axisymmetric<'a> {
             let net: f64 = f.iter().map(|x| x[1]).sum();
             let size: f64 = f.iter().map(|x| x[0].abs() + x[1].abs()).sum();
             if net.abs() > 1e-9 * size {
-                return Err(Error::Input(format!(
+                return Err(Error::fe_mesh(format!(
                     "the section has no clamped node and its pressure surface carries a net axial force ({:.3e} N per Pa): clamp the beads",
                     net
                 )));
@@ -195,137 +195,8 @@ impl<'a> Axisymmetric<'a> {
 
     /// The state of element e at displacement u under `law`.
     fn element_state(&self, e: usize, u: &[[f64; 2]], law: Law) -> Result<ElementState> {
-        let mesh = self.mesh;
-        let p = mesh.order;
-        let conn = &mesh.elements[e];
-        let x0 = mesh.element_coords(e);
-        let mat = &mesh.materials[mesh.element_material[e]];
-        // orthotropic (linear only): the stress from the rotated C, the
-        // material tangent from the element itself (`PrestressState`), so
-        // the points carry no Lamé moduli
-        let ortho = match mat {
-            Elastic::Orthotropic(o) => {
-                if law == Law::NeoHookean {
-                    return Err(orthotropic_nonlinear());
-                }
-                Some((o.stiffness(), o.volumetric_lambda_pa()))
-            }
-            Elastic::Isotropic(_) => None,
-        };
-        let (lam, g) = lame_or_zero(mat);
-        let bad = || {
-            Error::Input(format!(
-                "FE pre-stress: element {e} inverts under the inflation pressure (J ≤ 0)"
-            ))
-        };
-        let mut rules = Vec::with_capacity(2);
-        for (npts, shear) in [(p + 1, true), (p.max(1), false)] {
-            let (gx, _) = gauss(npts);
-            let mut pts = Vec::with_capacity(npts * npts);
-            for &xi in &gx {
-                for &eta in &gx {
-                    let pt = point_2d(p, &x0, xi, eta).ok_or_else(bad)?;
-                    // reference gradients of u (cylindrical, axisymmetric)
-                    let (mut urr, mut urz, mut uzr, mut uzz, mut ur) = (0.0, 0.0, 0.0, 0.0, 0.0);
-                    for (a, &node) in conn.iter().enumerate() {
-                        let [vr, vz] = u[node];
-                        urr += pt.dr[a] * vr;
-                        urz += pt.dz[a] * vr;
-                        uzr += pt.dr[a] * vz;
-                        uzz += pt.dz[a] * vz;
-                        ur += pt.n[a] * vr;
-                    }
-                    pts.push(match law {
-                        Law::Linear if ortho.is_some() => {
-                            let (c_mat, lam_v) = ortho.expect("checked");
-                            let eps = [urr, ur / pt.r, uzz, 0.0, 0.0, urz + uzr];
-                            let tr = eps[0] + eps[1] + eps[2];
-                            if shear {
-                                let t = match mesh.material_axes {
-                                    MaterialAxes::Cylindrical => [0.0, 1.0],
-                                    MaterialAxes::AlongXi => pt.tangent,
-                                };
-                                let c = rotate_to_local(&c_mat, t);
-                                let mut s = [0.0; 6];
-                                for (i, si) in s.iter_mut().enumerate() {
-                                    *si = (0..6).map(|j| c[i][j] * eps[j]).sum::<f64>()
-                                        - if i < 3 { lam_v * tr } else { 0.0 };
-                                }
-                                // axisymmetric: no σ_rθ, σ_θz
-                                s[3] = 0.0;
-                                s[4] = 0.0;
-                                PointState {
-                                    lame_pa: [0.0, 0.0],
-                                    stress_pa: s,
-                                }
-                            } else {
-                                let t = lam_v * tr;
-                                PointState {
-                                    lame_pa: [0.0, 0.0],
-                                    stress_pa: [t, t, t, 0.0, 0.0, 0.0],
-                                }
-                            }
-                        }
-                        Law::Linear => {
-                            let eps = [urr, ur / pt.r, uzz, urz + uzr];
-                            if shear {
-                                PointState {
-                                    lame_pa: [0.0, g],
-                                    stress_pa: [
-                                        2.0 * g * eps[0],
-                                        2.0 * g * eps[1],
-                                        2.0 * g * eps[2],
-                                        0.0,
-                                        0.0,
-                                        g * eps[3],
-                                    ],
-                                }
-                            } else {
-                                let t = lam * (eps[0] + eps[1] + eps[2]);
-                                PointState {
-                                    lame_pa: [lam, 0.0],
-                                    stress_pa: [t, t, t, 0.0, 0.0, 0.0],
-                                }
-                            }
-                        }
-                        Law::NeoHookean => {
-                            // F = I + ∇u (cylindrical; F_θθ = 1 + u_r/R); J − 1 and
-                            // b − I formed without cancellation (λ ≫ G amplifies
-                            // rounding in J − 1)
-                            let t = ur / pt.r;
-                            let d2 = urr + uzz + urr * uzz - urz * uzr;
-                            let jm1 = d2 + t + t * d2;
-                            let j = 1.0 + jm1;
-                            if !(j > 0.0 && 1.0 + t > 0.0 && j.is_finite()) {
-                                return Err(bad());
-                            }
-                            if shear {
-                                let c = g / j;
-                                PointState {
-                                    lame_pa: [0.0, c],
-                                    stress_pa: [
-                                        c * (urr * (2.0 + urr) + urz * urz),
-                                        c * (t * (2.0 + t)),
-                                        c * (uzr * uzr + uzz * (2.0 + uzz)),
-                                        0.0,
-                                        0.0,
-                                        c * ((1.0 + urr) * uzr + urz * (1.0 + uzz)),
-                                    ],
-                                }
-                            } else {
-                                let lnj = jm1.ln_1p();
-                                let s = lam * lnj / j;
-                                PointState {
-                                    lame_pa: [lam / j, -s],
-                                    stress_pa: [s, s, s, 0.0, 0.0, 0.0],
-                                }
-                            }
-                        }
-                    });
-                }
-            }
-            rules.push(pts);
-        }
+        let p = self.mesh.order;
+        let mut rules = point_states(self.mesh, e, u, law, &[(p + 1, true), (p.max(1), false)])?;
         let reduced = rules.pop().unwrap_or_default();
         let full = rules.pop().unwrap_or_default();
         Ok(ElementState { full, reduced })
@@ -356,7 +227,7 @@ impl<'a> Axisymmetric<'a> {
         let mut tan = vec![0.0; self.pattern.nnz()];
         let mut states = Vec::with_capacity(mesh.elements.len());
         let inverted =
-            |e: usize| Error::Input(format!("FE pre-stress: element {e} inverts (J ≤ 0)"));
+            |e: usize| Error::fe_solver(format!("FE pre-stress: element {e} inverts (J ≤ 0)"));
         for (e, conn) in mesh.elements.iter().enumerate() {
             let st = self.element_state(e, u, Law::NeoHookean)?;
             let x = self.coords(conn, u);
@@ -401,9 +272,8 @@ impl<'a> Axisymmetric<'a> {
     fn solve_system(&self, values: &[f64], rhs: &[f64]) -> Result<Vec<f64>> {
         let vals: Vec<Complex64> = values.iter().map(|v| Complex64::new(*v, 0.0)).collect();
         let lu = self.pattern.factor(&self.sym, &vals).map_err(|_| {
-            Error::Input(
-                "FE pre-stress: the static stiffness is singular (is the section clamped at the beads?)"
-                    .into(),
+            Error::fe_solver(
+                "FE pre-stress: the static stiffness is singular (is the section clamped at the beads?)",
             )
         })?;
         let mut x: Vec<Complex64> = rhs.iter().map(|v| Complex64::new(*v, 0.0)).collect();
@@ -418,7 +288,7 @@ impl<'a> Axisymmetric<'a> {
         let mut k = vec![0.0; self.pattern.nnz()];
         for e in 0..mesh.elements.len() {
             let mat = &mesh.materials[mesh.element_material[e]];
-            let inverted = |_| Error::Input(format!("FE mesh element {e} is inverted"));
+            let inverted = |_| Error::fe_mesh(format!("FE mesh element {e} is inverted"));
             let ke = match mat {
                 Elastic::Isotropic(m) => harmonic_tangent(
                     mesh.order,
@@ -527,8 +397,8 @@ impl<'a> Axisymmetric<'a> {
             } else {
                 step /= 2.0;
                 if step < min_step {
-                    return Err(Error::Input(format!(
-                        "FE pre-stress: the nonlinear inflation did not converge beyond {done:.4e} Pa of {pressure_pa:.4e} Pa (Newton fails even with increments of {:.3e} Pa); try --prestress linear",
+                    return Err(Error::fe_solver(format!(
+                        "FE pre-stress: the nonlinear inflation did not converge beyond {done:.4e} Pa of {pressure_pa:.4e} Pa (Newton fails even with increments of {:.3e} Pa); the linear pre-stress needs no iterations",
                         2.0 * step
                     )));
                 }
@@ -543,6 +413,149 @@ impl<'a> Axisymmetric<'a> {
             steps,
         })
     }
+}
+
+/// Tangent moduli and Cauchy stress of element e of `mesh` at displacement
+/// u under `law`, at the Gauss points of each `(points per direction, shear
+/// part?)` rule (shear part: the G terms; otherwise the λ terms).
+pub(crate) fn point_states(
+    mesh: &Mesh2d,
+    e: usize,
+    u: &[[f64; 2]],
+    law: Law,
+    rules_wanted: &[(usize, bool)],
+) -> Result<Vec<Vec<PointState>>> {
+    let p = mesh.order;
+    let conn = &mesh.elements[e];
+    let x0 = mesh.element_coords(e);
+    let mat = &mesh.materials[mesh.element_material[e]];
+    // orthotropic (linear only): the stress from the rotated C, the material
+    // tangent from the element itself (`PrestressState`), so the points
+    // carry no Lamé moduli
+    let ortho = match mat {
+        Elastic::Orthotropic(o) => {
+            if law == Law::NeoHookean {
+                return Err(orthotropic_nonlinear());
+            }
+            Some((o.stiffness(), o.volumetric_lambda_pa()))
+        }
+        Elastic::Isotropic(_) => None,
+    };
+    let (lam, g) = lame_or_zero(mat);
+    let bad = || {
+        Error::fe_solver(format!(
+            "FE pre-stress: element {e} inverts under the inflation pressure (J ≤ 0)"
+        ))
+    };
+    let mut rules = Vec::with_capacity(rules_wanted.len());
+    for &(npts, shear) in rules_wanted {
+        let (gx, _) = gauss(npts);
+        let mut pts = Vec::with_capacity(npts * npts);
+        for &xi in &gx {
+            for &eta in &gx {
+                let pt = point_2d(p, &x0, xi, eta).ok_or_else(bad)?;
+                // reference gradients of u (cylindrical, axisymmetric)
+                let (mut urr, mut urz, mut uzr, mut uzz, mut ur) = (0.0, 0.0, 0.0, 0.0, 0.0);
+                for (a, &node) in conn.iter().enumerate() {
+                    let [vr, vz] = u[node];
+                    urr += pt.dr[a] * vr;
+                    urz += pt.dz[a] * vr;
+                    uzr += pt.dr[a] * vz;
+                    uzz += pt.dz[a] * vz;
+                    ur += pt.n[a] * vr;
+                }
+                pts.push(match law {
+                    Law::Linear if ortho.is_some() => {
+                        let (c_mat, lam_v) = ortho.expect("checked");
+                        let eps = [urr, ur / pt.r, uzz, 0.0, 0.0, urz + uzr];
+                        let tr = eps[0] + eps[1] + eps[2];
+                        if shear {
+                            let t = match mesh.material_axes {
+                                MaterialAxes::Cylindrical => [0.0, 1.0],
+                                MaterialAxes::AlongXi => pt.tangent,
+                            };
+                            let c = rotate_to_local(&c_mat, t);
+                            let mut s = [0.0; 6];
+                            for (i, si) in s.iter_mut().enumerate() {
+                                *si = (0..6).map(|j| c[i][j] * eps[j]).sum::<f64>()
+                                    - if i < 3 { lam_v * tr } else { 0.0 };
+                            }
+                            // axisymmetric: no σ_rθ, σ_θz
+                            s[3] = 0.0;
+                            s[4] = 0.0;
+                            PointState {
+                                lame_pa: [0.0, 0.0],
+                                stress_pa: s,
+                            }
+                        } else {
+                            let t = lam_v * tr;
+                            PointState {
+                                lame_pa: [0.0, 0.0],
+                                stress_pa: [t, t, t, 0.0, 0.0, 0.0],
+                            }
+                        }
+                    }
+                    Law::Linear => {
+                        let eps = [urr, ur / pt.r, uzz, urz + uzr];
+                        if shear {
+                            PointState {
+                                lame_pa: [0.0, g],
+                                stress_pa: [
+                                    2.0 * g * eps[0],
+                                    2.0 * g * eps[1],
+                                    2.0 * g * eps[2],
+                                    0.0,
+                                    0.0,
+                                    g * eps[3],
+                                ],
+                            }
+                        } else {
+                            let t = lam * (eps[0] + eps[1] + eps[2]);
+                            PointState {
+                                lame_pa: [lam, 0.0],
+                                stress_pa: [t, t, t, 0.0, 0.0, 0.0],
+                            }
+                        }
+                    }
+                    Law::NeoHookean => {
+                        // F = I + ∇u (cylindrical; F_θθ = 1 + u_r/R); J − 1 and
+                        // b − I formed without cancellation (λ ≫ G amplifies
+                        // rounding in J − 1)
+                        let t = ur / pt.r;
+                        let d2 = urr + uzz + urr * uzz - urz * uzr;
+                        let jm1 = d2 + t + t * d2;
+                        let j = 1.0 + jm1;
+                        if !(j > 0.0 && 1.0 + t > 0.0 && j.is_finite()) {
+                            return Err(bad());
+                        }
+                        if shear {
+                            let c = g / j;
+                            PointState {
+                                lame_pa: [0.0, c],
+                                stress_pa: [
+                                    c * (urr * (2.0 + urr) + urz * urz),
+                                    c * (t * (2.0 + t)),
+                                    c * (uzr * uzr + uzz * (2.0 + uzz)),
+                                    0.0,
+                                    0.0,
+                                    c * ((1.0 + urr) * uzr + urz * (1.0 + uzz)),
+                                ],
+                            }
+                        } else {
+                            let lnj = jm1.ln_1p();
+                            let s = lam * lnj / j;
+                            PointState {
+                                lame_pa: [lam / j, -s],
+                                stress_pa: [s, s, s, 0.0, 0.0, 0.0],
+                            }
+                        }
+                    }
+                });
+            }
+        }
+        rules.push(pts);
+    }
+    Ok(rules)
 }
 
 #[cfg(test)]

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::frf::Frf;
 use crate::model::{ModelKind, ModelOptions, Parameters};
+use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 pub mod assign;
@@ -25,9 +26,11 @@ pub mod residuals;
 pub mod resonances;
 pub mod ring;
 pub mod sdof;
+pub mod steps;
 pub mod timoshenko;
 
 pub use residuals::Residuals;
+pub use steps::Step;
 
 /// Options shared by every model's `fit`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -69,6 +72,99 @@ impl Default for FitOptions {
             model_options: ModelOptions::default(),
         }
     }
+}
+
+impl FitOptions {
+    /// Check the options' values (in the library's terms: `prominence_db`,
+    /// `radial_share_threshold`, `bx_by_ratio`, `free`, `orders`):
+    /// [`Error::InvalidOption`] naming the first wrong one.
+    pub fn check(&self) -> Result<()> {
+        if !(self.prominence_db.is_finite() && self.prominence_db >= 0.0) {
+            return Err(Error::option(
+                "prominence_db",
+                self.prominence_db,
+                "must be a finite number of dB ≥ 0",
+            ));
+        }
+        if !(self.radial_share_threshold >= 0.0 && self.radial_share_threshold <= 1.0) {
+            return Err(Error::option(
+                "radial_share_threshold",
+                self.radial_share_threshold,
+                "must be in [0, 1]",
+            ));
+        }
+        if !(self.bx_by_ratio.is_finite() && self.bx_by_ratio > 0.0) {
+            return Err(Error::option(
+                "bx_by_ratio",
+                self.bx_by_ratio,
+                "must be a positive number",
+            ));
+        }
+        if self.free.as_ref().is_some_and(|f| f.is_empty()) {
+            return Err(Error::InvalidOption {
+                option: "free",
+                value: None,
+                why: "no parameters given".into(),
+            });
+        }
+        if let Some(orders) = &self.orders {
+            check_orders(orders)?;
+        }
+        Ok(())
+    }
+}
+
+/// Check circumferential orders: at least one, each |n| ≤ [`crate::model::MAX_ORDER`].
+fn check_orders(orders: &[i64]) -> Result<()> {
+    let max = crate::model::MAX_ORDER as u64;
+    if orders.is_empty() {
+        return Err(Error::InvalidOption {
+            option: "orders",
+            value: None,
+            why: "no orders given".into(),
+        });
+    }
+    if let Some(n) = orders.iter().find(|n| n.unsigned_abs() > max) {
+        return Err(Error::InvalidOption {
+            option: "orders",
+            value: None,
+            why: format!("order {n} is out of range (|n| ≤ {max})"),
+        });
+    }
+    Ok(())
+}
+
+/// Parse circumferential orders `1,2,3` (integers, |n| ≤ [`crate::model::MAX_ORDER`]),
+/// as the option `orders` takes them.
+pub fn parse_orders(text: &str) -> Result<Vec<i64>> {
+    let mut v = Vec::new();
+    for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        v.push(item.parse::<i64>().map_err(|_| Error::InvalidOption {
+            option: "orders",
+            value: None,
+            why: format!("`{item}` is not an integer order"),
+        })?);
+    }
+    check_orders(&v)?;
+    Ok(v)
+}
+
+/// Parse a comma-separated list of parameter names (`kr_n_m2,ktheta_n_m2`),
+/// as the option `free` takes them (checked against the model by the fit).
+pub fn parse_free(text: &str) -> Result<Vec<String>> {
+    let v: Vec<String> = text
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .collect();
+    if v.is_empty() {
+        return Err(Error::InvalidOption {
+            option: "free",
+            value: None,
+            why: "no parameters given".into(),
+        });
+    }
+    Ok(v)
 }
 
 /// A measured resonance matched to a model mode.
@@ -134,8 +230,8 @@ pub struct FitOutcome {
     pub residuals: Option<Residuals>,
     /// Optimiser status of the last stage.
     pub convergence: Convergence,
-    /// Steps of the procedure with what each used (free-form, for the engineer to check).
-    pub steps: Vec<serde_json::Value>,
+    /// Steps of the procedure with what each used and found, for the engineer to check.
+    pub steps: Vec<Step>,
     /// Remarks: validity limits, skipped steps, assumptions.
     pub notes: Vec<String>,
 }
@@ -164,7 +260,7 @@ impl FitOutcome {
             }
         } else if has(&self.given) {
             "given"
-        } else if self.model == ModelKind::Plate && key == "bxy_n_m" {
+        } else if self.model == ModelKind::Plate && key == BXY_N_M {
             "derived"
         } else {
             "held"
@@ -190,14 +286,30 @@ pub fn fit(
     options: &FitOptions,
 ) -> Result<FitOutcome> {
     if frf.is_none() && options.resonances_hz.is_none() {
-        return Err(Error::Usage("give a mobility file or --resonances".into()));
+        return Err(Error::InvalidOption {
+            option: "resonances",
+            value: None,
+            why: "no data: give a mobility or a list of natural frequencies".into(),
+        });
     }
-    let mut outcome = match kind {
+    match kind {
         ModelKind::Ring => ring::fit(frf, tyre, options),
         ModelKind::Plate => plate::fit(frf, tyre, options),
         ModelKind::Timoshenko => timoshenko::fit(frf, tyre, options),
         ModelKind::Sdof => sdof::fit(frf, tyre, options),
-    }?;
+    }
+}
+
+/// What every model's `fit` does last, so that a caller of
+/// [`ring::fit`] gets what [`fit`] gives: the poor-fit note (RMS > 6 dB or
+/// FRAC < 0.5 over the fit band) and [`FitOutcome::given`] (the parameters
+/// held at the tyre description's model section; the beam also takes the
+/// `[ring]` values, `docs/timoshenko.md` §3).
+pub(crate) fn finish(
+    kind: ModelKind,
+    tyre: &TyreDescription,
+    mut outcome: FitOutcome,
+) -> FitOutcome {
     if let Some(r) = &outcome.residuals {
         if r.frac < 0.5 || r.rms_db > 6.0 {
             outcome.notes.push(format!(
@@ -208,7 +320,6 @@ pub fn fit(
     }
     let mut section = tyre.section_numbers(kind.name()).unwrap_or_default();
     if kind == ModelKind::Timoshenko {
-        // the beam takes the ring's values from a [ring] section (SPEC §3)
         for (k, v) in tyre.section_numbers("ring").unwrap_or_default() {
             section.entry(k).or_insert(v);
         }
@@ -219,7 +330,7 @@ pub fn fit(
         .filter(|k| section.contains_key(*k) && !outcome.free.contains(k))
         .cloned()
         .collect();
-    Ok(outcome)
+    outcome
 }
 
 /// Check that `kind` can be set up for a fit from `tyre` (the parameters a
@@ -234,32 +345,39 @@ pub fn check_tyre(kind: ModelKind, tyre: &TyreDescription) -> Result<()> {
     }
 }
 
-/// Parse `--resonances 114,137:2,165` (Hz, optional `:order`).
+/// Parse a list of natural frequencies `114,137:2,165` (Hz, optional
+/// `:order`), as the option `resonances` takes them.
 pub fn parse_resonance_list(text: &str) -> Result<Vec<(f64, Option<i64>)>> {
+    let bad = |item: &str, why: &str| Error::option("resonances", item, why);
     let mut out = Vec::new();
     for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let (f, o) = match item.split_once(':') {
             Some((f, o)) => (f, Some(o)),
             None => (item, None),
         };
-        let fv: f64 = f.trim().parse().map_err(|_| {
-            Error::Usage(format!("--resonances: `{item}` is not a frequency in Hz"))
-        })?;
+        let fv: f64 = f
+            .trim()
+            .parse()
+            .map_err(|_| bad(item, "not a frequency in Hz"))?;
         if !(fv.is_finite() && fv > 0.0) {
-            return Err(Error::Usage(format!(
-                "--resonances: `{item}` must be a positive frequency"
-            )));
+            return Err(bad(item, "must be a positive frequency"));
         }
         let ov = match o {
-            Some(o) => Some(o.trim().parse::<i64>().map_err(|_| {
-                Error::Usage(format!("--resonances: order in `{item}` is not an integer"))
-            })?),
+            Some(o) => Some(
+                o.trim()
+                    .parse::<i64>()
+                    .map_err(|_| bad(item, "the order is not an integer"))?,
+            ),
             None => None,
         };
         out.push((fv, ov));
     }
     if out.is_empty() {
-        return Err(Error::Usage("--resonances: no frequencies given".into()));
+        return Err(Error::InvalidOption {
+            option: "resonances",
+            value: None,
+            why: "no frequencies given".into(),
+        });
     }
     Ok(out)
 }

@@ -110,7 +110,7 @@ impl FitCollection {
 pub fn best_by_band(measured: &Frf, models: &[&dyn MobilityModel]) -> Vec<BandWinner> {
     let curves: Vec<Vec<num_complex::Complex64>> = models
         .iter()
-        .map(|m| m.mobility(&measured.frequency_hz))
+        .map(|m| m.mobility(measured.frequency_hz()))
         .collect();
     best_by_band_curves(measured, models, &curves)
 }
@@ -123,13 +123,13 @@ pub fn best_by_band_curves(
     curves: &[Vec<num_complex::Complex64>],
 ) -> Vec<BandWinner> {
     let idx: Vec<usize> = (0..measured.len())
-        .filter(|&i| measured.frequency_hz[i] > 0.0)
+        .filter(|&i| measured.frequency_hz()[i] > 0.0)
         .collect();
     if idx.is_empty() || models.is_empty() {
         return Vec::new();
     }
-    let f: Vec<f64> = idx.iter().map(|&i| measured.frequency_hz[i]).collect();
-    let ym: Vec<_> = idx.iter().map(|&i| measured.values[i]).collect();
+    let f: Vec<f64> = idx.iter().map(|&i| measured.frequency_hz()[i]).collect();
+    let ym: Vec<_> = idx.iter().map(|&i| measured.values()[i]).collect();
     let band = (f[0], f[f.len() - 1]);
     let tables: Vec<(ModelKind, (f64, f64), residuals::Residuals)> = models
         .iter()
@@ -202,58 +202,4 @@ pub fn winner_runs(table: &[BandWinner]) -> Vec<(ModelKind, f64, f64)> {
         }
     }
     out
-}
-
-/// A fit outcome with its model, as [`crate::report::write_fit_report`] takes them.
-pub type FittedModel = (crate::identify::FitOutcome, Box<dyn MobilityModel>);
-
-/// A model `fit --model all` did not fit, with the reason.
-pub type SkipReason = (ModelKind, String);
-
-/// Fit every model of `ModelKind::ALL` that the tyre description can
-/// parametrise (`fit --model all`): the fits in that order with their
-/// models, and the skipped models with the reason (the fitter's or the model
-/// builder's one-line error). An error located in the tyre file itself (a value out
-/// of range, an unknown key) is returned instead: the description is wrong.
-pub fn fit_all(
-    frf: Option<&Frf>,
-    tyre: &crate::tyre::TyreDescription,
-    options: &crate::identify::FitOptions,
-) -> crate::error::Result<(Vec<FittedModel>, Vec<SkipReason>)> {
-    let results: Vec<_> = {
-        use rayon::prelude::*;
-        ModelKind::ALL
-            .par_iter()
-            .map(|&kind| {
-                let r = crate::identify::fit(kind, frf, tyre, options).and_then(|o| {
-                    let m = crate::model::build_model(kind, &o.parameters, &options.model_options)?;
-                    Ok((o, m))
-                });
-                (kind, r)
-            })
-            .collect()
-    };
-    let mut fits = Vec::new();
-    let mut skipped = Vec::new();
-    for (kind, r) in results {
-        match r {
-            Ok(f) => fits.push(f),
-            Err(e) => skipped.push((kind, e)),
-        }
-    }
-    // A wrong value in the tyre file is the user's error, not a model that cannot be
-    // parametrised: it stops the run (located in the file) instead of a quiet skip.
-    let tyre_file = tyre.label();
-    if let Some(i) = skipped.iter().position(
-        |(_, e)| matches!(e, crate::error::Error::Parse { path, .. } if *path == tyre_file),
-    ) {
-        return Err(skipped.swap_remove(i).1);
-    }
-    Ok((
-        fits,
-        skipped
-            .into_iter()
-            .map(|(k, e)| (k, e.to_string()))
-            .collect(),
-    ))
 }
