@@ -23,6 +23,7 @@ use tyrefit::fe::{
 const DIRECT: SolveOptions = SolveOptions {
     solver: Solver::Direct,
     cutoff_factor: 2.5,
+    parallelism: faer::Par::Seq,
 };
 
 /// A coarse 165/70R13-like section with two circumferential grooves.
@@ -106,9 +107,6 @@ fn rel(a: Complex64, b: Complex64) -> f64 {
 fn periodic_vs_full(sector: Sector, freqs: &[f64]) -> f64 {
     let (drive, rec) = patches(sector.sectors);
     let d = Damping::default();
-    // sequential faer kernels, as the CLI runs them (they thrash under the
-    // solvers' own rayon parallelism on a loaded machine)
-    faer::set_global_parallelism(faer::Par::Seq);
     let full = FullModel::from_sector(sector.clone()).unwrap();
     let per = PeriodicModel::from_sector(sector).unwrap();
     assert_eq!(full.dof_count(), per.sector.sectors * per.dof_count());

@@ -10,11 +10,11 @@ use num_complex::Complex64;
 
 use super::convert::OutputFormat;
 use super::{CliError, Result};
-use crate::error::Error;
-use crate::fe::{self, FeConfig, Method};
-use crate::frf::parse_grid;
-use crate::io::write_atomic;
-use crate::tyre::TyreDescription;
+use tyrefit::error::Error;
+use tyrefit::fe::{self, FeConfig, Method};
+use tyrefit::frf::parse_grid;
+use tyrefit::io::write_atomic;
+use tyrefit::tyre::TyreDescription;
 
 /// Arguments of `tyrefit fe`.
 #[derive(Debug, clap::Args)]
@@ -27,7 +27,7 @@ pub struct Args {
     /// minutes to hours (it solves all N sectors at once; use it with small N as the
     /// check of `periodic`).
     #[arg(long, value_enum, default_value = "periodic")]
-    pub method: Method,
+    pub method: MethodArg,
     /// Number of sectors N (periodic, full); overrides `[fe] sectors`.
     #[arg(long, allow_hyphen_values = true)]
     pub sectors: Option<usize>,
@@ -48,7 +48,7 @@ pub struct Args {
     pub pattern: bool,
     /// Per-harmonic solver (periodic, harmonic): modal (default) or direct.
     #[arg(long, value_enum)]
-    pub solver: Option<crate::fe::Solver>,
+    pub solver: Option<SolverArg>,
     /// Output mobility CSV.
     #[arg(long)]
     pub out: PathBuf,
@@ -66,7 +66,8 @@ pub struct Args {
     /// `[rig] pressure_pa` of the tyre file, else 0). 0: no pre-stress (the unstressed model).
     #[arg(long, allow_hyphen_values = true)]
     pub pressure_pa: Option<f64>,
-    /// How the inflated state is computed (default `[fe] prestress`, else nonlinear).
+    /// How the inflated state is computed (default `[fe] prestress`, else nonlinear;
+    /// a patterned pitch and an orthotropic material need linear).
     #[arg(long, value_enum)]
     pub prestress: Option<PrestressArg>,
 }
@@ -74,30 +75,54 @@ pub struct Args {
 /// `--prestress`: the static inflated state (docs/prestress.md §5.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum PrestressArg {
-    /// Linear elasticity on the undeformed section.
+    /// Linear elasticity on the undeformed section (or pitch).
     Linear,
     /// Newton with load increments, follower pressure, neo-Hookean (the default).
     Nonlinear,
 }
 
-/// Run `tyrefit fe`.
-pub fn run(args: &Args) -> Result<()> {
-    if args.modes_max_order > crate::cli::modes::MAX_ORDER {
-        return Err(CliError::Usage(format!(
-            "--modes-max-order {}: at most {}",
-            args.modes_max_order,
-            crate::cli::modes::MAX_ORDER
-        )));
+/// `--method`: the FE method ([`Method`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// One sector with the Bloch condition, summed over harmonics.
+    Periodic,
+    /// Semi-analytical: exact `e^{inθ}` dependence (the N → ∞ limit).
+    Harmonic,
+    /// All N sectors assembled and solved directly (the check).
+    Full,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Self {
+        match m {
+            MethodArg::Periodic => Method::Periodic,
+            MethodArg::Harmonic => Method::Harmonic,
+            MethodArg::Full => Method::Full,
+        }
     }
-    if args.modes && args.modes_count == 0 {
-        return Err(CliError::Usage(
-            "--modes-count 0: the dispersion table needs at least one frequency per order".into(),
-        ));
+}
+
+/// `--solver`: the per-harmonic solver ([`tyrefit::fe::Solver`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverArg {
+    /// One sparse LU per harmonic and frequency.
+    Direct,
+    /// Lanczos modes of one sparse Cholesky per harmonic, with a static residual.
+    Modal,
+}
+
+impl From<SolverArg> for tyrefit::fe::Solver {
+    fn from(s: SolverArg) -> Self {
+        match s {
+            SolverArg::Direct => tyrefit::fe::Solver::Direct,
+            SolverArg::Modal => tyrefit::fe::Solver::Modal,
+        }
     }
-    // the FE solvers parallelise over harmonics/frequencies with rayon; keep
-    // faer's own kernels sequential inside them (nested parallelism thrashes)
-    faer::set_global_parallelism(faer::Par::Seq);
-    let format = super::convert::output_format(&args.out)?;
+}
+
+/// The FE configuration of the tyre file with the command line's
+/// overrides, and the built-in values it had to use (warned).
+fn configure(args: &Args, method: Method) -> Result<(FeConfig, Vec<String>)> {
     let tyre = TyreDescription::load(&args.tyre)?;
     let mut config = FeConfig::from_tyre(&tyre)?;
     // The section's dimensions and material not in the tyre file are the
@@ -111,13 +136,13 @@ pub fn run(args: &Args) -> Result<()> {
             defaults.join(", ")
         );
     }
-    if args.pattern && args.method == Method::Harmonic {
+    if args.pattern && method == Method::Harmonic {
         return Err(CliError::Usage(
             "--pattern with --method harmonic: the harmonic method needs an axisymmetric tyre (u = U(r, z) e^{inθ}), and a tread pattern's sector is genuinely 3D; use --method periodic (or full, its check)".into(),
         ));
     }
     if let Some(n) = args.sectors {
-        if args.method == Method::Harmonic {
+        if method == Method::Harmonic {
             eprintln!("note: --sectors {n} has no effect with --method harmonic (the N → ∞ limit)");
         }
         config.sectors = n;
@@ -134,12 +159,12 @@ pub fn run(args: &Args) -> Result<()> {
         config.patch_radius_m = r;
     }
     if let Some(s) = args.solver {
-        if args.method == Method::Full {
+        if method == Method::Full {
             eprintln!(
                 "note: --solver has no effect with --method full (one sparse LU per frequency)"
             );
         }
-        config.solve.solver = s;
+        config.solve.solver = s.into();
     }
     if let Some(p) = args.pressure_pa {
         if !(p.is_finite() && p >= 0.0) {
@@ -159,8 +184,209 @@ pub fn run(args: &Args) -> Result<()> {
             eprintln!("note: --prestress has no effect at 0 Pa (no pre-stress)");
         }
     }
+    Ok((config, defaults))
+}
+
+/// What the mobility files say about how they were computed (`# key: value`
+/// lines / UFF labels).
+struct Provenance<'a> {
+    args: &'a Args,
+    method: Method,
+    config: &'a FeConfig,
+    geometry: &'a Geometry,
+    state: &'a State,
+    mesh_notes: &'a [String],
+    defaults: &'a [String],
+    command: &'a str,
+    harmonics: usize,
+    seconds: f64,
+    prestress_seconds: f64,
+}
+
+impl Provenance<'_> {
+    fn labels(&self) -> Vec<(&'static str, String)> {
+        let config = self.config;
+        let (mass, elements, nodes) = match self.geometry {
+            Geometry::Section(mesh) => (
+                mesh.area_and_ring_mass().1,
+                mesh.elements.len(),
+                ("nodes_2d", mesh.node_count()),
+            ),
+            Geometry::Pitch(sm) => (
+                sm.ring_mass_kg(),
+                sm.elements.len(),
+                ("nodes_3d_per_pitch", sm.nodes.len()),
+            ),
+        };
+        let mut labels = vec![
+            (
+                "source",
+                "computed by tyrefit (finite-element model)".to_string(),
+            ),
+            ("command", self.command.to_string()),
+            ("tyre", self.args.tyre.display().to_string()),
+            ("method", self.method.name().to_string()),
+            (
+                "tread",
+                match (self.args.pattern, self.args.grooved) {
+                    (false, false) => "smooth",
+                    (false, true) => "grooved",
+                    (true, false) => "patterned",
+                    (true, true) => "patterned and grooved",
+                }
+                .to_string(),
+            ),
+            ("elements", elements.to_string()),
+            (nodes.0, nodes.1.to_string()),
+            ("tyre_mass_kg", format!("{mass:.4}")),
+            ("patch_radius_m", config.patch_radius_m.to_string()),
+            (
+                "damping",
+                format!(
+                    "alpha {} 1/s, beta {} s, loss factor {}",
+                    config.damping.alpha_per_s, config.damping.beta_s, config.damping.loss_factor
+                ),
+            ),
+            ("pressure_pa", config.pressure_pa.to_string()),
+            ("pressure_source", config.pressure_source.clone()),
+            ("prestress", self.state.describe()),
+            ("harmonics_summed", self.harmonics.to_string()),
+            ("compute_seconds", format!("{:.2}", self.seconds)),
+        ];
+        if !self.state.is_none() {
+            labels.push((
+                "prestress_seconds",
+                format!("{:.2}", self.prestress_seconds),
+            ));
+        }
+        if !self.defaults.is_empty() {
+            labels.push(("builtin_defaults", self.defaults.join("; ")));
+        }
+        if !config.materials.is_empty() {
+            let m: Vec<String> = config
+                .materials
+                .iter()
+                .map(|(k, v)| format!("{k}: {}", v.describe()))
+                .collect();
+            labels.push(("region_materials", m.join("; ")));
+        }
+        if !self.mesh_notes.is_empty() {
+            labels.push((
+                "mesh_notes",
+                self.mesh_notes.join("; ").replace(['\n', '\r'], " "),
+            ));
+        }
+        if self.method != Method::Harmonic {
+            labels.push(("sectors", config.sectors.to_string()));
+        }
+        if self.method != Method::Full {
+            labels.push((
+                "solver",
+                match config.solve.solver {
+                    tyrefit::fe::Solver::Modal => format!(
+                        "modal (Lanczos, cut-off {} × f_max, second-order residual)",
+                        config.solve.cutoff_factor
+                    ),
+                    tyrefit::fe::Solver::Direct => "direct sparse LU per frequency".into(),
+                },
+            ));
+        }
+        labels
+    }
+}
+
+/// The dispersion table `<out stem>.modes.json` and `.modes.csv`.
+fn write_modes(
+    args: &Args,
+    method: Method,
+    config: &FeConfig,
+    geometry: Geometry,
+    state: &State,
+    command: &str,
+) -> Result<()> {
+    if method != Method::Harmonic && args.modes_max_order > config.sectors / 2 {
+        eprintln!(
+            "note: --modes-max-order {}: the periodic model with N = {} sectors has orders 0..={} only",
+            args.modes_max_order,
+            config.sectors,
+            config.sectors / 2
+        );
+    }
+    let modes = match (geometry, state) {
+        (Geometry::Section(mesh), State::Section(st)) => fe::config::modes_with(
+            config,
+            &mesh,
+            method,
+            args.modes_max_order,
+            args.modes_count,
+            st.as_ref(),
+        )?,
+        (Geometry::Pitch(sm), State::Pitch(st)) => fe::config::modes_sector_with(
+            config,
+            *sm,
+            method,
+            args.modes_max_order,
+            args.modes_count,
+            st,
+        )?,
+        _ => unreachable!("the state is computed for its geometry"),
+    };
+    let prestress_name = state.method_name();
+    let doc = serde_json::json!({
+        "source": "computed by tyrefit (finite-element model)",
+        "command": command,
+        "method": match method { Method::Harmonic => "harmonic", _ => "periodic" },
+        "sectors": if method == Method::Harmonic { None } else { Some(config.sectors) },
+        "pressure_pa": config.pressure_pa,
+        "prestress": prestress_name,
+        "prestress_description": state.describe(),
+        "modes": modes,
+    });
+    let json = serde_json::to_string_pretty(&doc).map_err(|e| Error::Data(format!("JSON: {e}")))?;
+    write_atomic(&sibling(&args.out, "modes.json"), json.as_bytes())?;
+    let mut csv = String::from(
+        "order,index,frequency_hz,share_r,share_theta,share_z,pressure_pa,prestress\n",
+    );
+    for m in &modes {
+        let _ = writeln!(
+            csv,
+            "{},{},{:.6},{:.4},{:.4},{:.4},{},{}",
+            m.order,
+            m.index,
+            m.frequency_hz,
+            m.share_r,
+            m.share_theta,
+            m.share_z,
+            config.pressure_pa,
+            prestress_name
+        );
+    }
+    Ok(write_atomic(
+        &sibling(&args.out, "modes.csv"),
+        csv.as_bytes(),
+    )?)
+}
+
+/// Run `tyrefit fe`: configure, mesh, compute, write the mobility (and the
+/// receiver's, and the dispersion table), print what was written.
+pub fn run(args: &Args) -> Result<()> {
+    let method = Method::from(args.method);
+    if args.modes_max_order > crate::cli::modes::MAX_ORDER {
+        return Err(CliError::Usage(format!(
+            "--modes-max-order {}: at most {}",
+            args.modes_max_order,
+            crate::cli::modes::MAX_ORDER
+        )));
+    }
+    if args.modes && args.modes_count == 0 {
+        return Err(CliError::Usage(
+            "--modes-count 0: the dispersion table needs at least one frequency per order".into(),
+        ));
+    }
+    let format = super::convert::output_format(&args.out)?;
+    let (mut config, defaults) = configure(args, method)?;
     let freqs = parse_grid(&args.freq)?;
-    let geometry = if args.pattern {
+    let (geometry, mesh_notes) = if args.pattern {
         let (sm, notes) = config.pattern_sector_mesh(args.grooved)?;
         config.sectors = sm.sectors;
         (Geometry::Pitch(Box::new(sm)), notes)
@@ -168,7 +394,6 @@ pub fn run(args: &Args) -> Result<()> {
         let (mesh, notes) = config.mesh_with_notes(args.grooved)?;
         (Geometry::Section(mesh), notes)
     };
-    let (geometry, mesh_notes) = geometry;
     for n in &mesh_notes {
         eprintln!("warning: {n}");
     }
@@ -180,7 +405,7 @@ pub fn run(args: &Args) -> Result<()> {
             config.prestress.method.name()
         );
     }
-    if args.method == Method::Full {
+    if method == Method::Full {
         // refuse a model too large to factorise before the static solve
         match &geometry {
             Geometry::Section(mesh) => {
@@ -198,106 +423,28 @@ pub fn run(args: &Args) -> Result<()> {
     let prestress_seconds = started.elapsed().as_secs_f64();
     let resp = match (&geometry, &state) {
         (Geometry::Section(mesh), State::Section(st)) => {
-            fe::config::compute_with(&config, mesh, args.method, &freqs, st.as_ref())?
+            fe::config::compute_with(&config, mesh, method, &freqs, st.as_ref())?
         }
         (Geometry::Pitch(sm), State::Pitch(st)) => {
-            fe::config::compute_sector_with(&config, (**sm).clone(), args.method, &freqs, st)?
+            fe::config::compute_sector_with(&config, (**sm).clone(), method, &freqs, st)?
         }
         _ => unreachable!("the state is computed for its geometry"),
     };
     let seconds = started.elapsed().as_secs_f64();
-    let (prestress_label, prestress_name) = match &state {
-        State::Section(None) | State::Pitch(fe::config::PitchState::None) => {
-            ("none (0 Pa)".to_string(), "none")
-        }
-        State::Section(Some(s)) => (s.describe(), s.method.name()),
-        State::Pitch(s) => (s.describe(), s.method_name()),
-    };
-    let (mass, elements, nodes) = match &geometry {
-        Geometry::Section(mesh) => (
-            mesh.area_and_ring_mass().1,
-            mesh.elements.len(),
-            ("nodes_2d", mesh.node_count()),
-        ),
-        Geometry::Pitch(sm) => (
-            sm.ring_mass_kg(),
-            sm.elements.len(),
-            ("nodes_3d_per_pitch", sm.nodes.len()),
-        ),
-    };
-    let mut labels = vec![
-        (
-            "source",
-            "computed by tyrefit (finite-element model)".to_string(),
-        ),
-        ("command", command.clone()),
-        ("tyre", args.tyre.display().to_string()),
-        ("method", args.method.name().to_string()),
-        (
-            "tread",
-            match (args.pattern, args.grooved) {
-                (false, false) => "smooth",
-                (false, true) => "grooved",
-                (true, false) => "patterned",
-                (true, true) => "patterned and grooved",
-            }
-            .to_string(),
-        ),
-        ("elements", elements.to_string()),
-        (nodes.0, nodes.1.to_string()),
-        ("tyre_mass_kg", format!("{mass:.4}")),
-        ("patch_radius_m", config.patch_radius_m.to_string()),
-        (
-            "damping",
-            format!(
-                "alpha {} 1/s, beta {} s, loss factor {}",
-                config.damping.alpha_per_s, config.damping.beta_s, config.damping.loss_factor
-            ),
-        ),
-        ("pressure_pa", config.pressure_pa.to_string()),
-        ("pressure_source", config.pressure_source.clone()),
-        ("prestress", prestress_label.clone()),
-        ("harmonics_summed", resp.harmonics.to_string()),
-        ("compute_seconds", format!("{seconds:.2}")),
-    ];
-    if !matches!(
-        state,
-        State::Section(None) | State::Pitch(fe::config::PitchState::None)
-    ) {
-        labels.push(("prestress_seconds", format!("{prestress_seconds:.2}")));
+    let labels = Provenance {
+        args,
+        method,
+        config: &config,
+        geometry: &geometry,
+        state: &state,
+        mesh_notes: &mesh_notes,
+        defaults: &defaults,
+        command: &command,
+        harmonics: resp.harmonics,
+        seconds,
+        prestress_seconds,
     }
-    if !defaults.is_empty() {
-        labels.push(("builtin_defaults", defaults.join("; ")));
-    }
-    if !config.materials.is_empty() {
-        let m: Vec<String> = config
-            .materials
-            .iter()
-            .map(|(k, v)| format!("{k}: {}", v.describe()))
-            .collect();
-        labels.push(("region_materials", m.join("; ")));
-    }
-    if !mesh_notes.is_empty() {
-        labels.push((
-            "mesh_notes",
-            mesh_notes.join("; ").replace(['\n', '\r'], " "),
-        ));
-    }
-    if args.method != Method::Harmonic {
-        labels.push(("sectors", config.sectors.to_string()));
-    }
-    if args.method != Method::Full {
-        labels.push((
-            "solver",
-            match config.solve.solver {
-                crate::fe::Solver::Modal => format!(
-                    "modal (Lanczos, cut-off {} × f_max, second-order residual)",
-                    config.solve.cutoff_factor
-                ),
-                crate::fe::Solver::Direct => "direct sparse LU per frequency".into(),
-            },
-        ));
-    }
+    .labels();
     let y = resp.mobility(0);
     write_mobility(
         &args.out,
@@ -312,64 +459,8 @@ pub fn run(args: &Args) -> Result<()> {
         let what = format!("receiver (θ = {} rad, z = {} m)", r.theta_rad, r.z_m);
         write_mobility(&p, format, &freqs, &resp.mobility(1), &labels, &what)?;
     }
-    if args.modes && args.method != Method::Harmonic && args.modes_max_order > config.sectors / 2 {
-        eprintln!(
-            "note: --modes-max-order {}: the periodic model with N = {} sectors has orders 0..={} only",
-            args.modes_max_order,
-            config.sectors,
-            config.sectors / 2
-        );
-    }
     if args.modes {
-        let modes = match (geometry, &state) {
-            (Geometry::Section(mesh), State::Section(st)) => fe::config::modes_with(
-                &config,
-                &mesh,
-                args.method,
-                args.modes_max_order,
-                args.modes_count,
-                st.as_ref(),
-            )?,
-            (Geometry::Pitch(sm), State::Pitch(st)) => fe::config::modes_sector_with(
-                *sm,
-                args.method,
-                args.modes_max_order,
-                args.modes_count,
-                st,
-            )?,
-            _ => unreachable!("the state is computed for its geometry"),
-        };
-        let doc = serde_json::json!({
-            "source": "computed by tyrefit (finite-element model)",
-            "command": command,
-            "method": match args.method { Method::Harmonic => "harmonic", _ => "periodic" },
-            "sectors": if args.method == Method::Harmonic { None } else { Some(config.sectors) },
-            "pressure_pa": config.pressure_pa,
-            "prestress": prestress_name,
-            "prestress_description": prestress_label,
-            "modes": modes,
-        });
-        let json =
-            serde_json::to_string_pretty(&doc).map_err(|e| Error::Data(format!("JSON: {e}")))?;
-        write_atomic(&sibling(&args.out, "modes.json"), json.as_bytes())?;
-        let mut csv = String::from(
-            "order,index,frequency_hz,share_r,share_theta,share_z,pressure_pa,prestress\n",
-        );
-        for m in &modes {
-            let _ = writeln!(
-                csv,
-                "{},{},{:.6},{:.4},{:.4},{:.4},{},{}",
-                m.order,
-                m.index,
-                m.frequency_hz,
-                m.share_r,
-                m.share_theta,
-                m.share_z,
-                config.pressure_pa,
-                prestress_name
-            );
-        }
-        write_atomic(&sibling(&args.out, "modes.csv"), csv.as_bytes())?;
+        write_modes(args, method, &config, geometry, &state, &command)?;
     }
     let mut written = vec![args.out.display().to_string()];
     if config.receiver.is_some() {
@@ -383,7 +474,7 @@ pub fn run(args: &Args) -> Result<()> {
         "wrote {} ({} frequencies, {} method, {seconds:.1} s)\n",
         written.join(", "),
         freqs.len(),
-        args.method.name()
+        method.name()
     ))
 }
 
@@ -397,6 +488,31 @@ enum Geometry {
 enum State {
     Section(Option<fe::PrestressState>),
     Pitch(fe::config::PitchState),
+}
+
+impl State {
+    fn is_none(&self) -> bool {
+        matches!(
+            self,
+            State::Section(None) | State::Pitch(fe::config::PitchState::None)
+        )
+    }
+
+    fn describe(&self) -> String {
+        match self {
+            State::Section(None) => "none (0 Pa)".to_string(),
+            State::Section(Some(s)) => s.describe(),
+            State::Pitch(s) => s.describe(),
+        }
+    }
+
+    fn method_name(&self) -> &'static str {
+        match self {
+            State::Section(None) => "none",
+            State::Section(Some(s)) => s.method.name(),
+            State::Pitch(s) => s.method_name(),
+        }
+    }
 }
 
 fn command_line() -> String {
@@ -437,15 +553,18 @@ fn write_mobility(
     match format {
         OutputFormat::Csv => write_mobility_csv(path, freqs, y, labels, what),
         OutputFormat::Uff58 => {
-            let mut frf =
-                crate::frf::Frf::new(freqs.to_vec(), y.to_vec(), crate::frf::Quantity::Mobility)?;
+            let mut frf = tyrefit::frf::Frf::new(
+                freqs.to_vec(),
+                y.to_vec(),
+                tyrefit::frf::Quantity::Mobility,
+            )?;
             frf.metadata_mut()
                 .labels
                 .insert("response".into(), what.to_string());
             for (k, v) in labels {
                 frf.metadata_mut().labels.insert(k.to_string(), v.clone());
             }
-            Ok(crate::io::uff::write_uff58(
+            Ok(tyrefit::io::uff::write_uff58(
                 path,
                 std::slice::from_ref(&frf),
             )?)
@@ -454,7 +573,7 @@ fn write_mobility(
 }
 
 /// Mobility CSV: `# key: value` provenance lines, then the canonical CSV
-/// (`crate::io::csv::to_canonical_string`: `# quantity=mobility unit=m/(N s)`,
+/// (`tyrefit::io::csv::to_canonical_string`: `# quantity=mobility unit=m/(N s)`,
 /// `frequency_hz,re,im`).
 pub fn write_mobility_csv(
     path: &Path,
@@ -463,12 +582,12 @@ pub fn write_mobility_csv(
     labels: &[(&str, String)],
     what: &str,
 ) -> Result<()> {
-    let frf = crate::frf::Frf::new(freqs.to_vec(), y.to_vec(), crate::frf::Quantity::Mobility)?;
+    let frf = tyrefit::frf::Frf::new(freqs.to_vec(), y.to_vec(), tyrefit::frf::Quantity::Mobility)?;
     let mut s = String::new();
     let _ = writeln!(s, "# response: {what}");
     for (k, v) in labels {
         let _ = writeln!(s, "# {k}: {v}");
     }
-    s.push_str(&crate::io::csv::to_canonical_string(&frf));
+    s.push_str(&tyrefit::io::csv::to_canonical_string(&frf));
     Ok(write_atomic(path, s.as_bytes())?)
 }

@@ -52,7 +52,7 @@ use crate::params::keys::*;
 use crate::tyre::TyreDescription;
 
 /// Which FE solver.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
     /// One sector with the Bloch condition, summed over harmonics.
     Periodic,
@@ -632,7 +632,7 @@ pub fn compute_with(
     let (drive, receivers) = config.patches();
     match method {
         Method::Harmonic => {
-            let mut h = HarmonicModel::new(mesh)?;
+            let mut h = HarmonicModel::new(mesh)?.with_parallelism(config.solve.parallelism);
             if let Some(s) = prestress {
                 h = h.with_prestress(s)?;
             }
@@ -647,6 +647,7 @@ pub fn compute_with(
         }
         Method::Periodic => {
             PeriodicModel::new_prestressed(mesh, config.sectors, config.theta_order, prestress)?
+                .with_parallelism(config.solve.parallelism)
                 .receptance(
                     frequency_hz,
                     &drive,
@@ -658,6 +659,7 @@ pub fn compute_with(
         Method::Full => {
             check_full_size(mesh, config.sectors, config.theta_order)?;
             FullModel::new_prestressed(mesh, config.sectors, config.theta_order, prestress)?
+                .with_parallelism(config.solve.parallelism)
         }
         .receptance(frequency_hz, &drive, &receivers, &config.damping),
     }
@@ -688,7 +690,7 @@ pub fn modes_with(
     let mut out = Vec::new();
     match method {
         Method::Harmonic => {
-            let mut m = HarmonicModel::new(mesh)?;
+            let mut m = HarmonicModel::new(mesh)?.with_parallelism(config.solve.parallelism);
             if let Some(s) = prestress {
                 m = m.with_prestress(s)?;
             }
@@ -702,7 +704,8 @@ pub fn modes_with(
                 config.sectors,
                 config.theta_order,
                 prestress,
-            )?;
+            )?
+            .with_parallelism(config.solve.parallelism);
             for k in 0..=max_order.min(config.sectors / 2) {
                 out.extend(m.modes(k, count)?);
             }
@@ -1027,22 +1030,21 @@ pub fn compute_sector_with(
     let (drive, receivers) = config.patches();
     match method {
         Method::Harmonic => Err(harmonic_refused()),
-        Method::Periodic => PeriodicModel::from_sector(pitch_sector(mesh, state)?)?.receptance(
-            frequency_hz,
-            &drive,
-            &receivers,
-            &config.damping,
-            &config.solve,
-        ),
-        Method::Full => {
-            let sector = pitch_sector(mesh, state)?;
-            check_full_dofs(sector.cell_dofs(), sector.sectors)?;
-            FullModel::from_sector(sector)?.receptance(
+        Method::Periodic => PeriodicModel::from_sector(pitch_sector(mesh, state)?)?
+            .with_parallelism(config.solve.parallelism)
+            .receptance(
                 frequency_hz,
                 &drive,
                 &receivers,
                 &config.damping,
-            )
+                &config.solve,
+            ),
+        Method::Full => {
+            let sector = pitch_sector(mesh, state)?;
+            check_full_dofs(sector.cell_dofs(), sector.sectors)?;
+            FullModel::from_sector(sector)?
+                .with_parallelism(config.solve.parallelism)
+                .receptance(frequency_hz, &drive, &receivers, &config.damping)
         }
     }
 }
@@ -1050,6 +1052,7 @@ pub fn compute_sector_with(
 /// Natural frequencies per Bloch harmonic `0..=max_order` of a sector mesh
 /// about a state.
 pub fn modes_sector_with(
+    config: &FeConfig,
     mesh: SectorMesh,
     method: Method,
     max_order: usize,
@@ -1059,7 +1062,8 @@ pub fn modes_sector_with(
     if method == Method::Harmonic {
         return Err(harmonic_refused());
     }
-    let m = PeriodicModel::from_sector(pitch_sector(mesh, state)?)?;
+    let m = PeriodicModel::from_sector(pitch_sector(mesh, state)?)?
+        .with_parallelism(config.solve.parallelism);
     let mut out = Vec::new();
     for k in 0..=max_order.min(m.sector.sectors / 2) {
         out.extend(m.modes(k, count)?);

@@ -277,6 +277,13 @@ pub struct PeriodicModel {
 }
 
 impl PeriodicModel {
+    /// The same model, its factorisations and solves run with `par`
+    /// (default sequential; see [`crate::fe::SolveOptions::parallelism`]).
+    pub fn with_parallelism(mut self, par: faer::Par) -> Self {
+        self.pattern = self.pattern.with_parallelism(par);
+        self
+    }
+
     /// Build the reduced pattern and the phase-split matrices of the
     /// cross-section swept over `2π/N`.
     pub fn new(mesh: &Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
@@ -388,7 +395,7 @@ impl PeriodicModel {
         let kd = self.pattern.to_dense_complex(&self.values(k, one, zero));
         let md = self.pattern.to_dense_complex(&self.values(k, zero, one));
         let (vals, vecs) = if self.sector.symmetric {
-            generalized_eigen_complex(&kd, &md, n)?
+            generalized_eigen_complex(&kd, &md, n, self.pattern.parallelism())?
         } else {
             generalized_eigen_nonsymmetric(&kd, &md, n)?
         };

@@ -35,11 +35,10 @@
 //! A section with no clamped node (a free ring) has its axial translation
 //! held at one node; the pressure must then have no net axial force.
 
-use faer::sparse::linalg::solvers::SymbolicLu;
 use num_complex::Complex64;
 
 use crate::error::{Error, Result};
-use crate::fe::assembly::{solve, Pattern};
+use crate::fe::assembly::{solve, Pattern, SymbolicLu};
 use crate::fe::element::{gauss, point_2d, BadElement};
 use crate::fe::element::{harmonic_element_elastic, Integration};
 use crate::fe::geometric::{
@@ -69,7 +68,7 @@ pub(crate) struct Axisymmetric<'a> {
     dof: Vec<[Option<usize>; 2]>,
     count: usize,
     pattern: Pattern,
-    sym: SymbolicLu<usize>,
+    sym: SymbolicLu,
     /// Per element: static DOF of each local DOF (U_r, V_θ, U_z per node;
     /// V_θ never).
     elem_dofs: Vec<Vec<Option<usize>>>,
