@@ -469,7 +469,7 @@ fn linear_and_nonlinear_agree_as_the_pressure_vanishes() {
     // the same nonlinear state with the linear material's moduli: what is
     // left is the inflated geometry's share
     let mut g = state(&mesh, 1e3, PrestressMethod::Nonlinear);
-    let (l, gm) = tyrefit::fe::Material::lame(&mesh.materials[0]);
+    let (l, gm) = mesh.materials[0].isotropic().expect("isotropic").lame();
     for e in &mut g.elements {
         e.full.iter_mut().for_each(|p| p.lame_pa = [0.0, gm]);
         e.reduced.iter_mut().for_each(|p| p.lame_pa = [l, 0.0]);

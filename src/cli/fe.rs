@@ -11,7 +11,7 @@ use num_complex::Complex64;
 use super::convert::OutputFormat;
 use super::{CliError, Result};
 use tyrefit::error::Error;
-use tyrefit::fe::{self, FeConfig, Method, PrestressMethod, PrestressState};
+use tyrefit::fe::{self, FeConfig, Method};
 use tyrefit::frf::parse_grid;
 use tyrefit::io::write_atomic;
 use tyrefit::tyre::TyreDescription;
@@ -40,6 +40,12 @@ pub struct Args {
     /// Use the grooved tread (`[fe] groove_*`) instead of the smooth one.
     #[arg(long)]
     pub grooved: bool,
+    /// Use the tread pattern `[fe.pattern]`: the sector is one pitch with its
+    /// lateral grooves (with `--grooved`, also the circumferential ones);
+    /// periodic and full methods only, N = the pattern's pitches (`--sectors`
+    /// overrides them).
+    #[arg(long)]
+    pub pattern: bool,
     /// Per-harmonic solver (periodic, harmonic): modal (default) or direct.
     #[arg(long, value_enum)]
     pub solver: Option<SolverArg>,
@@ -60,7 +66,8 @@ pub struct Args {
     /// `[rig] pressure_pa` of the tyre file, else 0). 0: no pre-stress (the unstressed model).
     #[arg(long, allow_hyphen_values = true)]
     pub pressure_pa: Option<f64>,
-    /// How the inflated state is computed (default `[fe] prestress`, else nonlinear).
+    /// How the inflated state is computed (default `[fe] prestress`, else nonlinear;
+    /// a patterned pitch and an orthotropic material need linear).
     #[arg(long, value_enum)]
     pub prestress: Option<PrestressArg>,
 }
@@ -68,19 +75,10 @@ pub struct Args {
 /// `--prestress`: the static inflated state (docs/prestress.md §5.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum PrestressArg {
-    /// Linear elasticity on the undeformed section.
+    /// Linear elasticity on the undeformed section (or pitch).
     Linear,
     /// Newton with load increments, follower pressure, neo-Hookean (the default).
     Nonlinear,
-}
-
-impl From<PrestressArg> for PrestressMethod {
-    fn from(m: PrestressArg) -> Self {
-        match m {
-            PrestressArg::Linear => PrestressMethod::Linear,
-            PrestressArg::Nonlinear => PrestressMethod::Nonlinear,
-        }
-    }
 }
 
 /// `--method`: the FE method ([`Method`]).
@@ -138,11 +136,19 @@ fn configure(args: &Args, method: Method) -> Result<(FeConfig, Vec<String>)> {
             defaults.join(", ")
         );
     }
+    if args.pattern && method == Method::Harmonic {
+        return Err(CliError::Usage(
+            "--pattern with --method harmonic: the harmonic method needs an axisymmetric tyre (u = U(r, z) e^{inθ}), and a tread pattern's sector is genuinely 3D; use --method periodic (or full, its check)".into(),
+        ));
+    }
     if let Some(n) = args.sectors {
         if method == Method::Harmonic {
             eprintln!("note: --sectors {n} has no effect with --method harmonic (the N → ∞ limit)");
         }
         config.sectors = n;
+        if let Some(p) = config.pattern.as_mut() {
+            p.pitches = n;
+        }
     }
     if let Some(r) = args.patch_radius_m {
         if !(r.is_finite() && r > 0.0) {
@@ -170,18 +176,13 @@ fn configure(args: &Args, method: Method) -> Result<(FeConfig, Vec<String>)> {
         config.pressure_source = "--pressure-pa".into();
     }
     if let Some(m) = args.prestress {
-        config.prestress.method = m.into();
+        config.prestress.method = match m {
+            PrestressArg::Linear => fe::PrestressMethod::Linear,
+            PrestressArg::Nonlinear => fe::PrestressMethod::Nonlinear,
+        };
         if config.pressure_pa == 0.0 {
             eprintln!("note: --prestress has no effect at 0 Pa (no pre-stress)");
         }
-    }
-    if config.pressure_pa > 0.0 && args.pressure_pa.is_none() {
-        eprintln!(
-            "note: inflation pre-stress at {} Pa from {} ({}); --pressure-pa 0 gives the unstressed model",
-            config.pressure_pa,
-            config.pressure_source,
-            config.prestress.method.name()
-        );
     }
     Ok((config, defaults))
 }
@@ -192,20 +193,31 @@ struct Provenance<'a> {
     args: &'a Args,
     method: Method,
     config: &'a FeConfig,
-    mesh: &'a tyrefit::fe::Mesh2d,
+    geometry: &'a Geometry,
+    state: &'a State,
     mesh_notes: &'a [String],
     defaults: &'a [String],
     command: &'a str,
     harmonics: usize,
     seconds: f64,
-    /// The static inflated state, if any, and the seconds its solve took.
-    prestress: Option<(&'a PrestressState, f64)>,
+    prestress_seconds: f64,
 }
 
 impl Provenance<'_> {
     fn labels(&self) -> Vec<(&'static str, String)> {
-        let (config, mesh) = (self.config, self.mesh);
-        let (_, mass) = mesh.area_and_ring_mass();
+        let config = self.config;
+        let (mass, elements, nodes) = match self.geometry {
+            Geometry::Section(mesh) => (
+                mesh.area_and_ring_mass().1,
+                mesh.elements.len(),
+                ("nodes_2d", mesh.node_count()),
+            ),
+            Geometry::Pitch(sm) => (
+                sm.ring_mass_kg(),
+                sm.elements.len(),
+                ("nodes_3d_per_pitch", sm.nodes.len()),
+            ),
+        };
         let mut labels = vec![
             (
                 "source",
@@ -216,15 +228,16 @@ impl Provenance<'_> {
             ("method", self.method.name().to_string()),
             (
                 "tread",
-                if self.args.grooved {
-                    "grooved"
-                } else {
-                    "smooth"
+                match (self.args.pattern, self.args.grooved) {
+                    (false, false) => "smooth",
+                    (false, true) => "grooved",
+                    (true, false) => "patterned",
+                    (true, true) => "patterned and grooved",
                 }
                 .to_string(),
             ),
-            ("elements", mesh.elements.len().to_string()),
-            ("nodes_2d", mesh.node_count().to_string()),
+            ("elements", elements.to_string()),
+            (nodes.0, nodes.1.to_string()),
             ("tyre_mass_kg", format!("{mass:.4}")),
             ("patch_radius_m", config.patch_radius_m.to_string()),
             (
@@ -236,15 +249,26 @@ impl Provenance<'_> {
             ),
             ("pressure_pa", config.pressure_pa.to_string()),
             ("pressure_source", config.pressure_source.clone()),
-            ("prestress", prestress_label(self.prestress.map(|p| p.0))),
+            ("prestress", self.state.describe()),
             ("harmonics_summed", self.harmonics.to_string()),
             ("compute_seconds", format!("{:.2}", self.seconds)),
         ];
-        if let Some((_, t)) = self.prestress {
-            labels.push(("prestress_seconds", format!("{t:.2}")));
+        if !self.state.is_none() {
+            labels.push((
+                "prestress_seconds",
+                format!("{:.2}", self.prestress_seconds),
+            ));
         }
         if !self.defaults.is_empty() {
             labels.push(("builtin_defaults", self.defaults.join("; ")));
+        }
+        if !config.materials.is_empty() {
+            let m: Vec<String> = config
+                .materials
+                .iter()
+                .map(|(k, v)| format!("{k}: {}", v.describe()))
+                .collect();
+            labels.push(("region_materials", m.join("; ")));
         }
         if !self.mesh_notes.is_empty() {
             labels.push((
@@ -271,23 +295,14 @@ impl Provenance<'_> {
     }
 }
 
-/// How the pre-stress was computed, for the provenance.
-fn prestress_label(state: Option<&PrestressState>) -> String {
-    match state {
-        None => "none (0 Pa)".to_string(),
-        Some(s) => s.describe(),
-    }
-}
-
-/// The dispersion table `<out stem>.modes.json` and `.modes.csv`, about the
-/// pre-stress `state` (with the pressure and its method in both).
+/// The dispersion table `<out stem>.modes.json` and `.modes.csv`.
 fn write_modes(
     args: &Args,
     method: Method,
     config: &FeConfig,
-    mesh: &tyrefit::fe::Mesh2d,
+    geometry: Geometry,
+    state: &State,
     command: &str,
-    state: Option<&PrestressState>,
 ) -> Result<()> {
     if method != Method::Harmonic && args.modes_max_order > config.sectors / 2 {
         eprintln!(
@@ -297,23 +312,34 @@ fn write_modes(
             config.sectors / 2
         );
     }
-    let modes = fe::config::modes_with(
-        config,
-        mesh,
-        method,
-        args.modes_max_order,
-        args.modes_count,
-        state,
-    )?;
-    let prestress = state.map_or("none", |s| s.method.name());
+    let modes = match (geometry, state) {
+        (Geometry::Section(mesh), State::Section(st)) => fe::config::modes_with(
+            config,
+            &mesh,
+            method,
+            args.modes_max_order,
+            args.modes_count,
+            st.as_ref(),
+        )?,
+        (Geometry::Pitch(sm), State::Pitch(st)) => fe::config::modes_sector_with(
+            config,
+            *sm,
+            method,
+            args.modes_max_order,
+            args.modes_count,
+            st,
+        )?,
+        _ => unreachable!("the state is computed for its geometry"),
+    };
+    let prestress_name = state.method_name();
     let doc = serde_json::json!({
         "source": "computed by tyrefit (finite-element model)",
         "command": command,
         "method": match method { Method::Harmonic => "harmonic", _ => "periodic" },
         "sectors": if method == Method::Harmonic { None } else { Some(config.sectors) },
         "pressure_pa": config.pressure_pa,
-        "prestress": prestress,
-        "prestress_description": prestress_label(state),
+        "prestress": prestress_name,
+        "prestress_description": state.describe(),
         "modes": modes,
     });
     let json = serde_json::to_string_pretty(&doc).map_err(|e| Error::Data(format!("JSON: {e}")))?;
@@ -332,7 +358,7 @@ fn write_modes(
             m.share_theta,
             m.share_z,
             config.pressure_pa,
-            prestress
+            prestress_name
         );
     }
     Ok(write_atomic(
@@ -358,33 +384,65 @@ pub fn run(args: &Args) -> Result<()> {
         ));
     }
     let format = super::convert::output_format(&args.out)?;
-    let (config, defaults) = configure(args, method)?;
+    let (mut config, defaults) = configure(args, method)?;
     let freqs = parse_grid(&args.freq)?;
-    let (mesh, mesh_notes) = config.mesh_with_notes(args.grooved)?;
+    let (geometry, mesh_notes) = if args.pattern {
+        let (sm, notes) = config.pattern_sector_mesh(args.grooved)?;
+        config.sectors = sm.sectors;
+        (Geometry::Pitch(Box::new(sm)), notes)
+    } else {
+        let (mesh, notes) = config.mesh_with_notes(args.grooved)?;
+        (Geometry::Section(mesh), notes)
+    };
     for n in &mesh_notes {
         eprintln!("warning: {n}");
     }
+    if config.pressure_pa > 0.0 && args.pressure_pa.is_none() {
+        eprintln!(
+            "note: inflation pre-stress at {} Pa from {} ({}); --pressure-pa 0 gives the unstressed model",
+            config.pressure_pa,
+            config.pressure_source,
+            config.prestress.method.name()
+        );
+    }
     if method == Method::Full {
         // refuse a model too large to factorise before the static solve
-        fe::config::check_full_size(&mesh, config.sectors, config.theta_order)?;
+        match &geometry {
+            Geometry::Section(mesh) => {
+                fe::config::check_full_size(mesh, config.sectors, config.theta_order)?
+            }
+            Geometry::Pitch(sm) => fe::config::check_full_dofs(sm.cell_dof_count(), sm.sectors)?,
+        }
     }
     let command = command_line();
     let started = std::time::Instant::now();
-    let state = config.prestress_state(&mesh)?;
+    let state = match &geometry {
+        Geometry::Section(mesh) => State::Section(config.prestress_state(mesh)?),
+        Geometry::Pitch(sm) => State::Pitch(fe::config::pitch_prestress(&config, sm)?),
+    };
     let prestress_seconds = started.elapsed().as_secs_f64();
-    let resp = fe::config::compute_with(&config, &mesh, method, &freqs, state.as_ref())?;
+    let resp = match (&geometry, &state) {
+        (Geometry::Section(mesh), State::Section(st)) => {
+            fe::config::compute_with(&config, mesh, method, &freqs, st.as_ref())?
+        }
+        (Geometry::Pitch(sm), State::Pitch(st)) => {
+            fe::config::compute_sector_with(&config, (**sm).clone(), method, &freqs, st)?
+        }
+        _ => unreachable!("the state is computed for its geometry"),
+    };
     let seconds = started.elapsed().as_secs_f64();
     let labels = Provenance {
         args,
         method,
         config: &config,
-        mesh: &mesh,
+        geometry: &geometry,
+        state: &state,
         mesh_notes: &mesh_notes,
         defaults: &defaults,
         command: &command,
         harmonics: resp.harmonics,
         seconds,
-        prestress: state.as_ref().map(|s| (s, prestress_seconds)),
+        prestress_seconds,
     }
     .labels();
     let y = resp.mobility(0);
@@ -402,7 +460,7 @@ pub fn run(args: &Args) -> Result<()> {
         write_mobility(&p, format, &freqs, &resp.mobility(1), &labels, &what)?;
     }
     if args.modes {
-        write_modes(args, method, &config, &mesh, &command, state.as_ref())?;
+        write_modes(args, method, &config, geometry, &state, &command)?;
     }
     let mut written = vec![args.out.display().to_string()];
     if config.receiver.is_some() {
@@ -418,6 +476,43 @@ pub fn run(args: &Args) -> Result<()> {
         freqs.len(),
         method.name()
     ))
+}
+
+/// What `fe` computes on: a cross-section (swept or exact in θ) or a pitch.
+enum Geometry {
+    Section(fe::Mesh2d),
+    Pitch(Box<fe::sector_mesh::SectorMesh>),
+}
+
+/// The inflated state of the geometry.
+enum State {
+    Section(Option<fe::PrestressState>),
+    Pitch(fe::config::PitchState),
+}
+
+impl State {
+    fn is_none(&self) -> bool {
+        matches!(
+            self,
+            State::Section(None) | State::Pitch(fe::config::PitchState::None)
+        )
+    }
+
+    fn describe(&self) -> String {
+        match self {
+            State::Section(None) => "none (0 Pa)".to_string(),
+            State::Section(Some(s)) => s.describe(),
+            State::Pitch(s) => s.describe(),
+        }
+    }
+
+    fn method_name(&self) -> &'static str {
+        match self {
+            State::Section(None) => "none",
+            State::Section(Some(s)) => s.method.name(),
+            State::Pitch(s) => s.method_name(),
+        }
+    }
 }
 
 fn command_line() -> String {

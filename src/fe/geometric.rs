@@ -132,13 +132,13 @@ impl Parts {
 }
 
 /// 3×3 stress matrix from Voigt (rr, θθ, zz, rθ, θz, rz).
-fn stress_matrix(s: &[f64; 6]) -> [[f64; 3]; 3] {
+pub(crate) fn stress_matrix(s: &[f64; 6]) -> [[f64; 3]; 3] {
     [[s[0], s[3], s[5]], [s[3], s[1], s[4]], [s[5], s[4], s[2]]]
 }
 
 /// Adds `w Σ_i h_iᵀ S h_i` (upper triangle) for gradient rows `h[dof]`
 /// (3 rows i of 3 directions each, row-major).
-fn add_geometric(k: &mut [f64], h: &[[f64; 9]], s: &[[f64; 3]; 3], w: f64) {
+pub(crate) fn add_geometric(k: &mut [f64], h: &[[f64; 9]], s: &[[f64; 3]; 3], w: f64) {
     let ndof = h.len();
     let sh: Vec<[f64; 9]> = h
         .iter()

@@ -23,7 +23,7 @@ use crate::error::{Error, Result};
 use crate::fe::assembly::{
     generalized_eigen_nonsymmetric, generalized_eigen_real, solve, Damping, DofMap, Pattern,
 };
-use crate::fe::element::{harmonic_element_with, Integration};
+use crate::fe::element::{harmonic_element_elastic, Integration};
 use crate::fe::excitation::{harmonic_patch_load, Patch};
 use crate::fe::geometric::Parts;
 use crate::fe::mesh::Mesh2d;
@@ -176,10 +176,11 @@ impl<'a> HarmonicModel<'a> {
         let (mut k, mut m) = (vec![0.0; nnz], vec![0.0; nnz]);
         for (e, ed) in self.elem_dofs.iter().enumerate() {
             let mat = &self.mesh.materials[self.mesh.element_material[e]];
-            let (ke, me) = harmonic_element_with(
+            let (ke, me) = harmonic_element_elastic(
                 self.mesh.order,
                 &self.mesh.element_coords(e),
                 mat,
+                self.mesh.material_axes,
                 n as f64,
                 self.integration,
             )
@@ -224,14 +225,14 @@ impl<'a> HarmonicModel<'a> {
         let nd = self.dofs.count;
         let kd = self.pattern.to_dense(&k);
         let md = self.pattern.to_dense(&m);
-        let par = self.pattern.parallelism();
         let (vals, vecs) = if self.is_symmetric() {
-            generalized_eigen_real(&kd, &md, nd, par)?
+            generalized_eigen_real(&kd, &md, nd, self.pattern.parallelism())?
         } else {
             let c = |v: &[f64]| -> Vec<Complex64> {
                 v.iter().map(|x| Complex64::new(*x, 0.0)).collect()
             };
-            let (vals, v) = generalized_eigen_nonsymmetric(&c(&kd), &c(&md), nd, par)?;
+            let (vals, v) =
+                generalized_eigen_nonsymmetric(&c(&kd), &c(&md), nd, self.pattern.parallelism())?;
             (vals, v.iter().map(|x| x.norm()).collect())
         };
         let comp = component_of(&self.dofs);

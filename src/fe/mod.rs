@@ -25,11 +25,16 @@ pub mod excitation;
 pub mod full;
 pub mod geometric;
 pub mod gmsh;
+pub mod gmsh_sector;
 pub mod harmonic;
+pub mod material;
 pub mod mesh;
 pub mod modal;
+pub mod pattern;
 pub mod periodic;
 pub mod prestress;
+pub mod sector_mesh;
+pub mod sector_prestress;
 pub(crate) mod static_solve;
 
 use num_complex::Complex64;
@@ -39,6 +44,7 @@ pub use assembly::Damping;
 pub use config::{FeConfig, Method};
 pub use element::Material;
 pub use excitation::Patch;
+pub use material::{Elastic, MaterialAxes, Orthotropic};
 pub use mesh::{Grooves, Mesh2d, TyreSection};
 pub use prestress::{PrestressMethod, PrestressOptions, PrestressState};
 

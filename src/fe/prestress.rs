@@ -25,12 +25,33 @@
 
 use crate::error::{Error, Result};
 use crate::fe::element::{gauss, point_2d};
+use crate::fe::element::{harmonic_element_elastic, sector_element_elastic, Integration};
 use crate::fe::geometric::{
     harmonic_edge_load_stiffness, harmonic_tangent, sector_edge_load_stiffness, sector_tangent,
     ElementState, Parts,
 };
+use crate::fe::material::Elastic;
 use crate::fe::mesh::Mesh2d;
 use crate::fe::static_solve::{point_states, Axisymmetric, Law};
+
+/// Lamé constants of an isotropic material; (0, 0) for an orthotropic one,
+/// whose material tangent the pre-stressed element takes from
+/// [`crate::fe::element`] instead (the linear pre-stress only).
+pub(crate) fn lame_or_zero(m: &Elastic) -> (f64, f64) {
+    match m {
+        Elastic::Isotropic(m) => m.lame(),
+        Elastic::Orthotropic(_) => (0.0, 0.0),
+    }
+}
+
+/// The nonlinear (neo-Hookean) pre-stress has no orthotropic law.
+pub(crate) fn orthotropic_nonlinear() -> Error {
+    Error::option(
+        "prestress",
+        "nonlinear",
+        "the nonlinear pre-stress is neo-Hookean (isotropic) and the mesh has an orthotropic material: use the linear pre-stress",
+    )
+}
 
 /// How the static inflated state is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -174,7 +195,7 @@ pub fn pressure_edges(mesh: &Mesh2d) -> Result<Vec<PressureEdge>> {
 /// True when every end of the loaded curve is a clamped node (or the curve
 /// closes on itself): then the assembled L is symmetric (the load has the
 /// potential −pV of a closed cavity).
-fn closed_at_clamps(mesh: &Mesh2d, edges: &[PressureEdge]) -> bool {
+pub(crate) fn closed_at_clamps(mesh: &Mesh2d, edges: &[PressureEdge]) -> bool {
     let mut count = std::collections::HashMap::new();
     for e in edges {
         for n in [e.nodes[0], e.nodes[e.nodes.len() - 1]] {
@@ -224,6 +245,14 @@ impl PrestressState {
                 format!("FE pre-stress at {pressure_pa} Pa: the section has no pressure surface (a Gmsh mesh needs a physical line group named `pressure` or `inner` on the carcass's inner face; pressure 0 gives the unstressed model)"),
             ));
         }
+        if options.method == PrestressMethod::Nonlinear
+            && mesh
+                .materials
+                .iter()
+                .any(|m| matches!(m, Elastic::Orthotropic(_)))
+        {
+            return Err(orthotropic_nonlinear());
+        }
         let edges = pressure_edges(mesh)?;
         let problem = Axisymmetric::new(mesh, &edges)?;
         let sol = match options.method {
@@ -261,8 +290,10 @@ impl PrestressState {
         let mut elements = Vec::with_capacity(mesh.elements.len());
         for e in 0..mesh.elements.len() {
             let x = mesh.element_coords(e);
-            let mut st =
-                ElementState::unstressed(p, mesh.materials[mesh.element_material[e]].lame());
+            let mut st = ElementState::unstressed(
+                p,
+                lame_or_zero(&mesh.materials[mesh.element_material[e]]),
+            );
             let (gx, _) = gauss(p + 1);
             let mut k = 0;
             for &xi in &gx {
@@ -371,6 +402,21 @@ impl PrestressState {
             parts,
         )
         .map_err(|_| Error::fe_mesh(format!("FE pre-stress: element {e} is inverted")))?;
+        let mat = &mesh.materials[mesh.element_material[e]];
+        if parts.material && matches!(mat, Elastic::Orthotropic(_)) {
+            let (ke, _) = harmonic_element_elastic(
+                p,
+                &self.element_coords(mesh, e),
+                mat,
+                mesh.material_axes,
+                n,
+                Integration::SelectiveReduced,
+            )
+            .map_err(|_| Error::fe_mesh(format!("FE pre-stress: element {e} is inverted")))?;
+            for (a, b) in k.iter_mut().zip(&ke) {
+                *a += b;
+            }
+        }
         if with_load && self.load_stiffness && self.pressure_pa != 0.0 {
             let nd = 3 * mesh.elements[e].len();
             for &i in &self.edges_of[e] {
@@ -408,6 +454,21 @@ impl PrestressState {
             Parts::ALL,
         )
         .map_err(|_| Error::fe_mesh(format!("FE pre-stress: element {e} is inverted")))?;
+        let mat = &mesh.materials[mesh.element_material[e]];
+        if matches!(mat, Elastic::Orthotropic(_)) {
+            let (ke, _) = sector_element_elastic(
+                p,
+                pt,
+                &self.element_coords(mesh, e),
+                mat,
+                mesh.material_axes,
+                h,
+            )
+            .map_err(|_| Error::fe_mesh(format!("FE pre-stress: element {e} is inverted")))?;
+            for (a, b) in k.iter_mut().zip(&ke) {
+                *a += b;
+            }
+        }
         if self.load_stiffness && self.pressure_pa != 0.0 {
             let nd = 3 * m * (pt + 1);
             for &i in &self.edges_of[e] {

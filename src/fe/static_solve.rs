@@ -40,12 +40,16 @@ use num_complex::Complex64;
 use crate::error::{Error, Result};
 use crate::fe::assembly::{solve, Pattern, SymbolicLu};
 use crate::fe::element::{gauss, point_2d, BadElement};
+use crate::fe::element::{harmonic_element_elastic, Integration};
 use crate::fe::geometric::{
     edge_pressure_load, harmonic_edge_load_stiffness, harmonic_internal_force, harmonic_tangent,
     ElementState, Parts, PointState,
 };
+use crate::fe::material::{rotate_to_local, Elastic, MaterialAxes};
 use crate::fe::mesh::Mesh2d;
-use crate::fe::prestress::{LoadStep, PressureEdge, PrestressOptions};
+use crate::fe::prestress::{
+    lame_or_zero, orthotropic_nonlinear, LoadStep, PressureEdge, PrestressOptions,
+};
 
 /// Constitutive law of the static solve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -282,21 +286,33 @@ impl<'a> Axisymmetric<'a> {
         let zero = vec![[0.0; 2]; mesh.node_count()];
         let mut k = vec![0.0; self.pattern.nnz()];
         for e in 0..mesh.elements.len() {
-            let st = ElementState::unstressed(
-                mesh.order,
-                mesh.materials[mesh.element_material[e]].lame(),
-            );
-            let ke = harmonic_tangent(
-                mesh.order,
-                &mesh.element_coords(e),
-                &st,
-                0.0,
-                Parts {
-                    material: true,
-                    geometric: false,
-                },
-            )
-            .map_err(|_| Error::fe_mesh(format!("FE mesh element {e} is inverted")))?;
+            let mat = &mesh.materials[mesh.element_material[e]];
+            let inverted = |_| Error::fe_mesh(format!("FE mesh element {e} is inverted"));
+            let ke = match mat {
+                Elastic::Isotropic(m) => harmonic_tangent(
+                    mesh.order,
+                    &mesh.element_coords(e),
+                    &ElementState::unstressed(mesh.order, m.lame()),
+                    0.0,
+                    Parts {
+                        material: true,
+                        geometric: false,
+                    },
+                )
+                .map_err(inverted)?,
+                Elastic::Orthotropic(_) => {
+                    harmonic_element_elastic(
+                        mesh.order,
+                        &mesh.element_coords(e),
+                        mat,
+                        mesh.material_axes,
+                        0.0,
+                        Integration::SelectiveReduced,
+                    )
+                    .map_err(inverted)?
+                    .0
+                }
+            };
             self.scatter(e, &ke, &mut k, 1.0);
         }
         let f: Vec<f64> = self
@@ -411,7 +427,20 @@ pub(crate) fn point_states(
     let p = mesh.order;
     let conn = &mesh.elements[e];
     let x0 = mesh.element_coords(e);
-    let (lam, g) = mesh.materials[mesh.element_material[e]].lame();
+    let mat = &mesh.materials[mesh.element_material[e]];
+    // orthotropic (linear only): the stress from the rotated C, the material
+    // tangent from the element itself (`PrestressState`), so the points
+    // carry no Lamé moduli
+    let ortho = match mat {
+        Elastic::Orthotropic(o) => {
+            if law == Law::NeoHookean {
+                return Err(orthotropic_nonlinear());
+            }
+            Some((o.stiffness(), o.volumetric_lambda_pa()))
+        }
+        Elastic::Isotropic(_) => None,
+    };
+    let (lam, g) = lame_or_zero(mat);
     let bad = || {
         Error::fe_solver(format!(
             "FE pre-stress: element {e} inverts under the inflation pressure (J ≤ 0)"
@@ -435,6 +464,36 @@ pub(crate) fn point_states(
                     ur += pt.n[a] * vr;
                 }
                 pts.push(match law {
+                    Law::Linear if ortho.is_some() => {
+                        let (c_mat, lam_v) = ortho.expect("checked");
+                        let eps = [urr, ur / pt.r, uzz, 0.0, 0.0, urz + uzr];
+                        let tr = eps[0] + eps[1] + eps[2];
+                        if shear {
+                            let t = match mesh.material_axes {
+                                MaterialAxes::Cylindrical => [0.0, 1.0],
+                                MaterialAxes::AlongXi => pt.tangent,
+                            };
+                            let c = rotate_to_local(&c_mat, t);
+                            let mut s = [0.0; 6];
+                            for (i, si) in s.iter_mut().enumerate() {
+                                *si = (0..6).map(|j| c[i][j] * eps[j]).sum::<f64>()
+                                    - if i < 3 { lam_v * tr } else { 0.0 };
+                            }
+                            // axisymmetric: no σ_rθ, σ_θz
+                            s[3] = 0.0;
+                            s[4] = 0.0;
+                            PointState {
+                                lame_pa: [0.0, 0.0],
+                                stress_pa: s,
+                            }
+                        } else {
+                            let t = lam_v * tr;
+                            PointState {
+                                lame_pa: [0.0, 0.0],
+                                stress_pa: [t, t, t, 0.0, 0.0, 0.0],
+                            }
+                        }
+                    }
                     Law::Linear => {
                         let eps = [urr, ur / pt.r, uzz, urz + uzr];
                         if shear {
