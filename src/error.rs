@@ -36,6 +36,9 @@ pub enum FeError {
     /// The problem is too large for the chosen method.
     #[error("{0}")]
     TooLarge(String),
+    /// The caller stopped the sweep ([`crate::fe::Cancel`]).
+    #[error("the finite-element sweep was cancelled")]
+    Cancelled,
 }
 
 /// All failures tyrefit reports.

@@ -115,6 +115,33 @@ impl TyreDescription {
                 ))
             }
         };
+        Self::checked(
+            document,
+            Some(path),
+            (ext == "toml").then_some(text.as_str()),
+        )
+    }
+
+    /// A description from its document (the sections of a tyre file as JSON
+    /// values, e.g. a Python dict), checked exactly as [`TyreDescription::load`]
+    /// checks a file: unknown sections, unknown keys of the shared and model
+    /// sections, shared values out of range. Messages name `tyre description`.
+    pub fn from_document(document: BTreeMap<String, Value>) -> Result<Self> {
+        Self::checked(document, None, None)
+    }
+
+    /// The checks of [`TyreDescription::load`] on a parsed document
+    /// (`toml_text`: the file's text, to give the line of a key).
+    fn checked(
+        document: BTreeMap<String, Value>,
+        file: Option<&Path>,
+        toml_text: Option<&str>,
+    ) -> Result<Self> {
+        let label = file.map_or_else(
+            || "tyre description".to_string(),
+            |p| p.display().to_string(),
+        );
+        let path = label.as_str();
         for k in document.keys() {
             if !KNOWN_SECTIONS.contains(&k.as_str()) {
                 return Err(Error::parse(
@@ -127,7 +154,6 @@ impl TyreDescription {
                 ));
             }
         }
-        let toml_text = (ext == "toml").then_some(text.as_str());
         // The shared sections have a fixed set of keys: a misspelt one (say
         // `rim_mas_kg`) would otherwise be ignored and its default used.
         for (section, known) in SHARED_KEYS {
@@ -149,7 +175,7 @@ impl TyreDescription {
             if let Some(Value::Object(map)) = document.get(kind.name()) {
                 if let Some(k) = map.keys().find(|k| !kind.keys().contains(&k.as_str())) {
                     return Err(Error::TyreValue {
-                        path: path.display().to_string(),
+                        path: label.clone(),
                         line: toml_text.and_then(|t| toml_key_line(t, kind.name(), k)),
                         section: kind.name().into(),
                         key: k.clone(),
@@ -159,7 +185,7 @@ impl TyreDescription {
             }
         }
         let tyre = TyreDescription {
-            path: Some(path.to_path_buf()),
+            path: file.map(Path::to_path_buf),
             document,
         };
         if let Some((section, key, message)) = tyre.out_of_range() {

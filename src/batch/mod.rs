@@ -27,7 +27,10 @@ mod summary;
 use std::path::PathBuf;
 
 pub use manifest::{entries_from_names, pressure_from_name, read_manifest, safe_label, BatchEntry};
-pub use run::{fit_file, run_batch, tyre_at_pressure, Fitter, Progress};
+pub use run::{
+    empty_row, fit_file, fitted_row, run_batch, summarize, tyre_at_pressure, write_summary, Fitter,
+    Progress,
+};
 pub use summary::{
     index_html, least_squares_line, summary_csv, trend_plots, trend_svg, trends, with_unit,
     BatchRow, BatchStatus, BatchSummary, Trend,
@@ -91,6 +94,25 @@ pub fn run_entries(
     progress: &Progress<'_>,
 ) -> Result<BatchSummary> {
     let tyre = TyreDescription::load(&settings.tyre)?;
+    run_entries_with(
+        settings,
+        &tyre,
+        Some(settings.tyre.display().to_string()),
+        entries,
+        progress,
+    )
+}
+
+/// [`run_entries`] with the tyre description given (`settings.tyre` is not
+/// read; `tyre_label` is the summary's `tyre`): for a description built in
+/// memory, e.g. from a Python dict.
+pub fn run_entries_with(
+    settings: &BatchSettings,
+    tyre: &TyreDescription,
+    tyre_label: Option<String>,
+    entries: &[BatchEntry],
+    progress: &Progress<'_>,
+) -> Result<BatchSummary> {
     let kind = settings.model;
     // A tyre description the model cannot be set up from fails every file the
     // same way: say it once, before anything is fitted.
@@ -98,16 +120,9 @@ pub fn run_entries(
     if let Err(e) = crate::identify::check_tyre(kind, &probe) {
         return Err(Error::Data(format!(
             "{}: the {kind} model cannot be set up from this tyre description ({e}); nothing was fitted",
-            settings.tyre.display()
+            tyre.label()
         )));
     }
-    let fitter = |e: &BatchEntry| fit_file(e, kind, &tyre, &settings.fit, &settings.load);
-    run_batch(
-        entries,
-        kind,
-        Some(settings.tyre.display().to_string()),
-        &settings.out,
-        &fitter,
-        progress,
-    )
+    let fitter = |e: &BatchEntry| fit_file(e, kind, tyre, &settings.fit, &settings.load);
+    run_batch(entries, kind, tyre_label, &settings.out, &fitter, progress)
 }

@@ -78,8 +78,9 @@ fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
     }
 }
 
-/// The row of an entry before fitting: status `failed`, no values.
-fn empty_row(entry: &BatchEntry, kind: ModelKind) -> BatchRow {
+/// The row of an entry before fitting: status `failed`, no values (set
+/// `error` to say why it failed).
+pub fn empty_row(entry: &BatchEntry, kind: ModelKind) -> BatchRow {
     BatchRow {
         label: entry.label.clone(),
         file: entry.file.clone(),
@@ -100,8 +101,9 @@ fn empty_row(entry: &BatchEntry, kind: ModelKind) -> BatchRow {
 
 /// The row of a fitted entry. A fit whose optimiser stopped without
 /// converging keeps its last iterate in the row (and its report) but is not
-/// a result: it counts as failed and stays out of the trends.
-fn fitted_row(mut row: BatchRow, entry: &BatchEntry, fit: &FitResult) -> BatchRow {
+/// a result: it counts as failed and stays out of the trends. `row` is the
+/// entry's [`empty_row`]; its `output_dir` becomes the entry's `dir`.
+pub fn fitted_row(mut row: BatchRow, entry: &BatchEntry, fit: &FitResult) -> BatchRow {
     let Some(f) = fit.fits.first() else {
         row.error = Some("no model was fitted".into());
         return row;
@@ -196,23 +198,37 @@ pub fn run_batch(
         Ok(pool) => pool.install(work),
         Err(_) => work(),
     };
+    let summary = summarize(kind, tyre_path, rows);
+    write_summary(out, &summary)?;
+    Ok(summary)
+}
+
+/// The summary of a batch's rows: the trends of the rows with status `ok`
+/// and the count of the others (for rows fitted elsewhere, e.g. one task
+/// per file on a cluster; see [`empty_row`] and [`fitted_row`]).
+pub fn summarize(kind: ModelKind, tyre: Option<String>, rows: Vec<BatchRow>) -> BatchSummary {
     let trends = trends(&rows);
     let failed = rows.iter().filter(|r| r.status != BatchStatus::Ok).count();
-    let summary = BatchSummary {
+    BatchSummary {
         schema: SUMMARY_SCHEMA.into(),
         tool: ToolInfo::default(),
         model: kind,
-        tyre: tyre_path,
+        tyre,
         rows,
         trends,
         failed,
-    };
-    write_atomic(&out.join("summary.csv"), summary_csv(&summary)?.as_bytes())?;
-    let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
+    }
+}
+
+/// Write `summary.csv`, `summary.json`, `trend.svg` and `index.html` of a
+/// summary into `out` (which must exist), each atomically.
+pub fn write_summary(out: &Path, summary: &BatchSummary) -> Result<()> {
+    write_atomic(&out.join("summary.csv"), summary_csv(summary)?.as_bytes())?;
+    let json = serde_json::to_string_pretty(summary).expect("summary serialises");
     write_atomic(&out.join("summary.json"), json.as_bytes())?;
-    write_atomic(&out.join("trend.svg"), trend_svg(&summary).as_bytes())?;
-    write_atomic(&out.join("index.html"), index_html(&summary).as_bytes())?;
-    Ok(summary)
+    write_atomic(&out.join("trend.svg"), trend_svg(summary).as_bytes())?;
+    write_atomic(&out.join("index.html"), index_html(summary).as_bytes())?;
+    Ok(())
 }
 
 #[cfg(test)]

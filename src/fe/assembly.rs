@@ -60,6 +60,7 @@ pub struct Pattern {
     pub n: usize,
     symbolic: SymbolicSparseColMat<usize>,
     par: Par,
+    cancel: crate::fe::Cancel,
 }
 
 /// The symbolic LU of a pattern, shared by every numeric factorisation on it.
@@ -105,12 +106,20 @@ impl Pattern {
             n,
             symbolic,
             par: Par::Seq,
+            cancel: Default::default(),
         })
     }
 
     /// The same pattern, its factorisations and solves run with `par`.
     pub fn with_parallelism(mut self, par: Par) -> Self {
         self.par = par;
+        self
+    }
+
+    /// The same pattern, every numeric factorisation on it first checking
+    /// `cancel` (so a sweep stops before its next frequency line or harmonic).
+    pub fn with_cancel(mut self, cancel: &crate::fe::Cancel) -> Self {
+        self.cancel = cancel.clone();
         self
     }
 
@@ -196,6 +205,7 @@ impl Pattern {
 
     /// Cholesky `LLᴴ` of Hermitian positive definite `values` on this pattern.
     pub fn factor_llt(&self, sym: &SymbolicLlt, values: &[Complex64]) -> Result<SparseLlt> {
+        self.cancel.check()?;
         let symbolic = sym.0.clone();
         let a = SparseColMatRef::new(self.symbolic.as_ref(), values);
         let mut l = vec![Complex64::new(0.0, 0.0); symbolic.len_val()];
@@ -225,6 +235,7 @@ impl Pattern {
 
     /// Factorise `values` (on this pattern) with the given symbolic LU.
     pub fn factor(&self, sym: &SymbolicLu, values: &[Complex64]) -> Result<SparseLu> {
+        self.cancel.check()?;
         let symbolic = sym.0.clone();
         let a = SparseColMatRef::new(self.symbolic.as_ref(), values);
         let mut numeric = sp_lu::NumericLu::new();

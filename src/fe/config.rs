@@ -83,6 +83,9 @@ pub struct FeConfig {
     pub harmonic: HarmonicOptions,
     /// Direct or modal solution per harmonic.
     pub solve: SolveOptions,
+    /// Stops [`compute`] before its next frequency line or harmonic once set
+    /// (by another thread; default: never).
+    pub cancel: crate::fe::Cancel,
 }
 
 impl Default for FeConfig {
@@ -99,6 +102,7 @@ impl Default for FeConfig {
             theta_order: 2,
             harmonic: HarmonicOptions::default(),
             solve: SolveOptions::default(),
+            cancel: Default::default(),
         }
     }
 }
@@ -464,6 +468,7 @@ pub fn compute(
     match method {
         Method::Harmonic => HarmonicModel::new(mesh)?
             .with_parallelism(config.solve.parallelism)
+            .with_cancel(&config.cancel)
             .receptance(
                 frequency_hz,
                 &drive,
@@ -474,6 +479,7 @@ pub fn compute(
             ),
         Method::Periodic => PeriodicModel::new(mesh, config.sectors, config.theta_order)?
             .with_parallelism(config.solve.parallelism)
+            .with_cancel(&config.cancel)
             .receptance(
                 frequency_hz,
                 &drive,
@@ -485,6 +491,7 @@ pub fn compute(
             check_full_size(mesh, config.sectors, config.theta_order)?;
             FullModel::new(mesh, config.sectors, config.theta_order)?
                 .with_parallelism(config.solve.parallelism)
+                .with_cancel(&config.cancel)
         }
         .receptance(frequency_hz, &drive, &receivers, &config.damping),
     }

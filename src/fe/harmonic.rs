@@ -67,6 +67,13 @@ impl<'a> HarmonicModel<'a> {
         self
     }
 
+    /// The same model, its sweeps stopping with `FeError::Cancelled` before
+    /// the next frequency line or harmonic once `cancel` is set.
+    pub fn with_cancel(mut self, cancel: &crate::fe::Cancel) -> Self {
+        self.pattern = self.pattern.with_cancel(cancel);
+        self
+    }
+
     /// Number the DOFs and build the sparsity pattern.
     pub fn new(mesh: &'a Mesh2d) -> Result<Self> {
         mesh.validate()?;

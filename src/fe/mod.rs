@@ -35,6 +35,35 @@ pub use element::Material;
 pub use excitation::Patch;
 pub use mesh::{Grooves, Mesh2d, TyreSection};
 
+/// A request to stop a sweep, shared by the caller and the solvers: the
+/// periodic, harmonic and full models look at it before each frequency line
+/// and each harmonic and return [`crate::error::FeError::Cancelled`] once it
+/// is set (e.g. from another thread, on Ctrl-C). Clones share the flag; the
+/// default is never set.
+#[derive(Debug, Clone, Default)]
+pub struct Cancel(std::sync::Arc<std::sync::atomic::AtomicBool>);
+
+impl Cancel {
+    /// Ask the sweeps that hold this flag (or a clone) to stop.
+    pub fn cancel(&self) {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Whether [`Cancel::cancel`] was called.
+    pub fn is_cancelled(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// `Err(FeError::Cancelled)` once cancelled.
+    pub fn check(&self) -> crate::error::Result<()> {
+        if self.is_cancelled() {
+            Err(crate::error::FeError::Cancelled.into())
+        } else {
+            Ok(())
+        }
+    }
+}
+
 /// How each harmonic is solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Solver {

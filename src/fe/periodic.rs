@@ -146,6 +146,13 @@ impl<'a> PeriodicModel<'a> {
         self
     }
 
+    /// The same model, its sweeps stopping with `FeError::Cancelled` before
+    /// the next frequency line or harmonic once `cancel` is set.
+    pub fn with_cancel(mut self, cancel: &crate::fe::Cancel) -> Self {
+        self.pattern = self.pattern.with_cancel(cancel);
+        self
+    }
+
     /// Build the reduced pattern and the phase-split matrices.
     pub fn new(mesh: &'a Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
         let sector = Sector::new(mesh, sectors, theta_order)?;
