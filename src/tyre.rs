@@ -145,17 +145,35 @@ impl TyreDescription {
     /// An in-memory description from a JSON object of sections, checked as
     /// a file is (messages name it `tyre description`).
     pub fn from_json(value: Value) -> Result<Self> {
-        let label = Path::new("tyre description");
         let Value::Object(map) = value else {
+            let label = Path::new("tyre description");
             return Err(Error::parse(label, None, "expected an object of sections"));
         };
-        let document: BTreeMap<String, Value> = map.into_iter().collect();
+        Self::from_document(map.into_iter().collect())
+    }
+
+    /// A description from its sections (e.g. a Python dict converted to JSON
+    /// values), checked exactly as [`TyreDescription::load`] checks a file:
+    /// unknown sections, unknown keys of the shared and model sections, shared
+    /// values out of range. Messages name `tyre description`.
+    pub fn from_document(document: BTreeMap<String, Value>) -> Result<Self> {
+        let label = Path::new("tyre description");
         check_sections(label, &document)?;
         check_keys(label, &document, None)?;
-        Ok(TyreDescription {
+        let tyre = TyreDescription {
             path: None,
             document,
-        })
+        };
+        if let Some((section, key, why)) = tyre.out_of_range() {
+            return Err(Error::TyreValue {
+                path: label.display().to_string(),
+                line: None,
+                section: section.into(),
+                key: key.into(),
+                why,
+            });
+        }
+        Ok(tyre)
     }
 
     /// The file it was read from (None for an in-memory description).

@@ -111,6 +111,9 @@ pub struct FeConfig {
     pub pressure_source: String,
     /// How the inflated state is computed.
     pub prestress: PrestressOptions,
+    /// Stops [`compute`] before its next frequency line or harmonic once set
+    /// (by another thread; default: never).
+    pub cancel: crate::fe::Cancel,
 }
 
 impl Default for FeConfig {
@@ -131,6 +134,7 @@ impl Default for FeConfig {
             pressure_pa: 0.0,
             pressure_source: "default (no pre-stress)".into(),
             prestress: PrestressOptions::default(),
+            cancel: Default::default(),
         }
     }
 }
@@ -643,7 +647,9 @@ pub fn compute_with(
     let (drive, receivers) = config.patches();
     match method {
         Method::Harmonic => {
-            let mut h = HarmonicModel::new(mesh)?.with_parallelism(config.solve.parallelism);
+            let mut h = HarmonicModel::new(mesh)?
+                .with_parallelism(config.solve.parallelism)
+                .with_cancel(&config.cancel);
             if let Some(s) = prestress {
                 h = h.with_prestress(s)?;
             }
@@ -659,6 +665,7 @@ pub fn compute_with(
         Method::Periodic => {
             PeriodicModel::new_prestressed(mesh, config.sectors, config.theta_order, prestress)?
                 .with_parallelism(config.solve.parallelism)
+                .with_cancel(&config.cancel)
                 .receptance(
                     frequency_hz,
                     &drive,
@@ -671,6 +678,7 @@ pub fn compute_with(
             check_full_size(mesh, config.sectors, config.theta_order)?;
             FullModel::new_prestressed(mesh, config.sectors, config.theta_order, prestress)?
                 .with_parallelism(config.solve.parallelism)
+                .with_cancel(&config.cancel)
         }
         .receptance(frequency_hz, &drive, &receivers, &config.damping),
     }

@@ -284,6 +284,13 @@ impl PeriodicModel {
         self
     }
 
+    /// The same model, its sweeps stopping with `FeError::Cancelled` before
+    /// the next frequency line or harmonic once `cancel` is set.
+    pub fn with_cancel(mut self, cancel: &crate::fe::Cancel) -> Self {
+        self.pattern = self.pattern.with_cancel(cancel);
+        self
+    }
+
     /// Build the reduced pattern and the phase-split matrices of the
     /// cross-section swept over `2π/N`.
     pub fn new(mesh: &Mesh2d, sectors: usize, theta_order: usize) -> Result<Self> {
