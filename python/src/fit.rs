@@ -291,6 +291,7 @@ fn outcome(doc: &FitDocument) -> FitOutcome {
         convergence: doc.convergence.clone(),
         steps: doc.steps.clone(),
         notes: doc.notes.clone(),
+        search: doc.search.clone(),
     }
 }
 
