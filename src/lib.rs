@@ -41,7 +41,8 @@
 //! - [`model`] (forward models), [`identify`] (resonances, least squares,
 //!   per-model identification, typed step records), [`report`] (JSON, CSV,
 //!   HTML/SVG and text outputs), [`batch`] (a series of files), [`fe`]
-//!   (periodic 3D finite elements).
+//!   (periodic 3D finite elements), [`study`] (the paper's pressure study
+//!   from the FE model).
 //! - [`error`]: errors that carry data and name no command-line flag.
 //!
 //! The command-line tool (`src/main.rs`, `src/cli/`) is a thin caller of
@@ -63,6 +64,7 @@ pub mod model;
 pub mod params;
 pub mod report;
 pub mod session;
+pub mod study;
 pub mod tyre;
 
 pub use error::{Error, Result};

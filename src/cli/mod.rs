@@ -103,6 +103,7 @@ pub mod poles;
 pub mod resonances;
 pub mod schema;
 pub mod simulate;
+pub mod study;
 
 /// Identify tyre vibration model parameters from a measured or FE driving-point mobility.
 #[derive(Debug, Parser)]
@@ -139,6 +140,10 @@ pub enum Command {
     /// Compute a tyre's mobility with a 3D finite-element model: periodic (wave/cyclic),
     /// harmonic (semi-analytical) or full.
     Fe(fe::Args),
+    /// The paper's pressure study from the FE model: FE mobility at each pressure, the
+    /// ring and the plate fitted to it, kr, kθ, T0x, T0y, Bx, By, s against pressure,
+    /// the models at 2 bar against the paper's Tables 2–3.
+    Study(study::Args),
 }
 
 /// The global stage's options, shared by `fit` and `batch` (docs/identification.md).
@@ -234,6 +239,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Batch(a) => batch::run(&a),
         Command::Schema(a) => schema::run(&a),
         Command::Fe(a) => fe::run(&a),
+        Command::Study(a) => study::run(&a),
     }
 }
 
