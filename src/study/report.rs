@@ -250,12 +250,15 @@ pub fn stiffness_svg(r: &StudyResult) -> String {
     stiffness_plot(r).to_svg(true)
 }
 
+/// One plate panel: title, y label, and (key, legend name, paper value) per curve.
+type Panel<'a> = (&'a str, &'a str, &'a [(&'a str, &'a str, f64)]);
+
 /// The plate's panels: tensions, bending stiffnesses, foundation against
 /// pressure (fitted values, lines; procedure estimates dashed), the
 /// paper's 2-bar values as dots. A panel only for parameters some fit
 /// identified.
 pub fn plate_plots(r: &StudyResult) -> Vec<Plot> {
-    let panels: [(&str, &str, &[(&str, &str, f64)]); 3] = [
+    let panels: [Panel<'_>; 3] = [
         (
             "Plate tensions against pressure",
             "Tension (N/m)",

@@ -637,8 +637,7 @@ pub fn run(req: &StudyRequest, progress: &Progress<'_>) -> Result<StudyResult> {
             super::PAPER_GROOVED
         } else {
             super::PAPER_SMOOTH
-        }
-        .clone(),
+        },
         failed,
         notes,
     };
