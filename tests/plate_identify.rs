@@ -79,15 +79,34 @@ fn round_trip_recovers_every_determined_parameter() {
     // Given values untouched.
     assert_eq!(out.parameters["s_n_m3"], 3e4);
     assert_eq!(out.parameters["eta_s"], 0.01);
-    // The Appendix A steps alone are off by several per cent: the mean of Re Y
-    // over the top octave lies below Y∞ (Bxy too high), and the merged first
-    // peak leaves T0x to an assumption.
+    // The Appendix A steps alone, each where it is known to land: the merged
+    // first peak leaves the tension step rank 1, so T0y comes from the m = 0 peak
+    // (no kx in it) within 1 % and T0x is set equal to it (the assumption the step
+    // states); the mean of Re Y over the top octave lies below Y∞, so Bxy — and Bx,
+    // By through the fixed split — come out 12–22 % high (observed 17.7 %, 16.6 %).
+    // Before, only "T0x more than 5 % off" was asserted, which a worse bug passes.
     let est = out.estimate.as_ref().unwrap();
     assert_eq!(est.name, "procedure_estimate");
+    let tensions = step(&out, "tensions");
+    assert_eq!(tensions["rank"], 1, "{tensions}");
+    let (t0x, t0y) = (est.parameters["t0x_n_m"], est.parameters["t0y_n_m"]);
+    assert!(rel(t0y, t["t0y_n_m"]) < 0.01, "T0y {t0y}");
+    assert_eq!(t0x, t0y);
+    assert!(
+        out.notes.iter().any(|n| n.contains("T0x = T0y assumed")),
+        "{:?}",
+        out.notes
+    );
+    for k in ["bx_n_m", "by_n_m"] {
+        let ratio = est.parameters[k] / t[k];
+        assert!(
+            (1.12..1.22).contains(&ratio),
+            "{k}: estimate / truth {ratio}"
+        );
+    }
     let bxy_true = (10.1f64 * 5.1).sqrt();
     let bxy_est = (est.parameters["bx_n_m"] * est.parameters["by_n_m"]).sqrt();
     assert!(bxy_est > 1.05 * bxy_true, "{bxy_est}");
-    assert!(rel(est.parameters["t0x_n_m"], t["t0x_n_m"]) > 0.05);
     // Residuals are filled and tiny; resonances carry lateral order 1.
     let r = out.residuals.as_ref().unwrap();
     assert!(r.rms_db < 1e-4 && r.points > 1000, "{r:?}");
