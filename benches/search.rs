@@ -2,7 +2,13 @@
 //! (20–3000 Hz, 1 Hz) with bending, tensions and loss factors free (< 2 s),
 //! and the ring from the shipped 3 200-line measurement with the default
 //! free set (< 0.5 s); both with the default `--starts`.
+//!
+//! On a shared machine the wall time depends on the load, so each benchmark
+//! also prints the process CPU time (user + system, all threads, from
+//! `/proc/self/stat`) per fit over every iteration criterion ran, warm-up
+//! included: `cpu per fit: X s over N fits`.
 
+use std::cell::Cell;
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::path::Path;
@@ -36,6 +42,31 @@ fn plate() -> Parameters {
     .collect()
 }
 
+/// CPU time (user + system, all threads) of this process in seconds, from
+/// `/proc/self/stat` (clock ticks of 10 ms); None off Linux.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // fields after the command name (which is in parentheses)
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// Runs `bench` (which counts its fits in the cell) and prints the CPU time per fit.
+fn with_cpu(name: &str, bench: impl FnOnce(&Cell<u64>)) {
+    let count = Cell::new(0u64);
+    let t0 = cpu_seconds();
+    bench(&count);
+    if let (Some(a), Some(b)) = (t0, cpu_seconds()) {
+        let n = count.get().max(1);
+        println!(
+            "{name}: cpu per fit: {:.3} s over {n} fits",
+            (b - a) / n as f64
+        );
+    }
+}
+
 fn bench(c: &mut Criterion) {
     let truth = plate();
     let model = PlateModel::from_parameters(&truth, &ModelOptions::default()).expect("plate");
@@ -59,8 +90,14 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("search");
     g.sample_size(10);
     g.measurement_time(Duration::from_secs(10));
-    g.bench_function(format!("plate_global_fit_{}_lines", frf.len()), |b| {
-        b.iter(|| black_box(fit(ModelKind::Plate, Some(&frf), &tyre, &options).expect("fit")))
+    let name = format!("plate_global_fit_{}_lines", frf.len());
+    with_cpu(&name, |count| {
+        g.bench_function(&name, |b| {
+            b.iter(|| {
+                count.set(count.get() + 1);
+                black_box(fit(ModelKind::Plate, Some(&frf), &tyre, &options).expect("fit"))
+            })
+        });
     });
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let ring = tyrefit::io::load(
@@ -70,12 +107,16 @@ fn bench(c: &mut Criterion) {
     )
     .expect("measurement");
     let tyre = TyreDescription::load(&root.join("measurements/165-70R13.toml")).expect("tyre");
-    g.bench_function(format!("ring_global_fit_{}_lines", ring.len()), |b| {
-        b.iter(|| {
-            black_box(
-                fit(ModelKind::Ring, Some(&ring), &tyre, &FitOptions::default()).expect("fit"),
-            )
-        })
+    let name = format!("ring_global_fit_{}_lines", ring.len());
+    with_cpu(&name, |count| {
+        g.bench_function(&name, |b| {
+            b.iter(|| {
+                count.set(count.get() + 1);
+                black_box(
+                    fit(ModelKind::Ring, Some(&ring), &tyre, &FitOptions::default()).expect("fit"),
+                )
+            })
+        });
     });
     g.finish();
 }
