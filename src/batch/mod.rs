@@ -116,7 +116,7 @@ pub fn run_entries_with(
     let kind = settings.model;
     // A tyre description the model cannot be set up from fails every file the
     // same way: say it once, before anything is fitted.
-    let probe = tyre_at_pressure(&tyre, kind, 2.0 * PA_PER_BAR);
+    let probe = tyre_at_pressure(tyre, kind, 2.0 * PA_PER_BAR);
     if let Err(e) = crate::identify::check_tyre(kind, &probe) {
         return Err(Error::Data(format!(
             "{}: the {kind} model cannot be set up from this tyre description ({e}); nothing was fitted",

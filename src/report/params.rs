@@ -89,7 +89,7 @@ fn pick_fit(fits: &[Value], model: Option<ModelKind>, where_: &str) -> Result<Mo
             })
         }
     };
-    return chosen
+    chosen
         .ok_or_else(|| Error::InvalidOption {
             option: "model",
             value: model.map(|m| m.to_string()),
@@ -98,7 +98,7 @@ fn pick_fit(fits: &[Value], model: Option<ModelKind>, where_: &str) -> Result<Mo
                 names.join(", ")
             ),
         })
-        .and_then(|f| from_object(f, where_));
+        .and_then(|f| from_object(f, where_))
 }
 
 /// The row of a batch summary chosen by `label` (the label as written, else
@@ -152,7 +152,7 @@ fn pick_row(rows: &[Value], label: Option<&str>, where_: &str) -> Result<ModelPa
         value: label.map(str::to_string),
         why: format!("{where_} has no such row (labels: {})", labels.join(", ")),
     })?;
-    return row_parameters(row, where_);
+    row_parameters(row, where_)
 }
 
 fn row_parameters(row: &Value, where_: &str) -> Result<ModelParameters> {
