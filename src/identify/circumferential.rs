@@ -21,10 +21,16 @@
 //!
 //! The models supply only what differs: their parameter keys, the values the tyre
 //! gives, the model builder and the number of lines the refinement uses.
+//!
+//! [`fit`] runs these as stage functions, each handing on a typed result:
+//! `Data` (mobility and band), `Targets` (resonances with their orders and
+//! half-power loss factors), the start list, `ResonanceEstimate` (the best
+//! start's frequency solution), the loss-factor step's model, and
+//! `Refinement` (the whole-curve stage).
 
 use crate::error::{Error, Result};
 use crate::frf::Frf;
-use crate::identify::assign::{self, Target};
+use crate::identify::assign::{self, RematchOutcome, Target};
 use crate::identify::lsq::{LsqResult, LsqSettings};
 use crate::identify::resonances::{find_peaks, PeakSettings};
 use crate::identify::steps::{
@@ -100,41 +106,81 @@ fn tyre_gives(given: &Parameters, key: &str) -> bool {
     given.get(key).is_some_and(|v| v.is_finite())
 }
 
-/// Fit a circumferential model `spec` to a mobility `frf` (any quantity) or to
-/// `options.resonances_hz` (steps in the module documentation).
-pub fn fit(
-    spec: Circumferential<'_>,
-    frf: Option<&Frf>,
-    options: &FitOptions,
-) -> Result<FitOutcome> {
-    let Circumferential {
-        kind,
-        noun,
-        given,
-        mut notes,
-        tyre_step,
-        default_band_hz,
-        validity_hi_hz,
-        start_label,
-        refine_lines,
-        build,
-    } = spec;
-    let free: Vec<String> = options
-        .free
-        .clone()
-        .unwrap_or_else(|| vec![KR_N_M2.into(), KTHETA_N_M2.into()]);
-    crate::params::check_free(&free, kind)?;
-    if given.get(ROTATION_RAD_S).is_some_and(|w| *w != 0.0) {
-        notes.push("rotation_rad_s ≠ 0: the closed-form start assumes a ring at rest".into());
-    }
-    let mut steps = vec![tyre_step];
+/// The fixed inputs of every stage: the model's description, the free
+/// parameters asked for, the options.
+struct Context<'s, 'a> {
+    kind: ModelKind,
+    noun: &'a str,
+    given: &'s Parameters,
+    start_label: &'a str,
+    build: &'a dyn Fn(&Parameters) -> Result<Box<dyn MobilityModel>>,
+    free: &'s [String],
+    options: &'s FitOptions,
+}
 
-    // -- data: resonances and (optionally) the mobility curve
+/// The notes and step records of a fit, in the order the stages write them.
+struct Log {
+    notes: Vec<String>,
+    steps: Vec<Step>,
+}
+
+/// The data a fit works on: the mobility (absent when fitting to a list of
+/// resonances) and the fit band within it.
+struct Data {
+    /// The measured mobility, m/(N s).
+    mobility: Option<Frf>,
+    /// Fit band, Hz.
+    band_hz: (f64, f64),
+}
+
+/// The resonances the frequency fit matches, with their half-power loss factors.
+struct Targets {
+    /// Frequencies with the orders given for them.
+    targets: Vec<Target>,
+    /// Per target: the half-power loss factor of its peak, when measured.
+    peak_eta: Vec<Option<f64>>,
+}
+
+/// A start of the frequency fit: where it comes from, kr, kθ (N/m²).
+type Start = (String, f64, f64);
+
+/// The best start's frequency solution: the `resonance_estimate`.
+struct ResonanceEstimate {
+    /// The winning start's assignment and least squares.
+    outcome: RematchOutcome,
+    /// The parameters the frequency fit freed (kr, kθ only when the full set found no start).
+    freq_free: Vec<String>,
+    /// Every successful start's solution, the global stage's other starts.
+    alternatives: Vec<(String, Parameters)>,
+}
+
+/// What the whole-curve stage changes (the resonance estimate's values when
+/// it is off or fails).
+struct Refinement {
+    model: Box<dyn MobilityModel>,
+    free: Vec<String>,
+    std_error: Parameters,
+    condition_number: Option<f64>,
+    undetermined: Vec<String>,
+    convergence: Convergence,
+    search: Option<search::SearchSummary>,
+}
+
+/// The mobility of `frf` (unless resonances are given) and the fit band:
+/// the option or the model's default, within the data.
+fn data_stage(
+    cx: &Context<'_, '_>,
+    frf: Option<&Frf>,
+    default_band_hz: (f64, f64),
+    validity_hi_hz: f64,
+    log: &mut Log,
+) -> Result<Data> {
+    let noun = cx.noun;
     let mobility = match frf {
-        Some(f) if options.resonances_hz.is_none() => Some(f.mobility()?),
+        Some(f) if cx.options.resonances_hz.is_none() => Some(f.mobility()?),
         _ => None,
     };
-    let mut band = options.band_hz.unwrap_or(default_band_hz);
+    let mut band = cx.options.band_hz.unwrap_or(default_band_hz);
     if let Some(y) = &mobility {
         let (lo, hi) = (y.frequency_hz()[0], y.frequency_hz()[y.len() - 1]);
         band = (band.0.max(lo), band.1.min(hi));
@@ -145,11 +191,23 @@ pub fn fit(
         }
     }
     if band.1 > validity_hi_hz {
-        notes.push(format!(
+        log.notes.push(format!(
             "band reaches {} Hz: the {noun} is valid below about {validity_hi_hz} Hz (waves across the width)",
             band.1
         ));
     }
+    Ok(Data {
+        mobility,
+        band_hz: band,
+    })
+}
+
+/// Step 1: the resonances (a given list, or the peaks of the mobility in the
+/// band; the weak maxima of a transfer mobility left out), the given orders
+/// assigned in frequency order, and at least as many as there are free parameters.
+fn targets_stage(cx: &Context<'_, '_>, data: &Data, log: &mut Log) -> Result<Targets> {
+    let (options, given, noun) = (cx.options, cx.given, cx.noun);
+    let band = data.band_hz;
     let mut targets: Vec<Target> = Vec::new();
     let mut peak_eta: Vec<Option<f64>> = Vec::new();
     if let Some(list) = &options.resonances_hz {
@@ -160,10 +218,10 @@ pub fn fit(
             });
             peak_eta.push(None);
         }
-        steps.push(Step::Resonances(ResonancesStep::List {
+        log.steps.push(Step::Resonances(ResonancesStep::List {
             frequencies_hz: list.iter().map(|x| x.0).collect(),
         }));
-    } else if let Some(y) = &mobility {
+    } else if let Some(y) = &data.mobility {
         let peaks = find_peaks(
             y,
             &PeakSettings {
@@ -171,7 +229,7 @@ pub fn fit(
                 prominence_db: options.prominence_db,
             },
         )?;
-        steps.push(Step::Resonances(ResonancesStep::Peaks {
+        log.steps.push(Step::Resonances(ResonancesStep::Peaks {
             band_hz: band,
             prominence_db: options.prominence_db,
             peaks: peaks.clone(),
@@ -187,7 +245,7 @@ pub fn fit(
             .fold(f64::NEG_INFINITY, f64::max);
         for p in &peaks {
             if transfer && p.level_db < top - TRANSFER_PEAK_DROP_DB {
-                notes.push(format!(
+                log.notes.push(format!(
                     "peak at {:.2} Hz not used: {:.1} dB below the highest of this transfer mobility (a maximum between antiresonances)",
                     p.frequency_hz,
                     top - p.level_db
@@ -239,17 +297,23 @@ pub fn fit(
             targets[i].order = Some(*o);
         }
     }
-    if targets.len() < free.len().max(2) {
+    let needed = cx.free.len().max(2);
+    if targets.len() < needed {
         return Err(Error::TooFewResonances {
-            model: kind,
+            model: cx.kind,
             input: None,
             found: targets.len(),
-            needed: free.len().max(2),
+            needed,
             band_hz: band,
         });
     }
+    Ok(Targets { targets, peak_eta })
+}
 
-    // -- start values: the ring's closed form and the tyre's kr, kθ
+/// Step 2: the starts — the ring's two-resonance closed form on the two
+/// lowest resonances for each order hypothesis, and the tyre's kr, kθ.
+fn starts_stage(cx: &Context<'_, '_>, targets: &[Target], log: &mut Log) -> Result<Vec<Start>> {
+    let given = cx.given;
     let ring_given: Parameters = given
         .iter()
         .filter(|(k, v)| RING_KEYS.contains(&k.as_str()) && v.is_finite())
@@ -264,7 +328,7 @@ pub fn fit(
         (None, Some(b)) => vec![(b - 1, b), (b - 2, b)],
         (None, None) => START_ORDERS.to_vec(),
     };
-    let mut starts: Vec<(String, f64, f64)> = Vec::new();
+    let mut starts: Vec<Start> = Vec::new();
     for &(n1, n2) in &hypotheses {
         if n1 < 0 || n2 < 0 || n1 == n2 {
             continue;
@@ -275,7 +339,7 @@ pub fn fit(
             (n2, t2.frequency_hz),
         ) {
             for (kr, kt) in roots {
-                starts.push((format!("{start_label}, n = {n1}, {n2}"), kr, kt));
+                starts.push((format!("{}, n = {n1}, {n2}", cx.start_label), kr, kt));
             }
         }
     }
@@ -286,11 +350,11 @@ pub fn fit(
     }
     if starts.is_empty() {
         return Err(Error::fit(None, format!(
-            "no physical {noun} fits the resonances (no physical start): the two-resonance closed form on {:.2} and {:.2} Hz has no root with kr, kθ > 0 for orders {:?}, and the tyre gives no kr, kθ",
-            t1.frequency_hz, t2.frequency_hz, hypotheses
+            "no physical {} fits the resonances (no physical start): the two-resonance closed form on {:.2} and {:.2} Hz has no root with kr, kθ > 0 for orders {:?}, and the tyre gives no kr, kθ",
+            cx.noun, t1.frequency_hz, t2.frequency_hz, hypotheses
         )));
     }
-    steps.push(Step::Start(StartStep {
+    log.steps.push(Step::Start(StartStep {
         candidates: starts
             .iter()
             .map(|(w, kr, kt)| StartCandidate {
@@ -300,104 +364,135 @@ pub fn fit(
             })
             .collect(),
     }));
+    Ok(starts)
+}
 
-    // -- assignment + frequency least squares from each start
+/// The best of the starts and every start's solution (see `resonance_stage`).
+type StartsRun = (
+    Option<(usize, f64, String, RematchOutcome)>,
+    Vec<String>,
+    Vec<(String, Parameters)>,
+);
+
+/// Assignment and frequency least squares of `free` from every start; a start
+/// driving a free parameter to 0 or ∞ is rejected.
+fn run_starts(
+    cx: &Context<'_, '_>,
+    starts: &[Start],
+    targets: &[Target],
+    band_hi_hz: f64,
+    held_given: &dyn Fn(&str) -> bool,
+    free: &[String],
+) -> StartsRun {
     let settings = LsqSettings::default();
+    let mut best: Option<(usize, f64, String, RematchOutcome)> = None;
+    let mut failures = Vec::new();
+    // every start's frequency solution: the alternative assignments the
+    // whole-curve stage starts from as well
+    let mut alternatives: Vec<(String, Parameters)> = Vec::new();
+    for (what, kr, kt) in starts {
+        let mut p = cx.given.clone();
+        for (k, v) in [(KR_N_M2, *kr), (KTHETA_N_M2, *kt)] {
+            if !held_given(k) {
+                p.insert(k.into(), v);
+            }
+        }
+        let start = match (cx.build)(&p) {
+            Ok(m) => m,
+            Err(e) => {
+                failures.push(format!("{what}: {e}"));
+                continue;
+            }
+        };
+        match assign::fit_with_rematching(
+            start.as_ref(),
+            free,
+            targets,
+            band_hi_hz,
+            cx.options.radial_share_threshold,
+            &settings,
+            MAX_ROUNDS,
+        ) {
+            Ok(o) => {
+                // a free parameter driven to 0 or ∞ is not a solution
+                let fitted = o.model.parameters();
+                let start_p = start.parameters();
+                if let Some(k) = free.iter().find(|k| {
+                    let (a, b) = (fitted[k.as_str()], start_p[k.as_str()]);
+                    !(a.is_finite() && a > 1e-6 * b && a < 1e6 * b)
+                }) {
+                    failures.push(format!(
+                        "{what}: diverged ({k} → {:.3e})",
+                        fitted[k.as_str()]
+                    ));
+                    continue;
+                }
+                alternatives.push((
+                    what.clone(),
+                    free.iter()
+                        .map(|k| (k.clone(), fitted[k.as_str()]))
+                        .collect(),
+                ));
+                let matched = o.assignment.iter().filter(|a| a.is_some()).count();
+                let cost = o.lsq.convergence.cost;
+                let better = match &best {
+                    None => true,
+                    // earlier hypotheses (the paper's n = 1, 2 first) win ties
+                    Some((bm, bc, _, _)) => {
+                        matched > *bm || (matched == *bm && cost < 0.5 * *bc - 1e-12)
+                    }
+                };
+                if better {
+                    best = Some((matched, cost, what.clone(), o));
+                }
+            }
+            Err(Error::Fit { message, .. }) => failures.push(format!("{what}: {message}")),
+            Err(e) => failures.push(format!("{what}: {e}")),
+        }
+    }
+    (best, failures, alternatives)
+}
+
+/// Step 3: the frequency fit from every start, the best one the
+/// `resonance_estimate` (with kr, kθ only free when the full set fits no start
+/// and the whole-curve stage follows), and notes on what it left unmatched.
+fn resonance_stage(
+    cx: &Context<'_, '_>,
+    starts: &[Start],
+    targets: &Targets,
+    data: &Data,
+    log: &mut Log,
+) -> Result<ResonanceEstimate> {
+    let (free, given, noun) = (cx.free, cx.given, cx.noun);
+    let targets = &targets.targets;
     // A start seeds kr, kθ only where they are free (or not given at all): a
     // foundation stiffness left out of --free keeps the tyre file's value.
     let held_given =
-        |k: &str| !free.iter().any(|f| f == k) && tyre_gives(&given, k) && given[k] > 0.0;
+        |k: &str| !free.iter().any(|f| f == k) && tyre_gives(given, k) && given[k] > 0.0;
     for k in [KR_N_M2, KTHETA_N_M2] {
         if !free.iter().any(|f| f == k) && !held_given(k) {
-            notes.push(format!(
+            log.notes.push(format!(
                 "{k} is neither free nor given: held at each start's closed-form value"
             ));
         }
     }
-    type Best = Option<(usize, f64, String, assign::RematchOutcome)>;
-    let run_starts = |free: &[String]| -> (Best, Vec<String>, Vec<(String, Parameters)>) {
-        let mut best: Option<(usize, f64, String, assign::RematchOutcome)> = None;
-        let mut failures = Vec::new();
-        // every start's frequency solution: the alternative assignments the
-        // whole-curve stage starts from as well
-        let mut alternatives: Vec<(String, Parameters)> = Vec::new();
-        for (what, kr, kt) in &starts {
-            let mut p = given.clone();
-            for (k, v) in [(KR_N_M2, *kr), (KTHETA_N_M2, *kt)] {
-                if !held_given(k) {
-                    p.insert(k.into(), v);
-                }
-            }
-            let start = match build(&p) {
-                Ok(m) => m,
-                Err(e) => {
-                    failures.push(format!("{what}: {e}"));
-                    continue;
-                }
-            };
-            match assign::fit_with_rematching(
-                start.as_ref(),
-                free,
-                &targets,
-                band.1,
-                options.radial_share_threshold,
-                &settings,
-                MAX_ROUNDS,
-            ) {
-                Ok(o) => {
-                    // a free parameter driven to 0 or ∞ is not a solution
-                    let fitted = o.model.parameters();
-                    let start_p = start.parameters();
-                    if let Some(k) = free.iter().find(|k| {
-                        let (a, b) = (fitted[k.as_str()], start_p[k.as_str()]);
-                        !(a.is_finite() && a > 1e-6 * b && a < 1e6 * b)
-                    }) {
-                        failures.push(format!(
-                            "{what}: diverged ({k} → {:.3e})",
-                            fitted[k.as_str()]
-                        ));
-                        continue;
-                    }
-                    alternatives.push((
-                        what.clone(),
-                        free.iter()
-                            .map(|k| (k.clone(), fitted[k.as_str()]))
-                            .collect(),
-                    ));
-                    let matched = o.assignment.iter().filter(|a| a.is_some()).count();
-                    let cost = o.lsq.convergence.cost;
-                    let better = match &best {
-                        None => true,
-                        // earlier hypotheses (the paper's n = 1, 2 first) win ties
-                        Some((bm, bc, _, _)) => {
-                            matched > *bm || (matched == *bm && cost < 0.5 * *bc - 1e-12)
-                        }
-                    };
-                    if better {
-                        best = Some((matched, cost, what.clone(), o));
-                    }
-                }
-                Err(Error::Fit { message, .. }) => failures.push(format!("{what}: {message}")),
-                Err(e) => failures.push(format!("{what}: {e}")),
-            }
-        }
-        (best, failures, alternatives)
-    };
-    let (mut best, mut failures, mut alternatives) = run_starts(&free);
+    let band_hi = data.band_hz.1;
+    let (mut best, mut failures, mut alternatives) =
+        run_starts(cx, starts, targets, band_hi, &held_given, free);
     // With more than kr, kθ free, the resonances alone may not fix a start; the
     // estimate is then made with kr, kθ only (the rest at the tyre's values) and
     // the whole-curve stage frees them all.
-    let mut freq_free = free.clone();
-    if best.is_none() && mobility.is_some() && options.refine {
+    let mut freq_free = free.to_vec();
+    if best.is_none() && data.mobility.is_some() && cx.options.refine {
         let reduced: Vec<String> = free
             .iter()
             .filter(|k| *k == KR_N_M2 || *k == KTHETA_N_M2)
             .cloned()
             .collect();
         if !reduced.is_empty() && reduced.len() < free.len() {
-            let (b, f, a) = run_starts(&reduced);
+            let (b, f, a) = run_starts(cx, starts, targets, band_hi, &held_given, &reduced);
             if b.is_some() {
-                notes.push(format!(
+                log.notes.push(format!(
                     "resonance estimate with only {} free (the others at the tyre's values): with {} free no start fitted the resonances ({})",
                     reduced.join(", "),
                     free.join(", "),
@@ -425,7 +520,7 @@ pub fn fit(
         )));
     };
     if matched < targets.len() {
-        notes.push(format!(
+        log.notes.push(format!(
             "{} of {} resonances could not be matched to a visible {noun} mode",
             targets.len() - matched,
             targets.len()
@@ -439,7 +534,7 @@ pub fn fit(
             })
             .collect();
         if !dropped.is_empty() {
-            notes.push(format!(
+            log.notes.push(format!(
                 "--orders not used for {}: resonances are matched to modes in frequency order, \
                  and the {noun} has no such mode there (are the orders in the order of the \
                  resonances' frequencies?)",
@@ -448,51 +543,59 @@ pub fn fit(
         }
     }
     if !outcome.stable {
-        notes.push(format!(
+        log.notes.push(format!(
             "the mode assignment had not settled after {} rounds",
             outcome.rounds
         ));
     }
     if !outcome.lsq.convergence.converged {
-        notes.push(format!(
+        log.notes.push(format!(
             "frequency least squares did not converge: {}",
             outcome.lsq.convergence.reason
         ));
     }
-    steps.push(Step::ResonanceFit(ResonanceFitStep {
-        start: start_name.clone(),
+    log.steps.push(Step::ResonanceFit(ResonanceFitStep {
+        start: start_name,
         rounds: outcome.rounds,
         stable: outcome.stable,
         rms_log_residual: rms(&outcome.lsq.residuals),
         condition_number: finite(outcome.lsq.condition_number),
         convergence: outcome.lsq.convergence.clone(),
     }));
+    Ok(ResonanceEstimate {
+        outcome,
+        freq_free,
+        alternatives,
+    })
+}
 
-    let mut std_error = std_errors(&freq_free, &outcome.lsq);
-    let mut condition = Some(outcome.lsq.condition_number).filter(|c| c.is_finite());
-    let mut undetermined: Vec<String> = outcome
-        .lsq
-        .undetermined
-        .iter()
-        .map(|i| freq_free[*i].clone())
-        .collect();
-    let mut convergence: Convergence = outcome.lsq.convergence.clone();
-    let mut all_free = free.clone();
-    let mut final_model: Box<dyn MobilityModel> = outcome.model.clone_box();
-
-    // -- loss factors from the half-power bandwidths of the matched peaks
-    let mut etas: Vec<f64> = outcome
+/// Step 4a: the loss factors the tyre does not give set to the median
+/// half-power loss factor of the matched peaks (or [`DEFAULT_LOSS_FACTOR`]).
+/// Returns the model the refinement starts from and the parameters counted
+/// as identified so far.
+fn loss_factor_stage(
+    cx: &Context<'_, '_>,
+    estimate: &ResonanceEstimate,
+    targets: &Targets,
+    data: &Data,
+    log: &mut Log,
+) -> Result<(Box<dyn MobilityModel>, Vec<String>)> {
+    let (free, given) = (cx.free, cx.given);
+    let mut all_free = free.to_vec();
+    let mut model: Box<dyn MobilityModel> = estimate.outcome.model.clone_box();
+    let mut etas: Vec<f64> = estimate
+        .outcome
         .assignment
         .iter()
-        .zip(&peak_eta)
+        .zip(&targets.peak_eta)
         .filter_map(|(a, e)| a.as_ref().and(*e))
         .filter(|e| e.is_finite() && *e > 0.0)
         .collect();
     etas.sort_by(f64::total_cmp);
     let eta0 = etas.get(etas.len() / 2).copied();
-    if mobility.is_some() {
+    if data.mobility.is_some() {
         let eta = eta0.unwrap_or_else(|| {
-            notes.push(format!(
+            log.notes.push(format!(
                 "no half-power bandwidth measured: loss factors start at {DEFAULT_LOSS_FACTOR}"
             ));
             DEFAULT_LOSS_FACTOR
@@ -500,18 +603,18 @@ pub fn fit(
         let mut set = Vec::new();
         let mut held = Vec::new();
         for k in LOSS_KEYS {
-            if tyre_gives(&given, k) && !free.iter().any(|f| f == k) {
+            if tyre_gives(given, k) && !free.iter().any(|f| f == k) {
                 held.push(k);
                 continue;
             }
-            final_model.set_parameter(k, eta)?;
+            model.set_parameter(k, eta)?;
             set.push(k);
             // identified by this step (status `from step` unless refined)
             if eta0.is_some() && !all_free.iter().any(|f| f == k) {
                 all_free.push(k.to_string());
             }
         }
-        steps.push(Step::LossFactors(LossFactorsStep {
+        log.steps.push(Step::LossFactors(LossFactorsStep {
             half_power: etas.clone(),
             median: eta0,
             used: if set.is_empty() { None } else { Some(eta) },
@@ -519,16 +622,40 @@ pub fn fit(
             held_as_given: held.iter().map(|k| k.to_string()).collect(),
         }));
     }
-    // The estimate before refinement: the resonance solution with the
-    // half-power loss factors the refinement starts from.
-    let estimate_params = final_model.parameters();
+    Ok((model, all_free))
+}
 
-    // -- whole-curve refinement
-    let mut search_summary: Option<search::SearchSummary> = None;
-    if let (Some(y), true) = (&mobility, options.refine) {
-        let mut rfree = free.clone();
+/// Step 4b: the global whole-curve stage over the free parameters and the loss
+/// factors the tyre does not give, from `model` and the other starts'
+/// solutions; the resonance estimate stays when it is off or fails.
+fn refinement_stage(
+    cx: &Context<'_, '_>,
+    estimate: &ResonanceEstimate,
+    start: (Box<dyn MobilityModel>, Vec<String>),
+    data: &Data,
+    refine_lines: usize,
+    log: &mut Log,
+) -> Result<Refinement> {
+    let (options, given) = (cx.options, cx.given);
+    let band = data.band_hz;
+    let lsq = &estimate.outcome.lsq;
+    let mut r = Refinement {
+        model: start.0,
+        free: start.1,
+        std_error: std_errors(&estimate.freq_free, lsq),
+        condition_number: Some(lsq.condition_number).filter(|c| c.is_finite()),
+        undetermined: lsq
+            .undetermined
+            .iter()
+            .map(|i| estimate.freq_free[*i].clone())
+            .collect(),
+        convergence: lsq.convergence.clone(),
+        search: None,
+    };
+    if let (Some(y), true) = (&data.mobility, options.refine) {
+        let mut rfree = cx.free.to_vec();
         for k in LOSS_KEYS {
-            if !rfree.iter().any(|x| x == k) && !tyre_gives(&given, k) {
+            if !rfree.iter().any(|x| x == k) && !tyre_gives(given, k) {
                 rfree.push(k.into());
             }
         }
@@ -538,63 +665,81 @@ pub fn fit(
         // start's frequency solution, and the space-filling design.
         let yb = y.band(band.0, band.1)?;
         match search::stage::refine_globally(
-            final_model.as_ref(),
+            r.model.as_ref(),
             &yb,
             &rfree,
-            &alternatives,
+            &estimate.alternatives,
             refine_lines,
             &options.search,
         ) {
             Ok(st) => {
-                std_error = st.std_error;
-                condition = st.condition_number;
-                undetermined = st.undetermined;
-                steps.push(Step::CurveRefinement(CurveRefinementStep {
+                r.std_error = st.std_error;
+                r.condition_number = st.condition_number;
+                r.undetermined = st.undetermined;
+                log.steps.push(Step::CurveRefinement(CurveRefinementStep {
                     band_hz: band,
                     free: rfree.clone(),
                     lines: st.lines,
                     rms_db: st.rms_db,
-                    condition_number: condition,
+                    condition_number: r.condition_number,
                     convergence: st.convergence.clone(),
                 }));
                 if !st.convergence.converged {
-                    notes.push(format!(
+                    log.notes.push(format!(
                         "curve refinement did not converge: {}",
                         st.convergence.reason
                     ));
                 }
-                notes.extend(st.notes);
-                convergence = st.convergence;
-                final_model = st.model;
-                all_free = rfree;
-                search_summary = Some(st.summary);
+                log.notes.extend(st.notes);
+                r.convergence = st.convergence;
+                r.model = st.model;
+                r.free = rfree;
+                r.search = Some(st.summary);
             }
             Err(e) => {
-                notes.push(format!(
+                log.notes.push(format!(
                     "curve refinement failed ({e}); the resonance estimate is reported"
                 ));
-                convergence.converged = false;
+                r.convergence.converged = false;
             }
         }
-    } else if mobility.is_some() {
-        notes.push("curve refinement off (--no-refine): peaks of a damped mobility are not natural frequencies, so kr, kθ may be biased by a few per cent".into());
+    } else if data.mobility.is_some() {
+        log.notes.push("curve refinement off (--no-refine): peaks of a damped mobility are not natural frequencies, so kr, kθ may be biased by a few per cent".into());
     }
-    if !undetermined.is_empty() {
-        notes.push(format!(
+    if !r.undetermined.is_empty() {
+        log.notes.push(format!(
             "not determined by the data: {}",
-            undetermined.join(", ")
+            r.undetermined.join(", ")
         ));
     }
+    Ok(r)
+}
 
-    // -- matched resonances with the final model
+/// The matched resonances with the final model's frequencies, and the
+/// `poor resonance match` note when one is more than 5 % off.
+fn matched_stage(
+    cx: &Context<'_, '_>,
+    model: &dyn MobilityModel,
+    targets: &Targets,
+    outcome: &RematchOutcome,
+    band: (f64, f64),
+    log: &mut Log,
+) -> Vec<MatchedResonance> {
+    let noun = cx.noun;
     let hi = targets
+        .targets
         .iter()
         .map(|t| t.frequency_hz)
         .fold(band.1, f64::max)
         * 1.5;
-    let final_modes = final_model.modes(assign::order_limit(final_model.as_ref(), hi));
+    let final_modes = model.modes(assign::order_limit(model, hi));
     let mut resonances = Vec::new();
-    for ((t, a), eta) in targets.iter().zip(&outcome.assignment).zip(&peak_eta) {
+    for ((t, a), eta) in targets
+        .targets
+        .iter()
+        .zip(&outcome.assignment)
+        .zip(&targets.peak_eta)
+    {
         if let Some(m) = a {
             let key = assign::mode_key(m);
             let model_hz = final_modes
@@ -622,14 +767,14 @@ pub fn fit(
     }) {
         let dev = w.model_hz / w.measured_hz - 1.0;
         if dev.abs() > 0.05 {
-            notes.push(format!(
+            log.notes.push(format!(
                 "poor resonance match: the resonance at {:.2} Hz is assigned to n = {} ({}), which the fitted {noun} has at {:.2} Hz ({:+.1} %); check {} and the given {noun} parameters",
                 w.measured_hz,
                 w.order,
                 w.branch,
                 w.model_hz,
                 100.0 * dev,
-                if options.orders.is_some() {
+                if cx.options.orders.is_some() {
                     "the orders given with --orders"
                 } else {
                     "the assignment (--orders)"
@@ -637,10 +782,73 @@ pub fn fit(
             ));
         }
     }
+    resonances
+}
 
-    let residuals = mobility.as_ref().and_then(|y| {
+/// Fit a circumferential model `spec` to a mobility `frf` (any quantity) or to
+/// `options.resonances_hz` (steps in the module documentation).
+pub fn fit(
+    spec: Circumferential<'_>,
+    frf: Option<&Frf>,
+    options: &FitOptions,
+) -> Result<FitOutcome> {
+    let Circumferential {
+        kind,
+        noun,
+        given,
+        notes,
+        tyre_step,
+        default_band_hz,
+        validity_hi_hz,
+        start_label,
+        refine_lines,
+        build,
+    } = spec;
+    let free: Vec<String> = options
+        .free
+        .clone()
+        .unwrap_or_else(|| vec![KR_N_M2.into(), KTHETA_N_M2.into()]);
+    crate::params::check_free(&free, kind)?;
+    let mut log = Log {
+        notes,
+        steps: vec![tyre_step],
+    };
+    if given.get(ROTATION_RAD_S).is_some_and(|w| *w != 0.0) {
+        log.notes
+            .push("rotation_rad_s ≠ 0: the closed-form start assumes a ring at rest".into());
+    }
+    let cx = Context {
+        kind,
+        noun,
+        given: &given,
+        start_label,
+        build,
+        free: &free,
+        options,
+    };
+
+    let data = data_stage(&cx, frf, default_band_hz, validity_hi_hz, &mut log)?;
+    let targets = targets_stage(&cx, &data, &mut log)?;
+    let starts = starts_stage(&cx, &targets.targets, &mut log)?;
+    let estimate = resonance_stage(&cx, &starts, &targets, &data, &mut log)?;
+    let start = loss_factor_stage(&cx, &estimate, &targets, &data, &mut log)?;
+    // The estimate before refinement: the resonance solution with the
+    // half-power loss factors the refinement starts from.
+    let estimate_params = start.0.parameters();
+    let refined = refinement_stage(&cx, &estimate, start, &data, refine_lines, &mut log)?;
+    let band = data.band_hz;
+    let resonances = matched_stage(
+        &cx,
+        refined.model.as_ref(),
+        &targets,
+        &estimate.outcome,
+        band,
+        &mut log,
+    );
+
+    let residuals = data.mobility.as_ref().and_then(|y| {
         let yb = y.band(band.0, band.1).ok()?;
-        let model_y = final_model.mobility(yb.frequency_hz());
+        let model_y = refined.model.mobility(yb.frequency_hz());
         Some(residuals::compute(
             yb.frequency_hz(),
             yb.values(),
@@ -648,7 +856,8 @@ pub fn fit(
             band,
         ))
     });
-    if let (Some(r), Some(s)) = (&residuals, &search_summary) {
+    let mut notes = log.notes;
+    if let (Some(r), Some(s)) = (&residuals, &refined.search) {
         notes.extend(search::stage::suspect_note(r.rms_db, s.noise_floor_db));
     }
     if frf.is_some() && options.resonances_hz.is_some() {
@@ -657,20 +866,20 @@ pub fn fit(
     Ok(FitOutcome {
         given: Vec::new(),
         model: kind,
-        parameters: final_model.parameters(),
-        free: all_free,
-        std_error,
-        condition_number: condition,
-        undetermined,
+        parameters: refined.model.parameters(),
+        free: refined.free,
+        std_error: refined.std_error,
+        condition_number: refined.condition_number,
+        undetermined: refined.undetermined,
         resonances,
         estimate: Some(NamedEstimate {
             name: "resonance_estimate".into(),
             parameters: estimate_params,
         }),
         residuals,
-        convergence,
-        steps,
+        convergence: refined.convergence,
+        steps: log.steps,
         notes,
-        search: search_summary,
+        search: refined.search,
     })
 }
