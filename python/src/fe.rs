@@ -6,7 +6,7 @@ use std::time::Duration;
 use numpy::{AllowTypeChange, PyArrayLike1};
 use pyo3::prelude::*;
 
-use tyrefit::fe::{config::compute, Cancel, FeConfig, Method, Solver};
+use tyrefit::fe::{config::compute_with, Cancel, FeConfig, Method, PrestressMethod, Solver};
 use tyrefit::frf::{parse_grid, FrfMetadata, Quantity};
 
 use crate::frf::{floats, Frf};
@@ -54,11 +54,19 @@ pub fn interruptible<T: Send>(
     })
 }
 
-/// `fe(tyre, *, method="periodic", frequency_hz="20:2000:4", …)`.
+/// The finite-element radial mobility of a tyre, as `tyrefit fe`:
+/// `frequency_hz` a grid `"LO:HI:STEP"` (default `"20:2000:4"`) or an
+/// array; `receiver=True` gives the `[fe] receiver`'s transfer mobility
+/// instead of the driving point's. About the inflated state at
+/// `pressure_pa` (default `[fe] pressure_pa`, else `[rig]
+/// pressure_pa`, else 0 = unstressed) computed `linear` or
+/// `nonlinear` (default `[fe] prestress`, else nonlinear;
+/// docs/prestress.md §5.1). The GIL is released; Ctrl-C stops the run
+/// between frequency lines (KeyboardInterrupt).
 #[pyfunction]
 #[pyo3(signature = (
     tyre, *, method = "periodic", frequency_hz = None, sectors = None, patch_radius_m = None,
-    grooved = false, solver = None, receiver = false
+    grooved = false, solver = None, receiver = false, pressure_pa = None, prestress = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn fe(
@@ -71,6 +79,8 @@ pub fn fe(
     grooved: bool,
     solver: Option<&str>,
     receiver: bool,
+    pressure_pa: Option<f64>,
+    prestress: Option<&str>,
 ) -> PyResult<Frf> {
     let method = match method.trim().to_ascii_lowercase().as_str() {
         "periodic" => Method::Periodic,
@@ -105,6 +115,21 @@ pub fn fe(
             }
         };
     }
+    if let Some(p) = pressure_pa {
+        if !(p.is_finite() && p >= 0.0) {
+            return Err(error_msg(format!(
+                "pressure_pa {p}: must be ≥ 0 Pa (gauge pressure)"
+            )));
+        }
+        config.pressure_pa = p;
+        config.pressure_source = "pressure_pa".into();
+    }
+    if let Some(m) = prestress {
+        let name = m.trim().to_ascii_lowercase();
+        config.prestress.method = PrestressMethod::from_name(&name).ok_or_else(|| {
+            error_msg(format!("prestress `{name}`: expected linear or nonlinear"))
+        })?;
+    }
     if receiver && config.receiver.is_none() {
         return Err(error_msg(
             "receiver: the tyre description has no receiver ([fe] receiver_theta_rad, receiver_z_m)",
@@ -130,7 +155,9 @@ pub fn fe(
     let (frf, mesh_notes) = interruptible(py, &cancel, || {
         let (mesh, notes) = config.mesh_with_notes(grooved)?;
         let started = std::time::Instant::now();
-        let resp = compute(&config, &mesh, method, &freqs)?;
+        let state = config.prestress_state(&mesh)?;
+        let prestress_seconds = started.elapsed().as_secs_f64();
+        let resp = compute_with(&config, &mesh, method, &freqs, state.as_ref())?;
         let seconds = started.elapsed().as_secs_f64();
         let (_, mass) = mesh.area_and_ring_mass();
         let which = usize::from(receiver);
@@ -154,9 +181,20 @@ pub fn fe(
             ("nodes_2d", mesh.node_count().to_string()),
             ("tyre_mass_kg", format!("{mass:.4}")),
             ("patch_radius_m", config.patch_radius_m.to_string()),
+            ("pressure_pa", config.pressure_pa.to_string()),
+            ("pressure_source", config.pressure_source.clone()),
+            (
+                "prestress",
+                state
+                    .as_ref()
+                    .map_or_else(|| "none (0 Pa)".to_string(), |s| s.describe()),
+            ),
             ("harmonics_summed", resp.harmonics.to_string()),
             ("compute_seconds", format!("{seconds:.2}")),
         ];
+        if state.is_some() {
+            labels.push(("prestress_seconds", format!("{prestress_seconds:.2}")));
+        }
         if let Some(t) = &tyre_label {
             labels.push(("tyre", t.clone()));
         }
@@ -171,6 +209,11 @@ pub fn fe(
         Ok((frf, notes))
     })?;
     let mut frf = frf;
+    if prestress.is_some() && config.pressure_pa == 0.0 {
+        frf.metadata_mut()
+            .warnings
+            .push("prestress has no effect at 0 Pa (no pre-stress)".into());
+    }
     if !defaults.is_empty() {
         frf.metadata_mut().warnings.push(format!(
             "not given, the FE section uses the built-in values {}",

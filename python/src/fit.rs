@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use tyrefit::error::Error;
 use tyrefit::frf::{parse_band, parse_band_named};
+use tyrefit::identify::search::SearchOptions;
 use tyrefit::identify::{
     parse_free, parse_orders, parse_resonance_list, FitOptions, FitOutcome, NamedEstimate,
 };
@@ -64,6 +65,8 @@ pub fn fit_options(
     bx_by_ratio: f64,
     prominence_db: f64,
     radial_share_threshold: f64,
+    search: SearchOptions,
+    receiver_theta_rad: Option<f64>,
 ) -> PyResult<FitOptions> {
     let text = |o: Option<&Bound<'_, PyAny>>, sep: &str, name: &str| -> PyResult<Option<String>> {
         o.filter(|o| !o.is_none())
@@ -95,35 +98,55 @@ pub fn fit_options(
         bx_by_ratio,
         prominence_db,
         radial_share_threshold,
+        search,
+        receiver_theta_rad,
         ..FitOptions::default()
     };
     options.check().map_err(error)?;
     Ok(options)
 }
 
-/// The global-search options (`starts`, `seed`, `ambiguity_db`): the hook for
-/// the library's global stage (issue 10), which this build does not have yet.
+/// The global stage's options (`starts`, `seed`, `ambiguity_db`; None: the
+/// command line's defaults), checked as `tyrefit fit` checks `--starts`,
+/// `--seed` and `--ambiguity-db` (docs/identification.md).
 pub fn search_options(
     starts: Option<usize>,
     seed: Option<u64>,
     ambiguity_db: Option<f64>,
-) -> PyResult<()> {
-    if starts.is_some() || seed.is_some() || ambiguity_db.is_some() {
-        return Err(error_msg(
-            "starts, seed, ambiguity_db: the global search is not in this build of tyrefit",
-        ));
-    }
-    Ok(())
+) -> PyResult<SearchOptions> {
+    let defaults = SearchOptions::default();
+    let options = SearchOptions {
+        starts: starts.unwrap_or(defaults.starts),
+        seed: seed.unwrap_or(defaults.seed),
+        ambiguity_db: ambiguity_db.unwrap_or(defaults.ambiguity_db),
+    };
+    options.validate().map_err(error)?;
+    Ok(options)
 }
 
-/// `fit(model, data=None, tyre=None, *, band=None, …)`.
+/// Identify a model's parameters, as `tyrefit fit`; one model gives a
+/// :class:`FitResult`, `"all"` or a list a :class:`FitCollection`.
+///
+/// `data`: a CSV/UFF file (`dataset`, `quantity`, `unit` as
+/// `load`) or an :class:`Frf`; or `resonances=[114, (137, 2), …]`
+/// (natural frequencies, optionally with their order) instead. `tyre`: a
+/// tyre file or a dict of its sections (needed by all but the SDOF).
+/// Options as the command line's flags: `band` (`(20, 400)` or
+/// `"20:400"`), `free`, `orders`, `refine` (False: `--no-refine`),
+/// `high_band`, `bx_by_ratio`, `prominence_db`,
+/// `radial_share_threshold`; the global stage's `starts` (default 32),
+/// `seed` (1) and `ambiguity_db` (0.1); `receiver_theta_rad` (the
+/// response's angle from the drive, 0 for the driving point; default what
+/// the data file says, else the tyre's `[rig] receiver_theta_rad`);
+/// `pressure_bar` sets the tyre's inflation pressure as `tyrefit batch`
+/// does. The GIL is released during the fit.
 #[pyfunction]
 #[pyo3(signature = (
     model, data = None, tyre = None, *, band = None, free = None, orders = None,
     refine = true, resonances = None, high_band = None, bx_by_ratio = 2.0,
     prominence_db = 1.0, radial_share_threshold = 0.3, dataset = None,
     quantity = None, unit = None, pressure_bar = None, starts = None, seed = None,
-    ambiguity_db = None
+    ambiguity_db = None, receiver_theta_rad = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit(
@@ -147,6 +170,7 @@ pub fn fit(
     starts: Option<usize>,
     seed: Option<u64>,
     ambiguity_db: Option<f64>,
+    receiver_theta_rad: Option<f64>,
 ) -> PyResult<Py<PyAny>> {
     let models = models(model)?;
     let options = fit_options(
@@ -158,8 +182,9 @@ pub fn fit(
         bx_by_ratio,
         prominence_db,
         radial_share_threshold,
+        search_options(starts, seed, ambiguity_db)?,
+        receiver_theta_rad,
     )?;
-    search_options(starts, seed, ambiguity_db)?;
     let tyre_given = tyre.is_some_and(|t| !t.is_none());
     let mut tyre = convert::tyre(tyre)?;
     if let Some(p) = pressure_bar {
@@ -404,13 +429,39 @@ impl FitResult {
     }
 
     /// How each parameter was obtained: `fitted`, `fitted, σ > 100 %`,
-    /// `from step`, `undetermined`, `given`, `derived` or `held`.
+    /// `from step`, `undetermined`, `ambiguous` (see `ambiguous` and
+    /// `search`), `given`, `derived` or `held` (as the command line's table).
     #[getter]
     fn status(&self) -> std::collections::BTreeMap<String, &'static str> {
         let o = self.outcome();
         o.parameters
             .keys()
             .map(|k| (k.clone(), o.parameter_status(k)))
+            .collect()
+    }
+
+    /// The global stage's record (the `search` block of `fit.json`): starts,
+    /// seed, ambiguity_db, named_starts, scored, refined, polished,
+    /// best_start, the distinct minima best first (rms_db, cost, parameters,
+    /// starts, from, converged), ambiguous (key, range, minima), at_bound
+    /// (key, value, bound) and noise_floor_db; None when no whole-curve stage
+    /// ran (e.g. `refine=False`, or a fit to natural frequencies).
+    #[getter]
+    fn search<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        convert::to_py(py, &self.outcome().search)
+    }
+
+    /// The parameters the global search found ambiguous (another minimum
+    /// within `ambiguity_db` dB rms of the best puts them more than 10 %
+    /// away), by key, with the range `(low, high)` of their values among the
+    /// equally good minima, SI; empty when there are none.
+    #[getter]
+    fn ambiguous(&self) -> std::collections::BTreeMap<String, (f64, f64)> {
+        self.outcome()
+            .search
+            .iter()
+            .flat_map(|s| s.ambiguous.iter())
+            .map(|a| (a.key.clone(), a.range))
             .collect()
     }
 

@@ -184,7 +184,10 @@ impl Frf {
     }
 }
 
-/// `load(path, quantity=None, unit=None, dataset=None)`.
+/// Read a CSV/delimited-text or UFF58 file (format from the content) as
+/// `tyrefit inspect` understands it; `quantity`/`unit` for a file
+/// that does not say (or to override it, with a warning); `dataset` the
+/// 0-based UFF dataset (default: the only FRF).
 #[pyfunction]
 #[pyo3(signature = (path, quantity = None, unit = None, dataset = None))]
 pub fn load(
@@ -219,7 +222,8 @@ pub fn is_uff_output(path: &Path) -> PyResult<bool> {
     }
 }
 
-/// `write(frf, path)`: canonical CSV or UFF58 by the extension, atomically.
+/// Write canonical CSV (`.csv`, `.txt`) or UFF58 ASCII (`.uff`,
+/// `.unv`) by the extension, atomically (as `tyrefit convert`).
 #[pyfunction]
 pub fn write(py: Python<'_>, frf: PyRef<'_, Frf>, path: PathBuf) -> PyResult<()> {
     let uff = is_uff_output(&path)?;

@@ -19,6 +19,7 @@ mod convert;
 mod fe;
 mod fit;
 mod frf;
+mod poles;
 mod tools;
 
 create_exception!(
@@ -71,6 +72,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<frf::Frf>()?;
     m.add_class::<fit::FitResult>()?;
     m.add_class::<fit::FitCollection>()?;
+    m.add_class::<poles::Poles>()?;
     m.add_function(wrap_pyfunction!(frf::load, m)?)?;
     m.add_function(wrap_pyfunction!(frf::write, m)?)?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
@@ -80,6 +82,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tools::batch, m)?)?;
     m.add_function(wrap_pyfunction!(tools::summarize, m)?)?;
     m.add_function(wrap_pyfunction!(fe::fe, m)?)?;
+    m.add_function(wrap_pyfunction!(poles::poles, m)?)?;
     m.add_function(wrap_pyfunction!(tools::pressure_from_name, m)?)?;
     Ok(())
 }

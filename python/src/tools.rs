@@ -15,7 +15,7 @@ use tyrefit::io::LoadOptions;
 use tyrefit::model::timoshenko::{fd_nodes_problem, Method};
 use tyrefit::model::{build_model, ModelKind, ModelOptions, Parameters};
 
-use crate::fit::{fit_options, FitResult};
+use crate::fit::{fit_options, search_options, FitResult};
 use crate::frf::{floats, frf_or_path};
 use crate::{convert, detached, error, error_msg};
 
@@ -101,11 +101,46 @@ fn model_options(
     Ok(options)
 }
 
-/// `simulate(model, parameters, frequency_hz, *, quantity="mobility", …)`.
+/// Put the receiver `theta` rad from the drive, as `tyrefit simulate
+/// --receiver-theta-rad` does: the ring's and beam's `receiver_theta_rad`,
+/// the plate's `x_m = x0_m + θ lx_m/2π` (docs/ring.md, docs/plate.md).
+fn place_receiver(kind: ModelKind, params: &mut Parameters, theta: f64) -> PyResult<()> {
+    use tyrefit::params::keys::{LX_M, RECEIVER_THETA_RAD, X0_M, X_M};
+    if !theta.is_finite() {
+        return Err(error_msg(format!(
+            "receiver_theta_rad {theta}: expected a finite angle in rad"
+        )));
+    }
+    match kind {
+        ModelKind::Ring | ModelKind::Timoshenko => {
+            params.insert(RECEIVER_THETA_RAD.into(), theta);
+        }
+        ModelKind::Plate => {
+            let lx = params.get(LX_M).copied().ok_or_else(|| {
+                error_msg("receiver_theta_rad: the plate has no lx_m to place the receiver on")
+            })?;
+            let x0 = params.get(X0_M).copied().unwrap_or(0.0);
+            params.insert(X_M.into(), x0 + theta * lx / (2.0 * std::f64::consts::PI));
+        }
+        ModelKind::Sdof => {
+            return Err(error_msg(
+                "receiver_theta_rad: the sdof model has no receiver position",
+            ))
+        }
+    }
+    Ok(())
+}
+
+/// A model's mobility (or accelerance, receptance) at `frequency_hz`
+/// (complex128, same shape), as `tyrefit simulate`: `parameters` a dict
+/// (SI, by key; give `model`) or a :class:`FitResult` (`model` may be
+/// None). `method`/`nodes`: the Timoshenko beam's `fd`/`fd-exact`
+/// finite-difference forms; `receiver_theta_rad` moves the receiver that
+/// many rad from the drive (ring, beam; the plate's `x_m`).
 #[pyfunction]
 #[pyo3(signature = (
     model, parameters, frequency_hz, *, quantity = "mobility", max_harmonic = None,
-    tolerance = None, method = "harmonic", nodes = 360
+    tolerance = None, method = "harmonic", nodes = 360, receiver_theta_rad = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
@@ -118,8 +153,12 @@ pub fn simulate<'py>(
     tolerance: Option<f64>,
     method: &str,
     nodes: usize,
+    receiver_theta_rad: Option<f64>,
 ) -> PyResult<Bound<'py, PyArray1<Complex64>>> {
-    let (kind, params) = model_parameters(model, parameters)?;
+    let (kind, mut params) = model_parameters(model, parameters)?;
+    if let Some(theta) = receiver_theta_rad {
+        place_receiver(kind, &mut params, theta)?;
+    }
     let options = model_options(kind, method, nodes, max_harmonic, tolerance, true)?;
     let q = crate::frf::quantity(quantity)?;
     let f = floats(&frequency_hz);
@@ -154,7 +193,10 @@ pub fn simulate<'py>(
     Ok(PyArray1::from_vec(py, out))
 }
 
-/// `modes(model, parameters, *, max_order=10, max_lateral_order=None, …)`.
+/// Natural frequencies (dicts: order, lateral_order, branch,
+/// frequency_hz, radial_share, loss_factor) up to circumferential order
+/// `max_order` (the plate's lateral orders up to `max_lateral_order`),
+/// as `tyrefit modes --json`.
 #[pyfunction]
 #[pyo3(signature = (
     model, parameters, *, max_order = 10, max_lateral_order = None,
@@ -199,7 +241,9 @@ pub fn modes<'py>(
     convert::to_py(py, &modes)
 }
 
-/// `resonances(frf, *, band=None, prominence_db=1.0)`: the peaks of |value|.
+/// The peaks of |Y| (dicts: frequency_hz, level_db, loss_factor (the
+/// half-power one, or None), prominence_db, bandwidth_lines), as
+/// `tyrefit resonances --json`.
 #[pyfunction]
 #[pyo3(signature = (frf, *, band = None, prominence_db = 1.0))]
 pub fn resonances<'py>(
@@ -225,12 +269,16 @@ pub fn resonances<'py>(
     convert::to_py(py, &peaks)
 }
 
-/// `batch(model, files_or_manifest, tyre, *, out=None, …)`: the summary.
+/// Fit one model to a series of files in parallel, as `tyrefit batch`:
+/// the `tyrefit.summary/1` document (schema, model, tyre, failed, rows,
+/// trends) as a dict; with `out` the reports, summary.csv/json,
+/// trend.svg and index.html are written there. `progress(done, total)`
+/// is called as files finish. The GIL is released meanwhile.
 #[pyfunction]
 #[pyo3(signature = (
     model, files_or_manifest, tyre, *, out = None, band = None, free = None, orders = None,
     refine = true, prominence_db = 1.0, radial_share_threshold = 0.3, quantity = None,
-    unit = None, progress = None
+    unit = None, progress = None, starts = None, seed = None, ambiguity_db = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn batch<'py>(
@@ -248,6 +296,9 @@ pub fn batch<'py>(
     quantity: Option<&str>,
     unit: Option<String>,
     progress: Option<Py<PyAny>>,
+    starts: Option<usize>,
+    seed: Option<u64>,
+    ambiguity_db: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let kind: ModelKind = model.parse().map_err(error)?;
     let fit = fit_options(
@@ -259,6 +310,8 @@ pub fn batch<'py>(
         2.0,
         prominence_db,
         radial_share_threshold,
+        search_options(starts, seed, ambiguity_db)?,
+        None,
     )?;
     let (manifest, files) = if files_or_manifest.is_instance_of::<PyString>()
         || files_or_manifest.hasattr("__fspath__")?
@@ -321,7 +374,10 @@ pub fn batch<'py>(
     convert::to_py(py, &summary)
 }
 
-/// `summarize(results, *, model=None, labels=None, files=None, pressures_bar=None, tyre=None, out=None)`.
+/// Gather fits (e.g. from Dask tasks) into the batch summary
+/// (`tyrefit.summary/1`, with trends against pressure); an exception in
+/// `results` is a failed row with its message. `out`: write
+/// summary.csv/json, trend.svg and index.html there.
 #[pyfunction]
 #[pyo3(signature = (
     results, *, model = None, labels = None, files = None, pressures_bar = None,
@@ -439,8 +495,8 @@ pub fn summarize<'py>(
     convert::to_py(py, &summary)
 }
 
-/// `pressure_from_name(name)`: the pressure in bar a file name carries
-/// (`tyre_2.0bar.csv` → 2.0), as `tyrefit batch` reads it, or None.
+/// The pressure in bar a file name carries (`tyre_2.0bar.csv` → 2.0),
+/// as `tyrefit batch` reads it, or None.
 #[pyfunction]
 pub fn pressure_from_name(name: &str) -> Option<f64> {
     libbatch::pressure_from_name(name)

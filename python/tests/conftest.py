@@ -2,6 +2,7 @@
 paths in documents are the command line's) and the tyrefit command-line
 binary built by `cargo test --release` (or `TYREFIT_BIN`)."""
 
+import importlib
 import os
 import pathlib
 import subprocess
@@ -32,3 +33,12 @@ def cli():
         return p
 
     return run
+
+
+def need(module):
+    """Import an optional test dependency (pyuff, distributed, matplotlib):
+    skip the test module when it is missing, except under CI
+    (TYREFIT_CI=1, set by .ci/run), where a missing install step fails."""
+    if os.environ.get("TYREFIT_CI"):
+        return importlib.import_module(module)
+    return pytest.importorskip(module)

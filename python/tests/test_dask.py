@@ -5,8 +5,9 @@ import pytest
 
 import tyrefit
 import tyrefit.distributed as td
+from conftest import need
 
-distributed = pytest.importorskip("distributed")
+distributed = need("distributed")
 
 from test_fe_batch import COARSE  # noqa: E402
 

@@ -75,11 +75,25 @@ def test_bad_options_name_the_option():
         tyrefit.fit("ring", RING, tyre=TYRE, bnd=(20, 400))
 
 
-def test_global_search_hook_says_it_is_missing():
-    # the global search (starts, seed, ambiguity_db) is on its own branch:
-    # until the library has it, asking for it is an error, never ignored
-    with pytest.raises(tyrefit.TyrefitError, match="global search is not in this build"):
-        tyrefit.fit("ring", RING, tyre=TYRE, starts=16)
+def test_bad_search_option_same_message_as_cli(cli):
+    msg = cli_error(cli, "fit", "--model", "ring", "--tyre", TYRE, RING, "--ambiguity-db", "-1")
+    with pytest.raises(tyrefit.TyrefitError) as e:
+        tyrefit.fit("ring", RING, tyre=TYRE, ambiguity_db=-1.0)
+    # the option by its keyword, as the command line by its flag
+    assert "ambiguity_db" in str(e.value) and "--ambiguity-db" in msg
+
+
+def test_no_panic_reaches_python():
+    # odd, huge or empty inputs are errors, never a Rust panic (which would
+    # raise pyo3's PanicException, not a TyrefitError)
+    with pytest.raises(tyrefit.TyrefitError):
+        tyrefit.simulate("ring", {"radius_m": 0.3}, [100.0])
+    with pytest.raises(tyrefit.TyrefitError):
+        tyrefit.modes("plate", {}, max_order=3)
+    with pytest.raises(tyrefit.TyrefitError):
+        tyrefit.fit("sdof", tyrefit.Frf([1.0, 2.0], [1.0, 1.0]))
+    with pytest.raises(tyrefit.TyrefitError):
+        tyrefit.resonances(tyrefit.Frf([1.0, 2.0, 3.0], [0.0, 0.0, 0.0]))
 
 
 def test_too_few_resonances_message(cli):

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 import tyrefit
-from conftest import RING, TYRE
+from conftest import RING, TYRE, need
 
-pyuff = pytest.importorskip("pyuff")
+pyuff = need("pyuff")
 
 
 def frf_from_pyuff(path, quantity="mobility"):

@@ -11,6 +11,9 @@ Ctrl-C stops an FE run between frequency lines.
 >>> r = tyrefit.fit("ring", y, tyre="measurements/165-70R13.toml")
 >>> r.parameters["kr_n_m2"]                                  # doctest: +SKIP
 
+Modes as poles of one or more FRFs (LSCF, stabilisation, LSFD):
+:func:`tyrefit.poles`.
+
 Many fits or FE runs over Dask: :func:`tyrefit.distributed.fit_many` and
 :func:`tyrefit.distributed.fe_many` (one task per fit or FE run, gathered
 into the batch summary with :func:`summarize`).
@@ -20,6 +23,7 @@ from ._native import (
     FitCollection,
     FitResult,
     Frf,
+    Poles,
     TyrefitError,
     __version__,
     batch,
@@ -27,6 +31,7 @@ from ._native import (
     fit,
     load,
     modes,
+    poles,
     pressure_from_name,
     resonances,
     simulate,
@@ -38,6 +43,7 @@ __all__ = [
     "FitCollection",
     "FitResult",
     "Frf",
+    "Poles",
     "TyrefitError",
     "__version__",
     "batch",
@@ -45,6 +51,7 @@ __all__ = [
     "fit",
     "load",
     "modes",
+    "poles",
     "pressure_from_name",
     "resonances",
     "simulate",
