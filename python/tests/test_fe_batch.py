@@ -54,7 +54,11 @@ def test_fe_rejects_a_bad_grid_before_solving():
 
 def test_ctrl_c_stops_an_fe_run_between_lines():
     # a full-model sweep of 20 000 lines (one sparse LU of the whole ring per
-    # line: minutes); Ctrl-C after 1 s must stop it within a few lines
+    # line); Ctrl-C after 1 s must stop it within a few lines. The time of one
+    # line is measured first, so the bound holds on a loaded machine too
+    t0 = time.perf_counter()
+    tyrefit.fe(COARSE, method="full", frequency_hz=[100.0])
+    line = time.perf_counter() - t0
     timer = threading.Timer(1.0, _thread.interrupt_main)
     t0 = time.perf_counter()
     timer.start()
@@ -62,7 +66,8 @@ def test_ctrl_c_stops_an_fe_run_between_lines():
         tyrefit.fe(COARSE, method="full", frequency_hz="1:20000:1")
     elapsed = time.perf_counter() - t0
     timer.cancel()
-    assert elapsed < 5.0, elapsed
+    # the set-up and the line in progress finish, no more
+    assert elapsed < 1.0 + 2.5 * line, (elapsed, line)
     # the next run is not cancelled
     y = tyrefit.fe(COARSE, method="harmonic", frequency_hz=[100.0, 200.0])
     assert len(y) == 2
