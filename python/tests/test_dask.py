@@ -60,3 +60,27 @@ def test_fe_variants_over_dask(client):
         np.testing.assert_array_equal(y.values, tyrefit.fe(t, method="harmonic", frequency_hz=grid).values)
     # stiffer rubber, higher first resonance: the mobility at 100 Hz (below it) falls
     assert abs(frfs[0].values[0]) > abs(frfs[2].values[0])
+
+
+def test_fe_design_study_gathered_into_the_summary(client):
+    # one FE run per inflation pressure, one SDOF fit per FE mobility (each
+    # its own task), gathered into the batch summary with the trend
+    pressures = [1.0, 2.0, 3.0]
+    grid = "20:400:2"
+    broken = dict(COARSE, material=dict(COARSE["material"], poisson=0.7))  # no such rubber
+    s = td.fe_fit_many(client, "sdof", [COARSE] * 3 + [broken], labels=["1 bar", "2 bar", "3 bar", "bad"],
+                       pressures_bar=pressures + [2.0],
+                       fe=dict(method="harmonic", frequency_hz=grid, prestress="linear"))
+    assert s["schema"] == "tyrefit.summary/1" and s["failed"] == 1
+    assert [r["label"] for r in s["rows"]] == ["1 bar", "2 bar", "3 bar", "bad"]
+    assert s["rows"][3]["status"] == "failed" and "poisson" in s["rows"][3]["error"]
+    # each row is the fit of that FE run, computed here
+    for p, row in zip(pressures, s["rows"]):
+        y = tyrefit.fe(COARSE, method="harmonic", frequency_hz=grid, pressure_pa=p * 1e5, prestress="linear")
+        assert row["parameters"] == tyrefit.fit("sdof", y, pressure_bar=p).parameters
+        assert row["pressure_bar"] == p
+    # inflation stiffens the tyre: the SDOF stiffness rises with pressure
+    k = [r["parameters"]["stiffness_n_m"] for r in s["rows"][:3]]
+    assert k[0] < k[1] < k[2]
+    trend = next(t for t in s["trends"] if t["parameter"] == "stiffness_n_m")
+    assert trend["slope_per_bar"] > 0 and trend["points"] == 3

@@ -1,7 +1,8 @@
 """Many fits or FE runs over Dask (``dask.distributed``).
 
-Each task is one fit (:func:`fit_many`) or one FE run (:func:`fe_many`); the
-fits are gathered into the batch summary form (``tyrefit.summary/1``, the
+Each task is one fit (:func:`fit_many`) or one FE run (:func:`fe_many`;
+:func:`fe_fit_many` chains an FE run and a fit of its mobility per design
+variant); the fits are gathered into the batch summary form (``tyrefit.summary/1``, the
 rows ``tyrefit.batch`` returns) with :func:`tyrefit.summarize`. The same code
 runs on a ``LocalCluster`` or on any cluster scheduler: only the ``Client``
 changes. Results travel between processes by pickling (``Frf`` and
@@ -27,7 +28,10 @@ from ._native import FitResult, Frf, TyrefitError, fe, fit, pressure_from_name, 
 def fit_task(model: str, data: Any, tyre: Any = None, options: Optional[Mapping[str, Any]] = None):
     """One fit, for a task: the :class:`FitResult`, or the :class:`TyrefitError`
     (returned, not raised, so that one bad file becomes a failed row of the
-    summary and the others finish, as in ``tyrefit batch``)."""
+    summary and the others finish, as in ``tyrefit batch``). ``data`` that
+    is itself an error (a failed FE run's) is passed on."""
+    if isinstance(data, BaseException):
+        return data
     try:
         return fit(model, data, tyre, **dict(options or {}))
     except TyrefitError as e:
@@ -95,6 +99,65 @@ def _name(d: Any) -> str:
     return str(d)
 
 
+def fe_fit_many(
+    client: Any,
+    model: str,
+    tyres: Sequence[Any],
+    tyre: Any = None,
+    *,
+    labels: Optional[Sequence[str]] = None,
+    pressures_bar: Optional[Sequence[Optional[float]]] = None,
+    fe: Optional[Mapping[str, Any]] = None,
+    out: Optional[str] = None,
+    **options: Any,
+) -> dict:
+    """A design study: one FE run per tyre description (``tyres``, e.g. one
+    per inflation pressure or material), then ``model`` fitted to each FE
+    mobility, gathered into the batch summary (``tyrefit.summary/1``, with
+    the trends against ``pressures_bar``). Every FE run and every fit is
+    its own Dask task; a fit task takes its FE run's future, so the FE
+    results stay on the workers and only the fits come back. ``fe`` are the
+    options of :func:`tyrefit.fe` (shared), ``options`` those of
+    :func:`tyrefit.fit`; ``tyre`` is the fit's tyre description (None for
+    the SDOF). With ``pressures_bar``, each fit's tyre is set to its
+    pressure (as ``tyrefit batch`` does) and each FE run gets
+    ``pressure_pa`` (its inflated state) unless ``fe`` gives one.
+    """
+    n = len(tyres)
+    for name, given in [("labels", labels), ("pressures_bar", pressures_bar)]:
+        if given is not None and len(given) != n:
+            raise TyrefitError(f"{name}: {len(given)} values for {n} tyres")
+    pressures = list(pressures_bar) if pressures_bar is not None else [None] * n
+    fe_options = []
+    fit_options = []
+    for p in pressures:
+        o = dict(fe or {})
+        if p is not None and "pressure_pa" not in o:
+            o["pressure_pa"] = p * 1e5
+        fe_options.append(o)
+        fit_options.append(dict(options, pressure_bar=p) if p is not None else dict(options))
+    frfs = client.map(fe_task_or_error, list(tyres), fe_options, pure=False)
+    fits = client.map(fit_task, [model] * n, frfs, [tyre] * n, fit_options, pure=False)
+    results = client.gather(fits)
+    return summarize(
+        results,
+        model=model,
+        labels=list(labels) if labels is not None else [f"variant {i + 1}" for i in range(n)],
+        files=[""] * n,
+        pressures_bar=pressures,
+        tyre=tyre if isinstance(tyre, str) else None,
+        out=out,
+    )
+
+
+def fe_task_or_error(tyre: Any, options: Optional[Mapping[str, Any]] = None):
+    """One FE run for a task, its :class:`TyrefitError` returned rather than raised."""
+    try:
+        return fe_task(tyre, options)
+    except TyrefitError as e:
+        return e
+
+
 def fe_many(client: Any, tyres: Sequence[Any], **options: Any) -> list:
     """One FE run per tyre description (a design study), one Dask task each:
     the :class:`Frf` of each, in order. ``options`` are those of
@@ -103,4 +166,4 @@ def fe_many(client: Any, tyres: Sequence[Any], **options: Any) -> list:
     return client.gather(futures)
 
 
-__all__ = ["fit_task", "fe_task", "fit_many", "fe_many", "FitResult"]
+__all__ = ["fit_task", "fe_task", "fit_many", "fe_many", "fe_fit_many", "FitResult"]
