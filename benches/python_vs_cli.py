@@ -60,12 +60,19 @@ def main():
             py_out.write_text(r.to_json() + "\n")
             return time.perf_counter() - t
 
+        def run_start():
+            # the process start-up alone (what the CLI pays and Python does not)
+            t = time.perf_counter()
+            subprocess.run([str(exe), "--version"], check=True, stdout=subprocess.DEVNULL)
+            return time.perf_counter() - t
+
         run_cli(), run_py()  # warm the page cache and the allocator
         if cli_out.read_text() != py_out.read_text():
             sys.exit("the two documents differ: not the same work")
         load0 = os.getloadavg()
-        cli_t, py_t = [], []
+        cli_t, py_t, start_t = [], [], []
         for i in range(args.runs):
+            start_t.append(run_start())
             # alternate which goes first, so neither always follows the other
             if i % 2 == 0:
                 cli_t.append(run_cli())
@@ -74,11 +81,13 @@ def main():
                 py_t.append(run_py())
                 cli_t.append(run_cli())
         load1 = os.getloadavg()
-    c, p = statistics.median(cli_t), statistics.median(py_t)
+    c, p, s0 = statistics.median(cli_t), statistics.median(py_t), statistics.median(start_t)
     print(f"{args.model} fit of {DATA}, {args.runs} runs each, alternating")
     print(f"  command line  median {c * 1e3:8.1f} ms  (min {min(cli_t) * 1e3:.1f}, max {max(cli_t) * 1e3:.1f})")
     print(f"  tyrefit.fit   median {p * 1e3:8.1f} ms  (min {min(py_t) * 1e3:.1f}, max {max(py_t) * 1e3:.1f})")
-    print(f"  Python / CLI = {p / c:.3f} (medians); {min(py_t) / min(cli_t):.3f} (minima)")
+    print(f"  CLI start-up  median {s0 * 1e3:8.1f} ms  (tyrefit --version)")
+    print(f"  Python / CLI = {p / c:.3f} (medians); {min(py_t) / min(cli_t):.3f} (minima); "
+          f"{p / (c - s0):.3f} against the CLI less its start-up")
     print(f"  load average {load0[0]:.2f} before, {load1[0]:.2f} after; {os.cpu_count()} CPUs")
 
 
