@@ -1,5 +1,5 @@
 //! Plate driving-point mobility at 2 000 frequencies (automatic lateral sum,
-//! converged to the default tolerance; SPEC §4).
+//! converged to the default tolerance; docs/plate.md §4).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;

@@ -1,4 +1,4 @@
-//! Timoshenko beam (SPEC §3): exact harmonic mobility at 2 000 frequencies
+//! Timoshenko beam (docs/timoshenko.md §3): exact harmonic mobility at 2 000 frequencies
 //! (automatic truncation with tail correction), and the N = 360 finite-difference
 //! beam by modal superposition including its eigen-decomposition.
 

@@ -1,7 +1,7 @@
 //! Frequency response functions: the data every loader produces and every
 //! model is compared with.
 //!
-//! Conventions (SPEC.md §0): time dependence `exp(+iωt)`, `ω = 2πf`.
+//! Conventions (docs/conventions.md §0): time dependence `exp(+iωt)`, `ω = 2πf`.
 //! Receptance `H = u/F` (m/N), mobility `Y = iωH` (m/(N s)),
 //! accelerance `A = −ω²H = iωY` ((m/s²)/N). Level
 //! `L = 20 log10(|Y| / 1 m/(N s))` in dB re 1 m/(N s).
@@ -343,7 +343,7 @@ impl Frf {
     }
 
     /// Convert exactly to another quantity: each step multiplies or divides by `iω`
-    /// (SPEC §0: `Y = iωH`, `A = iωY`). A 0 Hz line cannot be divided by `iω`;
+    /// (docs/conventions.md §0: `Y = iωH`, `A = iωY`). A 0 Hz line cannot be divided by `iω`;
     /// it is dropped and a warning is recorded.
     pub fn to_quantity(&self, target: Quantity) -> Result<Frf> {
         let k = target.order() - self.quantity.order();

@@ -27,7 +27,7 @@ fn ktheta_at(p_bar: f64) -> f64 {
     5.5e5 + 2.0e5 * p_bar
 }
 
-/// The ring given in the tyre description (SPEC §2 example tyre, no pressure:
+/// The ring given in the tyre description (docs/ring.md §2 example ring, no pressure:
 /// the batch sets it per file).
 fn ring_section() -> &'static str {
     "name = \"synthetic 165/70R13-like ring (tyrefit pressure series)\"\n\

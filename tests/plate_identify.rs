@@ -1,4 +1,4 @@
-//! Plate identification (SPEC §4.1): round trip simulate → fit, the
+//! Plate identification (docs/plate.md §4.1): round trip simulate → fit, the
 //! procedure estimate's known biases, skipped steps, the foundation step.
 
 use num_complex::Complex64;

@@ -1,4 +1,4 @@
-//! Plate model (SPEC §4) and the mass–spring–mass model (Eq. 22): reference
+//! Plate model (docs/plate.md §4) and the mass–spring–mass model (Eq. 22): reference
 //! values, closed form vs double sum, convergence, infinite-plate limit,
 //! reciprocity.
 

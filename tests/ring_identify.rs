@@ -1,4 +1,4 @@
-//! Ring identification (SPEC §2.1): round trips simulate → fit, the closed form as
+//! Ring identification (docs/ring.md §2.1): round trips simulate → fit, the closed form as
 //! oracle, robust mode assignment, the `--resonances` path and honest failures.
 
 use std::f64::consts::PI;

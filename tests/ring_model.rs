@@ -1,4 +1,4 @@
-//! Ring model (SPEC §2): limits and identities that cannot be tuned, and the
+//! Ring model (docs/ring.md §2): limits and identities that cannot be tuned, and the
 //! independent reference values of `tests/reference/ring.json` (copied from the
 //! project's shared reference set) to 1e-6 relative.
 
@@ -182,7 +182,7 @@ fn reversing_rotation_changes_the_transfer_not_the_driving_point() {
     }
 }
 
-/// Bryan's effect (Bryan 1890), a classical result independent of SPEC's algebra: on
+/// Bryan's effect (Bryan 1890), a classical result independent of the algebra of docs/ring.md §2: on
 /// a free, inextensible ring rotating slowly at Ω, the two waves of order n split in
 /// the rotating frame by `ω(n) − ω(−n) = 4nΩ/(n² + 1)` (the pattern precesses against
 /// the rotation at 2Ω/(n² + 1)); n > 0 (travelling towards −θ for Ω > 0, the backward
@@ -599,7 +599,7 @@ fn closed_form_equals_long_sum() {
     assert!(!m.uses_closed_form());
 }
 
-/// Ring properties derived from the shipped tyre file's geometry and material (SPEC §2:
+/// Ring properties derived from the shipped tyre file's geometry and material (docs/ring.md §2:
 /// R = rim radius + sidewall height − h/2, A = b h, I = b h³/12) reproduce its ring section.
 #[test]
 fn ring_from_tyre_geometry_and_material() {

@@ -1,4 +1,4 @@
-//! SDOF model (SPEC §1): closed forms and the identification round trip.
+//! SDOF model (docs/sdof.md §1): closed forms and the identification round trip.
 
 use std::f64::consts::PI;
 

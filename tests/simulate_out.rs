@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use tyrefit::io::{self, LoadOptions};
 use tyrefit::{Frf, Quantity};
 
-/// The SPEC §2 ring.
-const SPEC_RING: &str = r#"{"model":"ring","parameters":{"radius_m":0.275,"width_m":0.165,"mass_per_length_kg_m":1.815,"ea_n":1.32e5,"ei_n_m2":1.1,"pressure_pa":2e5,"kr_n_m2":1.244e6,"ktheta_n_m2":9.455e5,"eta_r":0.05,"eta_theta":0.05,"eta_belt":0.05}}"#;
+/// The example ring of docs/ring.md §2.
+const EXAMPLE_RING: &str = r#"{"model":"ring","parameters":{"radius_m":0.275,"width_m":0.165,"mass_per_length_kg_m":1.815,"ea_n":1.32e5,"ei_n_m2":1.1,"pressure_pa":2e5,"kr_n_m2":1.244e6,"ktheta_n_m2":9.455e5,"eta_r":0.05,"eta_theta":0.05,"eta_belt":0.05}}"#;
 
 fn simulate(params: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
     assert_cmd::Command::cargo_bin("tyrefit")
@@ -30,7 +30,7 @@ fn load(path: &Path) -> Frf {
 fn setup() -> (tempfile::TempDir, PathBuf) {
     let tmp = tempfile::tempdir().unwrap();
     let params = tmp.path().join("spec.json");
-    std::fs::write(&params, SPEC_RING).unwrap();
+    std::fs::write(&params, EXAMPLE_RING).unwrap();
     (tmp, params)
 }
 
@@ -131,7 +131,7 @@ fn tolerance_changes_the_ring_and_is_checked() {
     let params = tmp.path().join("rotating.json");
     std::fs::write(
         &params,
-        SPEC_RING.replace(
+        EXAMPLE_RING.replace(
             "\"eta_belt\":0.05",
             "\"eta_belt\":0.05,\"rotation_rad_s\":30.0",
         ),

@@ -1,5 +1,5 @@
-//! Timoshenko circular beam (SPEC §3): reference values, the shear-rigid
-//! limit (the ring of SPEC §2), FD convergence order, the Nyquist mode, and
+//! Timoshenko circular beam (docs/timoshenko.md §3): reference values, the shear-rigid
+//! limit (the ring of docs/ring.md §2), FD convergence order, the Nyquist mode, and
 //! agreement of the FD solution methods.
 
 use std::f64::consts::PI;
@@ -107,7 +107,7 @@ fn automatic_truncation_matches_the_extrapolated_infinite_sum() {
     assert!(auto.truncation_order(&f).iter().all(|&n| n < 400));
 }
 
-/// SPEC §2 ring receptance, written out here independently:
+/// docs/ring.md §2 ring receptance, written out here independently:
 /// H = 1/(2πRρA) Σ (d2 − ω²)/[(d3 − ω²)(d2 − ω²) − d1²], loss factors on kr, kθ and the belt terms.
 fn ring_receptance(p: &Parameters, f: f64, nmax: i64) -> Complex64 {
     let g = |k: &str| p.get(k).copied().unwrap_or(0.0);
@@ -195,7 +195,7 @@ fn shear_rigid_modes_are_the_ring_modes_of_spec_2() {
             .unwrap()
             .clone()
     };
-    // SPEC §2 quotes these for the ring.
+    // docs/ring.md §2 lists these for the ring.
     for (n, branch, f, share) in [
         (0, "rotation", 121.9, Some(0.0)),
         (1, "lower", 123.3, Some(0.46)),
@@ -301,7 +301,7 @@ fn fd_converges_at_second_order_at_low_frequency() {
 
 #[test]
 fn fd_level_errors_at_600_hz_are_those_quoted_in_spec() {
-    // SPEC §3: 0.2, 5.0, 1.1 and 0.24 dB for N = 360, 720, 1440, 2880.
+    // docs/timoshenko.md §3: 0.2, 5.0, 1.1 and 0.24 dB for N = 360, 720, 1440, 2880.
     let (p, _, _) = reference();
     let m = beam(&p, &ModelOptions::default());
     let exact = m.receptance_harmonic(&[600.0])[0];

@@ -1,7 +1,7 @@
 //! Model-agnostic mode assignment and natural-frequency least squares, for any
 //! [`MobilityModel`] that lists its modes (ring, Timoshenko beam, ...).
 //!
-//! Assignment (SPEC §2.1): measured peaks are matched to the model's modes that
+//! Assignment (docs/identification.md §3): measured peaks are matched to the model's modes that
 //! are visible in a radial mobility (radial share ≥ a threshold, or no share
 //! defined), in frequency order: a monotone alignment (dynamic programming) that
 //! minimises `Σ (ln f_meas − ln f_model)²`, may leave model modes unmatched (two
@@ -133,7 +133,7 @@ pub fn assign_in_order(targets: &[Target], modes: &[Mode]) -> Vec<Option<usize>>
     out
 }
 
-/// `r_j = ln(f_model,j / f_meas,j)` for targets matched to mode keys (SPEC §2.1).
+/// `r_j = ln(f_model,j / f_meas,j)` for targets matched to mode keys (docs/identification.md §4).
 /// A key the model no longer has is an error (the optimiser rejects the step).
 pub fn frequency_residuals(
     model: &dyn MobilityModel,

@@ -1,5 +1,5 @@
-//! The identification flow shared by the circumferential models (ring, SPEC §2.1, and
-//! Timoshenko beam, SPEC §2.1 applied to §3): both have foundation stiffnesses kr, kθ,
+//! The identification flow shared by the circumferential models (ring, docs/ring.md §2.1, and
+//! Timoshenko beam, docs/ring.md §2.1 applied to docs/timoshenko.md §3): both have foundation stiffnesses kr, kθ,
 //! three loss factors and resonances of circumferential order n.
 //!
 //! 1. resonance peaks in the band with half-power loss factors ([`find_peaks`]), or a
@@ -86,7 +86,7 @@ pub struct Circumferential<'a> {
 }
 
 /// Standard errors of `free` from a least-squares result (finite ones only).
-pub fn std_errors(free: &[String], res: &LsqResult) -> Parameters {
+pub(crate) fn std_errors(free: &[String], res: &LsqResult) -> Parameters {
     free.iter()
         .zip(&res.std_error)
         .filter(|(_, s)| s.is_finite())
@@ -95,7 +95,7 @@ pub fn std_errors(free: &[String], res: &LsqResult) -> Parameters {
 }
 
 /// Root mean square of `r` (0 for none).
-pub fn rms(r: &[f64]) -> f64 {
+pub(crate) fn rms(r: &[f64]) -> f64 {
     if r.is_empty() {
         return 0.0;
     }

@@ -1,5 +1,5 @@
 //! Identification of the ring's foundation stiffnesses kr, kθ (and loss factors)
-//! from resonances and the whole mobility curve (SPEC §2.1).
+//! from resonances and the whole mobility curve (docs/ring.md §2.1).
 
 use crate::identify::steps::{Step, TyreStep};
 
@@ -11,7 +11,7 @@ use crate::model::ring::{RingModel, RING_VALIDITY_HI_HZ};
 use crate::model::{MobilityModel, ModelKind, ModelOptions, Parameters};
 use crate::tyre::TyreDescription;
 
-/// Default fit band of the ring, Hz (its validity, SPEC §2).
+/// Default fit band of the ring, Hz (its validity, docs/ring.md §2).
 pub const DEFAULT_BAND_HZ: (f64, f64) = (20.0, RING_VALIDITY_HI_HZ);
 
 /// Most lines used by the whole-curve refinement (the band is thinned to this).
@@ -21,7 +21,7 @@ pub use crate::identify::two_resonance::{
     closed_form_two_resonances, physical_two_resonance_roots,
 };
 
-/// Fit the ring (SPEC §2.1) to a mobility `frf` (any quantity) or to
+/// Fit the ring (docs/ring.md §2.1) to a mobility `frf` (any quantity) or to
 /// `options.resonances_hz`: ring parameters from the tyre description
 /// (`RingModel::from_tyre`), then the shared circumferential flow
 /// ([`circumferential::fit`]: peaks in the band, default 20–400 Hz; closed-form starts

@@ -1,4 +1,4 @@
-//! SDOF identification (SPEC §1): the first resonance f0 of |Y|, its
+//! SDOF identification (docs/sdof.md §1): the first resonance f0 of |Y|, its
 //! half-power loss factor `η = Δf/f0` (for a mobility exactly `2ξ`), the
 //! mass M from the mass line above f0 or given (`sdof.mass_kg` in the tyre
 //! file), then `K = M (2π f0)²`, `C = η M 2π f0 = 2ξ√(KM)`; optionally

@@ -1,5 +1,5 @@
 //! Identification of the Timoshenko beam's foundation stiffnesses kr, kθ (and
-//! loss factors) with the ring's resonance machinery (SPEC §2.1 applied to §3):
+//! loss factors) with the ring's resonance machinery (docs/ring.md §2.1 applied to docs/timoshenko.md §3):
 //! beam values from the tyre description ([`TimoshenkoModel::given_from_tyre`]),
 //! then the flow shared with the ring ([`circumferential::fit`]), whose starts are
 //! the ring's two-resonance closed form (the shear-rigid limit of the beam) and

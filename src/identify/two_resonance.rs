@@ -1,4 +1,4 @@
-//! The paper's two-resonance closed form for the ring's kr, kθ (SPEC §2.1):
+//! The paper's two-resonance closed form for the ring's kr, kθ (docs/ring.md §2.1):
 //! the start of the ring's and the beam's resonance fit and the test oracle of
 //! the optimiser. Its own module so that the shared circumferential flow
 //! ([`crate::identify::circumferential`]) and the ring's fit
@@ -11,7 +11,7 @@ use crate::model::ring::RingModel;
 use crate::model::{ModelOptions, Parameters};
 use crate::params::keys::*;
 
-/// The paper's two-resonance closed form (SPEC §2.1). With `u = kr/ρA`, `v = kθ/ρA` and,
+/// The paper's two-resonance closed form (docs/ring.md §2.1). With `u = kr/ρA`, `v = kθ/ρA` and,
 /// for each resonance j (order n_j, frequency ω_j assumed on the lower branch),
 /// `X_j = a3_j − ω_j²`, `Y_j = a2_j − ω_j²` (a2, a3 = d2, d3 without the foundation), the
 /// natural-frequency equation at Ω = 0 is `(X_j + u)(Y_j + v) = d1_j²`. Eliminating
@@ -89,7 +89,7 @@ pub fn closed_form_two_resonances(
 }
 
 /// Physical (kr, kθ > 0) closed-form roots for which both resonances are indeed the
-/// lower branch of their order (SPEC §2.1).
+/// lower branch of their order (docs/ring.md §2.1).
 pub fn physical_two_resonance_roots(
     given: &Parameters,
     first: (i64, f64),

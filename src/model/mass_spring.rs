@@ -1,5 +1,5 @@
 //! The mass–spring–mass model of a freely suspended tyre on its rim (paper
-//! Eq. 22, SPEC §4.1): at low frequency the rim (mass `m_rim`) and the tyre
+//! Eq. 22, docs/plate.md §4.1): at low frequency the rim (mass `m_rim`) and the tyre
 //! (mass `m_tyre`, driven) are joined by the foundation's total stiffness
 //! `k = s lx ly` (complex `k (1 + iη)`). The driving-point mobility on the tyre is
 //!

@@ -36,7 +36,10 @@ pub struct Mode {
     /// Radial share of the mode shape `|A|²/(|A|²+|B|²)` where defined.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub radial_share: Option<f64>,
-    /// Modal loss factor where defined (plate Eq. 18).
+    /// Modal loss factor where defined: for the ring, the beam and the SDOF the
+    /// true loss factor `Im ω_c²/Re ω_c²` (to first order); for the plate the
+    /// paper's Eq. 18, `Im √(D/m″)/Re √(D/m″) ≈ η_D/2` with `η_D = Im D/Re D`
+    /// (a damping-ratio-like quantity, `docs/plate.md` §4).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub loss_factor: Option<f64>,
 }

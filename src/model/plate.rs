@@ -1,4 +1,4 @@
-//! Orthotropic plate on a Winkler foundation (SPEC §4, paper §2.4 after Kropp 1989).
+//! Orthotropic plate on a Winkler foundation (docs/plate.md §4, paper §2.4 after Kropp 1989).
 //!
 //! The belt is a plate of length `lx = 2πR` (periodic in x) and width `ly`
 //! (simply supported at y = 0 and y = ly), mass per unit area m″, under
@@ -73,7 +73,7 @@ pub fn infinite_plate_mobility_damped(
     1.0 / (8.0 * (mass_per_area_kg_m2 * b).sqrt())
 }
 
-/// The plate model (SPEC §4). Build with [`PlateModel::from_parameters`].
+/// The plate model (docs/plate.md §4). Build with [`PlateModel::from_parameters`].
 #[derive(Debug, Clone)]
 pub struct PlateModel {
     /// Circumferential length lx = 2πR, m.
@@ -206,7 +206,7 @@ impl Coefficients {
         circumferential_sum(a_, b_, c_, a)
     }
 
-    /// `D_nm` of SPEC §4 (complex).
+    /// `D_nm` of docs/plate.md §4 (complex).
     fn d(&self, kx: f64, ky: f64) -> Complex64 {
         let (kx2, ky2) = (kx * kx, ky * ky);
         self.bx * (kx2 * kx2)
@@ -481,7 +481,7 @@ impl PlateModel {
         total
     }
 
-    /// Receptance `H = G` (m/N) at each frequency (Hz), SPEC §4.
+    /// Receptance `H = G` (m/N) at each frequency (Hz), docs/plate.md §4.
     pub fn receptance(&self, frequency_hz: &[f64]) -> Vec<Complex64> {
         let co = self.coefficients();
         let a = self.phase();
@@ -548,7 +548,7 @@ impl PlateModel {
             .collect()
     }
 
-    /// Plain truncated double sum of SPEC §4 (n = 1..=n_max, m = 0..=m_max),
+    /// Plain truncated double sum of docs/plate.md §4 (n = 1..=n_max, m = 0..=m_max),
     /// the test oracle for the closed-form circumferential sum. Mobility m/(N s).
     pub fn mobility_double_sum(
         &self,
@@ -583,7 +583,10 @@ impl PlateModel {
     }
 
     /// Natural frequency (Hz) and modal loss factor of mode (m, n), Eq. 17–18:
-    /// `Ω = Re √(D_nm/m″)`, `η = Im √(D_nm/m″) / Ω`.
+    /// `Ω = Re √(D_nm/m″)`, `η = Im √(D_nm/m″) / Ω`. With `D = D′(1 + iη_D)`
+    /// this η is `tan(½ arctan η_D) ≈ η_D/2`, about half the true loss factor
+    /// a half-power width measures (`docs/plate.md` §4; the ring's and the
+    /// beam's modal loss factors are true loss factors).
     pub fn eigenfrequency(&self, m: usize, n: usize) -> (f64, f64) {
         let co = self.coefficients();
         let kx = 2.0 * PI * m as f64 / self.lx_m;

@@ -1,4 +1,4 @@
-//! Rotating ring on an elastic foundation (SPEC §2, paper §2.2, Huang &
+//! Rotating ring on an elastic foundation (docs/ring.md §2, paper §2.2, Huang &
 //! Soedel 1987), with the corrected tangential membrane term `n² EA/R²` in d2.
 //!
 //! For a harmonic `(u_r, u_θ) = (A_n, B_n) exp(i(nθ + ωt))` the equations of
@@ -142,7 +142,7 @@ impl RingParameters {
         }
     }
 
-    /// The undamped coefficients `(d1, d2, d3)` of order n (SPEC §2, per unit mass, rad²/s²).
+    /// The undamped coefficients `(d1, d2, d3)` of order n (docs/ring.md §2, per unit mass, rad²/s²).
     pub fn coefficients(&self, n: i64) -> (f64, f64, f64) {
         let (b1, b2, b3) = self.belt_terms(n);
         let (c1, c2, c3) = self.centrifugal_terms(n);
@@ -256,7 +256,7 @@ impl RingParameters {
         Some(q / denom)
     }
 
-    /// Radial share `|A|²/(|A|²+|B|²)` of the undamped mode (n, ω) (SPEC §2:
+    /// Radial share `|A|²/(|A|²+|B|²)` of the undamped mode (n, ω) (docs/ring.md §2:
     /// `B/A = i (d3 − ω²)/(d1 − 2Ωω)`, taken from the better-conditioned row).
     pub fn radial_share(&self, n: i64, omega: f64) -> f64 {
         let (d1, d2, d3) = self.coefficients(n);
@@ -675,7 +675,7 @@ impl RingModel {
         })
     }
 
-    /// Ring parameters from a tyre description (SPEC §2). Keys of the `[ring]` section are
+    /// Ring parameters from a tyre description (docs/ring.md §2). Keys of the `[ring]` section are
     /// used as given; missing ones are derived: `R = rim_radius + sidewall_height − h/2`,
     /// `A = b h`, `I = b h³/12`, `ρA = density·A`, `EA = E A`, `EI = E I` (h the tread
     /// thickness, b the section width, E `young_pa`), `width_m = b`, `pressure_pa` from
@@ -784,7 +784,7 @@ impl RingModel {
         2.0 * PI * self.params.radius_m * self.params.mass_per_length_kg_m
     }
 
-    /// Receptance `H(θ, ω)` in m/N at each frequency (SPEC §2 sum), with the number
+    /// Receptance `H(θ, ω)` in m/N at each frequency (docs/ring.md §2 sum), with the number
     /// of harmonics N used at each frequency (|n| ≤ N).
     ///
     /// With `options.max_harmonic = Some(N)` the sum is the exact truncated sum over

@@ -1,4 +1,4 @@
-//! Single-degree-of-freedom model (SPEC §1, paper §2.1).
+//! Single-degree-of-freedom model (docs/sdof.md §1, paper §2.1).
 //!
 //! Receptance `H(ω) = 1 / (K − ω² M + i ω C)`, mobility `Y = iωH`.
 //! Keys: `mass_kg` (M), `stiffness_n_m` (K), `damping_n_s_m` (C).

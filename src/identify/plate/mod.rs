@@ -1,4 +1,4 @@
-//! Identification of the orthotropic plate (SPEC §4.1, paper Appendix A after
+//! Identification of the orthotropic plate (docs/plate.md §4.1, paper Appendix A after
 //! Andersson et al. 2001), then a whole-curve refinement.
 //!
 //! Steps, each recorded in `FitOutcome::steps` with what it used:
@@ -92,7 +92,7 @@ pub fn given_for_fit(tyre: &TyreDescription) -> Result<(Parameters, Vec<String>)
     Ok((given, derived))
 }
 
-/// Fit the plate model (SPEC §4.1): `frf` is a measured mobility (any quantity;
+/// Fit the plate model (docs/plate.md §4.1): `frf` is a measured mobility (any quantity;
 /// converted), or `None` with `options.resonances_hz` (tension step only).
 pub fn fit(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> Result<FitOutcome> {
     fit_procedure(frf, tyre, options).map(|o| super::finish(ModelKind::Plate, tyre, o))

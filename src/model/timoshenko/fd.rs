@@ -227,7 +227,7 @@ impl TimoshenkoModel {
         [(j, 1.0 - t), ((j + 1) % nodes, t)]
     }
 
-    /// Assemble the finite-difference matrices of SPEC §3 on `nodes` nodes:
+    /// Assemble the finite-difference matrices of docs/timoshenko.md §3 on `nodes` nodes:
     /// `d/dθ → (u_{i+1} − u_{i−1})/(2h)`, `d²/dθ² → (u_{i+1} − 2u_i + u_{i−1})/h²`
     /// (periodic), each `i n` of S one first difference and each `n²` one
     /// negative second difference. Undamped parts; damping is applied by the solvers.

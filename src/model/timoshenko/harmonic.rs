@@ -366,7 +366,7 @@ impl TimoshenkoModel {
         }
     }
 
-    /// The dynamic stiffness `S(n) − ω²M` (damped, SPEC §3 form, Hermitian
+    /// The dynamic stiffness `S(n) − ω²M` (damped, docs/timoshenko.md §3 form, Hermitian
     /// for real moduli) per unit length at harmonic `n` and frequency `frequency_hz`.
     pub fn harmonic_matrix(&self, n: f64, frequency_hz: f64) -> Matrix3<Complex64> {
         let w = 2.0 * PI * frequency_hz;

@@ -1,4 +1,4 @@
-//! Timoshenko circular beam on an elastic foundation (SPEC §3, paper §2.3,
+//! Timoshenko circular beam on an elastic foundation (docs/timoshenko.md §3, paper §2.3,
 //! after Vu et al. 2017).
 //!
 //! DOFs per unit arc length: radial `u_r`, tangential `u_θ`, cross-section
