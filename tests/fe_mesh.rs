@@ -143,7 +143,8 @@ fn gmsh_errors_name_the_problem() {
 /// directions) against its Richardson-extrapolated limit. With the three meshes,
 /// `ρ = (Y₂ − Y₁)/(Y₃ − Y₂)` must be close to a positive real number 2^p (the
 /// asymptotic regime: each refinement corrects in the same direction, by a fixed
-/// factor), the observed order p must be the expected one — about 1, not the h²…h⁴
+/// factor), the observed order p must be the expected one — about 0.8 (0.79 at
+/// 400 Hz, 0.82 at 1500 Hz; accepted in 0.6–1.2), not the h²…h⁴
 /// of a smooth load on quadratic elements: the clamped/free corners of the section
 /// carry a stress singularity and the patch's pressure edge cuts elements — and the
 /// finest mesh must be within 6e-3 of the limit `Y∞ = Y₃ + (Y₃ − Y₂)/(2^p − 1)`.
