@@ -711,16 +711,19 @@ impl FitCollection {
         detached(py, move || session.write_report(&dir))
     }
 
+    /// The names of the fitted models, in the command line's order.
     fn keys(&self) -> Vec<&'static str> {
         self.names()
     }
 
+    /// The fitted models' results, in the order of `keys()`.
     fn values(&self, py: Python<'_>) -> PyResult<Vec<Py<FitResult>>> {
         (0..self.session.fits.len())
             .map(|i| Py::new(py, self.result(i)))
             .collect()
     }
 
+    /// `(name, FitResult)` pairs, in the order of `keys()`.
     fn items(&self, py: Python<'_>) -> PyResult<Vec<(&'static str, Py<FitResult>)>> {
         self.names()
             .into_iter()

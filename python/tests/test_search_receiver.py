@@ -4,6 +4,7 @@ search record and ambiguous statuses in FitResult."""
 
 import json
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -75,6 +76,9 @@ def test_ambiguous_parameters_are_flagged(cli, tmp_path):
         rec = next(a for a in r.search["ambiguous"] if a["key"] == key)
         assert tuple(rec["range"]) == (lo, hi) and rec["minima"] == len(within)
     assert any(n.startswith("ambiguous:") for n in r.notes)
+    # pickling (Dask, multiprocessing) keeps the search record and the verdict
+    back = pickle.loads(pickle.dumps(r))
+    assert back.search == r.search and back.ambiguous == r.ambiguous and back.status == r.status
 
 
 def test_bad_search_options():

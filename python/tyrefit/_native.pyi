@@ -10,21 +10,40 @@ reaches Python.
 from __future__ import annotations
 
 import os
-from typing import Any, Callable, Dict, Iterator, List, Literal, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterator, List, Literal, Mapping, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__all__ = [
+    "FitCollection",
+    "FitResult",
+    "Frf",
+    "Poles",
+    "TyrefitError",
+    "__version__",
+    "batch",
+    "fe",
+    "fit",
+    "load",
+    "modes",
+    "poles",
+    "pressure_from_name",
+    "resonances",
+    "simulate",
+    "summarize",
+    "write",
+]
 
-PathLike = Union[str, "os.PathLike[str]"]
-ModelName = Literal["ring", "plate", "timoshenko", "sdof"]
-QuantityName = Literal["mobility", "accelerance", "receptance"]
+_PathLike = Union[str, "os.PathLike[str]"]
+_ModelName = Literal["ring", "plate", "timoshenko", "sdof"]
+_QuantityName = Literal["mobility", "accelerance", "receptance"]
 #: a band ``(lo_hz, hi_hz)`` or its text ``"20:400"``
-Band = Union[str, Tuple[float, float], Sequence[float]]
+_Band = Union[str, Tuple[float, float], Sequence[float]]
 #: a tyre file (TOML/JSON) or a dict with the same sections
-Tyre = Union[PathLike, Mapping[str, Any]]
-FloatArray = npt.ArrayLike
+_Tyre = Union[_PathLike, Mapping[str, Any]]
+_FloatArray = npt.ArrayLike
 
 class TyrefitError(ValueError):
     """An error of tyrefit: unreadable or invalid data, an invalid option or
@@ -32,6 +51,7 @@ class TyrefitError(ValueError):
     line's, naming the file, line, parameter or option (options by the
     keyword arguments of these functions: ``band``, ``free``, …)."""
 
+@final
 class Frf:
     """A frequency response function: strictly increasing finite frequencies
     (Hz) and finite complex values in the SI unit of its quantity, validated
@@ -42,14 +62,14 @@ class Frf:
     lists and real arrays are accepted (converted to float64/complex128).
     Frf objects pickle exactly (for multiprocessing and Dask)."""
 
-    def __init__(
-        self,
-        frequency_hz: FloatArray,
+    def __new__(
+        cls,
+        frequency_hz: _FloatArray,
         values: npt.ArrayLike,
-        quantity: QuantityName | str = "mobility",
+        quantity: _QuantityName | str = "mobility",
         unit: Optional[str] = None,
-        coherence: Optional[FloatArray] = None,
-    ) -> None: ...
+        coherence: Optional[_FloatArray] = None,
+    ) -> Frf: ...
     @property
     def frequency_hz(self) -> npt.NDArray[np.float64]:
         """Frequencies, Hz (float64, shape (n,), strictly increasing)."""
@@ -80,17 +100,17 @@ class Frf:
         """The file read, if any."""
     def level_db(self) -> npt.NDArray[np.float64]:
         """Level ``20 log10 |value|``, dB re 1 SI unit (mobility: re 1 m/(N s))."""
-    def to(self, quantity: QuantityName | str) -> Frf:
+    def to(self, quantity: _QuantityName | str) -> Frf:
         """The same FRF as another quantity, exactly (``Y = iωH``, ``A = iωY``);
         a 0 Hz line is dropped, with a warning, when dividing by ``iω``."""
     def band(self, lo_hz: float, hi_hz: float) -> Frf:
         """The lines with ``lo_hz ≤ f ≤ hi_hz``."""
     def __len__(self) -> int: ...
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
 def load(
-    path: PathLike,
-    quantity: Optional[QuantityName | str] = None,
+    path: _PathLike,
+    quantity: Optional[_QuantityName | str] = None,
     unit: Optional[str] = None,
     dataset: Optional[int] = None,
 ) -> Frf:
@@ -99,10 +119,11 @@ def load(
     that does not say (or to override it, with a warning); ``dataset`` the
     0-based UFF dataset (default: the only FRF)."""
 
-def write(frf: Frf, path: PathLike) -> None:
+def write(frf: Frf, path: _PathLike) -> None:
     """Write canonical CSV (``.csv``, ``.txt``) or UFF58 ASCII (``.uff``,
     ``.unv``) by the extension, atomically (as ``tyrefit convert``)."""
 
+@final
 class FitResult:
     """One model fitted to the data (``tyrefit.fit(model, …)`` with one
     model). Pickles exactly (its documents and data)."""
@@ -163,19 +184,20 @@ class FitResult:
     @property
     def data(self) -> Optional[Frf]:
         """The data fitted, or None for a list of natural frequencies."""
-    def mobility(self, frequency_hz: FloatArray) -> npt.NDArray[np.complex128]:
+    def mobility(self, frequency_hz: _FloatArray) -> npt.NDArray[np.complex128]:
         """The fitted model's mobility, m/(N s), at ``frequency_hz`` (same shape)."""
     def to_json(self) -> str:
         """The ``tyrefit.fit/1`` document, byte for byte what ``tyrefit fit
         --json`` writes (without the final newline)."""
     def document(self) -> Dict[str, Any]:
         """The ``tyrefit.fit/1`` document as a dict."""
-    def write_report(self, dir: PathLike) -> None:
+    def write_report(self, dir: _PathLike) -> None:
         """Write fit.json, curves.csv, report.html and level.svg into ``dir``
         (as ``tyrefit fit --out``)."""
     def require_converged(self) -> None:
         """Raise :class:`TyrefitError` if the optimiser did not converge."""
 
+@final
 class FitCollection(Mapping[str, FitResult]):
     """Several models fitted to the same data (``model="all"`` or a list):
     a mapping from model name to :class:`FitResult`, with the skipped models
@@ -201,28 +223,28 @@ class FitCollection(Mapping[str, FitResult]):
         """Raise :class:`TyrefitError` naming the models that did not converge."""
     def to_json(self) -> str:
         """The ``fit.json`` text of ``tyrefit fit --model all`` (without the final newline)."""
-    def write_report(self, dir: PathLike) -> None:
+    def write_report(self, dir: _PathLike) -> None:
         """Write fit.json, curves.csv, report.html and level.svg into ``dir``."""
-    def __getitem__(self, name: str) -> FitResult: ...
+    def __getitem__(self, name: str, /) -> FitResult: ...
     def __iter__(self) -> Iterator[str]: ...
     def __len__(self) -> int: ...
 
 def fit(
-    model: Union[ModelName, Literal["all"], str, Sequence[str]],
-    data: Union[PathLike, Frf, None] = None,
-    tyre: Optional[Tyre] = None,
+    model: Union[_ModelName, Literal["all"], str, Sequence[str]],
+    data: Union[_PathLike, Frf, None] = None,
+    tyre: Optional[_Tyre] = None,
     *,
-    band: Optional[Band] = None,
+    band: Optional[_Band] = None,
     free: Union[str, Sequence[str], None] = None,
     orders: Union[str, Sequence[int], None] = None,
     refine: bool = True,
     resonances: Union[str, Sequence[Union[float, Tuple[float, int]]], None] = None,
-    high_band: Optional[Band] = None,
+    high_band: Optional[_Band] = None,
     bx_by_ratio: float = 2.0,
     prominence_db: float = 1.0,
     radial_share_threshold: float = 0.3,
     dataset: Optional[int] = None,
-    quantity: Optional[QuantityName | str] = None,
+    quantity: Optional[_QuantityName | str] = None,
     unit: Optional[str] = None,
     pressure_bar: Optional[float] = None,
     starts: Optional[int] = None,
@@ -248,11 +270,11 @@ def fit(
     does. The GIL is released during the fit."""
 
 def simulate(
-    model: Optional[ModelName | str],
+    model: Optional[_ModelName | str],
     parameters: Union[Mapping[str, float], FitResult],
-    frequency_hz: FloatArray,
+    frequency_hz: _FloatArray,
     *,
-    quantity: QuantityName | str = "mobility",
+    quantity: _QuantityName | str = "mobility",
     max_harmonic: Optional[int] = None,
     tolerance: Optional[float] = None,
     method: str = "harmonic",
@@ -267,7 +289,7 @@ def simulate(
     many rad from the drive (ring, beam; the plate's ``x_m``)."""
 
 def modes(
-    model: Optional[ModelName | str],
+    model: Optional[_ModelName | str],
     parameters: Union[Mapping[str, float], FitResult],
     *,
     max_order: int = 10,
@@ -281,15 +303,16 @@ def modes(
     as ``tyrefit modes --json``."""
 
 def resonances(
-    frf: Union[Frf, PathLike],
+    frf: Union[Frf, _PathLike],
     *,
-    band: Optional[Band] = None,
+    band: Optional[_Band] = None,
     prominence_db: float = 1.0,
 ) -> List[Dict[str, Any]]:
     """The peaks of |Y| (dicts: frequency_hz, level_db, loss_factor (the
     half-power one, or None), prominence_db, bandwidth_lines), as
     ``tyrefit resonances --json``."""
 
+@final
 class Poles:
     """The modes of one or more FRFs as poles (poly-reference LSCF over
     model orders 2, 4, …, N, stabilisation, automatic selection, LSFD
@@ -349,14 +372,14 @@ class Poles:
     def __len__(self) -> int: ...
 
 def poles(
-    data: Union[PathLike, Frf, Sequence[Frf]],
+    data: Union[_PathLike, Frf, Sequence[Frf]],
     *,
-    band: Optional[Band] = None,
+    band: Optional[_Band] = None,
     max_order: int = 80,
     datasets: Union[str, Sequence[int], None] = None,
     min_count: Optional[int] = None,
     denominator: Literal["tls", "ls"] = "tls",
-    quantity: Optional[QuantityName | str] = None,
+    quantity: Optional[_QuantityName | str] = None,
     unit: Optional[str] = None,
 ) -> Poles:
     """Natural frequencies, damping ratios and modal constants of every FRF
@@ -366,18 +389,18 @@ def poles(
     ``denominator`` (``tls`` or ``ls``), ``quantity``/``unit`` for a file."""
 
 def batch(
-    model: ModelName | str,
-    files_or_manifest: Union[PathLike, Sequence[PathLike]],
-    tyre: Tyre,
+    model: _ModelName | str,
+    files_or_manifest: Union[_PathLike, Sequence[_PathLike]],
+    tyre: _Tyre,
     *,
-    out: Optional[PathLike] = None,
-    band: Optional[Band] = None,
+    out: Optional[_PathLike] = None,
+    band: Optional[_Band] = None,
     free: Union[str, Sequence[str], None] = None,
     orders: Union[str, Sequence[int], None] = None,
     refine: bool = True,
     prominence_db: float = 1.0,
     radial_share_threshold: float = 0.3,
-    quantity: Optional[QuantityName | str] = None,
+    quantity: Optional[_QuantityName | str] = None,
     unit: Optional[str] = None,
     progress: Optional[Callable[[int, int], None]] = None,
     starts: Optional[int] = None,
@@ -393,12 +416,12 @@ def batch(
 def summarize(
     results: Sequence[Union[FitResult, BaseException]],
     *,
-    model: Optional[ModelName | str] = None,
+    model: Optional[_ModelName | str] = None,
     labels: Optional[Sequence[str]] = None,
     files: Optional[Sequence[str]] = None,
     pressures_bar: Optional[Sequence[Optional[float]]] = None,
     tyre: Optional[str] = None,
-    out: Optional[PathLike] = None,
+    out: Optional[_PathLike] = None,
 ) -> Dict[str, Any]:
     """Gather fits (e.g. from Dask tasks) into the batch summary
     (``tyrefit.summary/1``, with trends against pressure); an exception in
@@ -410,10 +433,10 @@ def pressure_from_name(name: str) -> Optional[float]:
     as ``tyrefit batch`` reads it, or None."""
 
 def fe(
-    tyre: Tyre,
+    tyre: _Tyre,
     *,
     method: Literal["periodic", "harmonic", "full"] = "periodic",
-    frequency_hz: Union[str, FloatArray, None] = None,
+    frequency_hz: Union[str, _FloatArray, None] = None,
     sectors: Optional[int] = None,
     patch_radius_m: Optional[float] = None,
     grooved: bool = False,
