@@ -128,3 +128,15 @@ def test_transfer_fit_recovers_the_ring(cli, tmp_path):
     assert r.to_json() + "\n" == path.read_text()
     with pytest.raises(tyrefit.TyrefitError, match="receiver_theta_rad"):
         tyrefit.fit("ring", data, tyre=TYRE, receiver_theta_rad=math.inf)
+
+
+def test_transfer_fit_with_orders_given(tmp_path):
+    # at θ = 0.6 rad the n = 3 peak is weak (cos 3θ ≈ −0.23); with the orders
+    # given, the receiver's fit recovers the ring exactly (the automatic
+    # assignment does not, in the library as of this commit: no physical ring)
+    truth = ring_truth()
+    f = np.arange(20.0, 400.0, 0.5)
+    y = tyrefit.Frf(f, tyrefit.simulate("ring", truth, f, receiver_theta_rad=0.6))
+    r = tyrefit.fit("ring", y, tyre=TYRE, receiver_theta_rad=0.6, orders=range(1, 8))
+    for k in ["kr_n_m2", "ktheta_n_m2"]:
+        assert r.parameters[k] == pytest.approx(truth[k], rel=1e-9), k
