@@ -96,7 +96,7 @@ fn ring(nr: usize, nz: usize) -> Mesh2d {
     g.mesh
 }
 
-/// SPEC §5.1 free thin ring (beam theory, per radian, modes W cos nθ,
+/// docs/prestress.md §5.1 free thin ring (beam theory, per radian, modes W cos nθ,
 /// V sin nθ): the lower eigenvalue of the 2×2 K, M (finite EA), in Hz.
 fn ring_beam_hz(n: f64, p: f64, with_l: bool) -> f64 {
     let (ea, ei, rho_a) = (E * B * H, E * B * H.powi(3) / 12.0, RHO * B * H);
@@ -120,7 +120,7 @@ fn ring_beam_hz(n: f64, p: f64, with_l: bool) -> f64 {
     lam.sqrt() / (2.0 * PI)
 }
 
-/// SPEC §5.1's EA → ∞ closed form, Hz.
+/// docs/prestress.md §5.1's EA → ∞ closed form, Hz.
 fn ring_inextensional_hz(n: f64, p: f64, with_l: bool) -> f64 {
     let (ei, rho_a) = (E * B * H.powi(3) / 12.0, RHO * B * H);
     let n0 = p * B * R_MEAN;
@@ -154,7 +154,7 @@ fn state(mesh: &Mesh2d, p: f64, method: PrestressMethod) -> PrestressState {
 
 #[test]
 fn free_thin_ring_flexural_frequencies_follow_the_closed_form() {
-    // the table of SPEC §5.1, to its printed digits: it is the 2×2 beam
+    // the table of docs/prestress.md §5.1, to its printed digits: it is the 2×2 beam
     // problem with finite EA (the EA → ∞ form is within 0.6 % of it)
     let table = [
         (0.0, [4.40, 12.43, 23.84, 56.56, 4.40]),
@@ -244,7 +244,7 @@ fn free_thin_ring_within_three_percent_and_rigid_modes_at_zero_hz() {
                 assert!(m[2].frequency_hz > f2, "{what}, n = {n}: {:?}", m[2]);
             }
             // without L the rigid rotation is not free: √(p/(ρhR))/2π, and
-            // n = 2 takes SPEC's without-L value (closed forms of the
+            // n = 2 takes docs/prestress.md §5.1's without-L value (closed forms of the
             // undeformed ring: 3 % for the linear state, 5 % for the
             // nonlinear one, whose ring has grown by up to 10 % in radius)
             let tol = if method == PrestressMethod::Linear {

@@ -316,7 +316,7 @@ pub fn solve_transpose(lu: &SparseLu, b: &mut [Complex64]) {
 /// Proportional damping and structural loss factor.
 ///
 /// Dynamic stiffness `D(ω) = (1 + iη + iωβ) K + (iωα − ω²) M`, i.e.
-/// `C = αM + βK` (SPEC §0; modal damping ratio `ξ = α/(2ω) + βω/2`) plus a
+/// `C = αM + βK` (docs/conventions.md §0; modal damping ratio `ξ = α/(2ω) + βω/2`) plus a
 /// hysteretic loss factor η on the stiffness.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Damping {

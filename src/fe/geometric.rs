@@ -32,7 +32,7 @@
 //! **Pressure load** on a surface `x(ξ, θ)` swept from a boundary edge of the
 //! section: `f = s p ∫ N (x_ξ × x_θ) dξ dθ`, in cylindrical components
 //! `s p r (−z_ξ, 0, r_ξ) dξ dθ`, with `s = ±1` orienting it from the gas into
-//! the rubber. Its derivative `L = ∂f/∂u` (SPEC's
+//! the rubber. Its derivative `L = ∂f/∂u` (docs/prestress.md §5.1's
 //! `L_ab = p ∫ N_a (N_b,η [x_ξ]× − N_b,ξ [x_η]×)` written out in the rotating
 //! basis, `∂e_r/∂θ = e_θ`, `∂e_θ/∂θ = −e_r`):
 //!

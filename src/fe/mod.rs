@@ -1,6 +1,6 @@
 //! Periodic (wave/cyclic) 3D finite-element tyre model, with the
 //! semi-analytical harmonic model and the full 3D model as its checks
-//! (SPEC §5; paper §2.5–2.6).
+//! (docs/fe.md §5; paper §2.5–2.6).
 //!
 //! * [`mesh`]: the (r, z) cross-section mesh; generator for the paper's tyre
 //!   (smooth and grooved) and simple shapes; `gmsh` imports a user's mesh.

@@ -1,5 +1,5 @@
 //! Outputs of `tyrefit poles`: the stabilisation diagram over the FRF level
-//! and the LSFD reconstruction overlay (SVG, drawn with [`super::svg`]), the
+//! and the LSFD reconstruction overlay (SVG, drawn with the crate's `report::svg`), the
 //! mode table (text and CSV), every pole per order (CSV), the measured and
 //! reconstructed curves (CSV) and the `tyrefit.poles/1` JSON document.
 

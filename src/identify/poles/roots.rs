@@ -195,7 +195,7 @@ const FINAL_STEP: f64 = 1e-6;
 /// `A(z) = Σ a_j z^j` by Aberth–Ehrlich sweeps (Jacobi form: every active
 /// root is corrected with the approximations of the previous sweep). A root
 /// leaves the active set when its residual is at the rounding level or its
-/// step was below [`FINAL_STEP`] relative. Returns the number of sweeps, or
+/// step was below `FINAL_STEP` relative. Returns the number of sweeps, or
 /// None when some root was still active after `max_sweeps`, a step was not
 /// finite, or the roots do not sum to `−a_{n−1}/a_n` (to 1e-6 of `Σ|z_k|`).
 pub fn aberth_roots(a: &[f64], z: &mut [Complex64], max_sweeps: usize) -> Option<usize> {

@@ -19,12 +19,12 @@
 //! round-trip form.
 //!
 //! The reader runs in stages, each a function with a typed result:
-//! [`lex`](lex::lex) (lines, comments, first data line → [`Dialect`]),
-//! [`header`](layout::header) and [`columns`](layout::columns) (header row,
+//! `lex::lex` (lines, comments, first data line → [`Dialect`]),
+//! `layout::header` and `layout::columns` (header row,
 //! units row, column roles → [`Layout`]), the preamble (`key: value` lines and
 //! comment pairs → labels, quantity, unit, `f0`/`df`),
-//! [`resolve`](quantity::resolve) (quantity and unit → factor to SI), then
-//! [`rows`](rows::read) (numbers → values, checked with their line numbers).
+//! `quantity::resolve` (quantity and unit → factor to SI), then
+//! `rows::read` (numbers → values, checked with their line numbers).
 //! [`detect`] runs the first stages alone, for a caller that wants to show
 //! what was detected.
 
