@@ -301,3 +301,149 @@ fn position_1_2_report_regenerates() {
         &["README.md", "compare.py"],
     );
 }
+
+/// The fits of `reports/fe-165-70R13-table4/README.md` and
+/// `reports/fe-165-70R13-patterned/README.md` (section "Commands"), from the
+/// committed FE CSVs. The FE solves themselves (5–15 CPU minutes each) are not
+/// rerun here; `fig7_extended.svg` is written by `fig7.py` (Python), not by
+/// tyrefit.
+#[test]
+fn fe_table4_and_patterned_report_fits_regenerate() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let (d4, dp) = (tmp.path().join("table4"), tmp.path().join("patterned"));
+    std::fs::create_dir_all(&d4).expect("mkdir");
+    std::fs::create_dir_all(&dp).expect("mkdir");
+    let f4 = "kr_n_m2,ktheta_n_m2,mass_per_length_kg_m,ei_n_m2";
+    let fp = "bx_n_m,by_n_m,t0x_n_m,t0y_n_m,eta_b,eta_t,s_n_m3";
+    let (t4, y4) = (
+        "measurements/165-70R13-table4.toml",
+        "measurements/fe_165-70R13_table4.csv",
+    );
+    let (t, yp) = (
+        "measurements/165-70R13-fe-consistent.toml",
+        "measurements/fe_165-70R13_patterned.csv",
+    );
+    let runs: Vec<Vec<String>> = [
+        vec![
+            "fit",
+            y4,
+            "--model",
+            "all",
+            "--tyre",
+            t4,
+            "--out",
+            &s(&d4.join("all")),
+        ],
+        vec![
+            "fit",
+            y4,
+            "--model",
+            "ring",
+            "--tyre",
+            t4,
+            "--free",
+            f4,
+            "--prominence-db",
+            "0.3",
+            "--json",
+            &s(&d4.join("ring.json")),
+            "--out",
+            &s(&d4.join("ring")),
+        ],
+        vec![
+            "fit",
+            y4,
+            "--model",
+            "plate",
+            "--tyre",
+            t4,
+            "--free",
+            fp,
+            "--json",
+            &s(&d4.join("plate_s.json")),
+        ],
+        vec![
+            "fit",
+            yp,
+            "--model",
+            "ring",
+            "--tyre",
+            t,
+            "--free",
+            f4,
+            "--json",
+            &s(&dp.join("ring_patterned.json")),
+            "--out",
+            &s(&dp.join("ring_patterned")),
+        ],
+        vec![
+            "fit",
+            yp,
+            "--model",
+            "ring",
+            "--tyre",
+            t,
+            "--free",
+            "kr_n_m2,ktheta_n_m2",
+            "--json",
+            &s(&dp.join("ring_patterned_kr_ktheta.json")),
+        ],
+        vec![
+            "fit",
+            yp,
+            "--model",
+            "plate",
+            "--tyre",
+            t,
+            "--json",
+            &s(&dp.join("plate_patterned.json")),
+            "--out",
+            &s(&dp.join("plate_patterned")),
+        ],
+        vec![
+            "fit",
+            yp,
+            "--model",
+            "plate",
+            "--tyre",
+            t,
+            "--free",
+            fp,
+            "--json",
+            &s(&dp.join("plate_patterned_s.json")),
+        ],
+        vec![
+            "fit",
+            yp,
+            "--model",
+            "all",
+            "--tyre",
+            t,
+            "--out",
+            &s(&dp.join("all_patterned")),
+        ],
+    ]
+    .iter()
+    .map(|v| v.iter().map(|x| x.to_string()).collect())
+    .collect();
+    std::thread::scope(|scope| {
+        for chunk in runs.chunks(runs.len().div_ceil(2)) {
+            scope.spawn(move || {
+                for args in chunk {
+                    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+                    tyrefit(&a, false);
+                }
+            });
+        }
+    });
+    assert_same_tree(
+        &root().join("reports/fe-165-70R13-table4"),
+        &d4,
+        &["README.md"],
+    );
+    assert_same_tree(
+        &root().join("reports/fe-165-70R13-patterned"),
+        &dp,
+        &["README.md", "fig7.py", "fig7_extended.svg"],
+    );
+}
