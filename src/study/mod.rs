@@ -34,7 +34,7 @@
 //! 4. the per-model summaries (the batch's rows and least-squares trends,
 //!    [`crate::batch::summarize`]) of the fitted values and of the paper's
 //!    procedure estimates (the ring's two-resonance closed form, the plate's
-//!    Appendix A steps), and the outputs of [`report`]: `index.html`,
+//!    Appendix A steps), and the outputs (the `report` module): `index.html`,
 //!    `mobility.svg` (Fig. 10), `stiffness.svg` (Fig. 11), `plate.svg`,
 //!    `comparison.svg` (Fig. 8), `summary.csv`, `summary.json`.
 //!
@@ -180,7 +180,7 @@ impl StudyRequest {
         self
     }
 
-    /// Run the study ([`run::run`]), reporting progress after each stage.
+    /// Run the study (see the module documentation), reporting progress after each stage.
     pub fn run(&self, progress: &Progress<'_>) -> Result<StudyResult> {
         run::run(self, progress)
     }

@@ -146,7 +146,7 @@ pub fn mobility_plot(r: &StudyResult, frequency_hz: &[f64]) -> Plot {
     p
 }
 
-/// `mobility.svg` ([`mobility_plot`]).
+/// `mobility.svg` (the mobility plot of `index.html`).
 pub fn mobility_svg(r: &StudyResult, frequency_hz: &[f64]) -> String {
     mobility_plot(r, frequency_hz).to_svg(true)
 }
@@ -245,7 +245,7 @@ pub fn stiffness_plot(r: &StudyResult) -> Plot {
     p
 }
 
-/// `stiffness.svg` ([`stiffness_plot`]).
+/// `stiffness.svg` (the stiffness plot of `index.html`).
 pub fn stiffness_svg(r: &StudyResult) -> String {
     stiffness_plot(r).to_svg(true)
 }
@@ -359,7 +359,7 @@ fn stacked_svg(plots: &[Plot], empty: &str) -> String {
     out
 }
 
-/// `plate.svg`: the panels of [`plate_plots`] stacked.
+/// `plate.svg`: the plate panels of `index.html` stacked.
 pub fn plate_svg(r: &StudyResult) -> String {
     stacked_svg(
         &plate_plots(r),
@@ -409,7 +409,7 @@ pub fn comparison_plot(r: &StudyResult, frequency_hz: &[f64]) -> Option<Plot> {
     Some(p)
 }
 
-/// `comparison.svg` ([`comparison_plot`]; a note when there is no reference).
+/// `comparison.svg` (the comparison plot of `index.html`; a note when there is no reference).
 pub fn comparison_svg(r: &StudyResult, frequency_hz: &[f64]) -> String {
     match comparison_plot(r, frequency_hz) {
         Some(p) => p.to_svg(true),
