@@ -1,12 +1,15 @@
 //! The committed reports under `reports/` are regenerated with the commands
 //! that made them (the README's main command, the batch, and the fits of
-//! `reports/fe-165-70R13/README.md` from the committed FE CSVs) into a
+//! `reports/fe-165-70R13/README.md`, `reports/fe-165-70R13-table4/README.md`
+//! and `reports/fe-165-70R13-patterned/README.md` from the committed FE
+//! CSVs) into a
 //! temporary directory, and every file is compared byte for byte with the
 //! committed one. A refactor that changes no result leaves this test green;
 //! one that changes any number, note or layout of a report turns it red.
 //!
 //! The FE solves that produced `measurements/fe_165-70R13_*.csv` are not
-//! rerun (minutes each); the fits of their committed output are.
+//! rerun (minutes each: 5–15 CPU minutes for the patterned and Table 4
+//! tyres, too long for `.ci/run`); the fits of their committed output are.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
