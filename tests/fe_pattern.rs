@@ -595,3 +595,64 @@ fn the_config_builds_the_pitch_and_its_state() {
     let sector = pitch_sector(sm, &st).unwrap();
     assert!(sector.symmetric);
 }
+
+/// The `# key: value` provenance line `key` of a committed FE CSV.
+fn provenance(path: &str, key: &str) -> String {
+    let text = std::fs::read_to_string(path).unwrap();
+    let prefix = format!("# {key}: ");
+    text.lines()
+        .find_map(|l| l.strip_prefix(&prefix))
+        .unwrap_or_else(|| panic!("{path}: no `{key}` line"))
+        .to_string()
+}
+
+/// The committed patterned and Table 4 FE curves (whose solves take minutes
+/// and are not rerun in CI) still describe the meshes that today's tyre
+/// files and mesh generators build: same element and node counts, same
+/// mass. A change of `[fe.pattern]`, of the layered section or of the
+/// pitch generator that would make them stale turns this red (the mesh
+/// alone costs milliseconds).
+#[test]
+fn the_committed_patterned_and_table4_curves_match_todays_meshes() {
+    let load = |p: &str| {
+        FeConfig::from_tyre(&tyrefit::tyre::TyreDescription::load(Path::new(p)).unwrap()).unwrap()
+    };
+    let csv = "measurements/fe_165-70R13_patterned.csv";
+    let (sm, _) = load("measurements/165-70R13.toml")
+        .pattern_sector_mesh(true)
+        .unwrap();
+    assert_eq!(provenance(csv, "tread"), "patterned and grooved");
+    assert_eq!(provenance(csv, "elements"), sm.elements.len().to_string());
+    assert_eq!(
+        provenance(csv, "nodes_3d_per_pitch"),
+        sm.nodes.len().to_string()
+    );
+    assert_eq!(provenance(csv, "sectors"), sm.sectors.to_string());
+    assert_eq!(
+        provenance(csv, "tyre_mass_kg"),
+        format!("{:.4}", sm.ring_mass_kg())
+    );
+    println!(
+        "patterned: {} elements, {} DOFs per sector",
+        sm.elements.len(),
+        sm.cell_dof_count()
+    );
+    assert_eq!(sm.cell_dof_count(), 9906, "the README's DOFs per sector");
+    let csv = "measurements/fe_165-70R13_table4.csv";
+    let cfg = load("measurements/165-70R13-table4.toml");
+    let mesh = cfg.mesh(true).unwrap();
+    assert_eq!(provenance(csv, "tread"), "grooved");
+    assert_eq!(provenance(csv, "elements"), mesh.elements.len().to_string());
+    assert_eq!(provenance(csv, "nodes_2d"), mesh.node_count().to_string());
+    assert_eq!(
+        provenance(csv, "tyre_mass_kg"),
+        format!("{:.4}", mesh.area_and_ring_mass().1)
+    );
+    assert_eq!(provenance(csv, "pressure_pa"), cfg.pressure_pa.to_string());
+    let materials: Vec<String> = cfg
+        .materials
+        .iter()
+        .map(|(k, v)| format!("{k}: {}", v.describe()))
+        .collect();
+    assert_eq!(provenance(csv, "region_materials"), materials.join("; "));
+}
