@@ -20,6 +20,7 @@ mod fe;
 mod fit;
 mod frf;
 mod poles;
+mod study;
 mod tools;
 
 create_exception!(
@@ -83,6 +84,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tools::summarize, m)?)?;
     m.add_function(wrap_pyfunction!(fe::fe, m)?)?;
     m.add_function(wrap_pyfunction!(poles::poles, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study, m)?)?;
     m.add_function(wrap_pyfunction!(tools::pressure_from_name, m)?)?;
     Ok(())
 }

@@ -35,6 +35,7 @@ from ._native import (
     pressure_from_name,
     resonances,
     simulate,
+    study,
     summarize,
     write,
 )
@@ -55,6 +56,7 @@ __all__ = [
     "pressure_from_name",
     "resonances",
     "simulate",
+    "study",
     "summarize",
     "write",
 ]

@@ -32,6 +32,7 @@ __all__ = [
     "pressure_from_name",
     "resonances",
     "simulate",
+    "study",
     "summarize",
     "write",
 ]
@@ -454,3 +455,33 @@ def fe(
     ``nonlinear`` (default ``[fe] prestress``, else nonlinear;
     docs/prestress.md §5.1). The GIL is released; Ctrl-C stops the run
     between frequency lines (KeyboardInterrupt)."""
+
+def study(
+    tyre: _Tyre,
+    pressures_bar: Union[str, Sequence[float]],
+    out: _PathLike,
+    *,
+    method: Literal["periodic", "harmonic"] = "periodic",
+    grooved: bool = False,
+    frequency_hz: Union[str, _FloatArray, None] = None,
+    sectors: Optional[int] = None,
+    prestress: Optional[Literal["linear", "nonlinear"]] = None,
+    compare_prestress: bool = False,
+    reference_bar: float = 2.0,
+    models: Optional[Sequence[str]] = None,
+    model_pressure: bool = True,
+    fit_reports: bool = True,
+    starts: Optional[int] = None,
+    seed: Optional[int] = None,
+    ambiguity_db: Optional[float] = None,
+    progress: Optional[Callable[[int, int, float, str], None]] = None,
+) -> Dict[str, Any]:
+    """The paper's pressure study of a tyre, as ``tyrefit study``: at each of
+    ``pressures_bar`` the FE mobility about the inflated state, the
+    ``models`` (default ring and plate) fitted to it, the fitted parameters
+    against pressure with their trends, the model comparison at
+    ``reference_bar`` (and with ``compare_prestress`` the other pre-stress
+    method's level difference there). Everything is written into ``out``;
+    returns the ``tyrefit.study/1`` summary as a dict. ``progress(done,
+    total, pressure_bar, stage)`` is called after each stage. The GIL is
+    released; Ctrl-C stops the FE sweep between frequency lines."""
