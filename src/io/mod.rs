@@ -130,7 +130,7 @@ pub fn is_frf(frf: &Frf) -> bool {
 /// Values are converted to SI; the quantity is what the file holds.
 /// A UFF file gives one entry per dataset 58/58b in file order, non-FRF
 /// datasets included (see [`is_frf`] and the [`uff`] module notes); a CSV
-/// file gives one entry.
+/// file gives one entry per FRF column group (see [`csv::parse_all`]).
 pub fn load_all(path: &Path, options: &LoadOptions) -> Result<Vec<Frf>> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     parse_all(&bytes, path, options)
@@ -143,7 +143,7 @@ pub fn parse_all(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Vec
     }
     match detect(path, bytes) {
         Format::Uff => uff::parse(bytes, path, options),
-        Format::Csv => Ok(vec![csv::parse(bytes, path, options)?]),
+        Format::Csv => csv::parse_all(bytes, path, options),
     }
 }
 

@@ -1,8 +1,8 @@
 //! Layout: the header row (names with units in `[...]`/`(...)`, or a row of
 //! units under the names), each column's role (frequency, real/imaginary
 //! part, magnitude, level, phase, coherence, complex values), and from the
-//! roles the [`Layout`]: the frequency column and the column group that
-//! holds the values.
+//! roles the [`Layout`]: the frequency column and the column groups that
+//! hold the values, one FRF each (`Re Y11, Im Y11, Re Y21, Im Y21`: two).
 
 use std::path::Path;
 
@@ -18,6 +18,8 @@ pub(super) struct HeaderField {
     pub text: String,
     /// Lower-case name tokens.
     pub tokens: Vec<String>,
+    /// The same tokens as written (case kept).
+    pub words: Vec<String>,
     /// The unit text in brackets, if any.
     pub unit: Option<String>,
 }
@@ -51,27 +53,43 @@ fn split_name_unit(field: &str) -> (String, Option<String>) {
 }
 
 pub(super) fn tokens_of(name: &str) -> Vec<String> {
-    name.to_lowercase()
-        .split(|c: char| !(c.is_alphanumeric() || c == '²'))
+    words_of(name).iter().map(|w| w.to_lowercase()).collect()
+}
+
+/// The alphanumeric words of a name as written (case kept).
+fn words_of(name: &str) -> Vec<String> {
+    name.split(|c: char| !(c.is_alphanumeric() || c == '²'))
         .filter(|t| !t.is_empty())
         .map(str::to_string)
         .collect()
 }
 
-/// Quantity symbols and words that may appear in brackets instead of a unit (`Re(Y)`).
+/// `s` without its trailing ASCII digits, when it has some and something is
+/// left (`re1` → `re`, `y11` → `y`).
+fn digit_stem(s: &str) -> Option<&str> {
+    let stem = s.trim_end_matches(|c: char| c.is_ascii_digit());
+    (stem.len() < s.len() && !stem.is_empty()).then_some(stem)
+}
+
+/// Quantity symbols and words that may appear in brackets instead of a unit
+/// (`Re(Y)`, `Im(H21)`: a symbol with the indices of its DOFs).
 fn is_quantity_symbol(s: &str) -> bool {
-    matches!(
-        s.trim().to_lowercase().as_str(),
-        "y" | "h"
-            | "a"
-            | "frf"
-            | "h1"
-            | "h2"
-            | "mobility"
-            | "accelerance"
-            | "receptance"
-            | "inertance"
-    )
+    let l = s.trim().to_lowercase();
+    let bare = |l: &str| {
+        matches!(
+            l,
+            "y" | "h"
+                | "a"
+                | "frf"
+                | "h1"
+                | "h2"
+                | "mobility"
+                | "accelerance"
+                | "receptance"
+                | "inertance"
+        )
+    };
+    bare(&l) || digit_stem(&l).is_some_and(|stem| matches!(stem, "y" | "h" | "a" | "frf"))
 }
 
 /// What a header column holds.
@@ -87,49 +105,88 @@ enum Role {
     Other,
 }
 
+const COHERENCE_WORDS: &[&str] = &["coherence", "coh", "gamma2", "γ²", "coh2", "cohere"];
+const PHASE_WORDS: &[&str] = &["phase", "phi", "arg", "angle", "ph", "pha"];
+const RE_WORDS: &[&str] = &["re", "real"];
+const IM_WORDS: &[&str] = &["im", "imag", "imaginary"];
+const MAG_WORDS: &[&str] = &[
+    "mag",
+    "magnitude",
+    "abs",
+    "amplitude",
+    "amp",
+    "modulus",
+    "mod",
+];
+const LEVEL_WORDS: &[&str] = &["db", "level", "lvl"];
+const FREQ_WORDS: &[&str] = &[
+    "f",
+    "freq",
+    "frequency",
+    "frequencies",
+    "frequenz",
+    "fréquence",
+    "frecuencia",
+    "hz",
+    "fhz",
+    "khz",
+];
+/// Words that say nothing about which FRF a column belongs to.
+const NOISE_WORDS: &[&str] = &[
+    "part", "of", "value", "values", "deg", "degree", "degrees", "rad", "radian", "radians",
+];
+
+/// The role word lists in the order [`role_of`] tries them, with their role.
+const ROLE_WORDS: &[(Role, &[&str])] = &[
+    (Role::Coherence, COHERENCE_WORDS),
+    (Role::Phase, PHASE_WORDS),
+    (Role::Re, RE_WORDS),
+    (Role::Im, IM_WORDS),
+    (Role::Mag, MAG_WORDS),
+    (Role::Level, LEVEL_WORDS),
+    (Role::Freq, FREQ_WORDS),
+];
+
 fn role_of(f: &HeaderField) -> Role {
-    let has = |list: &[&str]| f.tokens.iter().any(|t| list.contains(&t.as_str()));
     if let Some(u) = &f.unit {
         if u.trim().to_lowercase().starts_with("db") {
             return Role::Level;
         }
     }
-    if has(&["coherence", "coh", "gamma2", "γ²", "coh2", "cohere"]) {
-        Role::Coherence
-    } else if has(&["phase", "phi", "arg", "angle", "ph", "pha"]) {
-        Role::Phase
-    } else if has(&["re", "real"]) {
-        Role::Re
-    } else if has(&["im", "imag", "imaginary"]) {
-        Role::Im
-    } else if has(&[
-        "mag",
-        "magnitude",
-        "abs",
-        "amplitude",
-        "amp",
-        "modulus",
-        "mod",
-    ]) {
-        Role::Mag
-    } else if has(&["db", "level", "lvl"]) {
-        Role::Level
-    } else if has(&[
-        "f",
-        "freq",
-        "frequency",
-        "frequencies",
-        "frequenz",
-        "fréquence",
-        "frecuencia",
-        "hz",
-        "fhz",
-        "khz",
-    ]) {
-        Role::Freq
-    } else {
-        Role::Other
+    // a role word, or (except for the frequency) a role word with the
+    // index of its FRF appended (`re1`, `phase2`)
+    let has = |role: Role, list: &[&str]| {
+        f.tokens.iter().any(|t| {
+            list.contains(&t.as_str())
+                || (role != Role::Freq && digit_stem(t).is_some_and(|s| list.contains(&s)))
+        })
+    };
+    ROLE_WORDS
+        .iter()
+        .find(|(role, list)| has(*role, list))
+        .map(|(role, _)| *role)
+        .unwrap_or(Role::Other)
+}
+
+/// The part of a column's name that tells which FRF it belongs to: its words
+/// without role words (`Re`, `Phase`, …) and words like `part` or `deg`; a
+/// role word with an index keeps the index (`re1` → `1`). `Re Y11` and
+/// `Im Y11` both give `Y11`.
+fn group_label(f: &HeaderField) -> String {
+    let is_word =
+        |l: &str| NOISE_WORDS.contains(&l) || ROLE_WORDS.iter().any(|(_, list)| list.contains(&l));
+    let mut kept = Vec::new();
+    for w in &f.words {
+        let l = w.to_lowercase();
+        if is_word(&l) {
+            continue;
+        }
+        match digit_stem(&l) {
+            Some(stem) if is_word(stem) => kept.push(w[stem.len()..].to_string()),
+            _ => kept.push(w.clone()),
+        }
     }
+    kept.join(" ")
 }
 
 /// Phase in radians when the column says so (unit or name), else degrees.
@@ -224,16 +281,17 @@ pub(super) fn header(lexed: &Lexed, path: &Path) -> Result<Option<Header>> {
             .into_iter()
             .map(|rf| {
                 let (name, mut unit) = split_name_unit(&rf);
-                let mut tokens = tokens_of(&name);
+                let mut words = words_of(&name);
                 if let Some(u) = &unit {
                     if is_quantity_symbol(u) {
-                        tokens.extend(tokens_of(u));
+                        words.extend(words_of(u));
                         unit = None;
                     }
                 }
                 HeaderField {
                     text: rf,
-                    tokens,
+                    tokens: words.iter().map(|w| w.to_lowercase()).collect(),
+                    words,
                     unit,
                 }
             })
@@ -254,6 +312,7 @@ pub(super) fn header(lexed: &Lexed, path: &Path) -> Result<Option<Header>> {
                 let h = HeaderField {
                     text: (*rf).clone(),
                     tokens: tokens_of(&name),
+                    words: Vec::new(),
                     unit,
                 };
                 role_of(&h) != Role::Other
@@ -323,6 +382,16 @@ impl Values {
         }
     }
 
+    /// Every column of the values (0-based), in the order of the fields.
+    pub fn columns(self) -> Vec<usize> {
+        match self {
+            Values::ReIm { re, im } => vec![re, im],
+            Values::MagPhase { mag, phase, .. } => vec![mag, phase],
+            Values::DbPhase { db, phase, .. } => vec![db, phase],
+            Values::Complex { col } => vec![col],
+        }
+    }
+
     /// The representation's name in `labels["columns"]`.
     pub fn describe(self) -> &'static str {
         match self {
@@ -343,6 +412,10 @@ pub struct ColumnGroup {
     pub values: Values,
     /// The coherence column (0-based).
     pub coherence: Option<usize>,
+    /// What tells this group from the others in a file with several: its
+    /// columns' shared name without `Re`/`Im`/`Mag`/`Phase` (`Y11` from
+    /// `Re Y11`, `Im Y11`); None for a file's only group or unnamed groups.
+    pub name: Option<String>,
 }
 
 /// The frequency column and its unit.
@@ -425,9 +498,210 @@ fn headerless(lexed: &Lexed, path: &Path) -> Result<Layout> {
         groups: vec![ColumnGroup {
             values,
             coherence: None,
+            name: None,
         }],
         warnings: Vec::new(),
     })
+}
+
+/// A role's name in messages (`real-part`, `phase`).
+fn role_name(r: Role) -> &'static str {
+    match r {
+        Role::Freq => "frequency",
+        Role::Re => "real-part",
+        Role::Im => "imaginary-part",
+        Role::Mag => "magnitude",
+        Role::Phase => "phase",
+        Role::Level => "level (dB)",
+        Role::Coherence => "coherence",
+        Role::Other => "unrecognised",
+    }
+}
+
+/// `` `a`, `b` `` of the header texts of `cols`.
+fn quoted(hf: &[HeaderField], cols: &[usize]) -> String {
+    cols.iter()
+        .map(|&i| format!("`{}`", hf[i].text))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Pair the first columns of the FRF column groups (`a`: real parts,
+/// magnitudes or levels) with their second (`b`: imaginary parts or phases),
+/// in the order of `a`. One of each is one group. Several: by name (`Re Y11`
+/// with `Im Y11`, `mag1` with `phase1`: the same [`group_label`]), or, when the
+/// names tell nothing apart (all `a` alike and all `b` alike), by position when
+/// each first column stands next to its second. Anything else is ambiguous.
+fn pair_columns(
+    hf: &[HeaderField],
+    (ra, a): (Role, &[usize]),
+    (rb, b): (Role, &[usize]),
+    perr: &dyn Fn(String) -> Error,
+) -> Result<Vec<(usize, usize)>> {
+    if a.len() != b.len() {
+        return Err(perr(format!(
+            "ambiguous columns: {} {} column{} ({}) but {} {} column{}{}; each FRF needs one of each",
+            a.len(),
+            role_name(ra),
+            if a.len() == 1 { "" } else { "s" },
+            quoted(hf, a),
+            b.len(),
+            role_name(rb),
+            if b.len() == 1 { "" } else { "s" },
+            if b.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", quoted(hf, b))
+            },
+        )));
+    }
+    if a.len() == 1 {
+        return Ok(vec![(a[0], b[0])]);
+    }
+    let la: Vec<String> = a
+        .iter()
+        .map(|&i| group_label(&hf[i]).to_lowercase())
+        .collect();
+    let lb: Vec<String> = b
+        .iter()
+        .map(|&i| group_label(&hf[i]).to_lowercase())
+        .collect();
+    let distinct = |l: &[String]| {
+        l.iter()
+            .enumerate()
+            .all(|(i, x)| !x.is_empty() && !l[..i].contains(x))
+    };
+    if distinct(&la) && distinct(&lb) {
+        let mut pairs = Vec::with_capacity(a.len());
+        let mut unmatched = Vec::new();
+        for (k, l) in la.iter().enumerate() {
+            match lb.iter().position(|x| x == l) {
+                Some(j) => pairs.push((a[k], b[j])),
+                None => unmatched.push(a[k]),
+            }
+        }
+        if unmatched.is_empty() {
+            return Ok(pairs);
+        }
+        return Err(perr(format!(
+            "ambiguous columns: {} {} no {} column of the same name (the {} columns are {}); name each pair alike (`Re Y11`, `Im Y11`)",
+            quoted(hf, &unmatched),
+            if unmatched.len() == 1 { "has" } else { "have" },
+            role_name(rb),
+            role_name(rb),
+            quoted(hf, b)
+        )));
+    }
+    let alike = |l: &[String]| l.iter().all(|x| x == &l[0]);
+    if alike(&la) && alike(&lb) {
+        let mut all: Vec<(usize, bool)> = a
+            .iter()
+            .map(|&i| (i, true))
+            .chain(b.iter().map(|&i| (i, false)))
+            .collect();
+        all.sort_unstable();
+        let adjacent = all
+            .chunks(2)
+            .all(|p| p[0].1 != p[1].1 && p[1].0 == p[0].0 + 1);
+        if adjacent {
+            return Ok(all
+                .chunks(2)
+                .map(|p| {
+                    if p[0].1 {
+                        (p[0].0, p[1].0)
+                    } else {
+                        (p[1].0, p[0].0)
+                    }
+                })
+                .collect());
+        }
+    }
+    Err(perr(format!(
+        "ambiguous columns: cannot tell which {} column goes with which {} column ({}; {}): give each pair the same name (`Re Y11`, `Im Y11`) or put each {} column next to its {} column",
+        role_name(ra),
+        role_name(rb),
+        quoted(hf, a),
+        quoted(hf, b),
+        role_name(ra),
+        role_name(rb)
+    )))
+}
+
+/// Give each group its coherence column: one group and one coherence; or as
+/// many coherence columns as groups, matched by name (`Coh Y11` to `Re Y11`,
+/// also by the name's digits: `coherence 11` to `Y11`) or else by position
+/// (the k-th coherence after the k-th group's first column and before the
+/// next group's). Anything else is ambiguous.
+fn assign_coherence(
+    hf: &[HeaderField],
+    groups: &mut [ColumnGroup],
+    coherence: &[usize],
+    perr: &dyn Fn(String) -> Error,
+) -> Result<()> {
+    match (groups.len(), coherence.len()) {
+        (_, 0) => return Ok(()),
+        (1, 1) => {
+            groups[0].coherence = Some(coherence[0]);
+            return Ok(());
+        }
+        _ => {}
+    }
+    let first = |g: &ColumnGroup| g.values.unit_columns()[0];
+    let labels: Vec<String> = groups
+        .iter()
+        .map(|g| group_label(&hf[first(g)]).to_lowercase())
+        .collect();
+    let digits = |s: &str| s.chars().filter(char::is_ascii_digit).collect::<String>();
+    let by = |key: &dyn Fn(&str) -> String| -> Option<Vec<usize>> {
+        let gk: Vec<String> = labels.iter().map(|l| key(l)).collect();
+        if gk
+            .iter()
+            .enumerate()
+            .any(|(i, k)| k.is_empty() || gk[..i].contains(k))
+        {
+            return None;
+        }
+        let mut out = vec![usize::MAX; groups.len()];
+        for &c in coherence {
+            let k = key(&group_label(&hf[c]).to_lowercase());
+            let g = gk.iter().position(|x| *x == k)?;
+            if out[g] != usize::MAX {
+                return None;
+            }
+            out[g] = c;
+        }
+        Some(out)
+    };
+    let matched = if coherence.len() == groups.len() {
+        by(&|s: &str| s.to_string())
+            .or_else(|| by(&digits))
+            .or_else(|| {
+                // by position: group k's first column < coherence k < group k+1's
+                let starts: Vec<usize> = groups.iter().map(first).collect();
+                let ok = coherence
+                    .iter()
+                    .enumerate()
+                    .all(|(k, &c)| c > starts[k] && starts.get(k + 1).is_none_or(|&next| c < next));
+                ok.then(|| coherence.to_vec())
+            })
+    } else {
+        None
+    };
+    match matched {
+        Some(m) => {
+            for (g, c) in groups.iter_mut().zip(m) {
+                g.coherence = Some(c);
+            }
+            Ok(())
+        }
+        None => Err(perr(format!(
+            "ambiguous columns: {} coherence column{} ({}) for {} FRF column groups; give one per FRF, named after it (`Coh Y11` for `Re Y11`) or placed after its FRF's columns",
+            coherence.len(),
+            if coherence.len() == 1 { "" } else { "s" },
+            quoted(hf, coherence),
+            groups.len()
+        ))),
+    }
 }
 
 fn from_header(h: &Header, lexed: &Lexed, path: &Path) -> Result<Layout> {
@@ -435,35 +709,22 @@ fn from_header(h: &Header, lexed: &Lexed, path: &Path) -> Result<Layout> {
     let hf = &h.fields;
     let perr = |msg: String| Error::parse(path, Some(hl), msg);
     let roles: Vec<Role> = hf.iter().map(role_of).collect();
-    let find = |r: Role| -> Result<Option<usize>> {
-        let idx: Vec<usize> = (0..roles.len()).filter(|&i| roles[i] == r).collect();
-        match idx.len() {
-            0 => Ok(None),
-            1 => Ok(Some(idx[0])),
-            _ => Err(perr(
-                format!(
-                    "ambiguous columns: {} look like {:?} (`{}`); keep one",
-                    idx.len(),
-                    r,
-                    idx.iter()
-                        .map(|&i| hf[i].text.as_str())
-                        .collect::<Vec<_>>()
-                        .join("`, `")
-                )
-                .replace("Freq", "frequency")
-                .replace("Re ", "real part ")
-                .replace("Im ", "imaginary part "),
-            )),
-        }
-    };
-    let fc = find(Role::Freq)?;
-    let re = find(Role::Re)?;
-    let im = find(Role::Im)?;
-    let mag = find(Role::Mag)?;
-    let ph = find(Role::Phase)?;
-    let lv = find(Role::Level)?;
-    let coherence = find(Role::Coherence)?;
-    let fc = fc.ok_or_else(|| {
+    let cols = |r: Role| -> Vec<usize> { (0..roles.len()).filter(|&i| roles[i] == r).collect() };
+    let fcs = cols(Role::Freq);
+    if fcs.len() > 1 {
+        return Err(perr(format!(
+            "ambiguous columns: {} look like frequency ({}); keep one",
+            fcs.len(),
+            quoted(hf, &fcs)
+        )));
+    }
+    let re = cols(Role::Re);
+    let im = cols(Role::Im);
+    let mag = cols(Role::Mag);
+    let ph = cols(Role::Phase);
+    let lv = cols(Role::Level);
+    let coherence = cols(Role::Coherence);
+    let fc = fcs.first().copied().ok_or_else(|| {
         perr(format!(
             "no frequency column (expected a header named f, freq, frequency or Hz; found `{}`)",
             hf.iter()
@@ -479,7 +740,11 @@ fn from_header(h: &Header, lexed: &Lexed, path: &Path) -> Result<Layout> {
     } else {
         1.0
     };
-    let reps = [re.is_some() || im.is_some(), mag.is_some(), lv.is_some()];
+    let reps = [
+        !re.is_empty() || !im.is_empty(),
+        !mag.is_empty(),
+        !lv.is_empty(),
+    ];
     if reps.iter().filter(|&&b| b).count() > 1 {
         return Err(perr(
             "ambiguous columns: more than one of re/im, magnitude and level (dB) present; keep one representation".into(),
@@ -488,37 +753,55 @@ fn from_header(h: &Header, lexed: &Lexed, path: &Path) -> Result<Layout> {
     let others: Vec<usize> = (0..roles.len())
         .filter(|&i| roles[i] == Role::Other)
         .collect();
-    let values = if re.is_some() || im.is_some() {
-        match (re, im) {
-            (Some(re), Some(im)) => Values::ReIm { re, im },
-            (Some(_), None) => {
+    let rad_of = |phase: usize| phase_is_rad(&hf[phase]).map_err(|e| perr(e.to_string()));
+    let values: Vec<Values> = if !re.is_empty() || !im.is_empty() {
+        match (re.len(), im.len()) {
+            (1, 0) => {
                 return Err(perr(
                     "missing column: a real-part column but no imaginary part (`im`/`imag`)".into(),
                 ))
             }
-            _ => {
+            (0, 1) => {
                 return Err(perr(
                     "missing column: an imaginary-part column but no real part (`re`/`real`)"
                         .into(),
                 ))
             }
+            _ => pair_columns(hf, (Role::Re, &re), (Role::Im, &im), &perr)?
+                .into_iter()
+                .map(|(re, im)| Values::ReIm { re, im })
+                .collect(),
         }
-    } else if let Some(mag) = mag {
-        let phase =
-            ph.ok_or_else(|| perr("missing column: magnitude but no phase column".into()))?;
-        Values::MagPhase {
-            mag,
-            phase,
-            rad: phase_is_rad(&hf[phase]).map_err(|e| perr(e.to_string()))?,
+    } else if !mag.is_empty() {
+        if ph.is_empty() {
+            return Err(perr("missing column: magnitude but no phase column".into()));
         }
-    } else if let Some(db) = lv {
-        let phase =
-            ph.ok_or_else(|| perr("missing column: level (dB) but no phase column".into()))?;
-        Values::DbPhase {
-            db,
-            phase,
-            rad: phase_is_rad(&hf[phase]).map_err(|e| perr(e.to_string()))?,
+        pair_columns(hf, (Role::Mag, &mag), (Role::Phase, &ph), &perr)?
+            .into_iter()
+            .map(|(mag, phase)| {
+                Ok(Values::MagPhase {
+                    mag,
+                    phase,
+                    rad: rad_of(phase)?,
+                })
+            })
+            .collect::<Result<_>>()?
+    } else if !lv.is_empty() {
+        if ph.is_empty() {
+            return Err(perr(
+                "missing column: level (dB) but no phase column".into(),
+            ));
         }
+        pair_columns(hf, (Role::Level, &lv), (Role::Phase, &ph), &perr)?
+            .into_iter()
+            .map(|(db, phase)| {
+                Ok(Values::DbPhase {
+                    db,
+                    phase,
+                    rad: rad_of(phase)?,
+                })
+            })
+            .collect::<Result<_>>()?
     } else {
         let cands: Vec<usize> = others
             .iter()
@@ -526,7 +809,7 @@ fn from_header(h: &Header, lexed: &Lexed, path: &Path) -> Result<Layout> {
             .filter(|&i| first_is_complex(lexed, i))
             .collect();
         match cands.len() {
-            1 => Values::Complex { col: cands[0] },
+            1 => vec![Values::Complex { col: cands[0] }],
             0 => {
                 return Err(perr(format!(
                     "missing columns: no re/im, magnitude/phase, level/phase or complex-valued column (found `{}`)",
@@ -540,9 +823,25 @@ fn from_header(h: &Header, lexed: &Lexed, path: &Path) -> Result<Layout> {
             }
         }
     };
+    let several = values.len() > 1;
+    let mut groups: Vec<ColumnGroup> = values
+        .into_iter()
+        .map(|values| {
+            let label = group_label(&hf[values.unit_columns()[0]]);
+            ColumnGroup {
+                values,
+                coherence: None,
+                name: (several && !label.is_empty()).then_some(label),
+            }
+        })
+        .collect();
+    assign_coherence(hf, &mut groups, &coherence, &perr)?;
     let mut warnings = Vec::new();
     for &c in &others {
-        if !matches!(values, Values::Complex { col } if col == c) {
+        if !groups
+            .iter()
+            .any(|g| matches!(g.values, Values::Complex { col } if col == c))
+        {
             warnings.push(format!(
                 "column {} `{}` not recognised; ignored",
                 c + 1,
@@ -550,8 +849,19 @@ fn from_header(h: &Header, lexed: &Lexed, path: &Path) -> Result<Layout> {
             ));
         }
     }
-    if ph.is_some() && matches!(values, Values::ReIm { .. } | Values::Complex { .. }) {
-        warnings.push("phase column ignored (values come from re/im)".into());
+    if !ph.is_empty()
+        && groups
+            .iter()
+            .all(|g| matches!(g.values, Values::ReIm { .. } | Values::Complex { .. }))
+    {
+        warnings.push(if ph.len() == 1 {
+            "phase column ignored (values come from re/im)".into()
+        } else {
+            format!(
+                "{} phase columns ignored (values come from re/im)",
+                ph.len()
+            )
+        });
     }
     Ok(Layout {
         header_line: Some(hl),
@@ -561,7 +871,7 @@ fn from_header(h: &Header, lexed: &Lexed, path: &Path) -> Result<Layout> {
             column: fc,
             scale_to_hz,
         }),
-        groups: vec![ColumnGroup { values, coherence }],
+        groups,
         warnings,
     })
 }

@@ -80,9 +80,26 @@ pub fn read(path: &Path, options: &LoadOptions) -> Result<Frf> {
     parse(&bytes, path, options)
 }
 
-/// Parse CSV bytes (`path` names the file in messages and metadata).
+/// Parse CSV bytes (`path` names the file in messages and metadata); a file
+/// with several FRF column groups gives its first (see [`parse_all`]).
 pub fn parse(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Frf> {
     parse_with_grid(bytes, path, options, None)
+}
+
+/// Read every dataset of a CSV file. See [`parse_all`].
+pub fn read_all(path: &Path, options: &LoadOptions) -> Result<Vec<Frf>> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    parse_all(&bytes, path, options)
+}
+
+/// Every dataset of CSV bytes: one per FRF column group, in column order
+/// (`frequency, Re Y11, Im Y11, Re Y21, Im Y21` gives two, dataset 0 from
+/// `Y11`), sharing the frequency column; a file with one group gives one.
+/// Groups pair by name (`Re Y11` with `Im Y11`, `mag1` with `phase1`) or,
+/// unnamed, by adjacent columns; a group's `labels["group"]` names its
+/// columns.
+pub fn parse_all(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Vec<Frf>> {
+    parse_all_with_grid(bytes, path, options, None)
 }
 
 /// Parse CSV bytes; a file with a single column of complex values and no
@@ -100,7 +117,7 @@ pub fn parse_with_grid(
 
 /// Every dataset of CSV bytes, one per column group of the layout, in
 /// column order; see [`parse_with_grid`] for `grid`.
-fn parse_all_with_grid(
+pub fn parse_all_with_grid(
     bytes: &[u8],
     path: &Path,
     options: &LoadOptions,
@@ -183,6 +200,12 @@ fn parse_all_with_grid(
         warnings.extend(truncated.clone());
         let mut labels = labels.clone();
         labels.insert("columns".into(), group.values.describe().into());
+        if n_groups > 1 {
+            labels.insert(
+                "group".into(),
+                describe_group(group, &header, index, n_groups),
+            );
+        }
         let frequency_hz = if index + 1 == n_groups {
             std::mem::take(&mut rows.frequency_hz)
         } else {
@@ -210,6 +233,39 @@ fn parse_all_with_grid(
         out.push(frf);
     }
     Ok(out)
+}
+
+/// `labels["group"]` of a group in a file with several: its name, its place
+/// and its columns (`Y11: group 1 of 2, columns 2, 3 (`Re Y11`, `Im Y11`)`).
+fn describe_group(
+    group: &ColumnGroup,
+    header: &Option<layout::Header>,
+    index: usize,
+    n: usize,
+) -> String {
+    let mut cols = group.values.columns();
+    cols.extend(group.coherence);
+    let numbers = cols
+        .iter()
+        .map(|c| (c + 1).to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    let names = match header {
+        Some(h) => format!(
+            " ({})",
+            cols.iter()
+                .map(|&c| format!("`{}`", h.fields[c].text))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        None => String::new(),
+    };
+    let name = group
+        .name
+        .as_ref()
+        .map(|s| format!("{s}: "))
+        .unwrap_or_default();
+    format!("{name}group {} of {n}, columns {numbers}{names}", index + 1)
 }
 
 /// The first `n` characters of `s`, with `…` when cut.
