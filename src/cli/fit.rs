@@ -54,6 +54,12 @@ pub struct Args {
     /// Peak prominence threshold, dB.
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub prominence_db: f64,
+    /// Where the first stage takes the measured resonances from: `poles` (LSCF
+    /// poles: natural frequencies and loss factors of modes merged into one
+    /// peak too), `peaks` (peaks of |Y|, half-power loss factors) or `auto`
+    /// (default: the poles when they find every peak and a mode the peaks miss).
+    #[arg(long, default_value = "auto")]
+    pub resonances_from: String,
     /// Radial share above which a mode is taken as visible in a radial mobility.
     #[arg(long, default_value_t = 0.3)]
     pub radial_share_threshold: f64,
@@ -90,6 +96,7 @@ pub fn fit_options(args: &Args) -> Result<FitOptions> {
             .transpose()?,
         bx_by_ratio: args.bx_by_ratio,
         prominence_db: args.prominence_db,
+        resonance_source: args.resonances_from.parse()?,
         radial_share_threshold: args.radial_share_threshold,
         search: args.search.options()?,
         receiver_theta_rad: args.receiver_theta_rad,

@@ -49,6 +49,7 @@ pub fn flag(option: &str) -> String {
     match option {
         "out_dir" => "--out".into(),
         "frequency_grid" => "--freq".into(),
+        "resonance_source" => "--resonances-from".into(),
         "files" => "FILES".into(),
         "schema" => "schema".into(),
         o => format!("--{}", o.replace('_', "-")),

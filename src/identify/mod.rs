@@ -55,6 +55,11 @@ pub struct FitOptions {
     pub resonances_hz: Option<Vec<(f64, Option<i64>)>>,
     /// Peak-picking prominence threshold in dB.
     pub prominence_db: f64,
+    /// Where the first stage takes the measured resonances from: the poles
+    /// of an LSCF estimate, the peaks of |Y|, or (default) the poles when
+    /// they find a mode the peaks miss ([`resonances::fit_resonances`]).
+    #[serde(default)]
+    pub resonance_source: resonances::ResonanceSource,
     /// Radial share above which a ring/beam mode is taken as visible in a radial mobility.
     pub radial_share_threshold: f64,
     /// Solver settings for the model.
@@ -79,6 +84,7 @@ impl Default for FitOptions {
             bx_by_ratio: 2.0,
             resonances_hz: None,
             prominence_db: 1.0,
+            resonance_source: resonances::ResonanceSource::Auto,
             radial_share_threshold: 0.3,
             model_options: ModelOptions::default(),
             search: search::SearchOptions::default(),
@@ -263,6 +269,18 @@ pub struct FitOutcome {
 }
 
 impl FitOutcome {
+    /// Where the measured resonances of the first stage came from, as its
+    /// `resonances` step says: [`resonances::ResonanceSource::Poles`] or
+    /// `Peaks`; None for a given list of natural frequencies (or no such step).
+    pub fn resonance_source(&self) -> Option<resonances::ResonanceSource> {
+        use resonances::ResonanceSource;
+        self.steps.iter().find_map(|s| match s {
+            Step::Resonances(steps::ResonancesStep::Peaks { .. }) => Some(ResonanceSource::Peaks),
+            Step::Resonances(steps::ResonancesStep::Poles { .. }) => Some(ResonanceSource::Poles),
+            _ => None,
+        })
+    }
+
     /// How the value of parameter `key` was obtained, for tables:
     /// `undetermined` (free, but the data do not determine it), `fitted`
     /// (identified, with a standard error; `fitted, σ > 100 %` when that error

@@ -384,6 +384,273 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
     m.lu().solve(&v).map(|x| [x[0], x[1], x[2]])
 }
 
+/// Where a fit takes its measured resonances from (`docs/poles.md` §7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ResonanceSource {
+    /// The poles when they find every peak and a mode the peaks miss (two
+    /// modes merged into one peak, a mode on the flank of another), else the
+    /// peaks.
+    #[default]
+    Auto,
+    /// The physical poles of a rational-fraction fit ([`crate::identify::poles`]).
+    Poles,
+    /// The peaks of |Y| with half-power loss factors ([`find_peaks`]).
+    Peaks,
+}
+
+impl ResonanceSource {
+    /// `auto`, `poles` or `peaks`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ResonanceSource::Auto => "auto",
+            ResonanceSource::Poles => "poles",
+            ResonanceSource::Peaks => "peaks",
+        }
+    }
+}
+
+impl std::fmt::Display for ResonanceSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for ResonanceSource {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "auto" => Ok(ResonanceSource::Auto),
+            "poles" => Ok(ResonanceSource::Poles),
+            "peaks" => Ok(ResonanceSource::Peaks),
+            _ => Err(Error::option(
+                "resonance_source",
+                s,
+                "expected poles, peaks or auto",
+            )),
+        }
+    }
+}
+
+/// Highest model order of the pole estimate behind a fit's resonances.
+pub const FIT_POLE_MAX_ORDER: usize = 80;
+
+/// The resonances a fit's first stage uses, in frequency order, with where
+/// they come from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitResonances {
+    /// The resonances (for poles: the hysteretic reading `ω² = ω_h²(1 + iη_h)`
+    /// of each physical pole, `frequency_hz` = f_h, `loss_factor` = η_h, the
+    /// measured level at f_h, and the prominence of the peak it matches, 0 dB
+    /// for a mode no peak shows).
+    pub resonances: Vec<Resonance>,
+    /// [`ResonanceSource::Poles`] or [`ResonanceSource::Peaks`]: what was used.
+    pub used: ResonanceSource,
+    /// What was asked for.
+    pub asked: ResonanceSource,
+    /// The peaks of |Y| in the band (always searched).
+    pub peaks: Vec<Resonance>,
+    /// The pole modes (empty when the poles were not estimated or failed).
+    pub poles: Vec<Resonance>,
+    /// Pole frequencies (Hz) that no peak matches.
+    pub missed_by_peaks_hz: Vec<f64>,
+    /// Why the source was chosen, for the fit's notes.
+    pub note: String,
+}
+
+/// The resonances of the mobility `y` in `band_hz` for a fit's first stage,
+/// from `source` ([`ResonanceSource`]): the peaks (prominence
+/// `prominence_db`, [`find_peaks`]) and, unless `Peaks`, the physical poles of
+/// the LSCF estimate ([`crate::identify::poles::estimate`], orders 2…
+/// [`FIT_POLE_MAX_ORDER`], default criteria). Peaks and poles are paired one
+/// to one, nearest first, within `max(η f, 2 Δf)` of the pole (its half-power
+/// bandwidth, at least two lines); `Auto` takes the poles when every peak has
+/// its pole and some pole has no peak, else the peaks. An estimate that fails
+/// falls back to the peaks under `Auto`, and is the error under `Poles`.
+pub fn fit_resonances(
+    y: &Frf,
+    band_hz: (f64, f64),
+    prominence_db: f64,
+    source: ResonanceSource,
+) -> Result<FitResonances> {
+    let peaks = find_peaks(
+        y,
+        &PeakSettings {
+            band_hz: Some(band_hz),
+            prominence_db,
+        },
+    )?;
+    let mut out = FitResonances {
+        resonances: peaks.clone(),
+        used: ResonanceSource::Peaks,
+        asked: source,
+        peaks,
+        poles: Vec::new(),
+        missed_by_peaks_hz: Vec::new(),
+        note: "resonances from the peaks of |Y| (asked for)".into(),
+    };
+    if source == ResonanceSource::Peaks {
+        return Ok(out);
+    }
+    let settings = crate::identify::poles::PoleSettings {
+        band_hz: Some(band_hz),
+        max_order: FIT_POLE_MAX_ORDER,
+        ..Default::default()
+    };
+    let est = match crate::identify::poles::estimate(std::slice::from_ref(y), &settings) {
+        Ok(e) => e,
+        Err(e) if source == ResonanceSource::Auto => {
+            out.note = format!("resonances from the peaks of |Y|: the pole estimate failed ({e})");
+            return Ok(out);
+        }
+        Err(e) => return Err(e),
+    };
+    let mobility = y.mobility()?;
+    let (f, v) = (mobility.frequency_hz(), mobility.values());
+    let df = if f.len() > 1 {
+        (f[f.len() - 1] - f[0]) / (f.len() - 1) as f64
+    } else {
+        1.0
+    };
+    let mut poles: Vec<Resonance> = est
+        .modes
+        .iter()
+        .filter(|m| {
+            m.hysteretic_frequency_hz.is_finite()
+                && (band_hz.0..=band_hz.1).contains(&m.hysteretic_frequency_hz)
+                && m.hysteretic_loss_factor.is_finite()
+                && m.hysteretic_loss_factor > 0.0
+        })
+        .map(|m| {
+            let fh = m.hysteretic_frequency_hz;
+            let eta = m.hysteretic_loss_factor;
+            Resonance {
+                frequency_hz: fh,
+                level_db: level_at(f, v, fh),
+                loss_factor: Some(eta),
+                prominence_db: 0.0,
+                bandwidth_lines: Some(eta * fh / df),
+            }
+        })
+        .collect();
+    poles.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    // pair peaks and poles one to one, nearest first
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+    for (i, p) in out.peaks.iter().enumerate() {
+        for (j, q) in poles.iter().enumerate() {
+            let d = (p.frequency_hz - q.frequency_hz).abs();
+            let tol = (q.loss_factor.unwrap_or(0.0) * q.frequency_hz).max(2.0 * df);
+            if d <= tol {
+                pairs.push((d, i, j));
+            }
+        }
+    }
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut peak_of_pole: Vec<Option<usize>> = vec![None; poles.len()];
+    let mut pole_of_peak: Vec<Option<usize>> = vec![None; out.peaks.len()];
+    for (_, i, j) in pairs {
+        if pole_of_peak[i].is_none() && peak_of_pole[j].is_none() {
+            pole_of_peak[i] = Some(j);
+            peak_of_pole[j] = Some(i);
+        }
+    }
+    for (q, i) in poles.iter_mut().zip(&peak_of_pole) {
+        if let Some(i) = i {
+            q.prominence_db = out.peaks[*i].prominence_db;
+        }
+    }
+    out.missed_by_peaks_hz = poles
+        .iter()
+        .zip(&peak_of_pole)
+        .filter(|(_, i)| i.is_none())
+        .map(|(q, _)| q.frequency_hz)
+        .collect();
+    let unpaired_peaks: Vec<f64> = out
+        .peaks
+        .iter()
+        .zip(&pole_of_peak)
+        .filter(|(_, j)| j.is_none())
+        .map(|(p, _)| p.frequency_hz)
+        .collect();
+    let list = |v: &[f64]| {
+        v.iter()
+            .map(|f| format!("{f:.2} Hz"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let n_modes = poles.len();
+    out.poles = poles;
+    let use_poles = match source {
+        ResonanceSource::Poles => {
+            out.note = format!(
+                "resonances from the poles (LSCF, orders 2…{FIT_POLE_MAX_ORDER}; asked for): {n_modes} modes, {} peaks",
+                out.peaks.len()
+            );
+            true
+        }
+        _ if !unpaired_peaks.is_empty() => {
+            out.note = format!(
+                "resonances from the peaks of |Y|: the poles (LSCF) have no mode at the peak{} {}",
+                if unpaired_peaks.len() == 1 { "" } else { "s" },
+                list(&unpaired_peaks)
+            );
+            false
+        }
+        _ if out.missed_by_peaks_hz.is_empty() => {
+            out.note = "resonances from the peaks of |Y|: the poles (LSCF) find no mode the peaks miss".into();
+            false
+        }
+        _ => {
+            out.note = format!(
+                "resonances from the poles (LSCF, orders 2…{FIT_POLE_MAX_ORDER}): {n_modes} modes where the peaks show {}; the peaks miss {}",
+                out.peaks.len(),
+                list(&out.missed_by_peaks_hz)
+            );
+            true
+        }
+    };
+    if use_poles {
+        out.used = ResonanceSource::Poles;
+        out.resonances = out.poles.clone();
+    }
+    Ok(out)
+}
+
+impl FitResonances {
+    /// The `resonances` step of the fit: the peaks (as without poles), or the
+    /// poles with the peaks beside them.
+    pub fn step(&self, band_hz: (f64, f64), prominence_db: f64) -> crate::identify::Step {
+        use crate::identify::steps::ResonancesStep;
+        crate::identify::Step::Resonances(match self.used {
+            ResonanceSource::Poles => ResonancesStep::Poles {
+                band_hz,
+                max_order: FIT_POLE_MAX_ORDER,
+                asked: self.asked.name().into(),
+                poles: self.poles.clone(),
+                prominence_db,
+                peaks: self.peaks.clone(),
+                missed_by_peaks_hz: self.missed_by_peaks_hz.clone(),
+            },
+            _ => ResonancesStep::Peaks {
+                band_hz,
+                prominence_db,
+                peaks: self.peaks.clone(),
+            },
+        })
+    }
+}
+
+/// `20 log10 |Y|` at `f_hz`, linear in |Y| between the lines around it.
+fn level_at(f: &[f64], v: &[num_complex::Complex64], f_hz: f64) -> f64 {
+    let k = f.partition_point(|&x| x < f_hz).clamp(1, f.len().max(2) - 1);
+    if f.len() < 2 {
+        return 20.0 * v.first().map_or(0.0, |x| x.norm()).log10();
+    }
+    let t = ((f_hz - f[k - 1]) / (f[k] - f[k - 1])).clamp(0.0, 1.0);
+    let m = v[k - 1].norm() * (1.0 - t) + v[k].norm() * t;
+    20.0 * m.max(1e-300).log10()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -19,7 +19,7 @@ use crate::identify::steps::{
 
 use crate::error::{Error, Result};
 use crate::frf::Frf;
-use crate::identify::resonances::{find_peaks, PeakSettings};
+use crate::identify::resonances::{fit_resonances, ResonanceSource};
 use crate::identify::{residuals, search};
 use crate::identify::{Convergence, FitOptions, FitOutcome, MatchedResonance, NamedEstimate};
 use crate::model::sdof::SdofModel;
@@ -90,14 +90,14 @@ fn fit_data(frf: Option<&Frf>, tyre: &TyreDescription, options: &FitOptions) -> 
     ));
     let data = mobility.band(band.0, band.1)?;
 
-    // 1. First resonance and its half-power loss factor.
-    let peaks = find_peaks(
-        &data,
-        &PeakSettings {
-            band_hz: None,
-            prominence_db: options.prominence_db,
-        },
-    )?;
+    // 1. First resonance and its loss factor: a peak with its half-power
+    // bandwidth, or a pole (`options.resonance_source`).
+    let found = fit_resonances(&data, band, options.prominence_db, options.resonance_source)?;
+    if found.used == ResonanceSource::Poles {
+        notes.push(found.note.clone());
+    }
+    steps.push(found.step(band, options.prominence_db));
+    let peaks = found.resonances;
     let first = peaks.first().ok_or(Error::TooFewResonances {
         model: ModelKind::Sdof,
         input: None,

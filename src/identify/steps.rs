@@ -43,6 +43,25 @@ pub enum ResonancesStep {
         /// The peaks found.
         peaks: Vec<Resonance>,
     },
+    /// The physical poles of an LSCF estimate of the mobility in the band
+    /// (their hysteretic frequencies and loss factors), used instead of the
+    /// peaks ([`crate::identify::resonances::fit_resonances`]).
+    Poles {
+        /// Band, Hz.
+        band_hz: (f64, f64),
+        /// Highest model order of the LSCF sweep.
+        max_order: usize,
+        /// What was asked for: `poles`, or `auto` (the poles find a mode the peaks miss).
+        asked: String,
+        /// The modes used, in frequency order.
+        poles: Vec<Resonance>,
+        /// Prominence threshold of the peaks, dB.
+        prominence_db: f64,
+        /// The peaks of |Y| in the band, for comparison.
+        peaks: Vec<Resonance>,
+        /// Pole frequencies no peak matches, Hz.
+        missed_by_peaks_hz: Vec<f64>,
+    },
 }
 
 /// One start of the resonance fit.

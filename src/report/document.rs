@@ -100,6 +100,10 @@ pub struct FitDocument {
     pub given: Vec<String>,
     /// Measured vs model resonances.
     pub resonances: Vec<MatchedResonance>,
+    /// Where the measured resonances came from: `poles` or `peaks`
+    /// ([`FitOutcome::resonance_source`]); absent for a given list.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub resonance_source: Option<crate::identify::resonances::ResonanceSource>,
     /// Ring/beam: the resonance (Eq. 10) solution with the half-power loss
     /// factors, the start of the refinement.
     #[serde(skip_serializing_if = "Option::is_none", default, with = "nan_map_opt")]
@@ -146,6 +150,7 @@ impl FitDocument {
             undetermined: outcome.undetermined.clone(),
             given: outcome.given.clone(),
             resonances: outcome.resonances.clone(),
+            resonance_source: outcome.resonance_source(),
             resonance_estimate,
             procedure_estimate,
             residuals: outcome.residuals.clone(),
