@@ -2,7 +2,8 @@
 //! Timoshenko beam, SPEC §2.1 applied to §3): both have foundation stiffnesses kr, kθ,
 //! three loss factors and resonances of circumferential order n.
 //!
-//! 1. resonance peaks in the band with half-power loss factors ([`find_peaks`]), or a
+//! 1. resonance peaks in the band with half-power loss factors, or the LSCF poles
+//!    ([`fit_resonances`], `options.resonance_source`), or a
 //!    given list of natural frequencies; `--orders` assigned in frequency order;
 //! 2. start values from the ring's two-resonance closed form
 //!    ([`two_resonance::physical_two_resonance_roots`]; for the beam its shear-rigid limit) on
@@ -32,7 +33,7 @@ use crate::error::{Error, Result};
 use crate::frf::Frf;
 use crate::identify::assign::{self, RematchOutcome, Target};
 use crate::identify::lsq::{LsqResult, LsqSettings};
-use crate::identify::resonances::{find_peaks, PeakSettings};
+use crate::identify::resonances::{fit_resonances, ResonanceSource};
 use crate::identify::steps::{
     finite, CurveRefinementStep, LossFactorsStep, ResonanceFitStep, ResonancesStep, StartCandidate,
     StartStep, Step,
@@ -222,18 +223,13 @@ fn targets_stage(cx: &Context<'_, '_>, data: &Data, log: &mut Log) -> Result<Tar
             frequencies_hz: list.iter().map(|x| x.0).collect(),
         }));
     } else if let Some(y) = &data.mobility {
-        let peaks = find_peaks(
-            y,
-            &PeakSettings {
-                band_hz: Some(band),
-                prominence_db: options.prominence_db,
-            },
-        )?;
-        log.steps.push(Step::Resonances(ResonancesStep::Peaks {
-            band_hz: band,
-            prominence_db: options.prominence_db,
-            peaks: peaks.clone(),
-        }));
+        // peaks of |Y| or poles (options.resonance_source; docs/poles.md §7)
+        let found = fit_resonances(y, band, options.prominence_db, options.resonance_source)?;
+        log.steps.push(found.step(band, options.prominence_db));
+        if found.used == ResonanceSource::Poles {
+            log.notes.push(found.note.clone());
+        }
+        let peaks = found.resonances;
         // A transfer mobility (receiver θ ≠ 0) dips into antiresonances between modes of
         // opposite sign at the receiver, and the maxima between two dips need not be
         // resonances: peaks more than TRANSFER_PEAK_DROP_DB below the highest one are
@@ -704,7 +700,15 @@ fn refinement_stage(
             }
         }
     } else if data.mobility.is_some() {
-        log.notes.push("curve refinement off (--no-refine): peaks of a damped mobility are not natural frequencies, so kr, kθ may be biased by a few per cent".into());
+        let from_poles = log
+            .steps
+            .iter()
+            .any(|s| matches!(s, Step::Resonances(ResonancesStep::Poles { .. })));
+        log.notes.push(if from_poles {
+            "curve refinement off (--no-refine): the resonance estimate from the poles is reported".into()
+        } else {
+            "curve refinement off (--no-refine): peaks of a damped mobility are not natural frequencies, so kr, kθ may be biased by a few per cent".into()
+        });
     }
     if !r.undetermined.is_empty() {
         log.notes.push(format!(

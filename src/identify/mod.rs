@@ -352,11 +352,34 @@ pub fn fit(
     }
     // the receiver of the fitted response (driving point or transfer)
     let (tyre, receiver_notes) = receiver::resolve(frf, tyre, options.receiver_theta_rad)?;
-    let mut outcome = match kind {
+    let fit_with = |options: &FitOptions| match kind {
         ModelKind::Ring => ring::fit(frf, &tyre, options),
         ModelKind::Plate => plate::fit(frf, &tyre, options),
         _ => timoshenko::fit(frf, &tyre, options),
-    }?;
+    };
+    let mut outcome = match fit_with(options) {
+        // The default takes the poles when they find modes the peaks miss; a
+        // model that cannot be fitted to them (an FE curve whose peaks are
+        // groups of modes, more than the model has) is fitted to the peaks.
+        Err(e)
+            if options.resonance_source == resonances::ResonanceSource::Auto
+                && frf.is_some()
+                && options.resonances_hz.is_none() =>
+        {
+            let peaks = FitOptions {
+                resonance_source: resonances::ResonanceSource::Peaks,
+                ..options.clone()
+            };
+            let why = e.to_string();
+            let mut o = fit_with(&peaks).map_err(|_| e)?;
+            o.notes.insert(
+                0,
+                format!("resonances from the peaks of |Y|: the fit to the poles failed ({why})"),
+            );
+            o
+        }
+        r => r?,
+    };
     outcome.notes.splice(0..0, receiver_notes);
     Ok(outcome)
 }

@@ -389,8 +389,8 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
 #[serde(rename_all = "lowercase")]
 pub enum ResonanceSource {
     /// The poles when they find every peak and a mode the peaks miss (two
-    /// modes merged into one peak, a mode on the flank of another), else the
-    /// peaks.
+    /// modes merged into one peak, a mode on the flank of another) — at most
+    /// as many missed modes as peaks — else the peaks.
     #[default]
     Auto,
     /// The physical poles of a rational-fraction fit ([`crate::identify::poles`]).
@@ -465,7 +465,10 @@ pub struct FitResonances {
 /// [`FIT_POLE_MAX_ORDER`], default criteria). Peaks and poles are paired one
 /// to one, nearest first, within `max(η f, 2 Δf)` of the pole (its half-power
 /// bandwidth, at least two lines); `Auto` takes the poles when every peak has
-/// its pole and some pole has no peak, else the peaks. An estimate that fails
+/// its pole and some pole has no peak, but no more of those than there are
+/// peaks (far more modes than peaks are groups of modes under each peak, as
+/// on a 3D FE tyre), else the peaks. A pole no peak matches is left out when
+/// its half-power bandwidth `η f` reaches past the band. An estimate that fails
 /// falls back to the peaks under `Auto`, and is the error under `Poles`.
 pub fn fit_resonances(
     y: &Frf,
@@ -559,6 +562,21 @@ pub fn fit_resonances(
             q.prominence_db = out.peaks[*i].prominence_db;
         }
     }
+    // A mode no peak shows whose half-power bandwidth reaches past the band
+    // is not measured well enough to use (its pole is biased by the cut).
+    let inside = |q: &Resonance| {
+        let w = q.loss_factor.unwrap_or(0.0) * q.frequency_hz;
+        q.frequency_hz - w > band_hz.0 && q.frequency_hz + w < band_hz.1
+    };
+    let keep: Vec<bool> = poles
+        .iter()
+        .zip(&peak_of_pole)
+        .map(|(q, i)| i.is_some() || inside(q))
+        .collect();
+    let mut k = keep.iter();
+    poles.retain(|_| *k.next().unwrap_or(&true));
+    let mut k = keep.iter();
+    peak_of_pole.retain(|_| *k.next().unwrap_or(&true));
     out.missed_by_peaks_hz = poles
         .iter()
         .zip(&peak_of_pole)
@@ -597,7 +615,19 @@ pub fn fit_resonances(
             false
         }
         _ if out.missed_by_peaks_hz.is_empty() => {
-            out.note = "resonances from the peaks of |Y|: the poles (LSCF) find no mode the peaks miss".into();
+            out.note =
+                "resonances from the peaks of |Y|: the poles (LSCF) find no mode the peaks miss"
+                    .into();
+            false
+        }
+        // Far more modes than peaks: the peaks are groups of modes (a 3D FE
+        // tyre's, several per circumferential order), which a model with one
+        // mode per order fits as groups, by their peaks.
+        _ if out.missed_by_peaks_hz.len() > out.peaks.len() => {
+            out.note = format!(
+                "resonances from the peaks of |Y|: the poles (LSCF) find {n_modes} modes where the peaks show {}, groups of modes rather than modes the peaks miss",
+                out.peaks.len()
+            );
             false
         }
         _ => {
@@ -642,7 +672,9 @@ impl FitResonances {
 
 /// `20 log10 |Y|` at `f_hz`, linear in |Y| between the lines around it.
 fn level_at(f: &[f64], v: &[num_complex::Complex64], f_hz: f64) -> f64 {
-    let k = f.partition_point(|&x| x < f_hz).clamp(1, f.len().max(2) - 1);
+    let k = f
+        .partition_point(|&x| x < f_hz)
+        .clamp(1, f.len().max(2) - 1);
     if f.len() < 2 {
         return 20.0 * v.first().map_or(0.0, |x| x.norm()).log10();
     }

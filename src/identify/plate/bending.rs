@@ -3,7 +3,7 @@
 //! `docs/plate.md` §4.1), and η_b from the half-power widths of peaks there.
 
 use crate::error::{Error, Result};
-use crate::identify::resonances::{find_peaks, PeakSettings};
+use crate::identify::resonances::fit_resonances;
 use crate::identify::steps::{BendingStep, Skipped, Stage, Step};
 use crate::model::ModelKind;
 use crate::params::keys::*;
@@ -40,15 +40,11 @@ pub(super) fn run(setup: &Setup<'_>, work: &mut Working) -> Result<()> {
                         work.est.remove(BXY_N_M);
                     }
                     work.determined.extend([BX_N_M, BY_N_M]);
-                    // η_b from peaks in the high band.
-                    let peaks = find_peaks(
-                        y,
-                        &PeakSettings {
-                            band_hz: Some(hb),
-                            prominence_db: options.prominence_db,
-                        },
-                    )
-                    .unwrap_or_default();
+                    // η_b from the resonances (peaks or poles) in the high band.
+                    let peaks =
+                        fit_resonances(y, hb, options.prominence_db, options.resonance_source)
+                            .map(|found| found.resonances)
+                            .unwrap_or_default();
                     let mut etas: Vec<f64> = peaks.iter().filter_map(|r| r.loss_factor).collect();
                     let eta_b = median(&mut etas);
                     if let Some(e) = eta_b {

@@ -5,7 +5,7 @@
 use std::f64::consts::PI;
 
 use crate::error::{Error, Result};
-use crate::identify::resonances::{find_peaks, PeakSettings, Resonance};
+use crate::identify::resonances::{fit_resonances, Resonance, ResonanceSource};
 use crate::identify::search;
 use crate::identify::steps::{EtaTStep, Skipped, Stage, Step, TensionsStep};
 use crate::model::{ModelKind, Parameters};
@@ -137,9 +137,14 @@ pub(super) struct Tensions {
     pub used: Vec<Lateral1>,
 }
 
-/// The resonances step 3 may use: the given list, or the peaks of the
-/// mobility in the fit band, each with its given order if any.
-fn candidate_resonances(setup: &Setup<'_>, band: (f64, f64)) -> Vec<(Resonance, Option<i64>)> {
+/// The resonances step 3 may use: the given list, or the peaks or poles of
+/// the mobility in the fit band ([`fit_resonances`], recorded in `work`'s
+/// steps), each with its given order if any.
+fn candidate_resonances(
+    setup: &Setup<'_>,
+    work: &mut Working,
+    band: (f64, f64),
+) -> Vec<(Resonance, Option<i64>)> {
     let options = setup.options;
     match (&options.resonances_hz, &setup.mobility) {
         (Some(list), _) => list
@@ -157,17 +162,18 @@ fn candidate_resonances(setup: &Setup<'_>, band: (f64, f64)) -> Vec<(Resonance, 
                 )
             })
             .collect(),
-        (None, Some(y)) => find_peaks(
-            y,
-            &PeakSettings {
-                band_hz: Some(band),
-                prominence_db: options.prominence_db,
-            },
-        )
-        .unwrap_or_default()
-        .into_iter()
-        .map(|r| (r, None))
-        .collect(),
+        (None, Some(y)) => {
+            match fit_resonances(y, band, options.prominence_db, options.resonance_source) {
+                Ok(found) => {
+                    work.steps.push(found.step(band, options.prominence_db));
+                    if found.used == ResonanceSource::Poles {
+                        work.notes.push(found.note.clone());
+                    }
+                    found.resonances.into_iter().map(|r| (r, None)).collect()
+                }
+                Err(_) => Vec::new(),
+            }
+        }
         (None, None) => Vec::new(),
     }
 }
@@ -178,7 +184,7 @@ fn candidate_resonances(setup: &Setup<'_>, band: (f64, f64)) -> Vec<(Resonance, 
 /// `kx² T0x + ky₁² T0y = m″(2πf_j)² − bending − s`.
 pub(super) fn run(setup: &Setup<'_>, work: &mut Working, band: (f64, f64)) -> Result<Tensions> {
     let options = setup.options;
-    let resonances = candidate_resonances(setup, band);
+    let resonances = candidate_resonances(setup, work, band);
     let first = resonances.first().map(|r| r.0.frequency_hz);
     let mut used: Vec<Lateral1> = Vec::new();
     let assignment;
