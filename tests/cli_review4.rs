@@ -116,8 +116,10 @@ fn orders_not_used_are_said_and_negative_orders_at_rest_refused() {
         .assert()
         .success();
     let out = String::from_utf8_lossy(&a.get_output().stdout).into_owned();
+    // the first resonance is the first pole's natural frequency (the default
+    // takes the poles here: the peaks miss two modes), 123.28 Hz; its peak is at 122.05 Hz
     assert!(
-        out.contains("--orders not used for 122.05 Hz (n = 3)"),
+        out.contains("--orders not used for 123.28 Hz (n = 3)"),
         "{out}"
     );
     let a = tyrefit()

@@ -378,6 +378,33 @@ pub fn fit(
             );
             o
         }
+        // With the poles fitted, the fit to the peaks is the check: a minimum
+        // of the whole curve lower by more than 0.001 dB rms wins (the poles'
+        // extra targets can lead the first stage into another basin).
+        Ok(o)
+            if options.resonance_source == resonances::ResonanceSource::Auto
+                && o.resonance_source() == Some(resonances::ResonanceSource::Poles) =>
+        {
+            let peaks = FitOptions {
+                resonance_source: resonances::ResonanceSource::Peaks,
+                ..options.clone()
+            };
+            let rms = |o: &FitOutcome| o.residuals.as_ref().map_or(f64::INFINITY, |r| r.rms_db);
+            match fit_with(&peaks) {
+                Ok(mut p) if rms(&p) < rms(&o) - 1e-3 => {
+                    p.notes.insert(
+                        0,
+                        format!(
+                            "resonances from the peaks of |Y|: the fit to the poles ended at {:.3} dB rms, to the peaks at {:.3} dB",
+                            rms(&o),
+                            rms(&p)
+                        ),
+                    );
+                    p
+                }
+                _ => o,
+            }
+        }
         r => r?,
     };
     outcome.notes.splice(0..0, receiver_notes);
