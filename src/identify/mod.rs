@@ -55,6 +55,11 @@ pub struct FitOptions {
     pub resonances_hz: Option<Vec<(f64, Option<i64>)>>,
     /// Peak-picking prominence threshold in dB.
     pub prominence_db: f64,
+    /// Where the first stage takes the measured resonances from: the poles
+    /// of an LSCF estimate, the peaks of |Y|, or (default) the poles when
+    /// they find a mode the peaks miss ([`resonances::fit_resonances`]).
+    #[serde(default)]
+    pub resonance_source: resonances::ResonanceSource,
     /// Radial share above which a ring/beam mode is taken as visible in a radial mobility.
     pub radial_share_threshold: f64,
     /// Solver settings for the model.
@@ -79,6 +84,7 @@ impl Default for FitOptions {
             bx_by_ratio: 2.0,
             resonances_hz: None,
             prominence_db: 1.0,
+            resonance_source: resonances::ResonanceSource::Auto,
             radial_share_threshold: 0.3,
             model_options: ModelOptions::default(),
             search: search::SearchOptions::default(),
@@ -263,6 +269,18 @@ pub struct FitOutcome {
 }
 
 impl FitOutcome {
+    /// Where the measured resonances of the first stage came from, as its
+    /// `resonances` step says: [`resonances::ResonanceSource::Poles`] or
+    /// `Peaks`; None for a given list of natural frequencies (or no such step).
+    pub fn resonance_source(&self) -> Option<resonances::ResonanceSource> {
+        use resonances::ResonanceSource;
+        self.steps.iter().find_map(|s| match s {
+            Step::Resonances(steps::ResonancesStep::Peaks { .. }) => Some(ResonanceSource::Peaks),
+            Step::Resonances(steps::ResonancesStep::Poles { .. }) => Some(ResonanceSource::Poles),
+            _ => None,
+        })
+    }
+
     /// How the value of parameter `key` was obtained, for tables:
     /// `undetermined` (free, but the data do not determine it), `fitted`
     /// (identified, with a standard error; `fitted, σ > 100 %` when that error
@@ -334,11 +352,61 @@ pub fn fit(
     }
     // the receiver of the fitted response (driving point or transfer)
     let (tyre, receiver_notes) = receiver::resolve(frf, tyre, options.receiver_theta_rad)?;
-    let mut outcome = match kind {
+    let fit_with = |options: &FitOptions| match kind {
         ModelKind::Ring => ring::fit(frf, &tyre, options),
         ModelKind::Plate => plate::fit(frf, &tyre, options),
         _ => timoshenko::fit(frf, &tyre, options),
-    }?;
+    };
+    let mut outcome = match fit_with(options) {
+        // The default takes the poles when they find modes the peaks miss; a
+        // model that cannot be fitted to them (an FE curve whose peaks are
+        // groups of modes, more than the model has) is fitted to the peaks.
+        Err(e)
+            if options.resonance_source == resonances::ResonanceSource::Auto
+                && frf.is_some()
+                && options.resonances_hz.is_none() =>
+        {
+            let peaks = FitOptions {
+                resonance_source: resonances::ResonanceSource::Peaks,
+                ..options.clone()
+            };
+            let why = e.to_string();
+            let mut o = fit_with(&peaks).map_err(|_| e)?;
+            o.notes.insert(
+                0,
+                format!("resonances from the peaks of |Y|: the fit to the poles failed ({why})"),
+            );
+            o
+        }
+        // With the poles fitted, the fit to the peaks is the check: a minimum
+        // of the whole curve lower by more than 0.001 dB rms wins (the poles'
+        // extra targets can lead the first stage into another basin).
+        Ok(o)
+            if options.resonance_source == resonances::ResonanceSource::Auto
+                && o.resonance_source() == Some(resonances::ResonanceSource::Poles) =>
+        {
+            let peaks = FitOptions {
+                resonance_source: resonances::ResonanceSource::Peaks,
+                ..options.clone()
+            };
+            let rms = |o: &FitOutcome| o.residuals.as_ref().map_or(f64::INFINITY, |r| r.rms_db);
+            match fit_with(&peaks) {
+                Ok(mut p) if rms(&p) < rms(&o) - 1e-3 => {
+                    p.notes.insert(
+                        0,
+                        format!(
+                            "resonances from the peaks of |Y|: the fit to the poles ended at {:.3} dB rms, to the peaks at {:.3} dB",
+                            rms(&o),
+                            rms(&p)
+                        ),
+                    );
+                    p
+                }
+                _ => o,
+            }
+        }
+        r => r?,
+    };
     outcome.notes.splice(0..0, receiver_notes);
     Ok(outcome)
 }
