@@ -208,7 +208,7 @@ fn wrong_orders_are_reported_against_the_final_table() {
         .to_string();
     assert!(note.contains(&format!("{:.2} Hz", worst.1)), "{note}");
     assert!(note.contains(&format!("{:+.1} %", worst.0)), "{note}");
-    assert!(note.contains("--orders"), "{note}");
+    assert!(note.contains("the `orders` option"), "{note}");
 }
 
 #[test]

@@ -5,6 +5,10 @@
 //! committed one. A refactor that changes no result leaves this test green;
 //! one that changes any number, note or layout of a report turns it red.
 //!
+//! `TYREFIT_UPDATE_REPORTS=1 cargo test --release --test reports_regenerate`
+//! writes the regenerated files over the committed ones instead of comparing
+//! (after a change that is meant to change a report; review the diff).
+//!
 //! The FE solves that produced `measurements/fe_165-70R13_*.csv` are not
 //! rerun (minutes each); the fits of their committed output are.
 
@@ -53,6 +57,13 @@ fn files_below(dir: &Path) -> BTreeSet<PathBuf> {
 /// Each regenerated file equals the committed one; `committed` has no file
 /// that was not regenerated (except those in `not_generated`).
 fn assert_same_tree(committed: &Path, regenerated: &Path, not_generated: &[&str]) {
+    if std::env::var_os("TYREFIT_UPDATE_REPORTS").is_some() {
+        for p in files_below(regenerated) {
+            let to = committed.join(&p);
+            std::fs::create_dir_all(to.parent().expect("a parent")).expect("create_dir_all");
+            std::fs::copy(regenerated.join(&p), &to).expect("copy a regenerated file");
+        }
+    }
     let want: BTreeSet<PathBuf> = files_below(committed)
         .into_iter()
         .filter(|p| !not_generated.iter().any(|n| Path::new(n) == p))

@@ -112,7 +112,7 @@ fn uniquify(entries: &mut [BatchEntry]) -> Vec<String> {
                 )
             };
             warnings.push(format!(
-                "{}: {why}; its report goes to `{}/` (the summary keeps the label; `--label {}` chooses it in simulate/modes)",
+                "{}: {why}; its report goes to `{}/` (the summary keeps the label; simulate and modes choose it by label `{}`)",
                 e.origin, e.dir, e.dir
             ));
         }

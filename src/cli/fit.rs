@@ -192,7 +192,7 @@ fn printed(result: &FitResult, out: Option<&std::path::Path>) -> String {
             dir.display()
         ));
     }
-    text
+    super::with_flags(&text)
 }
 
 /// Run `tyrefit fit`: a fit whose optimiser did not converge is written and

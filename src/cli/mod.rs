@@ -243,6 +243,24 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
+/// The library names an option as its request type does ("the `free`
+/// option"); on the command line it is a flag. What a command prints as text
+/// (summaries, notes) says the flag; the JSON documents and the reports keep
+/// the library's wording.
+pub fn with_flags(text: &str) -> String {
+    const FLAGS: [(&str, &str); 6] = [
+        ("the `free` option", "--free"),
+        ("the `orders` option", "--orders"),
+        ("the `resonances` option", "--resonances"),
+        ("the `refine` option off", "--no-refine"),
+        ("`max_order`", "--max-order"),
+        ("`min_count` option", "--min-count"),
+    ];
+    FLAGS.iter().fold(text.to_string(), |t, (option, flag)| {
+        t.replace(option, flag)
+    })
+}
+
 /// Write to stdout: a closed pipe (`tyrefit modes … | head`) is not an
 /// error (the rest of the output is dropped), any other write error (a full
 /// disk) is, naming stdout. Every command prints through this, never

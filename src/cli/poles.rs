@@ -200,7 +200,7 @@ pub fn run(args: &Args) -> Result<()> {
         Some(path) => write_atomic(Path::new(path), json_text(args.all_poles)?.as_bytes())?,
         None => {}
     }
-    let mut text = out::summary_text(&est, &header, &labels, args.all_poles);
+    let mut text = super::with_flags(&out::summary_text(&est, &header, &labels, args.all_poles));
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         let (lo, hi) = est.band_hz;

@@ -218,7 +218,7 @@ pub fn run(args: &Args) -> Result<()> {
     bar.finish_and_clear();
     let result = result?;
     for n in &result.notes {
-        eprintln!("note: {n}");
+        eprintln!("note: {}", super::with_flags(n));
     }
     super::print_stdout(&summary_text(&result, &args.out))?;
     if result.failed > 0 {

@@ -535,7 +535,7 @@ fn resonance_stage(
             .collect();
         if !dropped.is_empty() {
             log.notes.push(format!(
-                "--orders not used for {}: resonances are matched to modes in frequency order, \
+                "the `orders` option not used for {}: resonances are matched to modes in frequency order, \
                  and the {noun} has no such mode there (are the orders in the order of the \
                  resonances' frequencies?)",
                 dropped.join(", ")
@@ -704,7 +704,7 @@ fn refinement_stage(
             }
         }
     } else if data.mobility.is_some() {
-        log.notes.push("curve refinement off (--no-refine): peaks of a damped mobility are not natural frequencies, so kr, kθ may be biased by a few per cent".into());
+        log.notes.push("curve refinement off (the `refine` option off): peaks of a damped mobility are not natural frequencies, so kr, kθ may be biased by a few per cent".into());
     }
     if !r.undetermined.is_empty() {
         log.notes.push(format!(
@@ -775,9 +775,9 @@ fn matched_stage(
                 w.model_hz,
                 100.0 * dev,
                 if cx.options.orders.is_some() {
-                    "the orders given with --orders"
+                    "the orders given with the `orders` option"
                 } else {
-                    "the assignment (--orders)"
+                    "the assignment (the `orders` option)"
                 }
             ));
         }
@@ -861,7 +861,9 @@ pub fn fit(
         notes.extend(search::stage::suspect_note(r.rms_db, s.noise_floor_db));
     }
     if frf.is_some() && options.resonances_hz.is_some() {
-        notes.push("--resonances given: the mobility file was not used".into());
+        notes.push(
+            "resonances given (the `resonances` option): the mobility file was not used".into(),
+        );
     }
     Ok(FitOutcome {
         given: Vec::new(),

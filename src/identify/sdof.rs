@@ -361,7 +361,7 @@ fn fit_from_frequency(given_mass: Option<f64>, options: &FitOptions) -> Result<F
         steps: vec![Step::SdofFrequency(SdofFrequencyStep {
             frequency_hz: f0,
             mass_kg: mass,
-            source: "given natural frequency (lowest of --resonances) and [sdof] mass_kg".into(),
+            source: "given natural frequency (lowest of the `resonances` option) and [sdof] mass_kg".into(),
         })],
         notes: vec![
             "damping is not determined by natural frequencies alone (set to 0)".into(),

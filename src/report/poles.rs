@@ -296,7 +296,7 @@ pub fn summary_text(
         est.min_count
     );
     if est.modes.is_empty() {
-        s.push_str("no mode: no cluster of stable poles is large enough (try a higher --max-order or --min-count)\n");
+        s.push_str("no mode: no cluster of stable poles is large enough (try a higher `max_order` or a lower `min_count` option)\n");
     } else {
         s.push_str("mode  frequency_hz  damping_ratio  loss_factor  stable  |modal constant| per FRF, m/(N s)\n");
         for (i, m) in est.modes.iter().enumerate() {

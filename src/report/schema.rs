@@ -157,9 +157,9 @@ pub fn fit_schema() -> Value {
             "required": ["starts", "seed", "ambiguity_db", "named_starts", "scored", "refined", "polished",
                          "best_start", "minima", "ambiguous", "at_bound", "noise_floor_db"],
             "properties": {
-                "starts": {"type": "integer", "minimum": 0, "description": "space-filling starts (--starts)"},
-                "seed": {"type": "integer", "minimum": 0, "description": "seed of the design (--seed)"},
-                "ambiguity_db": {"type": "number", "minimum": 0, "description": "ambiguity threshold, dB rms (--ambiguity-db)"},
+                "starts": {"type": "integer", "minimum": 0, "description": "space-filling starts"},
+                "seed": {"type": "integer", "minimum": 0, "description": "seed of the design"},
+                "ambiguity_db": {"type": "number", "minimum": 0, "description": "ambiguity threshold, dB rms"},
                 "named_starts": {"type": "integer", "minimum": 0, "description": "the model's own starts: its estimate, alternative order assignments"},
                 "scored": {"type": "integer", "minimum": 0},
                 "refined": {"type": "integer", "minimum": 0},
@@ -288,7 +288,7 @@ pub fn params_schema() -> Value {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": "https://tyrefit.invalid/schema/params-1.json",
         "title": "tyrefit parameters",
-        "description": "A model and its parameters (SI, by JSON key): any fit document or successful batch summary row; what `simulate --params` reads.",
+        "description": "A model and its parameters (SI, by JSON key): any fit document or successful batch summary row; what the simulate command reads as its parameters.",
         "type": "object",
         "required": ["model", "parameters"],
         "properties": {

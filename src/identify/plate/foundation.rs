@@ -149,11 +149,11 @@ pub(super) fn run(setup: &Setup<'_>, work: &mut Working) -> Foundation {
         let named = setup.named_free(S_N_M3);
         let s = work.est.get(S_N_M3).copied().unwrap_or(0.0);
         work.notes.push(if named {
-            "s_n_m3: not identified by the foundation step; the refinement (--free) determines it"
+            "s_n_m3: not identified by the foundation step; the refinement (the `free` option) determines it"
                 .to_string()
         } else {
             format!(
-                "s_n_m3 held at {} N/m³ ({}): the foundation step did not identify it; give s_n_m3 in [plate] or name it in --free to fit it",
+                "s_n_m3 held at {} N/m³ ({}): the foundation step did not identify it; give s_n_m3 in [plate] or name it in the `free` option to fit it",
                 s,
                 if s == 0.0 {
                     "no Winkler foundation"

@@ -99,7 +99,7 @@ pub(super) fn run(
             };
             if !held.is_empty() {
                 notes.push(format!(
-                    "{} from the rim anti-resonance at {:.2} Hz, held in the refinement over {:.0}–{:.0} Hz (name them in --free to refine them)",
+                    "{} from the rim anti-resonance at {:.2} Hz, held in the refinement over {:.0}–{:.0} Hz (name them in the `free` option to refine them)",
                     held.join(", "),
                     foundation.antiresonance_hz.unwrap_or(f64::NAN),
                     band.0,

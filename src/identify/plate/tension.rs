@@ -188,10 +188,10 @@ pub(super) fn run(setup: &Setup<'_>, work: &mut Working, band: (f64, f64)) -> Re
             .filter(|r| r.0.frequency_hz <= LATERAL_ONE_SPAN * f1)
             .collect();
         if let Some(orders) = &options.orders {
-            assignment = "given (--orders)";
+            assignment = "given (the `orders` option)";
             if orders.len() > kept.len() {
                 work.notes.push(format!(
-                    "--orders lists {} orders but only {} resonances were found below {:.0} Hz; the extra orders are ignored",
+                    "the `orders` option lists {} orders but only {} resonances were found below {:.0} Hz; the extra orders are ignored",
                     orders.len(),
                     kept.len(),
                     LATERAL_ONE_SPAN * f1
