@@ -199,7 +199,7 @@ fn printed(result: &FitResult, out: Option<&std::path::Path>) -> String {
             dir.display()
         ));
     }
-    text
+    super::with_flags(&text)
 }
 
 /// Run `tyrefit fit`: a fit whose optimiser did not converge is written and

@@ -531,7 +531,7 @@ fn resonance_stage(
             .collect();
         if !dropped.is_empty() {
             log.notes.push(format!(
-                "--orders not used for {}: resonances are matched to modes in frequency order, \
+                "the `orders` option not used for {}: resonances are matched to modes in frequency order, \
                  and the {noun} has no such mode there (are the orders in the order of the \
                  resonances' frequencies?)",
                 dropped.join(", ")
@@ -705,9 +705,9 @@ fn refinement_stage(
             .iter()
             .any(|s| matches!(s, Step::Resonances(ResonancesStep::Poles { .. })));
         log.notes.push(if from_poles {
-            "curve refinement off (--no-refine): the resonance estimate from the poles is reported".into()
+            "curve refinement off (the `refine` option off): the resonance estimate from the poles is reported".into()
         } else {
-            "curve refinement off (--no-refine): peaks of a damped mobility are not natural frequencies, so kr, kθ may be biased by a few per cent".into()
+            "curve refinement off (the `refine` option off): peaks of a damped mobility are not natural frequencies, so kr, kθ may be biased by a few per cent".into()
         });
     }
     if !r.undetermined.is_empty() {
@@ -779,9 +779,9 @@ fn matched_stage(
                 w.model_hz,
                 100.0 * dev,
                 if cx.options.orders.is_some() {
-                    "the orders given with --orders"
+                    "the orders given with the `orders` option"
                 } else {
-                    "the assignment (--orders)"
+                    "the assignment (the `orders` option)"
                 }
             ));
         }
@@ -865,7 +865,9 @@ pub fn fit(
         notes.extend(search::stage::suspect_note(r.rms_db, s.noise_floor_db));
     }
     if frf.is_some() && options.resonances_hz.is_some() {
-        notes.push("--resonances given: the mobility file was not used".into());
+        notes.push(
+            "resonances given (the `resonances` option): the mobility file was not used".into(),
+        );
     }
     Ok(FitOutcome {
         given: Vec::new(),

@@ -14,7 +14,7 @@
 //! let result = StudyRequest::new(tyre, vec![0.0, 1.0, 2.0], "out/study")
 //!     .method(tyrefit::fe::Method::Harmonic)
 //!     .run(&|p| eprintln!("{}/{} {}", p.done, p.total, p.stage))?;
-//! for t in &result.model("ring").unwrap().trends {
+//! for t in &result.model("ring").unwrap().fitted.trends {
 //!     println!("{}: {:.4e} per bar", t.parameter, t.slope_per_bar);
 //! }
 //! # Ok::<(), tyrefit::Error>(())
