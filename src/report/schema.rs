@@ -144,6 +144,7 @@ pub fn fit_schema() -> Value {
                 "steps": {"type": "array"},
                 "notes": {"type": "array", "items": {"type": "string"}},
                 "search": {"$ref": "#/$defs/search"},
+                "resonance_source": {"enum": ["poles", "peaks"], "description": "where the fit took its measured resonances from (absent for a given list)"},
                 "source": {"$ref": "#/$defs/source"},
                 "tool": {"$ref": "#/$defs/tool"}
             }
