@@ -4,6 +4,7 @@ search record and ambiguous statuses in FitResult."""
 
 import json
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -75,6 +76,9 @@ def test_ambiguous_parameters_are_flagged(cli, tmp_path):
         rec = next(a for a in r.search["ambiguous"] if a["key"] == key)
         assert tuple(rec["range"]) == (lo, hi) and rec["minima"] == len(within)
     assert any(n.startswith("ambiguous:") for n in r.notes)
+    # pickling (Dask, multiprocessing) keeps the search record and the verdict
+    back = pickle.loads(pickle.dumps(r))
+    assert back.search == r.search and back.ambiguous == r.ambiguous and back.status == r.status
 
 
 def test_bad_search_options():
@@ -124,3 +128,15 @@ def test_transfer_fit_recovers_the_ring(cli, tmp_path):
     assert r.to_json() + "\n" == path.read_text()
     with pytest.raises(tyrefit.TyrefitError, match="receiver_theta_rad"):
         tyrefit.fit("ring", data, tyre=TYRE, receiver_theta_rad=math.inf)
+
+
+def test_transfer_fit_with_orders_given(tmp_path):
+    # at θ = 0.6 rad the n = 3 peak is weak (cos 3θ ≈ −0.23); with the orders
+    # given, the receiver's fit recovers the ring exactly (the automatic
+    # assignment does not, in the library as of this commit: no physical ring)
+    truth = ring_truth()
+    f = np.arange(20.0, 400.0, 0.5)
+    y = tyrefit.Frf(f, tyrefit.simulate("ring", truth, f, receiver_theta_rad=0.6))
+    r = tyrefit.fit("ring", y, tyre=TYRE, receiver_theta_rad=0.6, orders=range(1, 8))
+    for k in ["kr_n_m2", "ktheta_n_m2"]:
+        assert r.parameters[k] == pytest.approx(truth[k], rel=1e-9), k
