@@ -67,6 +67,7 @@ pub fn fit_options(
     radial_share_threshold: f64,
     search: SearchOptions,
     receiver_theta_rad: Option<f64>,
+    resonances_from: Option<&str>,
 ) -> PyResult<FitOptions> {
     let text = |o: Option<&Bound<'_, PyAny>>, sep: &str, name: &str| -> PyResult<Option<String>> {
         o.filter(|o| !o.is_none())
@@ -100,6 +101,11 @@ pub fn fit_options(
         radial_share_threshold,
         search,
         receiver_theta_rad,
+        resonance_source: resonances_from
+            .map(str::parse)
+            .transpose()
+            .map_err(error)?
+            .unwrap_or_default(),
         ..FitOptions::default()
     };
     options.check().map_err(error)?;
@@ -135,7 +141,9 @@ pub fn search_options(
 /// `"20:400"`), `free`, `orders`, `refine` (False: `--no-refine`),
 /// `high_band`, `bx_by_ratio`, `prominence_db`,
 /// `radial_share_threshold`; the global stage's `starts` (default 32),
-/// `seed` (1) and `ambiguity_db` (0.1); `receiver_theta_rad` (the
+/// `seed` (1) and `ambiguity_db` (0.1); `resonances_from` (`auto`,
+/// `poles` or `peaks`: where the first stage takes the resonances from);
+/// `receiver_theta_rad` (the
 /// response's angle from the drive, 0 for the driving point; default what
 /// the data file says, else the tyre's `[rig] receiver_theta_rad`);
 /// `pressure_bar` sets the tyre's inflation pressure as `tyrefit batch`
@@ -146,7 +154,7 @@ pub fn search_options(
     refine = true, resonances = None, high_band = None, bx_by_ratio = 2.0,
     prominence_db = 1.0, radial_share_threshold = 0.3, dataset = None,
     quantity = None, unit = None, pressure_bar = None, starts = None, seed = None,
-    ambiguity_db = None, receiver_theta_rad = None
+    ambiguity_db = None, receiver_theta_rad = None, resonances_from = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit(
@@ -171,6 +179,7 @@ pub fn fit(
     seed: Option<u64>,
     ambiguity_db: Option<f64>,
     receiver_theta_rad: Option<f64>,
+    resonances_from: Option<&str>,
 ) -> PyResult<Py<PyAny>> {
     let models = models(model)?;
     let options = fit_options(
@@ -184,6 +193,7 @@ pub fn fit(
         radial_share_threshold,
         search_options(starts, seed, ambiguity_db)?,
         receiver_theta_rad,
+        resonances_from,
     )?;
     let tyre_given = tyre.is_some_and(|t| !t.is_none());
     let mut tyre = convert::tyre(tyre)?;

@@ -312,6 +312,7 @@ pub fn batch<'py>(
         radial_share_threshold,
         search_options(starts, seed, ambiguity_db)?,
         None,
+        None,
     )?;
     let (manifest, files) = if files_or_manifest.is_instance_of::<PyString>()
         || files_or_manifest.hasattr("__fspath__")?

@@ -140,3 +140,16 @@ def test_transfer_fit_with_orders_given(tmp_path):
     r = tyrefit.fit("ring", y, tyre=TYRE, receiver_theta_rad=0.6, orders=range(1, 8))
     for k in ["kr_n_m2", "ktheta_n_m2"]:
         assert r.parameters[k] == pytest.approx(truth[k], rel=1e-9), k
+
+
+@pytest.mark.parametrize("source", ["peaks", "poles"])
+def test_resonances_from_gives_the_cli_document(cli, tmp_path, source):
+    path = tmp_path / "fit.json"
+    cli("fit", "--model", "ring", "--tyre", TYRE, RING, "--resonances-from", source, "--json", path)
+    r = tyrefit.fit("ring", RING, tyre=TYRE, resonances_from=source)
+    assert r.to_json() + "\n" == path.read_text()
+
+
+def test_bad_resonances_from():
+    with pytest.raises(tyrefit.TyrefitError, match="resonances_from|resonance"):
+        tyrefit.fit("ring", RING, tyre=TYRE, resonances_from="guess")

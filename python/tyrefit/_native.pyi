@@ -252,6 +252,7 @@ def fit(
     seed: Optional[int] = None,
     ambiguity_db: Optional[float] = None,
     receiver_theta_rad: Optional[float] = None,
+    resonances_from: Optional[Literal["auto", "poles", "peaks"]] = None,
 ) -> Any:
     """Identify a model's parameters, as ``tyrefit fit``; one model gives a
     :class:`FitResult`, ``"all"`` or a list a :class:`FitCollection`.
@@ -264,7 +265,9 @@ def fit(
     ``"20:400"``), ``free``, ``orders``, ``refine`` (False: ``--no-refine``),
     ``high_band``, ``bx_by_ratio``, ``prominence_db``,
     ``radial_share_threshold``; the global stage's ``starts`` (default 32),
-    ``seed`` (1) and ``ambiguity_db`` (0.1); ``receiver_theta_rad`` (the
+    ``seed`` (1) and ``ambiguity_db`` (0.1); ``resonances_from`` (``auto``,
+    ``poles`` or ``peaks``: where the first stage takes the resonances from);
+    ``receiver_theta_rad`` (the
     response's angle from the drive, 0 for the driving point; default what
     the data file says, else the tyre's ``[rig] receiver_theta_rad``);
     ``pressure_bar`` sets the tyre's inflation pressure as ``tyrefit batch``
