@@ -380,10 +380,13 @@ pub fn fit(
         }
         // With the poles fitted, the fit to the peaks is the check: a minimum
         // of the whole curve lower by more than 0.001 dB rms wins (the poles'
-        // extra targets can lead the first stage into another basin).
+        // extra targets can lead the first stage into another basin). A fit
+        // already down to the data's noise floor (no "suspect minimum") is in
+        // no wrong basin, and the second fit is not run.
         Ok(o)
             if options.resonance_source == resonances::ResonanceSource::Auto
-                && o.resonance_source() == Some(resonances::ResonanceSource::Poles) =>
+                && o.resonance_source() == Some(resonances::ResonanceSource::Poles)
+                && !at_noise_floor(&o) =>
         {
             let peaks = FitOptions {
                 resonance_source: resonances::ResonanceSource::Peaks,
@@ -409,6 +412,17 @@ pub fn fit(
     };
     outcome.notes.splice(0..0, receiver_notes);
     Ok(outcome)
+}
+
+/// True when the fit's residual is down to the data's own noise floor
+/// (`search::noise::is_suspect` false): a minimum no other start can improve on
+/// by more than the noise.
+fn at_noise_floor(o: &FitOutcome) -> bool {
+    let floor = o.search.as_ref().and_then(|s| s.noise_floor_db);
+    match (o.residuals.as_ref(), floor) {
+        (Some(r), Some(f)) => !search::noise::is_suspect(r.rms_db, f),
+        _ => false,
+    }
 }
 
 /// What every model's `fit` does last, so that a caller of
