@@ -11,6 +11,7 @@ use super::convert::OutputFormat;
 use super::{CliError, Result};
 use tyrefit::error::Error;
 use tyrefit::frf::{parse_grid, Frf, Quantity};
+use tyrefit::identify::search::sobol::SplitMix64;
 use tyrefit::model::{build_model, ModelKind, ModelOptions, Parameters};
 use tyrefit::report::params::model_parameters;
 
@@ -122,30 +123,6 @@ pub fn read_model_parameters(
         .into());
     }
     Ok((mp.model, mp.parameters))
-}
-
-/// SplitMix64 generator with Box–Muller normals (reproducible synthetic noise).
-pub struct SplitMix(pub u64);
-
-impl SplitMix {
-    /// Next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1).
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// Standard normal.
-    pub fn normal(&mut self) -> f64 {
-        let u1 = self.uniform().max(1e-300);
-        let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-    }
 }
 
 /// Put `--method`/`--nodes` into the model options; a method other than
@@ -261,7 +238,7 @@ pub fn run(args: &Args) -> Result<()> {
                 "--noise {noise}: a relative standard deviation in [0, 1] (0.01 is 1 %)"
             )));
         }
-        let mut rng = SplitMix(args.seed.unwrap_or(1));
+        let mut rng = SplitMix64(args.seed.unwrap_or(1));
         let s = noise / std::f64::consts::SQRT_2;
         for v in &mut y {
             let e = Complex64::new(rng.normal(), rng.normal()) * s;

@@ -72,7 +72,7 @@ fn direction_numbers(d: usize) -> [u32; BITS as usize] {
 }
 
 /// SplitMix64, the seeded generator of the digital shift (and of the Latin
-/// hypercube fallback): `z = (x += φ); z = (z ⊕ z≫30)·c1; z = (z ⊕ z≫27)·c2; z ⊕ z≫31`.
+/// hypercube fallback, and of `simulate`'s noise): `z = (x += φ); z = (z ⊕ z≫30)·c1; z = (z ⊕ z≫27)·c2; z ⊕ z≫31`.
 #[derive(Debug, Clone)]
 pub struct SplitMix64(pub u64);
 
@@ -84,6 +84,19 @@ impl SplitMix64 {
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1): the top 53 bits of [`SplitMix64::next_u64`].
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Standard normal by Box–Muller, `√(−2 ln u₁) cos 2πu₂` (reproducible
+    /// synthetic noise, e.g. `tyrefit simulate --noise`).
+    pub fn normal(&mut self) -> f64 {
+        let u1 = self.uniform().max(1e-300);
+        let u2 = self.uniform();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
     }
 }
 
