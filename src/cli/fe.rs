@@ -240,13 +240,7 @@ impl Provenance<'_> {
             (nodes.0, nodes.1.to_string()),
             ("tyre_mass_kg", format!("{mass:.4}")),
             ("patch_radius_m", config.patch_radius_m.to_string()),
-            (
-                "damping",
-                format!(
-                    "alpha {} 1/s, beta {} s, loss factor {}",
-                    config.damping.alpha_per_s, config.damping.beta_s, config.damping.loss_factor
-                ),
-            ),
+            ("damping", config.damping_label()),
             ("pressure_pa", config.pressure_pa.to_string()),
             ("pressure_source", config.pressure_source.clone()),
             ("prestress", self.state.describe()),
@@ -262,13 +256,8 @@ impl Provenance<'_> {
         if !self.defaults.is_empty() {
             labels.push(("builtin_defaults", self.defaults.join("; ")));
         }
-        if !config.materials.is_empty() {
-            let m: Vec<String> = config
-                .materials
-                .iter()
-                .map(|(k, v)| format!("{k}: {}", v.describe()))
-                .collect();
-            labels.push(("region_materials", m.join("; ")));
+        if let Some(m) = config.materials_label() {
+            labels.push(("region_materials", m));
         }
         if !self.mesh_notes.is_empty() {
             labels.push((
@@ -280,16 +269,7 @@ impl Provenance<'_> {
             labels.push(("sectors", config.sectors.to_string()));
         }
         if self.method != Method::Full {
-            labels.push((
-                "solver",
-                match config.solve.solver {
-                    tyrefit::fe::Solver::Modal => format!(
-                        "modal (Lanczos, cut-off {} × f_max, second-order residual)",
-                        config.solve.cutoff_factor
-                    ),
-                    tyrefit::fe::Solver::Direct => "direct sparse LU per frequency".into(),
-                },
-            ));
+            labels.push(("solver", config.solver_label()));
         }
         labels
     }

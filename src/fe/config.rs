@@ -226,6 +226,38 @@ const SECTION_FROM_TYRE: [SectionField; 7] = [
 ];
 
 impl FeConfig {
+    /// The damping as an FE mobility file's provenance line gives it.
+    pub fn damping_label(&self) -> String {
+        format!(
+            "alpha {} 1/s, beta {} s, loss factor {}",
+            self.damping.alpha_per_s, self.damping.beta_s, self.damping.loss_factor
+        )
+    }
+
+    /// The region materials, `region: description; …` (None without regions).
+    pub fn materials_label(&self) -> Option<String> {
+        if self.materials.is_empty() {
+            return None;
+        }
+        let m: Vec<String> = self
+            .materials
+            .iter()
+            .map(|(k, v)| format!("{k}: {}", v.describe()))
+            .collect();
+        Some(m.join("; "))
+    }
+
+    /// The frequency solver as an FE mobility file's provenance line gives it.
+    pub fn solver_label(&self) -> String {
+        match self.solve.solver {
+            Solver::Modal => format!(
+                "modal (Lanczos, cut-off {} × f_max, second-order residual)",
+                self.solve.cutoff_factor
+            ),
+            Solver::Direct => "direct sparse LU per frequency".into(),
+        }
+    }
+
     /// The cross-section values `tyre` does not give, as `[section] key = value`
     /// of the built-in 165/70R13 defaults that [`FeConfig::from_tyre`] uses instead.
     pub fn builtin_defaults_used(tyre: &TyreDescription) -> Result<Vec<String>> {

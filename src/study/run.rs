@@ -102,13 +102,7 @@ fn provenance(
             format!("{:.4}", mesh.area_and_ring_mass().1),
         ),
         ("patch_radius_m", config.patch_radius_m.to_string()),
-        (
-            "damping",
-            format!(
-                "alpha {} 1/s, beta {} s, loss factor {}",
-                config.damping.alpha_per_s, config.damping.beta_s, config.damping.loss_factor
-            ),
-        ),
+        ("damping", config.damping_label()),
         ("pressure_pa", config.pressure_pa.to_string()),
         ("pressure_source", config.pressure_source.clone()),
         (
@@ -122,13 +116,8 @@ fn provenance(
     if !setup.defaults.is_empty() {
         labels.push(("builtin_defaults", setup.defaults.join("; ")));
     }
-    if !config.materials.is_empty() {
-        let m: Vec<String> = config
-            .materials
-            .iter()
-            .map(|(k, v)| format!("{k}: {}", v.describe()))
-            .collect();
-        labels.push(("region_materials", m.join("; ")));
+    if let Some(m) = config.materials_label() {
+        labels.push(("region_materials", m));
     }
     if !setup.mesh_notes.is_empty() {
         labels.push((
@@ -139,16 +128,7 @@ fn provenance(
     if req.method != crate::fe::Method::Harmonic {
         labels.push(("sectors", config.sectors.to_string()));
     }
-    labels.push((
-        "solver",
-        match config.solve.solver {
-            crate::fe::Solver::Modal => format!(
-                "modal (Lanczos, cut-off {} × f_max, second-order residual)",
-                config.solve.cutoff_factor
-            ),
-            crate::fe::Solver::Direct => "direct sparse LU per frequency".into(),
-        },
-    ));
+    labels.push(("solver", config.solver_label()));
     labels
 }
 
